@@ -38,6 +38,10 @@ class Wrench(NamedTuple):
 ZERO_TWIST = Twist()
 ZERO_WRENCH = Wrench()
 
+# The 500 Hz paths build these as `new(Pose, (x, y, yaw))`: `tuple.__new__` skips the NamedTuple's
+# Python-level `__new__` (about half the cost, paid several times every period).
+new = tuple.__new__
+
 
 class Sample(NamedTuple):
     t: float

@@ -25,7 +25,7 @@ from pymunk._chipmunk import lib as _cp  # direct Chipmunk calls: half the cost 
 
 from .errors import PlantConfigError
 from .goals import GoalLayout
-from .protocol import Partner, Pose, Sample, Twist, Wrench, ZERO_WRENCH
+from .protocol import Partner, Pose, Sample, Twist, Wrench, ZERO_WRENCH, new
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,7 @@ class TrayWorld:
         self.t = 0.0
         self._pose = Pose(start.x, start.y, start.yaw)
         self._twist = Twist()
-        self._human = ZERO_WRENCH  # applied during the current step
+        self._felt = ZERO_WRENCH  # what the hand feels: the reaction to its last push
         self._sensed_robot = ZERO_WRENCH
         self._sensed_human = ZERO_WRENCH
         self._force_t = 0.0
@@ -106,7 +106,7 @@ class TrayWorld:
         return self.read()
 
     def read(self) -> Sample:
-        return Sample(self.t, self._pose, self._twist, self._sensed_robot, self._sensed_human, self._force_t)
+        return new(Sample, (self.t, self._pose, self._twist, self._sensed_robot, self._sensed_human, self._force_t))
 
     def command(self, twist: Twist) -> None:
         _cp.cpBodySetVelocity(self._grip, (twist.vx, twist.vy))
@@ -120,14 +120,13 @@ class TrayWorld:
         rhx, rhy = -c * h, -s * h  # centre -> handle
         human = ZERO_WRENCH
         if self.partner is not None:
-            handle = Pose(x + rhx, y + rhy, yaw)
-            handle_velocity = Twist(vx - wz * rhy, vy + wz * rhx, wz)
-            felt = Wrench(-self._human.fx, -self._human.fy, -self._human.tz)
-            human = self.partner.act(self.t, handle, handle_velocity, felt)
+            handle = new(Pose, (x + rhx, y + rhy, yaw))
+            handle_velocity = new(Twist, (vx - wz * rhy, vy + wz * rhx, wz))
+            human = self.partner.act(self.t, handle, handle_velocity, self._felt)
             fhx, fhy, thz = human
+            self._felt = new(Wrench, (-fhx, -fhy, -thz))
             _cp.cpBodySetForce(self._body, (fhx, fhy))
             _cp.cpBodySetTorque(self._body, thz + rhx * fhy - rhy * fhx)
-        self._human = human
 
         _cp.cpSpaceStep(self._space, dt)
         self.t += dt
@@ -137,8 +136,8 @@ class TrayWorld:
         v = _cp.cpBodyGetVelocity(body)
         nvx, nvy = v.x, v.y
         nwz = _cp.cpBodyGetAngularVelocity(body)
-        self._pose = Pose(p.x, p.y, _cp.cpBodyGetAngle(body))
-        self._twist = Twist(nvx, nvy, nwz)
+        self._pose = new(Pose, (p.x, p.y, _cp.cpBodyGetAngle(body)))
+        self._twist = new(Twist, (nvx, nvy, nwz))
 
         if self.t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
             # Newton-Euler on the tray: what the grip applied (force at the grip, torque about it).
@@ -150,12 +149,12 @@ class TrayWorld:
             trz = self.moment * (nwz - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
             # The sensor reads the tray's reaction on the robot.
             if self._noise is None:
-                self._sensed_robot = Wrench(-frx, -fry, -trz)
+                self._sensed_robot = new(Wrench, (-frx, -fry, -trz))
                 self._sensed_human = human
             else:
                 n = self._next_noise()
-                self._sensed_robot = Wrench(n[0] - frx, n[1] - fry, n[2] - trz)
-                self._sensed_human = Wrench(human[0] + n[3], human[1] + n[4], human[2] + n[5])
+                self._sensed_robot = new(Wrench, (n[0] - frx, n[1] - fry, n[2] - trz))
+                self._sensed_human = new(Wrench, (human[0] + n[3], human[1] + n[4], human[2] + n[5]))
             self._force_t = self.t
             self._next_sensor_t += self._sensor_period
 

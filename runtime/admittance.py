@@ -41,24 +41,28 @@ class Admittance:
             raise ValueError(f"admittance period must be > 0, got {dt}")
         self.gains = gains
         self.dt = dt
-        # Precomputed per axis: 1 / (M + dT B).
-        self._inv = tuple(1.0 / (m + dt * b) for m, b in zip(gains.M, gains.B))
-        self._B, self._v_max, self._a_max = gains.B, gains.v_max, gains.a_max
-        self.velocity = [0.0, 0.0, 0.0]
+        # Per axis (x, y, yaw): B, 1 / (M + dT B), a_max, v_max.
+        inv = (1.0 / (m + dt * b) for m, b in zip(gains.M, gains.B))
+        self._axes = tuple(zip(gains.B, inv, gains.a_max, gains.v_max))
+        self.velocity = (0.0, 0.0, 0.0)
 
     def reset(self) -> None:
-        self.velocity = [0.0, 0.0, 0.0]
+        self.velocity = (0.0, 0.0, 0.0)
 
     def step(self, fx: float, fy: float, tz: float) -> tuple[float, float, float]:
         """Advance one period under the total wrench (F_act + F_R); return the saturated twist."""
-        v, dt = self.velocity, self.dt
-        for i, f in ((0, fx), (1, fy), (2, tz)):
-            v_prev = v[i]
-            acc = (f - self._B[i] * v_prev) * self._inv[i]
-            a_max = self._a_max[i]
-            acc = a_max if acc > a_max else (-a_max if acc < -a_max else acc)
-            vi = v_prev + dt * acc
-            v_max = self._v_max[i]
-            vi = v_max if vi > v_max else (-v_max if vi < -v_max else vi)
-            v[i] = vi
-        return v[0], v[1], v[2]
+        # The three axes written out: this runs every 500 Hz period (a loop over them costs twice as much).
+        (bx, ix, ax, mx), (by, iy, ay, my), (bz, iz, az, mz) = self._axes
+        vx, vy, wz = self.velocity
+        dt = self.dt
+        acc = (fx - bx * vx) * ix
+        vx += dt * (ax if acc > ax else (-ax if acc < -ax else acc))
+        vx = mx if vx > mx else (-mx if vx < -mx else vx)
+        acc = (fy - by * vy) * iy
+        vy += dt * (ay if acc > ay else (-ay if acc < -ay else acc))
+        vy = my if vy > my else (-my if vy < -my else vy)
+        acc = (tz - bz * wz) * iz
+        wz += dt * (az if acc > az else (-az if acc < -az else acc))
+        wz = mz if wz > mz else (-mz if wz < -mz else wz)
+        self.velocity = twist = (vx, vy, wz)
+        return twist

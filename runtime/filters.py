@@ -67,46 +67,38 @@ def _design(cutoff_hz: float, sample_rate_hz: float, order: int) -> list[tuple[f
     return sos
 
 
-class SosFilter:
-    """One channel of a second-order-section cascade, filtered one sample at a time."""
+class WrenchFilter:
+    """Filters the three channels of a planar wrench; holds the newest output between readings.
 
-    __slots__ = ("_sections", "_state")
+    The loop calls `update(t, wrench)` every period; a reading is filtered only when its time
+    stamp is new, so a 200 Hz sensor is filtered at 200 Hz and held (zero-order) at 500 Hz.
+    Each channel runs the cascade in transposed direct form II, as `sosfilt` does; the three
+    channels share one pass over the sections (one call per reading, not three).
+    """
 
     def __init__(self, sos: list[tuple[float, ...]]):
         # sosfilt normalises by a0; butter already returns a0 = 1, normalise anyway.
         self._sections = [
             (b0 / a0, b1 / a0, b2 / a0, a1 / a0, a2 / a0) for b0, b1, b2, a0, a1, a2 in sos
         ]
-        self._state = [[0.0, 0.0] for _ in sos]
-
-    def reset(self) -> None:
-        for z in self._state:
-            z[0] = z[1] = 0.0
-
-    def __call__(self, x: float) -> float:
-        for (b0, b1, b2, a1, a2), z in zip(self._sections, self._state):
-            y = b0 * x + z[0]
-            z[0] = b1 * x - a1 * y + z[1]
-            z[1] = b2 * x - a2 * y
-            x = y
-        return x
-
-
-class WrenchFilter:
-    """Filters the three channels of a planar wrench; holds the newest output between readings.
-
-    The loop calls `update(t, wrench)` every period; a reading is filtered only when its time
-    stamp is new, so a 200 Hz sensor is filtered at 200 Hz and held (zero-order) at 500 Hz.
-    """
-
-    def __init__(self, sos: list[tuple[float, ...]]):
-        self._channels = (SosFilter(sos), SosFilter(sos), SosFilter(sos))
+        self._state = [[0.0] * 6 for _ in sos]  # per section: z0, z1 of F_x, then F_y, then T_z
         self._last_t = None
         self.value = (0.0, 0.0, 0.0)
 
     def update(self, t: float, wrench) -> tuple[float, float, float]:
         if t != self._last_t:
             self._last_t = t
-            fx, fy, fz = self._channels
-            self.value = (fx(wrench[0]), fy(wrench[1]), fz(wrench[2]))
+            x, y, r = wrench
+            for (b0, b1, b2, a1, a2), z in zip(self._sections, self._state):
+                ox = b0 * x + z[0]
+                z[0] = b1 * x - a1 * ox + z[1]
+                z[1] = b2 * x - a2 * ox
+                oy = b0 * y + z[2]
+                z[2] = b1 * y - a1 * oy + z[3]
+                z[3] = b2 * y - a2 * oy
+                orz = b0 * r + z[4]
+                z[4] = b1 * r - a1 * orz + z[5]
+                z[5] = b2 * r - a2 * orz
+                x, y, r = ox, oy, orz
+            self.value = (x, y, r)
         return self.value

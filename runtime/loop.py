@@ -15,7 +15,7 @@ import gc
 import math
 from dataclasses import dataclass
 
-from plant.protocol import Twist
+from plant.protocol import Twist, new
 
 from .admittance import Admittance
 from .filters import WrenchFilter
@@ -205,7 +205,7 @@ class ControlLoop:
             if tripped:  # the abort ramp
                 scale = safety.scale(t)
                 vx, vy, wz = vx * scale, vy * scale, wz * scale
-            command(Twist(vx, vy, wz))
+            command(new(Twist, (vx, vy, wz)))
             advance(dt)
 
             stop = end is not None or (tripped and safety.at_rest(t))

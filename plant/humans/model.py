@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 
-from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH
+from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH, new
 from .minjerk import MinJerk
 from .params import HumanParams, check_commitment
 from .perception import Noise, Perception
@@ -152,7 +152,7 @@ class HumanPartner:
             fx += ripple * vx
             fy += ripple * vy
         tz = -p.wrist_stiffness * handle.yaw - p.wrist_damping * wz
-        return Wrench(fx, fy, tz)
+        return new(Wrench, (fx, fy, tz))
 
     # ---- decisions, at perception_rate ----
     def _look(self, t: float, cx: float, cy: float, vx: float, vy: float, felt_x: float, felt_y: float) -> None:

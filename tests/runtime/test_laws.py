@@ -8,7 +8,7 @@ from scipy import signal
 
 from runtime.action_force import ActionForce
 from runtime.admittance import Admittance, AdmittanceGains
-from runtime.filters import SosFilter, WrenchFilter, design_lowpass
+from runtime.filters import WrenchFilter, design_lowpass
 from runtime.force_levels import ForceLevels
 
 BIG = (1e9, 1e9, 1e9)
@@ -128,10 +128,10 @@ def test_force_levels_reject_bad_odds(odds, message):
 def test_sample_by_sample_filter_equals_scipy_sosfilt(order):
     sos = design_lowpass(5.0, 200.0, order)
     rng = np.random.default_rng(1)
-    x = np.cumsum(rng.normal(0, 1, 2000)) + rng.normal(0, 3, 2000)
-    expected = signal.sosfilt(np.array(sos), x)
-    f = SosFilter(sos)
-    got = np.array([f(float(v)) for v in x])
+    x = np.cumsum(rng.normal(0, 1, (2000, 3)), axis=0) + rng.normal(0, 3, (2000, 3))  # F_x, F_y, T_z
+    expected = signal.sosfilt(np.array(sos), x, axis=0)
+    f = WrenchFilter(sos)
+    got = np.array([f.update(0.005 * (i + 1), tuple(row)) for i, row in enumerate(x.tolist())])
     assert np.max(np.abs(got - expected)) <= 1e-12
 
 
@@ -149,9 +149,9 @@ def test_filter_rejects_a_cutoff_above_nyquist():
 
 def test_wrench_filter_filters_new_readings_only_and_holds_between():
     sos = design_lowpass(5.0, 200.0, 2)
-    wf, ref = WrenchFilter(sos), SosFilter(sos)
+    wf = WrenchFilter(sos)
     readings = [(0.0025 * (i + 1), float(i % 7)) for i in range(40)]
-    expected = [ref(v) for _, v in readings]
+    expected = signal.sosfilt(np.array(sos), [v for _, v in readings]).tolist()
     seen = []
     for k in range(100):  # 500 Hz loop over a 200 Hz stream: each reading seen 2 or 3 times
         t = 0.002 * k
