@@ -9,7 +9,6 @@ never looks complete.
 
 from __future__ import annotations
 
-import functools
 import json
 import os
 from dataclasses import dataclass
@@ -35,9 +34,16 @@ class StudyError(Exception):
     """A study that cannot start or continue as asked (printed as one line, exit 2)."""
 
 
-@functools.lru_cache(maxsize=4)
+_STUDIES: dict[tuple[str, str], StudyConfig] = {}  # parsed study configs of this process, by (text, path)
+
+
 def _study(text: str, path: str) -> StudyConfig:
-    return parse_study_config(text, Path(path))
+    key = (text, path)
+    if key not in _STUDIES:
+        if len(_STUDIES) >= 4:
+            _STUDIES.clear()
+        _STUDIES[key] = parse_study_config(text, Path(path))
+    return _STUDIES[key]
 
 
 def intent_accuracy(result) -> tuple[int, int]:
@@ -147,7 +153,9 @@ class StudyRun:
 
     def execute(self, pending: list[Task]) -> None:
         run = executor(self.executor_kind, self.workers, self.scheduler)
-        jobs = [(self.config.text, str(self.config.path), task.to_dict()) for task in pending]
+        key = (self.config.text, str(self.config.path))
+        _STUDIES[key] = self.config  # forked workers inherit it and skip parsing the study again
+        jobs = [(*key, task.to_dict()) for task in pending]
         bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
         bar.done = len(self.config.tasks()) - len(pending)
         with (self.out / RESULTS).open("a") as results:

@@ -5,17 +5,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # not pyplot: files only, no GUI state, a lighter import
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .report import PAPER, ROLES  # noqa: E402
+from .report import PAPER, ROLES
 
 
 def outcomes_plot(summary: dict, path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
     kinds = ("success", "abort", "failure")
     colors = {"success": "tab:green", "abort": "tab:orange", "failure": "tab:red"}
     for i, role in enumerate(ROLES):
@@ -36,12 +34,12 @@ def outcomes_plot(summary: dict, path: Path) -> Path:
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
 def dwell_plot(rows: list[dict], path: Path) -> Path:
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
+    fig = Figure(figsize=(9, 3.6))
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, role in zip(axes, ("hard", "soft")):
         mine = [r for r in rows if r["robot_role"] == role and not r.get("error")]
         bins = np.linspace(0, max([4.0] + [r["agreement_s"] for r in mine] + [r["disagreement_s"] for r in mine]), 25)
@@ -56,7 +54,6 @@ def dwell_plot(rows: list[dict], path: Path) -> Path:
     axes[0].set_ylabel("trials")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -80,8 +77,8 @@ def example_plot(result, row: dict, path: Path) -> Path:
     t = rec.column("t") - (result.end.grasp_t or 0.0)
     human = projected_power(rec, layout, (rec.column("FH_x"), rec.column("FH_y")))
     robot = projected_power(rec, layout, (-rec.column("FR_x"), -rec.column("FR_y")))
-    fig, axes = plt.subplots(5, 1, figsize=(8, 10), sharex=True,
-                             gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.9]})
+    fig = Figure(figsize=(8, 10))
+    axes = fig.subplots(5, 1, sharex=True, gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.9]})
     fig.suptitle(f"{row['robot_role']} robot (g_R = {row['robot_goal']}) vs {row['human']} human "
                  f"(g_H = {row['human_goal']}): tray on {row.get('tray_goal')}", fontsize=10)
     for i in range(len(layout.positions)):
@@ -110,5 +107,4 @@ def example_plot(result, row: dict, path: Path) -> Path:
         ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

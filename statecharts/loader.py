@@ -14,7 +14,7 @@ from pathlib import Path
 from .expressions import parse_action, parse_expr, type_of_value
 from .language import CHART_KEYS, STATE_KEYS, TRANSITION_KEYS, RESERVED, did_you_mean, valid_name
 from .model import Include, Param, Spec, SpecError, State, Transition
-from .source import LocDict, LocList, SourceError, Where, load_yaml, parse_yaml
+from .source import LocDict, LocList, SourceError, Where, parse_yaml, read_source
 
 _COMMENT = re.compile(r"\s#\s?(.*)$")
 
@@ -64,6 +64,21 @@ def check_keys(node: LocDict, allowed: dict, kind: str) -> None:
                             hint=hint or f"allowed keys: {', '.join(allowed)}")
 
 
+_PARSED: dict[tuple[str, str], object] = {}
+
+
+def _parsed(text: str, name: str):
+    """The YAML tree of a chart file, parsed once per process for the same content (the loader only
+    reads trees; a study loads the same few files for every trial, and parsing is most of a load)."""
+    key = (name, text)
+    tree = _PARSED.get(key)
+    if tree is None:
+        if len(_PARSED) >= 64:
+            _PARSED.clear()
+        tree = _PARSED[key] = parse_yaml(text, name)
+    return tree
+
+
 class _Loader:
     def __init__(self):
         self.texts: dict[str, list[str]] = {}
@@ -91,11 +106,9 @@ class _Loader:
             cycle = " -> ".join(Path(p).name for p in (*stack[stack.index(resolved):], resolved))
             raise SpecError(f"cycle of uses/include: {cycle}", where, hint="a chart may not use or include itself")
         if path not in self.data:
-            self.data[path] = load_yaml(path)
-            try:
-                self.texts[str(path)] = path.read_text(encoding="utf-8").splitlines()
-            except OSError:  # pragma: no cover - just read it
-                self.texts[str(path)] = []
+            text = read_source(path)
+            self.data[path] = _parsed(text, str(path))
+            self.texts[str(path)] = text.splitlines()
         return self.build(self.data[path], str(path), path.parent, (*stack, resolved))
 
     # ------------------------------------------------------------ charts

@@ -2,8 +2,12 @@
 
 Called by the loop at 250 Hz as `recognizer(human_force, pose, twist, stretch) -> goal | None`.
 It never raises on a sample: non-finite input gives idle (None) and sets `safety_flag`.
-Everything is plain Python floats: for 13 features and 3 goals this is faster than numpy
-(measured by `proactive bench`, see runtime/intent/README.md).
+
+The scores are computed by a function generated from the model when the recogniser is built:
+straight-line float arithmetic with the goal positions, weights and intercepts as constants.
+It is `features()` followed by `W x + b`, term by term in the same order (bit-identical, tested),
+at less than half the cost of looping over goals and rows; numpy is slower still for 13
+features and 3 goals (both measured by `proactive bench`, see runtime/intent/README.md).
 """
 
 from __future__ import annotations
@@ -12,7 +16,7 @@ import math
 from math import isfinite, sqrt
 from operator import mul
 
-from .features import n_features
+from .features import features
 from .model import IntentModel, IntentModelError
 
 GOAL_TOLERANCE = 1e-3  # m: goal positions of the model and the layout must agree this well
@@ -41,40 +45,31 @@ class LdaRecognizer:
         self.idle_force = float(idle_force)
         self._idle2 = self.idle_force * self.idle_force
         self._rows = tuple(zip(model.coef, model.intercept))
-        self._n = len(goals)
-        self._n_features = n_features(len(goals))
+        self.scores_source = scores_source(goals, self._rows)
+        namespace = {"sqrt": sqrt}
+        exec(compile(self.scores_source, f"<scores of {model.n_goals}-goal intent model>", "exec"), namespace)
+        self._scores = namespace["scores"]
         self.reset()
 
     def reset(self) -> None:
-        self.last_features: list[float] | None = None
+        self._last_input: tuple | None = None
         self.last_scores: list[float] | None = None
         self.safety_flag = False  # set by any non-finite sample since reset(); stays set
         self.nonfinite_samples = 0
 
+    @property
+    def last_features(self) -> list[float] | None:
+        """The feature vector of the last sample (computed on demand: the decision does not build it)."""
+        return None if self._last_input is None else features(*self._last_input, self.goals)
+
     def __call__(self, human_force, pose, twist, stretch) -> int | None:
-        # features.features(), inlined (a test checks they agree): one list, no helper calls.
-        fx, fy = human_force[0], human_force[1]
-        x, y = pose[0], pose[1]
-        vx, vy = twist[0], twist[1]
-        n = self._n
-        feats = [0.0] * self._n_features
-        i = 0
-        for gx, gy in self.goals:
-            dx, dy = gx - x, gy - y
-            norm = sqrt(dx * dx + dy * dy)
-            if not norm < 1e-9:  # NaN goes this way too, and stays NaN
-                f = (fx * dx + fy * dy) / norm
-                v = (vx * dx + vy * dy) / norm
-                feats[i], feats[n + i], feats[2 * n + i] = f, v, f * v
-            i += 1
-        k = 3 * n
-        feats[k], feats[k + 1], feats[k + 2], feats[k + 3] = stretch[0], stretch[1], stretch[2], twist[2]
-        scores = [b + sum(map(mul, w, feats)) for w, b in self._rows]
-        self.last_features, self.last_scores = feats, scores
+        self._last_input = (human_force, pose, twist, stretch)
+        self.last_scores = scores = self._scores(human_force, pose, twist, stretch)
         if not isfinite(sum(scores)):
             self.safety_flag = True
             self.nonfinite_samples += 1
             return None
+        fx, fy = human_force[0], human_force[1]
         if fx * fx + fy * fy < self._idle2:
             return None
         return scores.index(max(scores))
@@ -93,3 +88,36 @@ class LdaRecognizer:
         e = [math.exp(s - top) for s in scores]
         total = sum(e)
         return [v / total for v in e]
+
+
+def scores_source(goals, rows) -> str:
+    """Python source of `scores(human_force, pose, twist, stretch) -> [score per goal]`.
+
+    Goal i's features, as `features()` computes them: d = goal - tray centre, |d| = sqrt(d.d),
+    f_i = (F.d) / |d|, v_i = (v.d) / |d|, p_i = f_i v_i, all three 0 within 1e-9 m of the goal
+    (NaN input falls through and stays NaN). Each score is b_j + (w_j0 x_0 + w_j1 x_1 + ...), added
+    left to right as `sum` does. Only floats are formatted into it (repr round-trips exactly).
+    """
+    n = len(goals)
+    lines = [
+        "def scores(human_force, pose, twist, stretch):",
+        "    fx, fy = human_force[0], human_force[1]",
+        "    x, y = pose[0], pose[1]",
+        "    vx, vy = twist[0], twist[1]",
+    ]
+    for i, (gx, gy) in enumerate(goals):
+        lines += [
+            f"    dx, dy = {float(gx)!r} - x, {float(gy)!r} - y",
+            "    norm = sqrt(dx * dx + dy * dy)",
+            "    if norm < 1e-9:",
+            f"        f{i} = v{i} = p{i} = 0.0",
+            "    else:",
+            f"        f{i} = (fx * dx + fy * dy) / norm",
+            f"        v{i} = (vx * dx + vy * dy) / norm",
+            f"        p{i} = f{i} * v{i}",
+        ]
+    x = [f"f{i}" for i in range(n)] + [f"v{i}" for i in range(n)] + [f"p{i}" for i in range(n)]
+    x += ["stretch[0]", "stretch[1]", "stretch[2]", "twist[2]"]
+    terms = [" + ".join(f"{float(w)!r} * {name}" for w, name in zip(row, x)) for row, _ in rows]
+    lines.append("    return [" + ", ".join(f"{float(b)!r} + ({t})" for (_, b), t in zip(rows, terms)) + "]")
+    return "\n".join(lines) + "\n"

@@ -62,7 +62,10 @@ def test_dataset_feature_matrix_is_the_runtime_definition(small_dataset):
         assert list(x_row) == features(h, p, v, s, goals)
 
 
-def test_the_recognizers_inlined_features_are_the_definition(small_dataset, small_model):
+def test_the_recognizers_generated_scores_are_the_definition(small_dataset, small_model):
+    """The generated straight-line scores equal W features() + b bit for bit, on a goal too."""
+    from operator import mul
+
     from runtime.intent import LdaRecognizer
 
     goals = [tuple(g) for g in small_dataset.goal_positions]
@@ -71,4 +74,6 @@ def test_the_recognizers_inlined_features_are_the_definition(small_dataset, smal
     samples = list(small_dataset.inputs(rows)) + [((3.0, 1.0, 0.0), (*goals[1], 0.0), (0.1, 0.0, 0.0), (0.0, 0.0, 0.0))]
     for h, p, v, s in samples:
         rec(h, p, v, s)
-        assert rec.last_features == features(h, p, v, s, goals)
+        x = features(h, p, v, s, goals)
+        assert rec.last_scores == [b + sum(map(mul, w, x)) for w, b in zip(small_model.coef, small_model.intercept)]
+        assert rec.last_features == x
