@@ -72,15 +72,36 @@ def _run(args) -> int:
 
 def _add_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
-    p.add_argument("--repeat", type=int, default=5, help="repetitions per figure (medians are reported)")
+    p.add_argument("--repeat", type=int, default=None,
+                   help="repetitions per figure (medians are reported; default 5, with --study 3)")
+    p.add_argument("--study", metavar="CONFIG", nargs="?", const="",
+                   help="time a whole study run as `proactive study` runs it (default: the paper's, specs/studies/paper.yaml)")
+    p.add_argument("--workers", type=int, default=2, help="with --study: worker processes (default 2)")
 
 
 def _bench(args) -> int:
     from .bench import print_figures, run_bench
 
-    if args.repeat < 1:
+    repeat = args.repeat if args.repeat is not None else (3 if args.study is not None else 5)
+    if repeat < 1:
         raise UserError("--repeat must be >= 1")
-    print_figures(run_bench(repeat=args.repeat), args.json)
+    if args.study is None:
+        print_figures(run_bench(repeat=repeat), args.json)
+        return 0
+    from pathlib import Path
+
+    from .bench_study import StudyBenchError, study_figures
+    from .paths import specs_dir
+
+    config = Path(args.study) if args.study else specs_dir() / "studies" / "paper.yaml"
+    if not config.is_file():
+        raise UserError(f"{config}: no such study config")
+    if args.workers < 1:
+        raise UserError(f"--workers must be >= 1, got {args.workers}")
+    try:
+        print_figures(study_figures(config, args.workers, repeat), args.json)
+    except StudyBenchError as exc:
+        raise UserError(str(exc)) from None
     return 0
 
 

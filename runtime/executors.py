@@ -7,6 +7,7 @@ they finish (in any order); results carry their own ids, so order never matters.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import signal
 from typing import Callable, Iterable, Iterator
 
 
@@ -19,8 +20,15 @@ def run_inline(fn: Callable, jobs: list[tuple]) -> Iterator:
         yield fn(*args)
 
 
+def _leave_ctrl_c_to_the_parent() -> None:
+    """Worker initializer. Ctrl-C signals the whole process group; the parent stops the study and
+    keeps what finished. In a worker the interrupt could land anywhere, even in a library's
+    finalizer, which prints a traceback it cannot stop."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def run_processes(fn: Callable, jobs: list[tuple], workers: int) -> Iterator:
-    with cf.ProcessPoolExecutor(max_workers=workers) as pool:
+    with cf.ProcessPoolExecutor(max_workers=workers, initializer=_leave_ctrl_c_to_the_parent) as pool:
         futures = [pool.submit(fn, *args) for args in jobs]
         try:
             for future in cf.as_completed(futures):

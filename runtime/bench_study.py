@@ -1,0 +1,62 @@
+"""`proactive bench --study CONFIG`: how long a whole study takes, run as a user runs it.
+
+Each repeat runs `proactive study CONFIG --out <temporary dir> --workers N --quiet` in a fresh
+interpreter (imports, worker start-up, trials, report and figures all count) and times its wall
+clock; the CPU of the study and all its worker processes comes from `getrusage(RUSAGE_CHILDREN)`.
+The median wall time is the figure to quote; the machine's noise shows in min and max.
+"""
+
+from __future__ import annotations
+
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .study import RESULTS, read_rows
+
+
+class StudyBenchError(Exception):
+    """The benchmarked study failed (its own message is passed on)."""
+
+
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _run_once(config: Path, workers: int) -> tuple[float, float, list[dict]]:
+    """(wall s, CPU s, result rows) of one study run in a fresh interpreter."""
+    with tempfile.TemporaryDirectory(prefix="proactive-bench-") as tmp:
+        out = Path(tmp) / "study"
+        command = [sys.executable, "-m", "runtime.cli", "study", str(config), "--out", str(out),
+                   "--workers", str(workers), "--quiet"]
+        cpu = _children_cpu()
+        start = time.perf_counter()
+        done = subprocess.run(command, capture_output=True, text=True)
+        wall = time.perf_counter() - start
+        cpu = _children_cpu() - cpu
+        if done.returncode != 0:
+            last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+            raise StudyBenchError(f"the study failed (exit {done.returncode}): {last}")
+        return wall, cpu, read_rows(out / RESULTS)
+
+
+def study_figures(config: Path, workers: int, repeat: int) -> dict:
+    runs = [_run_once(config, workers) for _ in range(repeat)]
+    walls = [wall for wall, _, _ in runs]
+    rows = runs[0][2]
+    simulated = sum(r.get("duration_s") or 0.0 for r in rows)
+    cpu = statistics.median(c for _, c, _ in runs)
+    return {
+        f"study {config.name}: trials": len(rows),
+        f"study {config.name}: simulated seconds": round(simulated, 1),
+        f"study wall s, {workers} workers (median of {repeat})": round(statistics.median(walls), 2),
+        "study wall s, min": round(min(walls), 2),
+        "study wall s, max": round(max(walls), 2),
+        "study CPU s, all processes (median)": round(cpu, 2),
+        "study CPU ms per simulated second (all work)": round(cpu / simulated * 1e3, 2) if simulated else None,
+    }
