@@ -85,3 +85,22 @@ def test_bench_prints_its_figures_as_json():
     figures = json.loads(out.stdout)
     assert figures["KCG trial, simulated real-time factor (1 core)"] > 1
     assert figures["closed loop, us per 500 Hz step (HLC included)"] > 0
+
+
+def test_bench_times_a_whole_study_as_a_user_runs_it():
+    small = Path(__file__).parents[1] / "study" / "small.yaml"
+    out = proactive("bench", "--study", small, "--repeat", "1", "--workers", "2", "--json")
+    assert out.returncode == 0, out.stderr
+    figures = json.loads(out.stdout)
+    assert figures["study small.yaml: trials"] == 6
+    assert figures["study wall s, min"] <= figures["study wall s, 2 workers (median of 1)"] <= figures["study wall s, max"]
+    assert figures["study CPU s, all processes (median)"] > 0
+
+
+def test_bench_of_a_missing_or_failing_study_is_one_line(tmp_path):
+    out = proactive("bench", "--study", tmp_path / "nope.yaml")
+    assert out.returncode == 2 and "no such study config" in out.stderr and "Traceback" not in out.stderr
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("population: nobody\ntrials_per_subject: 1\nroles: {}\n")
+    out = proactive("bench", "--study", bad, "--repeat", "1")
+    assert out.returncode == 2 and "the study failed (exit 2)" in out.stderr and "Traceback" not in out.stderr
