@@ -78,6 +78,7 @@ class Population:
             raise self._error(spec, "parameters", f"{label}.parameters: missing {', '.join(missing)}")
         for name, entry in params.items():
             self._check_entry(name, entry)
+        self._drawn: dict[int, dict[str, float]] = {}  # subject -> values (the draws are seeded: the same each time)
         # Every subject must be a valid subject: fail at load, not in trial 173.
         for i in range(self.size):
             self.params(i)
@@ -167,7 +168,9 @@ class Population:
                 f"partner.subject: must be 'typical' or an integer in [0, {self.size - 1}] of population {self.name!r}, got {subject!r}",
                 "subject",
             )
-        return {name: self.draw(name, subject) for name in DECLARED}
+        if subject not in self._drawn:  # a study asks for the same few subjects in every trial
+            self._drawn[subject] = {name: self.draw(name, subject) for name in DECLARED}
+        return dict(self._drawn[subject])
 
     def params(self, subject) -> HumanParams:
         label = f"{self.label} subject {subject}"

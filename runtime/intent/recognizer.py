@@ -46,9 +46,7 @@ class LdaRecognizer:
         self._idle2 = self.idle_force * self.idle_force
         self._rows = tuple(zip(model.coef, model.intercept))
         self.scores_source = scores_source(goals, self._rows)
-        namespace = {"sqrt": sqrt}
-        exec(compile(self.scores_source, f"<scores of {model.n_goals}-goal intent model>", "exec"), namespace)
-        self._scores = namespace["scores"]
+        self._scores = _compiled_scores(self.scores_source)
         self.reset()
 
     def reset(self) -> None:
@@ -88,6 +86,19 @@ class LdaRecognizer:
         e = [math.exp(s - top) for s in scores]
         total = sum(e)
         return [v / total for v in e]
+
+
+_SCORES: dict[str, object] = {}  # source -> function: compiled once per process, not once per trial
+
+
+def _compiled_scores(source: str):
+    if source not in _SCORES:
+        if len(_SCORES) >= 16:
+            _SCORES.clear()
+        namespace = {"sqrt": sqrt}
+        exec(compile(source, "<scores generated from an intent model>", "exec"), namespace)
+        _SCORES[source] = namespace["scores"]
+    return _SCORES[source]
 
 
 def scores_source(goals, rows) -> str:
