@@ -142,6 +142,11 @@ def _study(args) -> int:
     else:
         print((out / "report.md").read_text())
         print(f"report: {out / 'report.md'}")
+    errors = sum(1 for row in run.rows() if row.get("error"))
+    if errors:  # the study went on and the report counts them, but a script must not take this for a clean run
+        print(f"proactive study: {errors} of {len(config.tasks())} trials raised errors; "
+              f"see the rows with an `error` in {out / 'results.jsonl'}", file=sys.stderr)
+        return 1
     return 0
 
 

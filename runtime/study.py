@@ -23,7 +23,7 @@ from .executors import executor
 from .outcome import summarise
 from .progress import Progress
 from .study_config import StudyConfig, Task, parse_study_config
-from .trial import run_trial
+from .trial import build, run_trial
 
 RESULTS = "results.jsonl"
 STUDY_RECORD_EVERY = 10  # record at the HLC rate: exact dwell times, a fifth of the cost of every period
@@ -125,7 +125,8 @@ class StudyRun:
     progress: bool = True
 
     def prepare(self) -> list[Task]:
-        """Check the directory, write the manifest, return the tasks still to run."""
+        """Check the trials and the directory, write the manifest, return the tasks still to run."""
+        self.check_trials()
         self.out.mkdir(parents=True, exist_ok=True)
         manifest_path = self.out / MANIFEST
         results = self.out / RESULTS
@@ -145,6 +146,24 @@ class StudyRun:
         manifest_path.write_text(json.dumps(manifest, indent=2) + "\n")
         done = {row["id"] for row in rows}
         return [task for task in tasks if task.id not in done]
+
+    def check_trials(self) -> None:
+        """Build (not run) the first trial of every grid point and robot role: a runtime parameter
+        the charts accept but the runtime cannot use (a filter cutoff above Nyquist, say) is one
+        error at its line now, not an error row in every trial."""
+        seen = set()
+        for task in self.config.tasks():
+            if (task.grid, task.robot_role) in seen:
+                continue
+            seen.add((task.grid, task.robot_role))
+            try:
+                built = build(trial_config_from(self.config.trial_raw(task), self.config.path))
+            except SourceError:
+                raise
+            except Exception as exc:
+                raise StudyError(f"trial {task.id} ({task.robot_role} robot) cannot be built: "
+                                 f"{type(exc).__name__}: {exc}") from None
+            built[3].close()  # the plant
 
     def _rewrite(self, rows: list[dict]) -> None:
         tmp = self.out / (RESULTS + ".tmp")

@@ -18,6 +18,7 @@ import statecharts
 from statecharts.source import LocDict, LocList, Where, parse_yaml, read_source
 
 from .config import ConfigError, copy_located, resolve_behaviour, unknown_key_error
+from .partner_files import load_population
 
 STUDY_KEYS = {
     "study": "a name for the study",
@@ -252,6 +253,8 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         _fail(f"subjects = {raw['subjects']} but the roles add up to {total} trials = {subjects} x {per_subject}",
               raw.at("subjects"), "subjects")
 
+    _check_population(population, subjects, path, raw.at("population"))
+
     overrides = raw.get("overrides") or {}
     if not isinstance(overrides, dict):
         _fail("overrides must be a mapping of dotted parameter paths to values", raw.at("overrides"), "overrides")
@@ -284,6 +287,17 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
     )
     check_behaviours(config)
     return config
+
+
+def _check_population(name: str, subjects: int, path: Path, where) -> None:
+    """The population file loads and has a subject for every one the roles need (before any trial runs)."""
+    try:
+        population = load_population(name, path.parent, where)
+    except ConfigError as exc:
+        raise ConfigError(exc.message.replace("partner.population", "population"), exc.where, key="population",
+                          hint=exc.hint) from None
+    if population.size < subjects:
+        _fail(f"the roles need {subjects} subjects, population {name!r} has {population.size}", where, "population")
 
 
 def _chart_names(spec) -> set[str]:

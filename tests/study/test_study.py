@@ -143,6 +143,7 @@ def cli(*args, cwd=None):
     ("overrides: {hard.no_such_parameter: 1}\n", "no_such_parameter"),
     ("bogus: 1\n", "unknown key 'bogus'"),
     ("overrides: {hard.agree_hold: -1.0}\n", "agree_hold"),
+    ("overrides: {filter_cutoff: 150.0}\n", "bad.yaml:14:13: parameter filter_cutoff: filter cutoff must be in (0, 100.0) Hz"),
 ])
 def test_bad_study_configs_exit_2_with_one_line(tmp_path, extra, message):
     path = tmp_path / "bad.yaml"
@@ -152,6 +153,39 @@ def test_bad_study_configs_exit_2_with_one_line(tmp_path, extra, message):
     assert "Traceback" not in out.stderr
     assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out" / "report.md").exists()
+
+
+def test_a_study_with_error_rows_writes_its_report_and_exits_1(tmp_path, monkeypatch):
+    import runtime.cli as cli_module
+    import runtime.study as study_module
+
+    real = study_module.run_trial
+
+    def flaky(config, record=True, record_every=1):
+        if config.name.endswith("-00-001"):
+            raise RuntimeError("the plant exploded")
+        return real(config, record, record_every)
+
+    monkeypatch.setattr(study_module, "run_trial", flaky)
+    code = cli_module.main(["study", str(SMALL), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet"])
+    assert code == 1 and (tmp_path / "out" / "report.md").exists()
+
+
+def test_an_unknown_population_or_one_too_small_is_one_line_before_any_trial(tmp_path):
+    from runtime.paths import specs_dir
+
+    unknown = tmp_path / "unknown.yaml"
+    unknown.write_text(SMALL.read_text().replace("population: population", "population: nobody"))
+    out = cli(unknown, "--out", tmp_path / "a", "--quiet")
+    assert out.returncode == 2 and "no population file" in out.stderr and "unknown.yaml:4:" in out.stderr, out.stderr
+    assert not (tmp_path / "a").exists()
+    shipped = (specs_dir() / "humans" / "population.yaml").read_text()
+    (tmp_path / "one.yaml").write_text(shipped.replace("size: 10", "size: 1"))
+    small = tmp_path / "small.yaml"
+    small.write_text(SMALL.read_text().replace("population: population", "population: one.yaml"))
+    out = cli(small, "--out", tmp_path / "b", "--quiet")
+    assert out.returncode == 2 and "the roles need 2 subjects, population 'one.yaml' has 1" in out.stderr, out.stderr
+    assert "Traceback" not in out.stderr and not (tmp_path / "b").exists()
 
 
 def test_worker_count_below_one_and_unreachable_scheduler_exit_2(tmp_path):
