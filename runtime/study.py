@@ -157,13 +157,13 @@ class StudyRun:
                 continue
             seen.add((task.grid, task.robot_role))
             try:
-                built = build(trial_config_from(self.config.trial_raw(task), self.config.path))
+                _, _, _, plant, _ = build(trial_config_from(self.config.trial_raw(task), self.config.path))
             except SourceError:
                 raise
             except Exception as exc:
                 raise StudyError(f"trial {task.id} ({task.robot_role} robot) cannot be built: "
                                  f"{type(exc).__name__}: {exc}") from None
-            built[3].close()  # the plant
+            plant.close()
 
     def _rewrite(self, rows: list[dict]) -> None:
         tmp = self.out / (RESULTS + ".tmp")
