@@ -32,7 +32,7 @@ the human's push toward goal i is moving the tray toward goal i). The paper name
 the yaw rate completes its 13: a push toward a side goal at the handle turns the tray.
 
 `features()` is the one definition; training, evaluation and the run-time recogniser all call
-it (the recogniser inlines the same arithmetic for speed, and a test checks they agree).
+it (the recogniser generates code with the same arithmetic for speed, and a test checks they agree).
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def features(human_force, pose, twist, stretch, goals) -> list[float]:
     """The feature vector of one sample (see the module docstring for every component).
 
     f_i = F . u_i is computed as (F . d_i) / |d_i|, the same arithmetic, in the same order, as
-    the recogniser's inlined copy, so both give bit-identical features."""
+    the recogniser's generated scoring code, so both give bit-identical scores."""
     fx, fy = human_force[0], human_force[1]
     x, y = pose[0], pose[1]
     vx, vy = twist[0], twist[1]
