@@ -100,17 +100,26 @@ def test_an_existing_directory_needs_resume_and_the_same_config(finished, tmp_pa
         StudyRun(other, out, 1, resume=True).prepare()
 
 
-def test_a_trial_that_raises_is_an_error_row_and_the_study_goes_on(tmp_path, monkeypatch):
+@pytest.fixture
+def trial_raises(monkeypatch):
+    """`trial_raises("00-002")`: that trial raises RuntimeError in this process; the others run."""
     import runtime.study as study_module
 
     real = study_module.run_trial
 
-    def flaky(config, record=True, record_every=1):
-        if config.name.endswith("-00-002"):
-            raise RuntimeError("the plant exploded")
-        return real(config, record, record_every)
+    def patch(task_id: str) -> None:
+        def flaky(config, record=True, record_every=1):
+            if config.name.endswith(f"-{task_id}"):
+                raise RuntimeError("the plant exploded")
+            return real(config, record, record_every)
 
-    monkeypatch.setattr(study_module, "run_trial", flaky)
+        monkeypatch.setattr(study_module, "run_trial", flaky)
+
+    return patch
+
+
+def test_a_trial_that_raises_is_an_error_row_and_the_study_goes_on(tmp_path, trial_raises):
+    trial_raises("00-002")
     run(tmp_path)  # in-process (one worker), so the patch applies
     rows = read_rows(tmp_path / RESULTS)
     assert len(rows) == 6
@@ -155,18 +164,10 @@ def test_bad_study_configs_exit_2_with_one_line(tmp_path, extra, message):
     assert not (tmp_path / "out" / "report.md").exists()
 
 
-def test_a_study_with_error_rows_writes_its_report_and_exits_1(tmp_path, monkeypatch):
+def test_a_study_with_error_rows_writes_its_report_and_exits_1(tmp_path, trial_raises):
     import runtime.cli as cli_module
-    import runtime.study as study_module
 
-    real = study_module.run_trial
-
-    def flaky(config, record=True, record_every=1):
-        if config.name.endswith("-00-001"):
-            raise RuntimeError("the plant exploded")
-        return real(config, record, record_every)
-
-    monkeypatch.setattr(study_module, "run_trial", flaky)
+    trial_raises("00-001")
     code = cli_module.main(["study", str(SMALL), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet"])
     assert code == 1 and (tmp_path / "out" / "report.md").exists()
 
