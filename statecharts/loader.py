@@ -8,6 +8,7 @@ errors. Overrides are dotted paths with an optional leading chart name (see `app
 from __future__ import annotations
 
 import copy
+import functools
 import re
 from pathlib import Path
 
@@ -64,19 +65,11 @@ def check_keys(node: LocDict, allowed: dict, kind: str) -> None:
                             hint=hint or f"allowed keys: {', '.join(allowed)}")
 
 
-_PARSED: dict[tuple[str, str], object] = {}
-
-
+@functools.lru_cache(maxsize=64)
 def _parsed(text: str, name: str):
     """The YAML tree of a chart file, parsed once per process for the same content (the loader only
     reads trees; a study loads the same few files for every trial, and parsing is most of a load)."""
-    key = (name, text)
-    tree = _PARSED.get(key)
-    if tree is None:
-        if len(_PARSED) >= 64:
-            _PARSED.clear()
-        tree = _PARSED[key] = parse_yaml(text, name)
-    return tree
+    return parse_yaml(text, name)
 
 
 class _Loader:

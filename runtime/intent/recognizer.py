@@ -12,6 +12,7 @@ features and 3 goals (both measured by `proactive bench`, see runtime/intent/REA
 
 from __future__ import annotations
 
+import functools
 import math
 from math import isfinite, sqrt
 from operator import mul
@@ -88,17 +89,12 @@ class LdaRecognizer:
         return [v / total for v in e]
 
 
-_SCORES: dict[str, object] = {}  # source -> function: compiled once per process, not once per trial
-
-
+@functools.lru_cache(maxsize=16)
 def _compiled_scores(source: str):
-    if source not in _SCORES:
-        if len(_SCORES) >= 16:
-            _SCORES.clear()
-        namespace = {"sqrt": sqrt}
-        exec(compile(source, "<scores generated from an intent model>", "exec"), namespace)
-        _SCORES[source] = namespace["scores"]
-    return _SCORES[source]
+    """The function `source` defines, compiled once per process, not once per trial."""
+    namespace = {"sqrt": sqrt}
+    exec(compile(source, "<scores generated from an intent model>", "exec"), namespace)
+    return namespace["scores"]
 
 
 def scores_source(goals, rows) -> str:
