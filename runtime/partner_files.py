@@ -27,20 +27,21 @@ def population_path(name: str, relative_to: Path) -> Path:
 _POPULATIONS: dict = {}
 
 
-def load_population(name: str, relative_to: Path, where) -> Population:
+def load_population(name: str, relative_to: Path, where, key: str = "partner.population") -> Population:
+    """The checked population; errors name `key`, the config key that gave `name`."""
     path = population_path(name, relative_to)
     if not path.is_file():
         known = sorted(p.stem for p in (specs_dir() / "humans").glob("*.yaml"))
-        raise ConfigError(f"partner.population: no population file {str(path)!r} (shipped: {', '.join(known)})", where, key="partner.population")
+        raise ConfigError(f"{key}: no population file {str(path)!r} (shipped: {', '.join(known)})", where, key=key)
     stat = path.stat()
-    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
-    if key in _POPULATIONS:  # a study loads the same file for every trial
-        return _POPULATIONS[key]
+    version = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    if version in _POPULATIONS:  # a study loads the same file for every trial
+        return _POPULATIONS[version]
     try:
-        population = _POPULATIONS[key] = Population(load_yaml(path), label=f"population {path.stem}")
+        population = _POPULATIONS[version] = Population(load_yaml(path), label=f"population {path.stem}")
         return population
     except HumanConfigError as exc:
-        raise ConfigError(exc.message, exc.where or where, key="partner.population") from None
+        raise ConfigError(exc.message, exc.where or where, key=key) from None
     except SourceError:
         raise
 

@@ -291,11 +291,7 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
 
 def _check_population(name: str, subjects: int, path: Path, where) -> None:
     """The population file loads and has a subject for every one the roles need (before any trial runs)."""
-    try:
-        population = load_population(name, path.parent, where)
-    except ConfigError as exc:
-        raise ConfigError(exc.message.replace("partner.population", "population"), exc.where, key="population",
-                          hint=exc.hint) from None
+    population = load_population(name, path.parent, where, key="population")
     if population.size < subjects:
         _fail(f"the roles need {subjects} subjects, population {name!r} has {population.size}", where, "population")
 
