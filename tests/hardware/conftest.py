@@ -22,6 +22,12 @@ EMULATOR_CONFIG = ROOT / "specs" / "hardware" / "ur10e_emulator.yaml"
 HOST = os.environ.get("PROACTIVE_UR_TEST_HOST", "127.0.0.42")
 UNREACHABLE = "127.0.0.50" if HOST != "127.0.0.50" else "127.0.0.49"  # a loopback address nothing serves
 TEST_DEADLINE = 25.0  # s, per test
+# A virtual machine on a CPU quota is frozen whole, now and then, for up to its host's 100 ms
+# accounting period (measured here: a 1 ms sleep loop in an idle process sees 100 ms gaps on
+# 100 ms boundaries while the suite runs). Emulator and client freeze together, but a real robot
+# never does, so its silence checks fire. Tests of something else get checks that outlast a
+# freeze; the tests of those checks pass the tight values they time.
+FREEZE_TOLERANT = {"watchdog.min_frequency": 4.0, "checks.stale_cycles": 150, "sensor_stream.stale_after": 0.3}
 
 
 def free_udp_port() -> int:
@@ -83,11 +89,12 @@ def emu(emulator):
 
 @pytest.fixture
 def ur_config(emu):
-    """`ur_config({"limits.speed": 0.2, ...})`: the emulator's hardware config, pointed at it."""
+    """`ur_config({"limits.speed": 0.2, ...})`: the emulator's hardware config, pointed at it, with
+    silence checks that outlast a frozen machine unless the overrides say otherwise."""
     from proactive_hri.plant.ur.config import load_hardware_config
 
     def make(overrides: dict | None = None):
-        values = {"robot.host": HOST, "sensor_stream.port": emu.sensor_port}
+        values = {"robot.host": HOST, "sensor_stream.port": emu.sensor_port, **FREEZE_TOLERANT}
         values.update(overrides or {})
         return load_hardware_config(EMULATOR_CONFIG, values)
 

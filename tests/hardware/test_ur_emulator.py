@@ -119,7 +119,7 @@ def test_protective_stop_stops_within_one_cycle(emu, ur_config):
 def test_stale_sensor_stops_within_one_cycle(emu, ur_config):
     from proactive_hri.plant.ur import UrPlant
 
-    with UrPlant(ur_config()) as plant:
+    with UrPlant(ur_config({"sensor_stream.stale_after": 0.1})) as plant:  # the emulator config's own
         plant.reset(Pose())
         _, fault = _loop(plant, Twist(0.05, 0.0, 0.0), 100)
         assert fault is None

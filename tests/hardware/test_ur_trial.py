@@ -8,13 +8,9 @@ import threading
 
 import pytest
 
+from .conftest import FREEZE_TOLERANT
+
 pytestmark = pytest.mark.hardware
-
-
-# Faults that only say the client or the emulator went silent for a moment: on a shared 2-core machine
-# either process can be descheduled for > 100 ms, which a controller on its own hardware never is. One
-# such fault gets one more trial; any other fault, or a second one, fails the test.
-SILENCE = ("script_stopped", "stale_timestamp", "stale_sensor", "command")
 
 
 def test_kcg_trial_on_the_emulated_ur10e(emu, monkeypatch):
@@ -34,26 +30,23 @@ def test_kcg_trial_on_the_emulated_ur10e(emu, monkeypatch):
     monkeypatch.setattr(UrPlant, "reset", reset)
 
     config = load_trial_config(emu.config_path.parents[1] / "trials" / "ur10e_kcg.yaml")
-    # A whole trial through the runtime is the point here, not the watchdog's 20 ms (test_ur_emulator
-    # and test_ur_faults time that).
+    # A whole trial through the runtime is the point here, not the silence checks' 20 ms
+    # (test_ur_emulator and test_ur_faults time those).
     config.plant = {"kind": "ur", "hardware": str(emu.config_path), "host": emu.host,
-                    "overrides": {"sensor_stream.port": emu.sensor_port, "watchdog.min_frequency": 10.0}}
+                    "overrides": {"sensor_stream.port": emu.sensor_port, **FREEZE_TOLERANT}}
+    config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]  # the runtime's own age check
     config.duration = 10.0
 
     def person():
         reset_done.wait(20)
         emu.control.request("set_sensor", sensor=1, wrench=[6.0, 0, 0, 0, 0, 0])  # pushes toward g2
 
-    for attempt in (1, 2):
-        emu.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)  # no hand on the tray before the reset
-        reset_done.clear()
-        threading.Thread(target=person, daemon=True).start()
-        try:
-            result = run_trial(config)
-            break
-        except UrFault as fault:  # say what the emulated controller saw
-            if attempt == 2 or fault.kind not in SILENCE:
-                pytest.fail(f"{fault}; emulator log: {emu.control.state()['log'][-8:]}")
+    emu.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)  # no hand on the tray before the reset
+    threading.Thread(target=person, daemon=True).start()
+    try:
+        result = run_trial(config)
+    except UrFault as fault:  # say what the emulated controller saw
+        pytest.fail(f"{fault}; emulator log: {emu.control.state()['log'][-8:]}")
     summary = result.summary()
     assert summary["outcome"] == "nominal" and summary["goal_reached"] == "g2", summary
     state = emu.control.state()
