@@ -1,17 +1,27 @@
-"""The virtual hand target: a minimum-jerk path between two points (Flash & Hogan, 1985).
+"""The virtual hand target: a minimum-jerk path to a point (Flash & Hogan 1985, "The coordination
+of arm movements: an experimentally confirmed mathematical model", J Neurosci 5(7)).
 
-Position `p(t) = p0 + (p1 - p0) s(tau)`, `s = 10 tau^3 - 15 tau^4 + 6 tau^5`, `tau = (t - t0) / T`
-clamped to [0, 1]: zero velocity and acceleration at both ends, bell-shaped speed peaking at
-1.875 |p1 - p0| / T half-way. Plain scalar math: it is evaluated every 500 Hz step.
+The quintic that minimises the integrated squared jerk between a start with position p0 and
+velocity v0 (zero acceleration) and a rest at p1, over `T`, with `tau = (t - t0) / T` clamped to
+[0, 1] and D = p1 - p0:
+
+    p(tau) = p0 + D s(tau) + v0 T r(tau),   s = 10 tau^3 - 15 tau^4 + 6 tau^5,
+                                            r = tau - 6 tau^3 + 8 tau^4 - 3 tau^5
+
+From rest (v0 = 0) this is the classic point-to-point profile: zero velocity and acceleration at
+both ends, a bell-shaped speed peaking at 1.875 |D| / T half-way. A plan made while moving
+(re-planning, v0 != 0) starts at the current velocity and still ends at rest on p1, so a hand
+tracking it brakes into the goal. Plain scalar math: it is evaluated every 500 Hz step.
 """
 
 from __future__ import annotations
 
 
 class MinJerk:
-    __slots__ = ("t0", "duration", "x0", "y0", "dx", "dy", "ux", "uy")
+    __slots__ = ("t0", "duration", "x0", "y0", "dx", "dy", "wx", "wy")
 
-    def __init__(self, t0: float, duration: float, start: tuple[float, float], end: tuple[float, float]):
+    def __init__(self, t0: float, duration: float, start: tuple[float, float], end: tuple[float, float],
+                 velocity: tuple[float, float] = (0.0, 0.0)):
         if not duration > 0:
             raise ValueError(f"minimum-jerk duration must be > 0 s, got {duration}")
         self.t0 = t0
@@ -19,8 +29,8 @@ class MinJerk:
         self.x0, self.y0 = start
         self.dx = end[0] - start[0]
         self.dy = end[1] - start[1]
-        length = (self.dx * self.dx + self.dy * self.dy) ** 0.5
-        self.ux, self.uy = (self.dx / length, self.dy / length) if length > 1e-12 else (0.0, 0.0)  # unit direction
+        self.wx = velocity[0] * duration  # v0 T: the start velocity's share of the path, m
+        self.wy = velocity[1] * duration
 
     @property
     def end(self) -> tuple[float, float]:
@@ -30,10 +40,14 @@ class MinJerk:
         """(x, y, vx, vy) of the target at time t."""
         tau = (t - self.t0) / self.duration
         if tau <= 0.0:
-            return self.x0, self.y0, 0.0, 0.0
+            return self.x0, self.y0, self.wx / self.duration, self.wy / self.duration
         if tau >= 1.0:
             return self.x0 + self.dx, self.y0 + self.dy, 0.0, 0.0
         t2 = tau * tau
         s = t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
-        ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau)) / self.duration
-        return self.x0 + self.dx * s, self.y0 + self.dy * s, self.dx * ds, self.dy * ds
+        ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
+        r = tau + t2 * tau * (-6.0 + tau * (8.0 - 3.0 * tau))
+        dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
+        T = self.duration
+        return (self.x0 + self.dx * s + self.wx * r, self.y0 + self.dy * s + self.wy * r,
+                (self.dx * ds + self.wx * dr) / T, (self.dy * ds + self.wy * dr) / T)

@@ -42,7 +42,6 @@ from .minjerk import MinJerk
 from .params import HumanParams, check_commitment
 from .perception import Noise, Perception
 
-MIN_PATH_FRACTION = 0.3  # a short move still takes at least this fraction of move_duration
 _TWO_PI = 2.0 * math.pi
 
 
@@ -97,11 +96,18 @@ class HumanPartner:
         self.escalating = False
         self.push = 0.0  # N, the escalated push toward one's goal on top of the spring-damper
         self.last_resisted = 0.0
+        self.last_conflict = -1.0  # s, the last reading of the partner heading elsewhere
+        self.planned_t = 0.0  # s, when the current plan was made
+        self.replans = 0  # plans re-timed from where the tray was
+        self.release_rate = 0.0  # N/s, letting go of the escalated push
         self.given_up = False
         self.next_look = 0.0
         self.look_dt = 1.0 / p.perception_rate
         self.arm_force = 0.0  # |hand force| before grasp and gait terms, N (what patience reads)
-        self.saturated = False
+        self.saturated = False  # the hand is at its comfortable limit, either way
+        self.lagging = False  # ... pulling forward: behind its plan
+        self.behind = 0.0  # m, the tray's lag behind the plan toward its goal (< 0: ahead)
+        self.aside = 0.0  # m, the tray's distance from the plan across the line to the goal
         self.grasp_t = p.grasp_reaction
         self.onset_t = p.grasp_reaction + p.onset_delay
 
@@ -131,28 +137,38 @@ class HumanPartner:
             fy = -p.follow_damping * vy
         else:
             tx, ty, tvx, tvy = path.at(t)
+            # An impedance about the planned path, both ways: carried ahead of plan, the hand
+            # brakes (people's own and jointly carried point-to-point moves end at rest).
             fx = p.stiffness * (tx - cx) + p.damping * (tvx - vx)
             fy = p.stiffness * (ty - cy) + p.damping * (tvy - vy)
-            # Heading for a goal, nobody brakes when carried toward it faster than planned:
-            # the hand never pulls back along its path, it only pushes and steers.
-            along = fx * path.ux + fy * path.uy
-            if along < 0.0:
-                fx -= along * path.ux
-                fy -= along * path.uy
         magnitude = math.hypot(fx, fy)
+        self.lagging = False
         self.saturated = magnitude > self.limit
         if self.saturated:
+            if path is not None:  # at its limit pulling forward (behind plan), not braking
+                ex, ey = path.end
+                self.lagging = fx * (ex - cx) + fy * (ey - cy) > 0.0
             k = self.limit / magnitude
             fx *= k
             fy *= k
             magnitude = self.limit
-        if self.push > 0.0:  # resisted: push harder toward one's goal, never past the ceiling
+        if path is not None:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
+            gx, gy = path.end
+            dx, dy = gx - cx, gy - cy
+            d = math.hypot(dx, dy)
+            ex, ey = tx - cx, ty - cy
+            self.behind = (ex * dx + ey * dy) / d if d > 1e-9 else 0.0
+            self.aside = abs(ex * dy - ey * dx) / d if d > 1e-9 else 0.0
+        if self.push > 0.0 and path is not None:  # resisted: push harder toward one's goal, never past the ceiling
             gx, gy = self.goals[self.lead_goal]
             dx, dy = gx - cx, gy - cy
             d = math.hypot(dx, dy)
-            if d > 1e-9:
-                fx += self.push * dx / d
-                fy += self.push * dy / d
+            # ... to win the tray back onto its plan, not to outrun it: no more than the hand's
+            # stiffness asks for the tray's lag behind the plan and off its line to the goal.
+            push = min(self.push, p.stiffness * math.hypot(max(self.behind, 0.0), self.aside))
+            if push > 0.0:
+                fx += push * dx / d
+                fy += push * dy / d
                 magnitude = math.hypot(fx, fy)
                 if magnitude > self.limit_max:
                     k = self.limit_max / magnitude
@@ -180,7 +196,7 @@ class HumanPartner:
             if t >= self.pending[0]:
                 _, action, goal = self.pending
                 self.pending = None
-                self._do(t, action, goal, cx, cy)
+                self._do(t, action, goal, cx, cy, vx, vy)
             return
         mode = self.mode
         if mode == "hold":
@@ -188,9 +204,9 @@ class HumanPartner:
                 if self.commitment == "none":
                     self._enter_follow(t, "no goal: waits for the partner's lead")
                 else:
-                    self._start_lead(t, cx, cy)
+                    self._start_lead(t, cx, cy, vx, vy)
         elif mode == "lead":
-            self._while_leading(t, dt, reading)
+            self._while_leading(t, dt, reading, cx, cy, vx, vy)
         elif mode == "follow":
             perceived = self.perception.perceived()
             if perceived is not None:
@@ -205,13 +221,26 @@ class HumanPartner:
             perceived = self.perception.perceived()
             if perceived is not None and perceived != self.adopted:
                 self._decide(t, "help", perceived, f"re-reads the partner: g{perceived + 1}, not g{self.adopted + 1}")
+            else:
+                self._retime(t, reading, self.adopted, cx, cy, vx, vy)
 
-    def _while_leading(self, t: float, dt: float, reading: int | None) -> None:
-        """Hard and soft both push harder while resisted (the partner reads as heading elsewhere,
-        or the hand lags its target at its comfortable limit) and ease off once not resisted for a
-        reaction time; soft also runs out of patience, hard never does."""
+    def _while_leading(self, t: float, dt: float, reading: int | None, cx: float, cy: float, vx: float, vy: float) -> None:
+        """Hard and soft both push harder while resisted: the partner reads as heading elsewhere
+        (a goal conflict), or the hand lags its plan at its comfortable limit within a reaction
+        time of such a reading. A hand at its limit, behind or ahead of its plan, with no one
+        pulling elsewhere for a reaction time re-times the move instead: a fresh plan from where
+        the tray is, at its pace (the gap is the conflict's legacy or the partner's other pace,
+        and people re-plan a move that is not going as planned rather than fight over timing). Not resisted for a
+        reaction time, the escalated push is let go over `release_time`. Soft also runs out of
+        patience, hard never does."""
         p = self.params
-        resisted = (reading is not None and reading != self.lead_goal) or self.saturated
+        conflict = reading is not None and reading != self.lead_goal
+        if conflict:
+            self.last_conflict = t
+        recent = t - self.last_conflict < p.reaction_time
+        if not recent:
+            self._retime(t, reading, self.lead_goal, cx, cy, vx, vy)
+        resisted = conflict or (self.lagging and recent)
         if resisted:
             self.last_resisted = t
             if not self.escalating:
@@ -220,9 +249,10 @@ class HumanPartner:
             self.push = min(self.limit_max, self.push + p.escalation_rate * dt)
         elif t - self.last_resisted >= p.reaction_time:
             if self.escalating:
-                self._log(t, "escalate_stop", f"no longer resisted: eases off from {self.arm_force:.1f} N")
+                self._log(t, "escalate_stop", f"no longer resisted: lets go of its {self.push:.1f} N push")
                 self.escalating = False
-            self.push = max(0.0, self.push - p.escalation_rate * dt)
+                self.release_rate = self.push / p.release_time
+            self.push = max(0.0, self.push - self.release_rate * dt)
         if self.commitment != "soft":
             return
         self.resisted_time = self.resisted_time + dt if resisted else max(0.0, self.resisted_time - dt)
@@ -231,20 +261,36 @@ class HumanPartner:
         elif self.arm_force >= p.patience_force:
             self._decide(t, "give_up", None, f"own push {self.arm_force:.1f} N past its patience: gives up and follows")
 
+    def _retime(self, t: float, reading: int | None, goal: int, cx: float, cy: float, vx: float, vy: float) -> None:
+        """Re-time the move from where the tray is (a fresh plan at its pace, at most once per
+        reaction time) when it is not going as planned with no goal in dispute: the hand is at its
+        limit, behind or ahead of its plan, or the partner reads as heading to the same goal and
+        carries the tray ahead of the plan (partners who agree share one pace: Reed, Patton &
+        Peshkin 2007 found dyads splitting a move's acceleration and braking between them)."""
+        if t - self.planned_t < self.params.reaction_time:
+            return
+        if self.saturated or (reading == goal and self.behind < 0.0):
+            self.path = self._path_to(t, cx, cy, vx, vy, goal)
+            self.planned_t = t
+            self.saturated = self.lagging = False
+            self.behind = 0.0
+            self.replans += 1
+
     def _decide(self, t: float, action: str, goal: int | None, why: str) -> None:
         """A decision now; the hand acts on it one reaction time later."""
         self._log(t, f"decide_{action}", why)
         self.pending = (t + self.params.reaction_time, action, goal)
 
-    def _do(self, t: float, action: str, goal: int | None, cx: float, cy: float) -> None:
+    def _do(self, t: float, action: str, goal: int | None, cx: float, cy: float, vx: float, vy: float) -> None:
         if action == "give_up":
             self.given_up = True
             self._enter_follow(t, "gave up its goal")
         elif action == "lead":
-            self._start_lead(t, cx, cy)
+            self._start_lead(t, cx, cy, vx, vy)
         elif action == "help":
             self.adopted = goal
-            self.path = self._path_to(t, cx, cy, goal)
+            self.path = self._path_to(t, cx, cy, vx, vy, goal)
+            self.planned_t = t
             self.push = 0.0
             self.perception.forget()
             self.mode = "help"
@@ -259,10 +305,11 @@ class HumanPartner:
         if self.indecisive:
             self._log(t, "indecisive", f"force limits scaled by {self.params.indecision_scale:g}")
 
-    def _start_lead(self, t: float, cx: float, cy: float) -> None:
+    def _start_lead(self, t: float, cx: float, cy: float, vx: float, vy: float) -> None:
         if self.swapped and not any(name == "goal_swap" for _, name, _ in self.events):
             self._log(t, "goal_swap", f"heads to g{self.lead_goal + 1} instead of g{self.goal + 1}")
-        self.path = self._path_to(t, cx, cy, self.lead_goal)
+        self.path = self._path_to(t, cx, cy, vx, vy, self.lead_goal)
+        self.planned_t = t
         self.mode = "lead"
         self.resisted_time = 0.0
         self._log(t, "lead", f"{self.commitment} goal g{self.lead_goal + 1}")
@@ -276,10 +323,28 @@ class HumanPartner:
         self.perception.forget()
         self._log(t, "follow", why)
 
-    def _path_to(self, t: float, cx: float, cy: float, goal: int) -> MinJerk:
+    def _path_to(self, t: float, cx: float, cy: float, vx: float, vy: float, goal: int) -> MinJerk:
+        """A fresh minimum-jerk plan from here to rest on `goal`, along the straight line, starting
+        at the tray's current speed toward the goal (none if it moves away: the hand brakes that).
+
+        Its duration grows with the distance d as Fitts' law has it (Shannon form, MacKenzie 1992):
+        T(d) = move_duration * log2(1 + d / target_width) / log2(1 + D / target_width), D the
+        layout's mean goal distance. A plan made while moving toward the goal at v is no longer
+        than 2 d / v: a quintic from v to rest over d never reverses while v T <= 2 d, so a person
+        carried fast arrives sooner rather than backing up.
+        """
+        p = self.params
         gx, gy = self.goals[goal]
-        fraction = max(MIN_PATH_FRACTION, math.hypot(gx - cx, gy - cy) / self.reference_distance)
-        return MinJerk(t, self.params.move_duration * fraction, (cx, cy), (gx, gy))
+        dx, dy = gx - cx, gy - cy
+        d = math.hypot(dx, dy)
+        w = p.target_width
+        duration = p.move_duration * math.log2(1.0 + d / w) / math.log2(1.0 + self.reference_distance / w)
+        toward = max(0.0, (vx * dx + vy * dy) / d) if d > 1e-9 else 0.0
+        if toward > 0.0:
+            duration = min(duration, 2.0 * d / toward)
+        duration = max(duration, self.look_dt)
+        velocity = (toward * dx / d, toward * dy / d) if toward > 0.0 else (0.0, 0.0)
+        return MinJerk(t, duration, (cx, cy), (gx, gy), velocity)
 
     def _mirrored(self, goal: int, pick: float) -> int:
         """The goal a subject confuses with `goal`: its mirror image across the layout (g1 <-> g3);

@@ -43,7 +43,8 @@ DECLARED: dict[str, Declared] = {
     "grasp_reaction": _p("s", 0.0, 5.0, "start signal (first beep) to grasping the handle"),
     "reaction_time": _p("s", 0.0, 2.0, "a perceptual decision to the hand acting on it"),
     "onset_delay": _p("s", 0.0, 10.0, "grasp (the start beep) to moving; the arm is relaxed meanwhile"),
-    "move_duration": _p("s", 0.1, 30.0, "minimum-jerk duration of the whole 0.5 m move", True),
+    "move_duration": _p("s", 0.1, 30.0, "minimum-jerk duration of a move over the layout's mean goal distance, from rest", True),
+    "target_width": _p("m", 0.001, 1.0, "width of the goal mark aimed at: shorter moves take less time, as Fitts' law has it", True),
     # ---- arm: spring-damper toward a virtual hand target ----
     "stiffness": _p("N/m", 0.0, 5000.0, "hand stiffness toward the virtual target", True),
     "damping": _p("N s/m", 0.0, 500.0, "hand damping toward the target's velocity"),
@@ -60,7 +61,8 @@ DECLARED: dict[str, Declared] = {
     "perceive_time": _p("s", 0.0, 30.0, "consistent evidence needed to decide the partner's goal", True),
     "initiative_after": _p("s", 0.0, 120.0, "a follower left without a lead this long takes initiative", True),
     # ---- commitment ----
-    "escalation_rate": _p("N/s", 0.0, 200.0, "hard, soft: growth of the escalated push while resisted (and its easing off after)"),
+    "escalation_rate": _p("N/s", 0.0, 200.0, "hard, soft: growth of the escalated push while resisted"),
+    "release_time": _p("s", 0.0, 5.0, "hard, soft: no longer resisted, the escalated push is let go over this time", True),
     "force_limit_max": _p("N", 0.0, 300.0, "hard, soft: the whole hand force, escalation included, never exceeds this", True),
     "patience_time": _p("s", 0.0, 60.0, "soft: persistent resistance before giving up", True),
     "patience_force": _p("N", 0.0, 200.0, "soft: own push that makes one give up at once", True),
@@ -85,6 +87,7 @@ class HumanParams:
     reaction_time: float
     onset_delay: float
     move_duration: float
+    target_width: float
     stiffness: float
     damping: float
     force_limit: float
@@ -99,6 +102,7 @@ class HumanParams:
     perceive_time: float
     initiative_after: float
     escalation_rate: float
+    release_time: float
     force_limit_max: float
     patience_time: float
     patience_force: float

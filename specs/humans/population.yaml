@@ -24,7 +24,10 @@ parameters:
      source: "paper: the second beep sounds when the grasp is detected and starts the trial; the subject, told the goal before the trial, moves on it: lit simple auditory reaction 0.15-0.3 s (the paper's T_transient cites Murchison 1934) plus starting a whole-body move (assumption for that remainder); the arm is relaxed meanwhile (hold)"}
   move_duration:
     {dist: lognormal, median: 11.5, gsd: 1.2, low: 8.0, high: 16.0, unit: s,
-     source: "HH: human-human trials took 7.9-13.8 s (median 10.3): the simulated human-human baseline (specs/baseline/hh.yaml) with this value puts its dyads' durations there; shape: lit Flash & Hogan 1985 minimum jerk"}
+     source: "HH: human-human trials took 7.9-13.8 s (median 10.3): the simulated human-human baseline (specs/baseline/hh.yaml) with this value puts its dyads' durations there; shape: lit Flash & Hogan 1985 minimum jerk, which dyads carrying an object together also follow (Mielke, Townsend & Killpack 2017, lateral co-manipulation; Noohi, Zefran & Patton 2016)"}
+  target_width:
+    {dist: fixed, value: 0.1, unit: m,
+     source: "lit: Fitts 1954, Shannon form MacKenzie 1992: movement time grows with log2(1 + distance / width); width: the goal sites subjects aim at (the study configs' site_radius 0.05 m, assumption: as marked on the floor)"}
   # ---- arm ----
   stiffness:
     {dist: lognormal, median: 300.0, gsd: 1.4, low: 100.0, high: 800.0, unit: N/m,
@@ -69,7 +72,10 @@ parameters:
   # ---- commitment ----
   escalation_rate:
     {dist: lognormal, median: 6.0, gsd: 1.4, low: 2.0, high: 15.0, unit: N/s,
-     source: "assumption (no published rate for haptic negotiation): a resisted push climbs from the comfortable force (~10 N) to the ceiling (~28 N) within one persistent conflict (KocHHI: 2.9 s median), ~6 N/s; it eases off at the same rate"}
+     source: "assumption (no published rate for haptic negotiation): a resisted push climbs from the comfortable force (~10 N) to the ceiling (~28 N) within one persistent conflict (KocHHI: 2.9 s median), ~6 N/s"}
+  release_time:
+    {dist: lognormal, median: 0.3, gsd: 1.3, low: 0.15, high: 0.6, unit: s,
+     source: "assumption: letting go of an effort once it is no longer needed is one deliberate change of force, on the human time scale the paper gives its own force changes (T_transient = 0.2 s, after the human reaction time, Murchison 1934)"}
   force_limit_max:
     {dist: lognormal, median: 28.0, gsd: 1.2, low: 18.0, high: 40.0, unit: N,
      source: "lit: interaction forces between partners 10-30 N (Sawers et al. 2017); a committed partner in conflict pushes to the top of that range, far below the maximal voluntary push of standing adults (74-386 N, 'Maximum voluntary strengths of male adults in some lifting, pushing and pulling activities', Ergonomics)"}
