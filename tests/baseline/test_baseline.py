@@ -69,3 +69,16 @@ def test_the_command_prints_the_table_and_writes_the_report(tmp_path, capsys):
     assert "| hard vs hard, different goals |" in capsys.readouterr().out
     assert (out / "report.md").read_text().count("![baseline](baseline.png)") == 1
     assert (out / "baseline.png").stat().st_size > 0
+
+
+def test_the_shipped_baseline_s_median_duration_is_inside_the_human_human_range():
+    """The calibration the population is held to: the simulated dyads' median trial duration
+    within the authors' human-human range (facts read from the config, not pinned here)."""
+    import statistics
+
+    config = load_baseline_config(SHIPPED)
+    rows = run_baseline(config)
+    fact = config.facts["duration_s"]
+    durations = [r["duration_s"] for r in rows if r["duration_s"] is not None]
+    assert fact["low"] <= statistics.median(durations) <= fact["high"]
+    assert run_baseline(config) == rows  # same config and seed, same figures

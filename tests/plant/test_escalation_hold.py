@@ -26,9 +26,20 @@ def params() -> HumanParams:
     return HumanParams.from_mapping(values)
 
 
-def held_still(human, seconds, resist=(0.0, 0.0)):
-    """The tray held where it is by a wall that also pushes with `resist` N (felt by the hand as the
-    tray not moving while the partner pushes): yields (t, push, |hand force|) every step."""
+def toward(goal: int, force: float) -> tuple[float, float]:
+    """`force` N pointing from the start at `goal`."""
+    gx, gy = LAYOUT.positions[goal]
+    d = math.hypot(gx, gy)
+    return force * gx / d, force * gy / d
+
+
+ELSEWHERE = toward(2, 60.0)  # a partner pulling hard toward g3 (the humans below head for g1 or g2)
+
+
+def held_still(human, seconds, resist=ELSEWHERE):
+    """The tray held where it is by a partner that pulls with `resist` N and does not let it move
+    (felt by the hand as the tray not moving while the partner pulls): yields (t, push, |hand
+    force|) every step."""
     human.reset(list(LAYOUT.positions), np.random.default_rng(0))
     t = 0.0
     last = Wrench()
@@ -51,30 +62,41 @@ def test_a_resisted_hard_human_escalates_at_its_rate_up_to_its_ceiling(params):
     assert samples[-1][2] == pytest.approx(params.force_limit_max, rel=1e-6)  # the actual push reached it
 
 
-def test_the_push_eases_off_once_no_longer_resisted(params):
-    """Resisted for 2 s, then the tray is let go along the human's path: the push falls at the same rate."""
+def test_the_push_is_let_go_over_its_release_time_once_no_longer_resisted(params):
+    """Held by a partner pulling toward g3 for 3 s, then the tray is let go along the human's plan:
+    within a few reaction times (and the perception's settling) the resistance is over, and the
+    push is let go over release_time."""
     human = HumanPartner(params, "hard", 1)
     human.reset(list(LAYOUT.positions), np.random.default_rng(0))
     t, x, last = 0.0, 0.0, Wrench()
-    released = None
-    peak = 0.0
+    released, peak = None, 0.0
     while t < 12.0:
-        moving = released is not None
-        vx = 0.0
-        if moving and human.path is not None:
-            tx, _, tvx, _ = human.path.at(t)
-            x, vx = tx - L, tvx  # the tray goes exactly where the hand aims: nothing resists
-        f = human.act(t, Pose(x, 0.0, 0.0), Twist(vx, 0.0, 0.0), Wrench(-last.fx, -last.fy, -last.tz))
+        vx, resist = 0.0, ELSEWHERE
+        if released is not None:
+            resist = (0.0, 0.0)
+            if human.path is not None:
+                tx, _, tvx, _ = human.path.at(t)
+                x, vx = tx - L, tvx  # the tray goes exactly where the hand aims: nothing resists
+        f = human.act(t, Pose(x, 0.0, 0.0), Twist(vx, 0.0, 0.0), Wrench(-last.fx + resist[0], -last.fy + resist[1], -last.tz))
         last = f
         t += DT
-        if released is None and human.push > 0 and t > 3.0:
+        if released is None and t > 3.0:
             released, peak = t, human.push
-    assert released is not None and peak > 0
-    # gone within the time the rate takes, plus a reaction time and the perception's settling
-    settle = params.reaction_time + 5 * params.perception_tau + peak / params.escalation_rate
-    assert released + settle < 12.0
+    assert peak > 0
+    (stop,) = [at for at, name, _ in human.events if name == "escalate_stop"]
+    assert stop - released <= 3 * params.reaction_time + 5 * params.perception_tau
     assert human.push == 0.0
-    assert "escalate_stop" in [name for _, name, _ in human.events]
+
+
+def test_a_hand_held_back_with_no_one_pulling_elsewhere_re_times_its_move_instead_of_escalating(params):
+    """A partner that only holds (no pull toward another goal) is not a goal conflict: the hand
+    at its limit re-plans from where the tray is, and never escalates."""
+    human = HumanPartner(params, "hard", 0)
+    for t, push, force in held_still(human, 6.0, resist=(0.0, 0.0)):
+        assert push == 0.0
+        assert force <= human.limit + 1e-9
+    assert "escalate" not in [name for _, name, _ in human.events]
+    assert human.replans >= 1
 
 
 def test_soft_gives_up_when_its_actual_push_reaches_its_patience(params):
