@@ -5,8 +5,8 @@ handle, partner `a` at the -x handle (where the human holds the robot's tray) an
 the +x end (where the robot grips it), facing `a`. Each hand feels the reaction to its own last
 push, as in `plant.tray`. With no robot admittance to damp it, each partner's walking body
 also resists the handle moving relative to the ground (`body_damping`, N s/m per partner,
-applied through the hand): without it the grasp forces alone drift a free tray away, and a leader
-who does not brake lets it coast. The stretch force is F_a - F_b in the tray frame (the authors'
+applied through the hand): without it the grasp forces alone drift a free tray away before both
+hands hold it. The stretch force is F_a - F_b in the tray frame (the authors'
 human-human analysis), so two partners pulling the tray apart read positive along x.
 
 `run_dyad` steps the world until the tray is on a goal site (the third beep) or the time limit,

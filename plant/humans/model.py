@@ -9,19 +9,26 @@ Modes (logged in `events` as they change):
            drag (`follow_damping`) and does not hold it in place, so only the grasp's internal
            force loads the handle. Lasts `onset_delay` after the grasp.
 - `lead`   toward its own goal (hard, soft): the virtual hand target moves on a minimum-jerk
-           path to the goal; the hand is a spring-damper to that target, its force limited to a
-           comfortable `force_limit`. It pushes and steers but never pulls back along the path:
-           carried toward one's goal faster than planned, nobody brakes.
-           Resisted (the partner is felt pulling elsewhere, or the hand lags its target at its
-           limit), both add an escalating push toward their goal: it grows at `escalation_rate`
-           and relaxes at the same rate once no longer resisted; the whole hand force never
-           exceeds `force_limit_max`. Soft gives up once resistance has persisted
-           `patience_time` or its own push reaches `patience_force`; hard never gives up.
+           plan to the goal (Flash & Hogan 1985), its duration growing with the distance as
+           Fitts' law has it (`move_duration`, `target_width`); the hand is an impedance
+           (spring-damper) about that plan, its force limited to a comfortable `force_limit`,
+           so carried ahead of plan it brakes, and the move ends at rest, as people's own and
+           jointly carried point-to-point moves do (Mielke, Townsend & Killpack 2017; Noohi,
+           Zefran & Patton 2016). A move not going as planned with no goal in dispute (the
+           hand at its limit, or carried ahead by a partner heading to the same goal) is
+           re-timed: a fresh plan from the tray's position and speed.
+           Resisted (the partner is felt pulling elsewhere), both add an escalating push toward
+           their goal: it grows at `escalation_rate`, is used only as far as the tray lags the
+           plan or is pulled off its line, and is let go over `release_time` once no longer
+           resisted; the whole hand force never exceeds `force_limit_max`. Soft gives up once
+           resistance has persisted `patience_time` or its own push reaches `patience_force`;
+           hard never gives up.
 - `follow` compliant (none from the start, soft after giving up): a light drag only, perceiving
            where the partner pulls. Left without a lead for `initiative_after`, soft resumes its
            own goal and none picks one.
-- `help`   toward the goal it perceived the partner wants, on a fresh minimum-jerk path; it keeps
-           perceiving and re-adopts if the partner pulls consistently elsewhere.
+- `help`   toward the goal it perceived the partner wants, on a fresh minimum-jerk plan (re-timed
+           as in `lead`); it keeps perceiving and re-adopts if the partner pulls consistently
+           elsewhere.
 
 Every decision acts `reaction_time` after it is made. Per trial, with the subject's odds: a goal
 swap (the mirrored goal is taken for the assigned one, the paper's "mistakenly swapping the goal
