@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-import statecharts
-from plant.goals import GoalLayout
+from proactive_hri import statecharts
+from proactive_hri.plant.goals import GoalLayout
 
 from ..control.action_force import ActionForce
 from ..control.force_levels import ForceLevels

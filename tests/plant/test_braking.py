@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from plant.goals import GoalLayout
-from plant.humans import HumanParams, HumanPartner, MinJerk, Population
-from plant.protocol import Pose, Twist, Wrench
-from statecharts.source import load_yaml
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.plant.humans import HumanParams, HumanPartner, MinJerk, Population
+from proactive_hri.plant.protocol import Pose, Twist, Wrench
+from proactive_hri.statecharts.source import load_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 LAYOUT = GoalLayout()
