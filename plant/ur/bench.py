@@ -138,35 +138,36 @@ def run_link_drop_bench(runs: int = 20) -> dict:
         raise RuntimeError(f"no free loopback address for the UR emulator among {', '.join(BENCH_HOSTS)}")
     fault_ms, exit_ms, endings = [], [], {}
     rng = random.Random(1)
-    result_file = Path(tempfile.mkdtemp(prefix="proactive-link-drop-")) / "run.json"
-    for _ in range(runs):
-        result_file.unlink(missing_ok=True)
-        sensor_port = _free_udp_port()
-        options = EmulatorOptions(host=host, sensor_target=("127.0.0.1", sensor_port))
-        with EmulatorProcess(options) as emulator:
-            spec = {"host": host, "sensor_port": sensor_port, "emulator_pid": emulator.process.pid,
-                    "kill_cycle": rng.randrange(100, 300), "kill_delay": rng.uniform(0.0, 0.002),
-                    "out": str(result_file)}
-            client = subprocess.Popen([sys.executable, "-m", LINK_DROP_CLIENT, json.dumps(spec)],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            try:
-                client.wait(timeout=30)
-            except subprocess.TimeoutExpired:  # a client stuck inside ur_rtde
-                client.kill()
-                client.wait()
-            exited = time.monotonic()
-        result = json.loads(result_file.read_text()) if result_file.exists() else {}
-        if not result:
-            ending = f"exit {client.returncode}" + (" (segfault)" if client.returncode == -11 else "")
-        elif "killed" not in result:
-            ending = f"fault {result['fault']} before the kill"
-        else:
-            ending = f"fault {result['fault']}" if result.get("fault") else "no fault"
-        endings[ending] = endings.get(ending, 0) + 1
-        if "killed" in result:
-            if result.get("fault_at"):
-                fault_ms.append(1e3 * (result["fault_at"] - result["killed"]))
-            exit_ms.append(1e3 * (exited - result["killed"]))
+    with tempfile.TemporaryDirectory(prefix="proactive-link-drop-") as scratch:  # gone afterwards
+        result_file = Path(scratch) / "run.json"
+        for _ in range(runs):
+            result_file.unlink(missing_ok=True)
+            sensor_port = _free_udp_port()
+            options = EmulatorOptions(host=host, sensor_target=("127.0.0.1", sensor_port))
+            with EmulatorProcess(options) as emulator:
+                spec = {"host": host, "sensor_port": sensor_port, "emulator_pid": emulator.process.pid,
+                        "kill_cycle": rng.randrange(100, 300), "kill_delay": rng.uniform(0.0, 0.002),
+                        "out": str(result_file)}
+                client = subprocess.Popen([sys.executable, "-m", LINK_DROP_CLIENT, json.dumps(spec)],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                try:
+                    client.wait(timeout=30)
+                except subprocess.TimeoutExpired:  # a client stuck inside ur_rtde
+                    client.kill()
+                    client.wait()
+                exited = time.monotonic()
+            result = json.loads(result_file.read_text()) if result_file.exists() else {}
+            if not result:
+                ending = f"exit {client.returncode}" + (" (segfault)" if client.returncode == -11 else "")
+            elif "killed" not in result:
+                ending = f"fault {result['fault']} before the kill"
+            else:
+                ending = f"fault {result['fault']}" if result.get("fault") else "no fault"
+            endings[ending] = endings.get(ending, 0) + 1
+            if "killed" in result:
+                if result.get("fault_at"):
+                    fault_ms.append(1e3 * (result["fault_at"] - result["killed"]))
+                exit_ms.append(1e3 * (exited - result["killed"]))
     figures = {"ur_link_drop_runs": runs, "ur_link_drop_endings": endings}
     for name, values in (("stop", fault_ms), ("exit", exit_ms)):
         if values:
