@@ -73,6 +73,7 @@ class RobotInterface:
             "f_ref": 0.0,
             "likely_goal": None,
             "evidence_time": 0.0,
+            "idle_for": 0.0,
             "time_in_trial": 0.0,
         }
 
@@ -87,6 +88,7 @@ class RobotInterface:
             "release": self.release,
             "accumulate_intent": self.accumulate_intent,
             "reset_intent": self.reset_intent,
+            "drop_intent_after_idle": self.drop_intent_after_idle,
             "abort_ramp": self.abort_ramp,
         }
         functions = {"at_goal": self.at_goal, "at_other_goal": self.at_other_goal, "at_any_goal": self.at_any_goal}
@@ -100,6 +102,7 @@ class RobotInterface:
         goal = self.force.goal
         inputs["intent"] = intent
         inputs["human_active"] = human_active
+        inputs["idle_for"] = 0.0 if human_active else inputs["idle_for"] + self.hlc_period
         self._refresh_conflict(tick=True)
         inputs["stretch"] = stretch
         if goal is not None:
@@ -170,6 +173,13 @@ class RobotInterface:
         self.inputs["evidence_time"] = sum(self.evidence)
         best = max(range(self.n_goals), key=lambda i: self.evidence[i])
         self.inputs["likely_goal"] = best
+
+    def drop_intent_after_idle(self, gap) -> None:
+        """Readings an idle spell of `gap` s separates from the present belong to an earlier action
+        (a holding hand's load before the move): drop them, once the spell is that long."""
+        if self.inputs["idle_for"] >= float(gap) and self.inputs["evidence_time"] > 0.0:
+            self.reset_intent()
+            self._log("drop_intent", f"idle {self.inputs['idle_for']:.2f} s")
 
     def reset_intent(self) -> None:
         self.evidence = [0.0] * self.n_goals

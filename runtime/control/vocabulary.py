@@ -32,6 +32,7 @@ ROBOT_VOCABULARY = Vocabulary.of(
         doc="Most frequent goal in the perception block's accumulated intent, none before any evidence.",
     ),
     InputDecl("evidence_time", "number", "s", "Time of non-idle intent the perception block has accumulated."),
+    InputDecl("idle_for", "number", "s", "How long the human has been idle (|F_H| below idle_force) without a break (0 when active)."),
     InputDecl("time_in_trial", "number", "s", "Time since the trial started."),
     # ---- queries ----
     FunctionDecl("at_goal", (Arg("goal", "goal"),), "bool", "The tray is on the site of this goal."),
@@ -64,6 +65,12 @@ ROBOT_VOCABULARY = Vocabulary.of(
     ),
     ActionDecl("release", (), "F_ref = 0: passive admittance, the robot follows."),
     ActionDecl("accumulate_intent", (), "Perception block: add this tick's recognised intent to the evidence."),
+    ActionDecl(
+        "drop_intent_after_idle",
+        (Arg("gap", "number", "idle time that ends the human's action", unit="s"),),
+        "Perception block: once the human has been idle this long, drop the accumulated evidence (it belongs to an "
+        "earlier action, e.g. a holding hand's load before the move).",
+    ),
     ActionDecl("reset_intent", (), "Perception block: forget the accumulated evidence."),
     ActionDecl("abort_ramp", (), "Safety abort: release F_ref and bring the robot gradually to rest."),
 )
