@@ -36,7 +36,8 @@ class FakeRobot:
         self.calls: list[tuple] = []
         self.inputs = {name: None for name in ROBOT_VOCABULARY.inputs}
         self.inputs.update(human_active=False, conflict=False, stretch=0.0, speed_to_goal=0.0, f_ref=0.0,
-                           evidence_time=0.0, time_in_trial=0.0, conflict_for=0.0, no_conflict_for=0.0)
+                           evidence_time=0.0, time_in_trial=0.0, conflict_for=0.0, no_conflict_for=0.0,
+                           idle_for=0.0)
         self.intent = None
         self.conflict_timer = ConflictTimer(self.period)
 
@@ -59,8 +60,9 @@ class FakeRobot:
         self.intent = intent
         if intent is not None:
             self.last_human_goal = intent
+        idle_for = 0.0 if human_active else self.inputs["idle_for"] + self.period
         self.inputs.update(intent=intent, human_active=human_active, stretch=stretch, speed_to_goal=speed_to_goal,
-                           aimed_goal=self.goal, f_ref=self.f_ref, time_in_trial=self.t)
+                           aimed_goal=self.goal, f_ref=self.f_ref, time_in_trial=self.t, idle_for=idle_for)
         update_conflict(self.inputs, self.goal, self.conflict_timer, tick=True)
 
     # ---- actions ----
@@ -118,6 +120,12 @@ class FakeRobot:
         self.evidence[intent] += self.period
         self.inputs["evidence_time"] = sum(self.evidence)
         self.inputs["likely_goal"] = max(range(self.n_goals), key=lambda i: self.evidence[i])
+
+    def drop_intent_after_idle(self, gap):
+        self.calls.append(("drop_intent_after_idle", gap))
+        if self.inputs["idle_for"] >= gap and self.inputs["evidence_time"] > 0.0:
+            self.evidence = [0.0] * self.n_goals
+            self.inputs.update(evidence_time=0.0, likely_goal=None)
 
     def reset_intent(self):
         self.calls.append(("reset_intent",))

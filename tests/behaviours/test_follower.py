@@ -44,3 +44,31 @@ def test_misread_intent_ends_in_forced_termination(run):
     r.robot.on_goal = 2
     r.step(intent=2)
     assert r.machine.final == "commit.forced"
+
+
+def test_readings_an_idle_spell_separates_from_the_action_are_dropped(run):
+    # A holding hand's load read as g2, the slow start of the move idle, then the move toward g1:
+    # the block perceives the action, not the hold, however long the hold was read.
+    r = run("follower")
+    gap = r.chart.spec.parameters["action_gap"]
+    r.step(45, intent=1)  # 0.9 s of the hold, short of the timer threshold
+    r.step(round(gap / r.robot.period) + 5)  # idle longer than action_gap
+    assert r.robot.inputs["evidence_time"] == 0.0
+    r.step(60, intent=0)
+    assert r.robot.last("aim") == ("aim", 0)
+
+
+def test_a_dip_shorter_than_the_gap_keeps_the_evidence(run):
+    r = run("follower")
+    gap = r.chart.spec.parameters["action_gap"]
+    r.step(30, intent=2)
+    r.step(max(1, round(gap / r.robot.period) - 5))  # a dip below the idle threshold inside the action
+    assert r.robot.inputs["evidence_time"] == pytest.approx(0.6, abs=0.03)
+    r.step(25, intent=1)  # the dip did not cost the 0.6 s of g3: g3 still leads the vote
+    assert r.leaf == "commit.carry" and r.robot.last("aim") == ("aim", 2)
+
+
+def test_the_gap_is_longer_than_a_reaction_time(run):
+    # The chart's stated reason for its value: a moving hand's brief dips do not end the action.
+    r = run("follower")
+    assert 0.3 <= r.chart.spec.parameters["action_gap"] < r.chart.spec.parameters["perceive_time"]

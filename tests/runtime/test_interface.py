@@ -45,3 +45,24 @@ def test_perceived_goal_leaves_out_the_aimed_goal_and_falls_back_to_the_last_rea
     assert perceived_goal([3.0, 0.0, 0.0], aimed=0, last_reading=2) == 2  # no other goal read: the last reading
     assert perceived_goal([0.0, 0.0, 0.0], aimed=None, last_reading=None) is None
     assert perceived_goal([0.0, 1.0, 1.0], aimed=0, last_reading=None) == 1  # a tie: the lower goal
+
+
+def test_idle_for_counts_unbroken_idle_ticks():
+    r = robot()
+    tick(r, None, active=False, n=10)
+    assert abs(r.inputs["idle_for"] - 10 * PERIOD) < 1e-9
+    tick(r, 1)
+    assert r.inputs["idle_for"] == 0.0
+
+
+def test_drop_intent_after_idle_drops_only_once_the_spell_is_long_enough():
+    r = robot()
+    tick(r, 1, n=5)
+    for _ in range(5):
+        r.accumulate_intent()
+    tick(r, None, active=False, n=4)
+    r.drop_intent_after_idle(5 * PERIOD)
+    assert r.inputs["evidence_time"] > 0.0 and r.inputs["likely_goal"] == 1  # 4 idle ticks: kept
+    tick(r, None, active=False)
+    r.drop_intent_after_idle(5 * PERIOD)
+    assert r.inputs["evidence_time"] == 0.0 and r.inputs["likely_goal"] is None
