@@ -25,6 +25,14 @@ parameters:
   # ---- intent and safety ----
   grasp_force: 1.0         # N, |F_H| that counts as the human's grasp: the trial (and the HLC) starts there (paper: second beep)
   idle_force: 1.5          # N, |F_H| below this is "idle" (no human action)
+  action_gap: 0.5          # s idle that ends the human's action phase, in every perception step (the Follower's block, the
+                           # opening step of Hard and Soft goal, AHG's). Paper (Intent Recognition Training): the recogniser
+                           # was trained on "an action phase where a participant actively applied force to move the object",
+                           # and (Results, Follower Controller) "the human subject ... actively applied force on the object":
+                           # a perception step perceives the action, so readings an idle spell separates from the present (a
+                           # holding hand's load before the move, whose slow start then idles) are dropped (chosen: longer
+                           # than the human reaction time, 0.2-0.3 s, the paper's T_transient after Murchison 1934, so a
+                           # moving hand's brief dips below the idle threshold do not end it)
   F_abort: 32.0            # N, stretch force that aborts every controller (KCG too). With the robot resisting, |F_str| ~ 2 |F_H|
                            # (tests/runtime/test_loop.py): 32 N is a human pushing ~16 N, beyond the robot's strongest
                            # push F_max = 12 N: "the human overpowers the robot" (paper) (chosen: F_max + 4 N)

@@ -9,13 +9,6 @@ uses: common
 parameters:
   perceive_time: 1.0   # s of non-idle intent evidence before choosing a goal: the paper's timer threshold, which
                        # "emulate[s] the open-loop behavior of the human" (chosen: about two human reaction times, T_transient x 5)
-  action_gap: 0.5      # s idle that ends the human's action phase. Paper (Intent Recognition Training): the recogniser was
-                       # trained on "an action phase where a participant actively applied force to move the object", and
-                       # (Follower Controller, Results) in every Follower trial "the human subject ... actively applied force
-                       # on the object": the block perceives the action, so readings that an idle spell separates from it
-                       # (a holding hand's load before the move, whose slow start then idles) are dropped (chosen: longer
-                       # than the human reaction time, 0.2-0.3 s, the paper's T_transient after Murchison 1934, so a
-                       # moving hand's brief dips below the idle threshold do not end it)
 tags:        # what the dwell statistics count
   perception: [perceive]
 outcomes:    # paper: the tray must end on the human's goal (a human with no goal: the one it chose, any if it never chose)

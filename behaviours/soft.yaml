@@ -60,9 +60,10 @@ states:
       perceive:
         doc: >-
           A short perception step, as the Follower's perception block: |F_ref| holds while the recogniser's
-          non-idle readings accumulate; switch_hold s of them pick the phase by their vote.
+          non-idle readings of the human's action accumulate (those an idle spell of action_gap separates from
+          the present are dropped); switch_hold s of them pick the phase by their vote.
         enter: reset_intent
-        during: accumulate_intent
+        during: [drop_intent_after_idle(action_gap), accumulate_intent]
         transitions:
           - {to: agreement, when: evidence_time >= switch_hold and likely_goal != none and likely_goal == aimed_goal, doc: "the readings say g_H = g_R"}
           - {to: disagreement, when: evidence_time >= switch_hold and likely_goal != none and likely_goal != aimed_goal, doc: "the readings say g_H != g_R"}
@@ -102,9 +103,10 @@ states:
       perceive:
         doc: >-
           A short perception step, as the Follower's perception block: |F_ref| holds while the recogniser's
-          non-idle readings accumulate; switch_hold s of them pick the phase by their vote.
+          non-idle readings of the human's action accumulate (those an idle spell of action_gap separates from
+          the present are dropped); switch_hold s of them pick the phase by their vote.
         enter: reset_intent
-        during: accumulate_intent
+        during: [drop_intent_after_idle(action_gap), accumulate_intent]
         transitions:
           - {to: agreement, when: evidence_time >= switch_hold and likely_goal != none and likely_goal == aimed_goal, doc: "the readings say g_H = the adopted goal"}
           - {to: disagreement, when: evidence_time >= switch_hold and likely_goal != none and likely_goal != aimed_goal, doc: "the readings say g_H != the adopted goal"}

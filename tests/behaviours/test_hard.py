@@ -178,3 +178,28 @@ def test_a_short_misread_does_not_switch(run):
         r.step(3, intent=G_H)
         r.step(3, intent=G_R)
     assert r.leaf == "negotiate.agreement" and len(r.machine.trace) == 1
+
+
+@pytest.mark.parametrize("name", ["hard", "soft"])
+def test_the_opening_step_drops_readings_an_idle_spell_separates_from_the_action(run, name):
+    # A holding hand read as g_R for less than switch_hold, an idle spell longer than action_gap,
+    # then the move toward g_H: the step perceives the action, so the cycle opens in disagreement.
+    r = run(name, robot_goal=G_R)
+    gap = r.chart.spec.parameters["action_gap"]
+    r.step(12, intent=G_R)  # 0.24 s of the hold, short of switch_hold
+    r.step(round(gap / r.robot.period) + 3)  # idle longer than action_gap
+    assert r.leaf == "negotiate.perceive" and r.robot.inputs["evidence_time"] == 0.0
+    r.step(9, intent=G_H)  # 0.18 s of the move: with the hold kept, g_R's 0.24 s would have won the vote
+    assert r.leaf == "negotiate.perceive"
+    r.step(8, intent=G_H)  # past switch_hold of readings (the guard sees them on the next tick)
+    assert r.leaf == "negotiate.disagreement"
+
+
+@pytest.mark.parametrize("name", ["hard", "soft"])
+def test_the_opening_step_keeps_readings_across_a_dip_shorter_than_the_gap(run, name):
+    r = run(name, robot_goal=G_R)
+    gap = r.chart.spec.parameters["action_gap"]
+    r.step(12, intent=G_R)
+    r.step(max(1, round(gap / r.robot.period) - 5))  # a dip inside the action
+    r.step(5, intent=G_H)  # past switch_hold of readings in all, g_R ahead: the dip kept the first 0.24 s
+    assert r.leaf == "negotiate.agreement"
