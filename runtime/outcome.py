@@ -21,7 +21,9 @@ goal site; `none` no goal site.
 Time in a tag is the time the active configuration carried it (the recorder's per-period leaf
 gives exact dwell times; without a recording they are rebuilt from the transition trace). A
 switch is a transition from a state tagged `agreement` to one tagged `disagreement`, or back (the
-paper's count). Peak stretch is the loop's own running maximum at the control rate.
+paper's count). A tag's visits count how often it became active (an episode: from a state without
+it, or the trial's start, into one with it), so time in a tag over its visits is the mean length of
+an episode. Peak stretch is the loop's own running maximum at the control rate.
 """
 
 from __future__ import annotations
@@ -58,6 +60,7 @@ class TrialOutcome:
     outcome: str
     final_state: str | None
     dwell_s: dict  # tag -> seconds the active states carried it, for every tag of the chart
+    visits: dict  # tag -> episodes: how often the tag became active, for every tag of the chart
     switches: int
     peak_stretch_N: float | None
     duration_s: float
@@ -177,6 +180,20 @@ def dwell_from_trace(trace, start: float, end: float, first_leaf: str, landing, 
     return totals
 
 
+def count_visits(trace, first_leaf: str, landing, tags: dict) -> dict[str, int]:
+    """How often each tag became active: `first_leaf` (active from the start) counts for its tags,
+    then every transition into a leaf carrying a tag the leaf before it did not carry."""
+    totals = {tag: 0 for tag in sorted(set().union(*tags.values()))} if tags else {}
+    before: tuple = ()
+    for leaf in [first_leaf, *(landing(target) for _, _, target in trace)]:
+        now = tags.get(leaf, ())
+        for tag in now:
+            if tag not in before:
+                totals[tag] += 1
+        before = now
+    return totals
+
+
 def count_switches(trace, tags: dict) -> int:
     """Transitions from a state tagged agreement to one tagged disagreement, or back."""
     a, d = SWITCH
@@ -248,6 +265,7 @@ def summarise(result) -> TrialOutcome:
         outcome=result.outcome,
         final_state=result.final_state,
         dwell_s={tag: round(s, 4) for tag, s in dwell.items()},
+        visits=count_visits(result.trace, chart.initial_leaf, chart.landing, chart.tags),
         switches=count_switches(result.trace, chart.tags),
         peak_stretch_N=None if peak is None or not math.isfinite(peak) else round(peak, 3),
         duration_s=round(result.duration_s, 4),

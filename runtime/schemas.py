@@ -132,6 +132,8 @@ REFERENCE_ROLE = Map("one robot role's published numbers; only those given are s
     "dwell_s": Map("tag -> mean seconds per trial in the states carrying it", extra=Num(unit="s", minimum=0.0,
                                                                                         maximum=MAX_TRIAL_SECONDS),
                    key_pattern=NAME, nullable=True),
+    "episode_s": Map("tag -> mean seconds per episode of it (time in the tag over the times it became active)",
+                     extra=Num(unit="s", minimum=0.0, maximum=MAX_TRIAL_SECONDS), key_pattern=NAME, nullable=True),
     "switches": Num("mean agreement <-> disagreement switches per trial", minimum=0.0, maximum=1e6),
     "goals_differ": Map("the human's commitment -> trials with different goals and whose goal won", fields={
         c: Map(fields={"trials": COUNT, "robot_goal": COUNT, "human_goal": COUNT}, required=("trials",))

@@ -14,7 +14,7 @@ from proactive_hri import statecharts
 from proactive_hri.runtime.cli.main import main
 from proactive_hri.runtime.control.loop import BEHAVIOUR_ABORT
 from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
-from proactive_hri.runtime.outcome import ANY, count_switches, dwell_from_states, dwell_from_trace, judge, summarise, who_led
+from proactive_hri.runtime.outcome import ANY, count_switches, count_visits, dwell_from_states, dwell_from_trace, judge, summarise, who_led
 from proactive_hri.runtime.paths import behaviours_dir, specs_dir
 from proactive_hri.runtime.trial import run_trial
 
@@ -160,6 +160,15 @@ def test_switches_count_transitions_between_agreement_and_disagreement_tags_only
     assert count_switches(TRACE, {}) == 0  # a chart without tags has no switches
 
 
+def test_visits_count_each_time_a_tag_became_active():
+    # agreement from the start, left, entered again in ahg and once more after ahg's disagreement;
+    # attempt entered once and held across ahg's own switches
+    visits = count_visits(TRACE, "negotiate.agreement", LANDING.__getitem__, TAGS)
+    assert visits == {"agreement": 3, "disagreement": 2, "attempt": 1}
+    assert count_visits([], "negotiate", LANDING.__getitem__, TAGS) == {"agreement": 0, "disagreement": 0, "attempt": 0}
+    assert count_visits(TRACE, "negotiate.agreement", LANDING.__getitem__, {}) == {}
+
+
 def test_dwell_from_the_trace_matches_the_recorded_states():
     t = np.arange(0.5, 5.0, 0.002)
     states = []
@@ -202,7 +211,8 @@ def test_every_pairing_runs_to_a_stated_outcome(path):
     assert outcome.led_by in ("robot", "human", "both", "neither", "none")
     assert outcome.class_ in ("success", "failure", "abort", "stalemate") and outcome.success in (True, False)
     assert outcome.duration_s > 0 and outcome.peak_stretch_N is not None
-    assert set(outcome.dwell_s) == set(result.chart.tag_names) and outcome.switches >= 0
+    assert set(outcome.dwell_s) == set(outcome.visits) == set(result.chart.tag_names) and outcome.switches >= 0
+    assert all(outcome.visits[tag] > 0 for tag, seconds in outcome.dwell_s.items() if seconds > 0)
     if path.stem.endswith("_same"):
         assert outcome.tray_goal == outcome.robot_goal == outcome.human_goal
     json.dumps(outcome.to_dict())

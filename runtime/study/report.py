@@ -95,6 +95,7 @@ def summarise_rows(rows: list[dict], roles: list[str], success_goals: dict | Non
                                     "success": sum(1 for r in run if r["human"] == h and r.get("success"))}
                                 for h in HUMANS},
                    "dwell_s": {tag: _mean([r["dwell_s"].get(tag, 0.0) for r in run]) for tag in tags},
+                   "episode_s": {tag: _per_episode(run, tag) for tag in tags},
                    "switches": _mean([r["switches"] for r in run]) if {"agreement", "disagreement"} <= set(tags) else None,
                    "goals_differ": {}, "pairings": [], "recogniser": _recogniser(run)}
         goals = (success_goals or {}).get(role) or {}
@@ -253,24 +254,37 @@ def passive_test_accuracy() -> float | None:
         return None
 
 
+def _per_episode(rows: list[dict], tag: str) -> float | None:
+    """Mean length of an episode of `tag`: the seconds the rows spent in it over the times it
+    became active (None without a visit, or for rows recorded before visits were counted)."""
+    counted = [r for r in rows if "visits" in r]
+    visits = sum(r["visits"].get(tag, 0) for r in counted)
+    return sum(r["dwell_s"].get(tag, 0.0) for r in counted) / visits if visits else None
+
+
 def _tagged(s: dict, reference: dict) -> list[str]:
     refs = reference.get("roles") or {}
     tags = list(dict.fromkeys(tag for o in s["roles"].values() for tag in o["dwell_s"]))
     if not tags:
         return []
-    lines = ["## Time in tagged states (mean per trial) and switches", "",
-             "| robot role | " + " | ".join(f"{t} s" for t in tags) + " | switches per trial |",
-             "|---" * (len(tags) + 2) + "|"]
+    lines = ["## Time in tagged states and switches", "",
+             "Per trial: the mean over the role's trials of the seconds each spent in the tag (0 for a trial that "
+             "never entered it). Per episode: the seconds in the tag over the number of times it became active, "
+             "the mean length of one stay.", "",
+             "| robot role | " + " | ".join(f"{t} s per trial" for t in tags) + " | "
+             + " | ".join(f"{t} s per episode" for t in tags) + " | switches per trial |",
+             "|---" * (2 * len(tags) + 2) + "|"]
     for role, o in s["roles"].items():
         if not o["dwell_s"]:
             continue
         p = refs.get(role) or {}
-        ref_dwell = p.get("dwell_s") or {}
         cells = []
-        for tag in tags:
-            mine = o["dwell_s"].get(tag)
-            text = "–" if mine is None else f"{mine:.2f}"
-            cells.append(_ref(text, ref_dwell.get(tag), tag in ref_dwell))
+        for key in ("dwell_s", "episode_s"):
+            ref = p.get(key) or {}
+            for tag in tags:
+                mine = (o.get(key) or {}).get(tag)
+                text = "–" if mine is None else f"{mine:.2f}"
+                cells.append(_ref(text, ref.get(tag), tag in ref))
         switches = "–" if o["switches"] is None else f"{o['switches']:.2f}"
         cells.append(_ref(switches, p.get("switches"), "switches" in p))
         lines.append(f"| {role} | " + " | ".join(cells) + " |")

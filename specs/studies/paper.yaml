@@ -36,7 +36,10 @@ reference:                      # the paper's numbers ("Human-Robot Study and Re
       abort: 8
       failure: 4
       causes: {the robot did not reach its goal: 4}
-      dwell_s: {agreement: 1.37, disagreement: 1.44}
+      # Results, Switching Frequency: "we report the frequency of switches in the agreement-disagreement cycle
+      # and their average duration ... the average duration of agreement and disagreement states": the length
+      # of a stay in the state, per episode (a trial that never entered a state has no duration of it)
+      episode_s: {agreement: 1.37, disagreement: 1.44}
       switches: 0.8
     soft:
       trials: 130
@@ -44,7 +47,7 @@ reference:                      # the paper's numbers ("Human-Robot Study and Re
       abort: 5
       failure: 8
       causes: {goal swap: 2, misunderstanding: 6}
-      dwell_s: {agreement: 1.6, disagreement: 0.9}
+      episode_s: {agreement: 1.6, disagreement: 0.9}   # per episode, as hard's
       switches: 0.7
       goals_differ: {soft: {trials: 60, robot_goal: 34, human_goal: 26}}   # soft vs soft: whose goal won
   intent_accuracy: 0.9347       # the recogniser's test accuracy on passive trials, the paper's only figure

@@ -82,7 +82,7 @@ REFERENCE = """reference:
   label: paper
   roles:
     hard: {trials: 90, success: 78, abort: 8, failure: 4, causes: {the robot did not reach its goal: 4},
-           dwell_s: {agreement: 1.37}, switches: 0.8}
+           episode_s: {agreement: 1.37}, switches: 0.8}
     soft: {trials: 130, success: 117, goals_differ: {soft: {trials: 60, robot_goal: 34, human_goal: 26}}}
   intent_accuracy: 0.9347
 """
@@ -101,6 +101,23 @@ def test_a_reference_is_shown_only_where_the_study_declares_it(finished):
     assert "(" not in follower.replace("(0 %)", "").replace("(100 %)", "")  # no reference for it
     assert "(34 (57 %))" in text and "(1.37)" in text and "(0.8)" in text
     assert "93.47 % in the paper's, with people" in text  # the passive test set's figure, labelled as such
+
+
+def test_time_in_a_tag_is_reported_per_trial_and_per_episode():
+    def row(dwell, visits):
+        return {"robot_role": "hard", "class": "success", "error": None, "human": "soft", "success": True,
+                "reason": "why", "dwell_s": dwell, "visits": visits, "switches": 1}
+
+    # two trials: one with two 1 s stays in agreement, one that never entered it
+    rows = [row({"agreement": 2.0, "disagreement": 1.0}, {"agreement": 2, "disagreement": 1}),
+            row({"agreement": 0.0, "disagreement": 3.0}, {"agreement": 0, "disagreement": 1})]
+    s = summarise_rows(rows, ["hard"])["roles"]["hard"]
+    assert s["dwell_s"] == {"agreement": 1.0, "disagreement": 2.0}  # per trial, the empty trial counting 0 s
+    assert s["episode_s"] == {"agreement": 1.0, "disagreement": 2.0}  # per stay
+    rows[1]["dwell_s"]["agreement"], rows[1]["visits"]["agreement"] = 0.5, 1
+    assert summarise_rows(rows, ["hard"])["roles"]["hard"]["episode_s"]["agreement"] == pytest.approx(2.5 / 3)
+    old = [{k: v for k, v in r.items() if k != "visits"} for r in rows]  # rows written before visits were counted
+    assert summarise_rows(old, ["hard"])["roles"]["hard"]["episode_s"]["agreement"] is None
 
 
 def test_no_row_is_left_out_of_the_report():
