@@ -51,6 +51,32 @@ class TrayParams:
                 raise PlantConfigError(f"tray.{name} must be within the tray (0 to {self.length / 2} m)", f"tray.{name}")
 
 
+NOISE_BLOCK = 256  # sensor readings whose noise is drawn in one numpy call
+
+
+def noise_block(rng, scale) -> np.ndarray:
+    """The noise of the next NOISE_BLOCK readings: rows of (robot F_x, F_y, T_z, human F_x, F_y, T_z)."""
+    return rng.standard_normal((NOISE_BLOCK, 6)) * np.asarray(scale)
+
+
+def add_tray(space: pymunk.Space, tray: TrayParams, start: Pose):
+    """Add a tray and the robot grip joined rigidly to it; return (tray body, grip body, parts).
+
+    The tray has no shape: nothing collides with it, so trays of many trials can share a space."""
+    moment = pymunk.moment_for_box(tray.mass, (tray.length, tray.width))
+    body = pymunk.Body(tray.mass, moment)
+    body.position = (start.x, start.y)
+    body.angle = start.yaw
+    grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    c, s = math.cos(start.yaw), math.sin(start.yaw)
+    grip.position = (start.x + c * tray.grip_offset, start.y + s * tray.grip_offset)
+    grip.angle = start.yaw
+    pivot = pymunk.PivotJoint(grip, body, grip.position)
+    gear = pymunk.GearJoint(grip, body, 0.0, 1.0)
+    space.add(body, grip, pivot, gear)
+    return body, grip, (body, grip, pivot, gear)
+
+
 class TrayWorld:
     """A `Plant`: the tray, the robot grip and a simulated partner, in one pymunk space."""
 
@@ -66,25 +92,13 @@ class TrayWorld:
     def reset(self, start: Pose) -> Sample:
         self._clear()
         self.space = pymunk.Space()
-        moment = pymunk.moment_for_box(self.tray.mass, (self.tray.length, self.tray.width))
-        self.body = pymunk.Body(self.tray.mass, moment)
-        self.body.position = (start.x, start.y)
-        self.body.angle = start.yaw
-        shape = pymunk.Poly.create_box(self.body, (self.tray.length, self.tray.width))
-        self.grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        c, s = math.cos(start.yaw), math.sin(start.yaw)
-        self.grip.position = (start.x + c * self.tray.grip_offset, start.y + s * self.tray.grip_offset)
-        self.grip.angle = start.yaw
-        pivot = pymunk.PivotJoint(self.grip, self.body, self.grip.position)
-        gear = pymunk.GearJoint(self.grip, self.body, 0.0, 1.0)
-        self.space.add(self.body, shape, self.grip, pivot, gear)
-        self._parts = (self.body, shape, self.grip, pivot, gear)
+        self.body, self.grip, self._parts = add_tray(self.space, self.tray, start)
         self._body, self._grip = self.body._body, self.grip._body  # the Chipmunk handles
         # pymunk's Space.step checks the bodies once, then only manages callbacks and deferred
         # additions, which this world never has: after that first step, step Chipmunk directly.
         self.space.step(1e-9)
         self._space = self.space._space
-        self.moment = moment
+        self.moment = self.body.moment
         # Read every step: plain attributes, not the frozen dataclass's.
         self._mass, self._grip_offset, self._handle_offset = self.tray.mass, self.tray.grip_offset, self.tray.handle_offset
         self.t = 0.0
@@ -95,15 +109,21 @@ class TrayWorld:
         self._sensed_human = ZERO_WRENCH
         self._force_t = 0.0
         self._next_sensor_t = self._sensor_period
-        self._noise = None
+        self.reset_streams()
+        self._noise = [] if self.noise_rng is not None else None
+        self._noise_i = 0
+        return self.read()
+
+    def reset_streams(self) -> None:
+        """A trial's random streams, as every reset starts them: the sensor noise's child stream
+        (`noise_rng`, None without noise), then the partner's reset on the plant's rng."""
+        self.noise_rng = None
+        self.noise_scale = (self.tray.sensor_noise, self.tray.sensor_noise, self.tray.sensor_torque_noise) * 2
         if self.tray.sensor_noise > 0 or self.tray.sensor_torque_noise > 0:
             parent = self.rng if self.rng is not None else np.random.default_rng(0)
-            self._noise_rng = parent.spawn(1)[0]  # a child stream: the parent's (the partner's) draws are unchanged
-            self._noise_scale = (self.tray.sensor_noise, self.tray.sensor_noise, self.tray.sensor_torque_noise) * 2
-            self._noise, self._noise_i = [], 0
+            self.noise_rng = parent.spawn(1)[0]  # a child stream: the parent's (the partner's) draws are unchanged
         if self.partner is not None:
             self.partner.reset(list(self.goals.positions), self.rng)
-        return self.read()
 
     def read(self) -> Sample:
         return new(Sample, (self.t, self._pose, self._twist, self._sensed_robot, self._sensed_human, self._force_t))
@@ -160,9 +180,8 @@ class TrayWorld:
 
     def _next_noise(self):
         """The six noise values (robot F_x, F_y, T_z, human F_x, F_y, T_z) of the next reading."""
-        if self._noise_i >= len(self._noise):  # drawn in blocks: one numpy call per 256 readings
-            scale = np.asarray(self._noise_scale)
-            self._noise = (self._noise_rng.standard_normal((256, 6)) * scale).tolist()
+        if self._noise_i >= len(self._noise):  # drawn in blocks: one numpy call per NOISE_BLOCK readings
+            self._noise = noise_block(self.noise_rng, self.noise_scale).tolist()
             self._noise_i = 0
         self._noise_i += 1
         return self._noise[self._noise_i - 1]

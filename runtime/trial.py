@@ -14,6 +14,7 @@ from plant.factory import make_plant
 from plant.goals import GoalLayout
 from plant.partners import PartnerConfigError
 from plant.protocol import Pose
+from plant.tray import TrayWorld
 
 from .config import ConfigError, TrialConfig, copy_located, load_trial_config
 from .control.action_force import ActionForce
@@ -21,6 +22,7 @@ from .control.admittance import Admittance, AdmittanceGains
 from .control.filters import WrenchFilter, design_lowpass
 from .control.force_levels import ForceLevels
 from .control.interface import RobotInterface
+from .control.lockstep import LockStep, batch_key
 from .control.loop import Clock, ControlLoop, LoopEnd, Rates
 from .control.recorder import Recorder
 from .control.safety import SafetySupervisor
@@ -189,25 +191,75 @@ def build(config: TrialConfig):
     return spec, layout, robot_goal, plant, loop
 
 
+BATCH = 256  # trials per lock-step batch at most: past this, larger arrays gain little
+
+
 def run_trial(config: TrialConfig | str | Path, record: bool = True, record_every: int = 1) -> TrialResult:
-    """Run one trial. `record_every`: keep one control period in that many (studies record at
-    the HLC rate, 1 in 10: states change only on HLC ticks, so dwell times stay exact)."""
-    if not isinstance(config, TrialConfig):
-        config = load_trial_config(config)
-    spec, layout, robot_goal, plant, loop = build(config)
-    loop.recorder = Recorder(record_every) if record else None
+    """Run one trial (a batch of one). `record_every`: keep one control period in that many
+    (studies record at the HLC rate, 1 in 10: states change only on HLC ticks, so dwell times
+    stay exact)."""
+    (result,) = run_trials([config], record, record_every)
+    if isinstance(result, BaseException):
+        raise result
+    return result
+
+
+def run_trials(configs: list, record: bool = True, record_every: int = 1,
+               batch: int = BATCH) -> list[TrialResult | Exception]:
+    """Run trials together: simulated trials that share their rates, goals and filter order
+    advance in lock-step, `batch` at a time (runtime/control/lockstep.py); a batch of one, and a
+    trial on another plant (the UR), runs the scalar loop. A trial's result does not depend on
+    which trials share its batch. One entry per config, in order: its result, or the exception
+    it raised (the others still run)."""
+    if batch < 1:
+        raise ValueError(f"batch must be >= 1, got {batch}")
+    results: list = [None] * len(configs)
+    built = {}
+    groups: dict = {}
+    for i, config in enumerate(configs):
+        try:
+            if not isinstance(config, TrialConfig):
+                config = load_trial_config(config)
+            spec, layout, robot_goal, plant, loop = build(config)
+        except Exception as exc:  # noqa: BLE001 - reported per trial
+            results[i] = exc
+            continue
+        loop.recorder = Recorder(record_every) if record else None
+        built[i] = (config, spec, layout, robot_goal, plant, loop)
+        key = batch_key(loop) if isinstance(plant, TrayWorld) else ("alone", i)
+        groups.setdefault(key, []).append(i)
+    for members in groups.values():
+        for start in range(0, len(members), batch):
+            chunk = members[start:start + batch]
+            if len(chunk) == 1:
+                results[chunk[0]] = _run_alone(*built[chunk[0]])
+                continue
+            engine = LockStep([built[i][-1] for i in chunk])
+            ends = engine.run([built[i][0].duration for i in chunk])
+            for i, end, last in zip(chunk, ends, engine.last_pose):
+                results[i] = end if isinstance(end, BaseException) else _result(*built[i], end, last)
+    return results
+
+
+def _run_alone(config, spec, layout, robot_goal, plant, loop):
     try:
         plant.reset(Pose())
         end = loop.run(config.duration)
+        last = plant.read().pose
+    except Exception as exc:  # noqa: BLE001 - reported per trial
+        return exc
     finally:
         plant.close()
+    return _result(config, spec, layout, robot_goal, plant, loop, end, last)
+
+
+def _result(config, spec, layout, robot_goal, plant, loop, end: LoopEnd, last_pose) -> TrialResult:
     machine = loop.machine
     final = machine.final if machine is not None and machine.done else None
     if end.reason in ("final", "abort") and final is not None:
         outcome = final.rsplit(".", 1)[-1]
     else:
         outcome = end.reason
-    last = plant.read()
     return TrialResult(
         name=config.name,
         behaviour=spec.name,
@@ -215,7 +267,7 @@ def run_trial(config: TrialConfig | str | Path, record: bool = True, record_ever
         robot_goal=robot_goal,
         outcome=outcome,
         final_state=final,
-        goal_reached=layout.at_goal(last.pose.x, last.pose.y),
+        goal_reached=layout.at_goal(last_pose[0], last_pose[1]),
         duration_s=end.t - (end.grasp_t or 0.0),
         end=end,
         recorder=loop.recorder,

@@ -22,7 +22,7 @@ class ActionForce:
         self.F_min = F_min
         self.F_max = F_max
         self.dt = dt
-        self._gain = dt / T_transient
+        self.gain = dt / T_transient
         self.magnitude = 0.0
         self.goal: int | None = None
         self.fx = 0.0
@@ -54,7 +54,7 @@ class ActionForce:
             return 0.0, 0.0
         m = self.magnitude if self.goal is not None else 0.0
         self.ref_x, self.ref_y = m * ux, m * uy
-        k = self._gain
+        k = self.gain
         self.fx += (self.ref_x - self.fx) * k
         self.fy += (self.ref_y - self.fy) * k
         return self.fx, self.fy

@@ -41,9 +41,9 @@ class Admittance:
             raise ValueError(f"admittance period must be > 0, got {dt}")
         self.gains = gains
         self.dt = dt
-        # Per axis (x, y, yaw): B, 1 / (M + dT B), a_max, v_max.
+        # Per axis (x, y, yaw): B, 1 / (M + dT B), a_max, v_max (the lock-step engine reads them too).
         inv = (1.0 / (m + dt * b) for m, b in zip(gains.M, gains.B))
-        self._axes = tuple(zip(gains.B, inv, gains.a_max, gains.v_max))
+        self.axes = tuple(zip(gains.B, inv, gains.a_max, gains.v_max))
         self.velocity = (0.0, 0.0, 0.0)
 
     def reset(self) -> None:
@@ -52,7 +52,7 @@ class Admittance:
     def step(self, fx: float, fy: float, tz: float) -> tuple[float, float, float]:
         """Advance one period under the total wrench (F_act + F_R); return the saturated twist."""
         # The three axes written out: this runs every 500 Hz period (a loop over them costs twice as much).
-        (bx, ix, ax, mx), (by, iy, ay, my), (bz, iz, az, mz) = self._axes
+        (bx, ix, ax, mx), (by, iy, ay, my), (bz, iz, az, mz) = self.axes
         vx, vy, wz = self.velocity
         dt = self.dt
         acc = (fx - bx * vx) * ix
@@ -71,7 +71,7 @@ class Admittance:
         """From the `previous` command toward `target`, no faster than a_max per axis: the abort
         ramp scales the twist down, and a scale falling under a moving tray must not add to a_max."""
         out = []
-        for (_, _, a, _), p, g in zip(self._axes, previous, target):
+        for (_, _, a, _), p, g in zip(self.axes, previous, target):
             step = a * self.dt
             out.append(p + (step if g - p > step else (-step if g - p < -step else g - p)))
         return tuple(out)

@@ -110,9 +110,44 @@ class ControlLoop:
         self.grasp_force = grasp_force
         self.recorder = recorder
         self.machine = None
+        self.grasp_t: float | None = None
+        self.state = 0  # the recorded state's index
         self.k = 0
         self.commanded = (0.0, 0.0, 0.0)  # the last twist commanded, m/s, m/s, rad/s
         self.clock = clock or Clock()
+
+    def hlc_tick(self, t: float, k: int, x: float, y: float, vx: float, vy: float, human2: float, intent,
+                 human_active: bool, stretch2: float, on_goal: int | None, peak2: float) -> LoopEnd | None:
+        """The 50 Hz part of one trial, shared by this loop and the lock-step engine: grasp
+        detection (|F_H|^2 = `human2`), the machine's start or tick, and the end it decides."""
+        iface, safety = self.interface, self.safety
+        iface.on_goal = on_goal
+        self.clock.t = t  # what the machine's timers and the interface read
+        if self.grasp_t is None and human2 >= self.grasp_force * self.grasp_force:
+            self.grasp_t = t
+            iface.events.append((t, "grasp detected", "beep 2: the trial starts"))
+        machine = self.machine
+        if self.grasp_t is not None and (machine is None or not machine.done):
+            iface.refresh(t, x, y, vx, vy, intent, human_active, math.sqrt(stretch2))
+            if machine is None:  # the HLC starts at the grasp: enter the initial states
+                machine = self.machine = self.chart.start(iface.bindings())
+            else:
+                machine.tick()
+        if machine is None:
+            return None
+        end = None
+        if iface.aborted:
+            safety.trip(t, BEHAVIOUR_ABORT)
+        if self.recorder is not None:
+            self.state = self.recorder.state_id(machine.leaf)
+        if machine.done and not iface.aborted:
+            end = LoopEnd("final", t, k, self.grasp_t, safety.reason, math.sqrt(peak2))
+        elif on_goal is not None and not safety.tripped:
+            # The protocol, not the controller, ends a trial on any goal site (third beep).
+            end = LoopEnd("goal site", t, k, self.grasp_t, safety.reason, math.sqrt(peak2))
+        if end is not None and on_goal is not None:
+            iface.events.append((t, "goal reached", f"beep 3: g{on_goal + 1}"))
+        return end
 
     def run(self, duration: float) -> LoopEnd:
         """Run until the machine ends the trial, the abort ramp comes to rest, or `duration`."""
@@ -133,15 +168,12 @@ class ControlLoop:
         dt = self.rates.dt
         intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
         rows = self.recorder.rows if self.recorder is not None else None
-        state_id = self.recorder.state_id if self.recorder is not None else None
         record_every = self.recorder.every if self.recorder is not None else 1
         idle2 = self.idle_force * self.idle_force
-        grasp2 = self.grasp_force * self.grasp_force
         n_steps = int(round(duration / dt))
         intent, human_active = None, False
-        grasp_t = None
-        machine = None
-        state = state_id("waiting for grasp") if state_id else 0
+        self.machine = self.grasp_t = grasp_t = None
+        self.state = self.recorder.state_id("waiting for grasp") if self.recorder is not None else 0
         end = None
         fr = hf_value = (0.0, 0.0, 0.0)
         commanded = self.commanded
@@ -169,35 +201,16 @@ class ControlLoop:
             stretch2 = str_x * str_x + str_y * str_y
             if stretch2 > peak2 and grasp_t is not None:
                 peak2 = stretch2
-            iface.on_goal = on_goal = at_goal(x, y)
+            on_goal = at_goal(x, y)
 
             if k % intent_every == 0:
                 human_active = fhx * fhx + fhy * fhy >= idle2
                 intent = recognizer(hf_value, sample.pose, sample.twist, (str_x, str_y, str_t))
 
             if k % hlc_every == 0 and end is None:
-                self.clock.t = t  # what the machine's timers and the interface read
-                if grasp_t is None and fhx * fhx + fhy * fhy >= grasp2:
-                    grasp_t = t
-                    iface.events.append((t, "grasp detected", "beep 2: the trial starts"))
-                if grasp_t is not None and (machine is None or not machine.done):
-                    iface.refresh(t, x, y, sample.twist[0], sample.twist[1], intent, human_active, math.sqrt(stretch2))
-                    if machine is None:  # the HLC starts at the grasp: enter the initial states
-                        machine = self.machine = self.chart.start(iface.bindings())
-                    else:
-                        machine.tick()
-                if machine is not None:
-                    if iface.aborted:
-                        safety.trip(t, BEHAVIOUR_ABORT)
-                    if state_id:
-                        state = state_id(machine.leaf)
-                    if machine.done and not iface.aborted:
-                        end = LoopEnd("final", t, k, grasp_t, safety.reason, math.sqrt(peak2))
-                    elif on_goal is not None and not safety.tripped:
-                        # The protocol, not the controller, ends a trial on any goal site (third beep).
-                        end = LoopEnd("goal site", t, k, grasp_t, safety.reason, math.sqrt(peak2))
-                    if end is not None and on_goal is not None:
-                        iface.events.append((t, "goal reached", f"beep 3: g{on_goal + 1}"))
+                end = self.hlc_tick(t, k, x, y, sample.twist[0], sample.twist[1], fhx * fhx + fhy * fhy, intent,
+                                    human_active, stretch2, on_goal, peak2)
+                grasp_t = self.grasp_t
 
             goal = force.goal
             tripped = safety.reason is not None
@@ -221,7 +234,7 @@ class ControlLoop:
                     t, x, y, yaw, tw[0], tw[1], tw[2], vx, vy, wz,
                     fr[0], fr[1], fr[2], fhx, fhy, fht, str_x, str_y, str_t,
                     force.ref_x, force.ref_y, fax, fay,
-                    -1 if intent is None else intent, state,
+                    -1 if intent is None else intent, self.state,
                 ))
             k += 1
             if stop:

@@ -1,0 +1,193 @@
+"""Many simulated trays stepped together: the lock-step plant.
+
+Every trial's tray is its own body in one pymunk space, joined to its own kinematic grip as in
+`plant.tray.TrayWorld` (built by the same `add_tray`; trays have no shapes, so they never
+collide), so one `cpSpaceStep` advances them all. States are read and forces and grip twists
+written in bulk (`pymunk.batch`); the arithmetic around the step is TrayWorld's, operation for
+operation, elementwise over the trial axis, so every trial gives the bits it gives alone.
+
+Partners stay per trial, called through the `Partner` protocol with what TrayWorld passes them.
+Arrays are over the *active* trials, in the order of `lanes` (indices into the worlds given);
+`retire` takes finished trials out of the space and the arrays.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pymunk
+import pymunk.batch as bulk
+from pymunk._chipmunk import lib as _cp
+
+from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
+from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
+
+_STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
+_INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
+
+
+class TrayBatch:
+    """The trays of `worlds` (TrayWorlds, as `make_plant` builds them) in one space; `reset` starts
+    every trial as `TrayWorld.reset(start)` would, random streams included."""
+
+    def __init__(self, worlds: list[TrayWorld]):
+        self.worlds = list(worlds)
+        n = len(self.worlds)
+        trays = [w.tray for w in self.worlds]
+        self.mass = np.array([t.mass for t in trays])
+        self.grip_offset = np.array([t.grip_offset for t in trays])
+        self.handle_offset = np.array([t.handle_offset for t in trays])
+        self.sensor_period = np.array([1.0 / t.sensor_rate for t in trays])
+        self.lanes = np.arange(n)
+        self.space = None
+
+    def reset(self, start: Pose = Pose()) -> None:
+        n = len(self.worlds)
+        self.close()
+        self.space = pymunk.Space()
+        self._parts, bodies = [], []
+        for world in self.worlds:
+            world.close()  # its own space is not used
+            body, grip, parts = add_tray(self.space, world.tray, start)
+            self._parts.append(parts)
+            bodies.append((body, grip))
+        self.moment = np.array([body.moment for body, _ in bodies])
+        self._ids = {body.id: (i, 0) for i, (body, _) in enumerate(bodies)} | {grip.id: (i, 1) for i, (_, grip) in enumerate(bodies)}
+        self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
+        self._space = self.space._space
+        self._state = bulk.Buffer()  # read into, reused
+        self.t = 0.0
+        self.pose = np.tile(np.array([start.x, start.y, start.yaw], dtype=float), (n, 1))
+        self.twist = np.zeros((n, 3))
+        self.felt = [ZERO_WRENCH] * n  # each hand's reaction to its last push
+        self.robot_wrench = np.zeros((n, 3))
+        self.human_wrench = np.zeros((n, 3))
+        self.force_t = np.zeros(n)
+        self.next_sensor_t = self.sensor_period.copy()
+        for world in self.worlds:
+            world.reset_streams()
+        self.noisy = np.array([w.noise_rng is not None for w in self.worlds])
+        self.noise = np.zeros((n, NOISE_BLOCK, 6))
+        self.noise_i = np.full(n, NOISE_BLOCK)
+        self.partners = [w.partner for w in self.worlds]
+        self.lanes = np.arange(n)
+        self._order()
+
+    def _order(self) -> None:
+        """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
+        self._state.clear()
+        bulk.get_space_bodies(self.space, bulk.BodyFields.BODY_ID, self._state)
+        ids = np.frombuffer(self._state.int_buf(), dtype=np.uintp).tolist()
+        position = {self._ids[i]: k for k, i in enumerate(ids)}
+        self._trays = np.array([position[(i, 0)] for i in self.lanes.tolist()], dtype=np.intp)
+        self._grips = np.array([position[(i, 1)] for i in self.lanes.tolist()], dtype=np.intp)
+        self._inputs = np.zeros((len(ids), 6))  # per body: vx, vy, w, F_x, F_y, T; written in place every step
+        self._input = bulk.Buffer()
+        self._input.set_float_buf(self._inputs.reshape(-1))
+
+    def retire(self, keep: np.ndarray) -> None:
+        """Keep only the active trials where `keep` is True; the others leave the space."""
+        for i in self.lanes[~keep].tolist():
+            # Chipmunk removes by moving its last constraint into the hole: taking the gear out
+            # before the pivot keeps every other trial's pivot solved before its gear (the order
+            # its impulses are applied in, and so its bits).
+            self.space.remove(*reversed(self._parts[i]))
+            self._parts[i] = ()
+        self.lanes = self.lanes[keep]
+        for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "pose", "twist",
+                     "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise", "noise_i"):
+            setattr(self, name, getattr(self, name)[keep])
+        self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
+        self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
+        if len(self.lanes):
+            self._order()
+
+    def step(self, dt: float, commanded: np.ndarray, on_error) -> None:
+        """One physics period for every active trial under its commanded grip twist (n, 3).
+        A partner that raises is reported as `on_error(row, exc)` and pushes nothing from then on."""
+        x, y, yaw = self.pose[:, 0], self.pose[:, 1], self.pose[:, 2]
+        vx, vy, wz = self.twist[:, 0], self.twist[:, 1], self.twist[:, 2]
+        yaws = yaw.tolist()
+        c = np.array([math.cos(a) for a in yaws])  # libm, as TrayWorld (numpy may vectorise differently)
+        s = np.array([math.sin(a) for a in yaws])
+        h = self.handle_offset
+        rhx, rhy = -c * h, -s * h  # centre -> handle
+        human = np.zeros((len(yaws), 3))
+        if any(p is not None for p in self.partners):
+            handles = zip((x + rhx).tolist(), (y + rhy).tolist(), yaws,
+                          (vx - wz * rhy).tolist(), (vy + wz * rhx).tolist(), wz.tolist())
+            t, felt, pushes = self.t, self.felt, []
+            for row, (partner, (hx, hy, a, hvx, hvy, w)) in enumerate(zip(self.partners, handles)):
+                if partner is None:
+                    pushes.append((0.0, 0.0, 0.0))
+                    continue
+                try:
+                    push = partner.act(t, new(Pose, (hx, hy, a)), new(Twist, (hvx, hvy, w)), felt[row])
+                except Exception as exc:  # noqa: BLE001 - the trial fails, the batch goes on
+                    on_error(row, exc)
+                    self.partners[row] = None
+                    push = (0.0, 0.0, 0.0)
+                pushes.append(push)
+                felt[row] = new(Wrench, (-push[0], -push[1], -push[2]))
+            human = np.array(pushes, dtype=float).reshape(-1, 3)
+        fhx, fhy, thz = human[:, 0], human[:, 1], human[:, 2]
+
+        inputs = self._inputs
+        inputs[self._trays, 0:3] = self.twist  # the tray's own velocity, written back unchanged
+        inputs[self._trays, 3] = fhx
+        inputs[self._trays, 4] = fhy
+        inputs[self._trays, 5] = thz + rhx * fhy - rhy * fhx
+        inputs[self._grips, 0:3] = commanded
+        bulk.set_space_bodies(self.space, _INPUT, self._input)
+        _cp.cpSpaceStep(self._space, dt)
+        self.t += dt
+
+        self._state.clear()
+        bulk.get_space_bodies(self.space, _STATE, self._state)
+        state = np.frombuffer(self._state.float_buf()).reshape(-1, 6)[self._trays]  # angle, x, y, vx, vy, w
+        pose = state[:, [1, 2, 0]]
+        twist = state[:, 3:6]
+
+        due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
+        if due.any():
+            nvx, nvy, nwz = twist[:, 0], twist[:, 1], twist[:, 2]
+            m = self.mass
+            frx = m * (nvx - vx) / dt - fhx
+            fry = m * (nvy - vy) / dt - fhy
+            rgx, rgy = c * self.grip_offset, s * self.grip_offset
+            trz = self.moment * (nwz - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
+            robot = np.stack([-frx, -fry, -trz], axis=1)
+            sensed_human = human.copy()
+            noisy = np.flatnonzero(due & self.noisy)
+            if len(noisy):
+                n = self._next_noise(noisy)
+                robot[noisy, 0] = n[:, 0] - frx[noisy]
+                robot[noisy, 1] = n[:, 1] - fry[noisy]
+                robot[noisy, 2] = n[:, 2] - trz[noisy]
+                sensed_human[noisy] = human[noisy] + n[:, 3:6]
+            rows = np.flatnonzero(due)
+            self.robot_wrench[rows] = robot[rows]
+            self.human_wrench[rows] = sensed_human[rows]
+            self.force_t[rows] = self.t
+            self.next_sensor_t[rows] += self.sensor_period[rows]
+        self.pose, self.twist = pose, twist
+
+    def _next_noise(self, rows: np.ndarray) -> np.ndarray:
+        """The six noise values of the next reading of each trial in `rows` (blocks drawn per trial, as TrayWorld)."""
+        for row in rows[self.noise_i[rows] >= NOISE_BLOCK].tolist():
+            world = self.worlds[self.lanes[row]]
+            self.noise[row] = noise_block(world.noise_rng, world.noise_scale)
+            self.noise_i[row] = 0
+        values = self.noise[rows, self.noise_i[rows]]
+        self.noise_i[rows] += 1
+        return values
+
+    def close(self) -> None:
+        """Empty the space while every part is alive (see TrayWorld._clear)."""
+        if self.space is not None:
+            for parts in self._parts:
+                if parts:
+                    self.space.remove(*parts)
+            self._parts = []
+            self.space = None

@@ -1,0 +1,334 @@
+"""The lock-step engine: many simulated trials through one loop, their state arrays over the trial axis.
+
+Each trial is built as for the scalar loop (`runtime.trial.build` gives a `ControlLoop` over a
+`TrayWorld`); the engine takes the parts' parameters from those loops and runs the same multi-rate
+loop (see loop.py) elementwise: filters, stretch, goal sites, the recogniser's scores, safety,
+action force and admittance are numpy arrays over the active trials; the trays are one
+`TrayBatch`; each trial's HLC (`ControlLoop.hlc_tick`: grasp detection, its machine, its ends)
+runs at the HLC rate in plain Python, and a finished trial leaves the arrays.
+
+Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
+element, so a trial's bits do not depend on which trials share its batch. What numpy does not
+guarantee per element is done per element in Python: cos and sin (numpy may take a SIMD path)
+and the goal direction's `math.hypot` (not libm's hypot). The LDA decision is written as explicit
+sums in the generated scorer's order, never a matrix product (BLAS blocks its sums by size).
+
+Trials in one batch share their rates and their numbers of goals and filter sections
+(`batch_key`); `runtime.trial.run_trials` groups them so.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+
+import numpy as np
+
+from plant.trays import TrayBatch
+
+from .loop import ControlLoop, LoopEnd
+
+
+def batch_key(loop: ControlLoop) -> tuple:
+    """What the trials of one lock-step batch must share."""
+    return (loop.rates, len(loop.interface.layout.positions), len(loop.robot_filter.sections),
+            len(loop.recognizer.goals))
+
+
+def _clip(v, limit):
+    """`limit if v > limit else (-limit if v < -limit else v)`, elementwise (NaN stays NaN)."""
+    return np.where(v > limit, limit, np.where(v < -limit, -limit, v))
+
+
+class LockStep:
+    def __init__(self, loops: list[ControlLoop]):
+        keys = {batch_key(loop) for loop in loops}
+        if len(keys) != 1:
+            raise ValueError("a lock-step batch needs trials with the same rates, goals and filter order")
+        self.loops = list(loops)
+        self.plant = TrayBatch([loop.plant for loop in loops])
+        first = loops[0]
+        self.rates = first.rates
+        n = len(loops)
+        axes = np.array([loop.admittance.axes for loop in loops])  # (n, 3 axes, (B, inv, a_max, v_max))
+        forces = [loop.interface.force for loop in loops]
+        layouts = [loop.interface.layout for loop in loops]
+        sections = np.array([loop.robot_filter.sections for loop in loops])  # (n, S, 5)
+        rec = [loop.recognizer for loop in loops]
+        self.arrays = dict(
+            B=axes[:, :, 0], inv=axes[:, :, 1], a_max=axes[:, :, 2], v_max=axes[:, :, 3],
+            force_gain=np.array([f.gain for f in forces]),
+            goals=np.array([lay.positions for lay in layouts], dtype=float),  # (n, G, 2)
+            site2=np.array([lay.site_radius * lay.site_radius for lay in layouts]),
+            near2=np.array([lay._near2 for lay in layouts]), far2=np.array([lay._far2 for lay in layouts]),
+            sos=sections,
+            rec_goals=np.array([r.goals for r in rec], dtype=float),
+            rec_W=np.array([[row for row, _ in r._rows] for r in rec], dtype=float),  # (n, G, F)
+            rec_b=np.array([[b for _, b in r._rows] for r in rec], dtype=float),
+            rec_idle2=np.array([r._idle2 for r in rec]),
+            idle2=np.array([loop.idle_force * loop.idle_force for loop in loops]),
+            stop_time=np.array([loop.safety.stop_time for loop in loops]),
+            stale_after=np.array([loop.safety.stale_after for loop in loops]),
+            record_every=np.array([loop.recorder.every if loop.recorder is not None else 0 for loop in loops]),
+            lane=np.arange(n),
+            # state
+            velocity=np.zeros((n, 3)), commanded=np.array([loop.commanded for loop in loops], dtype=float),
+            fx=np.zeros(n), fy=np.zeros(n), ref_x=np.zeros(n), ref_y=np.zeros(n),
+            magnitude=np.array([f.magnitude for f in forces]), goal=np.array([-1 if f.goal is None else f.goal for f in forces]),
+            z=np.zeros((n, sections.shape[1], 2, 6)), filtered=np.zeros((n, 6)), last_force_t=np.full(n, np.nan),
+            intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
+            grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
+        )
+        self.ends: list[LoopEnd | BaseException | None] = [None] * n
+        self.last_pose = [None] * n  # each trial's tray pose when it ended
+
+    def run(self, durations: list[float]) -> list[LoopEnd | BaseException]:
+        """Run every trial until it ends (as `ControlLoop.run`); a trial that raises gets its exception."""
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
+            self._run(durations)
+        finally:
+            self.plant.close()
+            if collecting:
+                gc.enable()
+        return self.ends
+
+    def _fail(self, row: int, exc: BaseException) -> None:
+        lane = int(self.a["lane"][row])
+        if self.ends[lane] is None:
+            self.ends[lane] = exc
+        self._failed[row] = True
+
+    def _run(self, durations: list[float]) -> None:
+        a = self.a = self.arrays
+        plant, loops = self.plant, self.loops
+        dt = self.rates.dt
+        intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
+        a["n_steps"][:] = [int(round(d / dt)) for d in durations]
+        for loop in loops:
+            loop.machine = loop.grasp_t = None
+            loop.state = loop.recorder.state_id("waiting for grasp") if loop.recorder is not None else 0
+        plant.reset()
+        self._failed = np.zeros(len(loops), dtype=bool)
+        empty = a["n_steps"] <= 0
+        if empty.any():  # nothing to run: ended at once, as ControlLoop.run
+            for row in np.flatnonzero(empty).tolist():
+                self.ends[row] = LoopEnd("no-grasp", 0.0, 0, None, None, 0.0)
+                self.last_pose[row] = tuple(plant.pose[row].tolist())
+            self._retire(~empty)
+        k = 0
+        with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop
+            while len(a["lane"]):
+                self._step(k, k * dt, dt, intent_every, hlc_every)
+                k += 1
+
+    def _step(self, k: int, t: float, dt: float, intent_every: int, hlc_every: int) -> None:
+        a, plant, loops = self.a, self.plant, self.loops
+        lanes = a["lane"].tolist()
+        n = len(lanes)
+        pose, twist, force_t = plant.pose, plant.twist, plant.force_t
+        x, y, yaw = pose[:, 0], pose[:, 1], pose[:, 2]
+
+        # The safety supervisor's check of the sample (SafetySupervisor.sample_ok), then the 200 Hz filter.
+        new_reading = force_t != a["last_force_t"]
+        r, h = plant.robot_wrench, plant.human_wrench
+        total = pose[:, 0] + pose[:, 1] + pose[:, 2] + twist[:, 0] + twist[:, 1] + twist[:, 2]
+        wrenches = r[:, 0] + r[:, 1] + r[:, 2] + h[:, 0] + h[:, 1] + h[:, 2]
+        total = np.where(new_reading, total + wrenches, total)
+        ok = np.isfinite(total)
+        stale = ok & (t - force_t > a["stale_after"])
+        if not ok.all() or stale.any():
+            for row in np.flatnonzero(~ok | stale).tolist():
+                safety = loops[lanes[row]].safety
+                if not ok[row]:
+                    safety.trip(t, "non-finite sensor data")
+                else:
+                    safety.trip(t, f"stale force data ({t - float(force_t[row]):.3f} s old)")
+                a["tripped_at"][row] = safety.tripped_at
+        use = ok & new_reading
+        if use.any():
+            rows = np.flatnonzero(use)
+            a["last_force_t"][rows] = force_t[rows]
+            value = np.concatenate([r[rows], h[rows]], axis=1)  # robot F_x, F_y, T_z, human F_x, F_y, T_z
+            z, sos = a["z"][rows], a["sos"][rows]
+            for j in range(sos.shape[1]):  # WrenchFilter.update: transposed direct form II per section
+                b0, b1, b2, a1, a2 = (sos[:, j, i:i + 1] for i in range(5))
+                out = b0 * value + z[:, j, 0]
+                z[:, j, 0] = b1 * value - a1 * out + z[:, j, 1]
+                z[:, j, 1] = b2 * value - a2 * out
+                value = out
+            a["z"][rows] = z
+            a["filtered"][rows] = value
+        filtered = a["filtered"]
+        frx, fry, frt = filtered[:, 0], filtered[:, 1], filtered[:, 2]
+        fhx, fhy, fht = filtered[:, 3], filtered[:, 4], filtered[:, 5]
+        yaws = yaw.tolist()
+        c = np.array([math.cos(v) for v in yaws])
+        s = np.array([math.sin(v) for v in yaws])
+        swx, swy = fhx + frx, fhy + fry
+        str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
+        stretch2 = str_x * str_x + str_y * str_y
+        a["peak2"] = np.where((stretch2 > a["peak2"]) & a["grasped"], stretch2, a["peak2"])
+        on_goal = self._at_goal(x, y)
+
+        if k % intent_every == 0:
+            a["human_active"] = fhx * fhx + fhy * fhy >= a["idle2"]
+            a["intent"] = self._recognise(fhx, fhy, x, y, twist, str_x, str_y, str_t, lanes)
+
+        ended = np.zeros(n, dtype=bool)
+        if k % hlc_every == 0:
+            self._hlc(k, t, x, y, twist, fhx * fhx + fhy * fhy, stretch2, on_goal, lanes, ended)
+
+        goal = a["goal"]
+        tripped = ~np.isnan(a["tripped_at"])
+        aimed = (goal >= 0) & ~tripped
+        ux, uy = np.zeros(n), np.zeros(n)
+        if aimed.any():
+            rows = np.flatnonzero(aimed)
+            target = a["goals"][rows, goal[rows]]
+            dxs, dys = (target[:, 0] - x[rows]).tolist(), (target[:, 1] - y[rows]).tolist()
+            for row, dx, dy in zip(rows.tolist(), dxs, dys):  # GoalLayout.direction
+                norm = math.hypot(dx, dy)
+                if norm >= 1e-9:
+                    ux[row], uy[row] = dx / norm, dy / norm
+        # ActionForce.step
+        placed = on_goal >= 0
+        m = np.where(goal >= 0, a["magnitude"], 0.0)
+        ref_x, ref_y = m * ux, m * uy
+        gain = a["force_gain"]
+        fax = np.where(placed, 0.0, a["fx"] + (ref_x - a["fx"]) * gain)
+        fay = np.where(placed, 0.0, a["fy"] + (ref_y - a["fy"]) * gain)
+        a["ref_x"], a["ref_y"] = np.where(placed, 0.0, ref_x), np.where(placed, 0.0, ref_y)
+        a["fx"], a["fy"] = fax, fay
+        # Admittance.step, per axis
+        wrench = np.stack([fax + frx, fay + fry, frt], axis=1)
+        acc = (wrench - a["B"] * a["velocity"]) * a["inv"]
+        velocity = _clip(a["velocity"] + dt * _clip(acc, a["a_max"]), a["v_max"])
+        a["velocity"] = command = velocity
+        if tripped.any():  # the abort ramp (SafetySupervisor.scale, Admittance.toward)
+            ramp = 1.0 - (t - a["tripped_at"]) / a["stop_time"]
+            scale = np.where(ramp > 0.0, ramp, 0.0)[:, None]
+            previous = a["commanded"]
+            step = a["a_max"] * dt
+            toward = previous + _clip(velocity * scale - previous, step)
+            command = np.where(tripped[:, None], toward, velocity)
+        a["commanded"] = command
+        plant.step(dt, command, self._fail)
+
+        at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"])
+        stop = ended | at_rest | self._failed
+        timeout = k + 1 >= a["n_steps"]
+        record = (a["record_every"] > 0) & ((k % np.maximum(a["record_every"], 1) == 0) | stop)
+        if record.any():
+            self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, fax, fay, record, lanes)
+        done = stop | timeout
+        if done.any():
+            self._finish(k, t, dt, done, at_rest, timeout, pose, lanes)
+
+    def _at_goal(self, x, y) -> np.ndarray:
+        """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1."""
+        a = self.a
+        d2 = x * x + y * y
+        ring = ~((d2 < a["near2"]) | (d2 > a["far2"]))
+        on = np.full(len(x), -1)
+        goals = a["goals"]
+        for i in reversed(range(goals.shape[1])):  # the lowest index wins, as the scalar loop's first hit
+            dx, dy = x - goals[:, i, 0], y - goals[:, i, 1]
+            on = np.where(ring & (dx * dx + dy * dy <= a["site2"]), i, on)
+        return on
+
+    def _recognise(self, fx, fy, x, y, twist, str_x, str_y, str_t, lanes) -> np.ndarray:
+        """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order."""
+        a = self.a
+        goals, W, b = a["rec_goals"], a["rec_W"], a["rec_b"]
+        vx, vy = twist[:, 0], twist[:, 1]
+        fs, vs, ps = [], [], []
+        for i in range(goals.shape[1]):
+            dx, dy = goals[:, i, 0] - x, goals[:, i, 1] - y
+            norm = np.sqrt(dx * dx + dy * dy)
+            near = norm < 1e-9
+            f = (fx * dx + fy * dy) / norm
+            v = (vx * dx + vy * dy) / norm
+            p = f * v
+            fs.append(np.where(near, 0.0, f))
+            vs.append(np.where(near, 0.0, v))
+            ps.append(np.where(near, 0.0, p))
+        features = fs + vs + ps + [str_x, str_y, str_t, twist[:, 2]]
+        scores = []
+        for j in range(W.shape[1]):
+            total = W[:, j, 0] * features[0]
+            for i in range(1, len(features)):
+                total = total + W[:, j, i] * features[i]
+            scores.append(b[:, j] + total)
+        finite = np.isfinite(sum(scores))
+        if not finite.all():
+            for row in np.flatnonzero(~finite).tolist():
+                recognizer = self.loops[lanes[row]].recognizer
+                recognizer.safety_flag = True
+                recognizer.nonfinite_samples += 1
+        best = np.argmax(np.stack(scores, axis=1), axis=1)
+        idle = fx * fx + fy * fy < a["rec_idle2"]
+        return np.where(finite & ~idle, best, -1)
+
+    def _hlc(self, k, t, x, y, twist, human2, stretch2, on_goal, lanes, ended) -> None:
+        """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed."""
+        a, loops = self.a, self.loops
+        columns = zip(x.tolist(), y.tolist(), twist[:, 0].tolist(), twist[:, 1].tolist(), human2.tolist(),
+                      a["intent"].tolist(), a["human_active"].tolist(), stretch2.tolist(), on_goal.tolist(),
+                      a["peak2"].tolist())
+        for row, (lane, (xi, yi, vxi, vyi, h2, intent, active, s2, goal, peak2)) in enumerate(zip(lanes, columns)):
+            if self._failed[row]:
+                continue
+            loop = loops[lane]
+            try:
+                end = loop.hlc_tick(t, k, xi, yi, vxi, vyi, h2, None if intent < 0 else intent, active, s2,
+                                    None if goal < 0 else goal, peak2)
+            except Exception as exc:  # noqa: BLE001 - this trial fails, the batch goes on
+                self._fail(row, exc)
+                continue
+            if end is not None:
+                self.ends[lane] = end
+                ended[row] = True
+            force, safety = loop.interface.force, loop.safety
+            a["magnitude"][row] = force.magnitude
+            a["goal"][row] = -1 if force.goal is None else force.goal
+            a["grasped"][row] = loop.grasp_t is not None
+            if safety.tripped_at is not None:
+                a["tripped_at"][row] = safety.tripped_at
+
+    def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, fax, fay, record, lanes) -> None:
+        a = self.a
+        rows = np.flatnonzero(record)
+        values = np.column_stack([pose[rows], twist[rows], command[rows], filtered[rows], str_x[rows], str_y[rows],
+                                  str_t[rows], a["ref_x"][rows], a["ref_y"][rows], fax[rows], fay[rows]]).tolist()
+        for row, v, intent in zip(rows.tolist(), values, a["intent"][rows].tolist()):
+            loop = self.loops[lanes[row]]
+            loop.recorder.rows.append((t, *v, intent, loop.state))
+
+    def _finish(self, k, t, dt, done, at_rest, timeout, pose, lanes) -> None:
+        """The trials that ended this period leave the batch, each with its LoopEnd (as ControlLoop.run)."""
+        a = self.a
+        for row in np.flatnonzero(done).tolist():
+            lane = lanes[row]
+            loop = self.loops[lane]
+            self.last_pose[lane] = tuple(self.plant.pose[row].tolist())
+            loop.commanded = tuple(a["commanded"][row].tolist())
+            peak = math.sqrt(float(a["peak2"][row]))
+            loop.k = k + 1
+            if self.ends[lane] is not None:  # the HLC's end, or the trial's exception
+                continue
+            if at_rest[row]:
+                self.ends[lane] = LoopEnd("abort", t, k + 1, loop.grasp_t, loop.safety.reason, peak)
+            else:
+                steps = int(a["n_steps"][row])
+                self.ends[lane] = LoopEnd("timeout" if loop.grasp_t is not None else "no-grasp", steps * dt, steps,
+                                          loop.grasp_t, loop.safety.reason, peak)
+        self._retire(~done)
+
+    def _retire(self, keep: np.ndarray) -> None:
+        a = self.a
+        for name, value in a.items():
+            a[name] = value[keep]
+        self._failed = self._failed[keep]
+        self.plant.retire(keep)
