@@ -73,6 +73,8 @@ class TrayBatch:
         self.partners = [w.partner for w in self.worlds]
         self.lanes = np.arange(n)
         self._order()
+        self._index_partners()
+        self._angles()
 
     def _order(self) -> None:
         """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
@@ -100,37 +102,50 @@ class TrayBatch:
             setattr(self, name, getattr(self, name)[keep])
         self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
         self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
+        self.cos, self.sin = self.cos[keep], self.sin[keep]
+        self._index_partners()
         if len(self.lanes):
             self._order()
+
+    def _index_partners(self) -> None:
+        self._acting = [row for row, p in enumerate(self.partners) if p is not None]  # rows whose partner acts
+        self._acts = [self.partners[row].act for row in self._acting]
+        self._quit: list[int] = []
+
+    def _angles(self) -> None:
+        """cos and sin of every tray's yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
+        yaws = self.pose[:, 2].tolist()
+        self.cos = np.array([math.cos(a) for a in yaws])
+        self.sin = np.array([math.sin(a) for a in yaws])
 
     def step(self, dt: float, commanded: np.ndarray, on_error) -> None:
         """One physics period for every active trial under its commanded grip twist (n, 3).
         A partner that raises is reported as `on_error(row, exc)` and pushes nothing from then on."""
         x, y, yaw = self.pose[:, 0], self.pose[:, 1], self.pose[:, 2]
         vx, vy, wz = self.twist[:, 0], self.twist[:, 1], self.twist[:, 2]
-        yaws = yaw.tolist()
-        c = np.array([math.cos(a) for a in yaws])  # libm, as TrayWorld (numpy may vectorise differently)
-        s = np.array([math.sin(a) for a in yaws])
+        c, s = self.cos, self.sin
         h = self.handle_offset
         rhx, rhy = -c * h, -s * h  # centre -> handle
-        human = np.zeros((len(yaws), 3))
-        if any(p is not None for p in self.partners):
-            handles = zip((x + rhx).tolist(), (y + rhy).tolist(), yaws,
-                          (vx - wz * rhy).tolist(), (vy + wz * rhx).tolist(), wz.tolist())
-            t, felt, pushes = self.t, self.felt, []
-            for row, (partner, (hx, hy, a, hvx, hvy, w)) in enumerate(zip(self.partners, handles)):
-                if partner is None:
-                    pushes.append((0.0, 0.0, 0.0))
-                    continue
+        human = np.zeros((len(self.partners), 3))
+        if self._acting:
+            rows = self._acting
+            hx, hy, a = (x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist()
+            hvx, hvy, w = (vx - wz * rhy)[rows].tolist(), (vy + wz * rhx)[rows].tolist(), wz[rows].tolist()
+            t, felt, acts, pushes = self.t, self.felt, self._acts, []
+            for j, row in enumerate(rows):
                 try:
-                    push = partner.act(t, new(Pose, (hx, hy, a)), new(Twist, (hvx, hvy, w)), felt[row])
+                    push = acts[j](t, new(Pose, (hx[j], hy[j], a[j])), new(Twist, (hvx[j], hvy[j], w[j])), felt[row])
                 except Exception as exc:  # noqa: BLE001 - the trial fails, the batch goes on
                     on_error(row, exc)
-                    self.partners[row] = None
-                    push = (0.0, 0.0, 0.0)
+                    self._quit.append(row)
+                    push = ZERO_WRENCH
                 pushes.append(push)
                 felt[row] = new(Wrench, (-push[0], -push[1], -push[2]))
-            human = np.array(pushes, dtype=float).reshape(-1, 3)
+            human[rows] = pushes
+            if self._quit:
+                for row in self._quit:
+                    self.partners[row] = None
+                self._index_partners()
         fhx, fhy, thz = human[:, 0], human[:, 1], human[:, 2]
 
         inputs = self._inputs
@@ -172,6 +187,7 @@ class TrayBatch:
             self.force_t[rows] = self.t
             self.next_sensor_t[rows] += self.sensor_period[rows]
         self.pose, self.twist = pose, twist
+        self._angles()
 
     def _next_noise(self, rows: np.ndarray) -> np.ndarray:
         """The six noise values of the next reading of each trial in `rows` (blocks drawn per trial, as TrayWorld)."""

@@ -163,9 +163,7 @@ class LockStep:
         filtered = a["filtered"]
         frx, fry, frt = filtered[:, 0], filtered[:, 1], filtered[:, 2]
         fhx, fhy, fht = filtered[:, 3], filtered[:, 4], filtered[:, 5]
-        yaws = yaw.tolist()
-        c = np.array([math.cos(v) for v in yaws])
-        s = np.array([math.sin(v) for v in yaws])
+        c, s = plant.cos, plant.sin
         swx, swy = fhx + frx, fhy + fry
         str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
         stretch2 = str_x * str_x + str_y * str_y
@@ -231,45 +229,38 @@ class LockStep:
         a = self.a
         d2 = x * x + y * y
         ring = ~((d2 < a["near2"]) | (d2 > a["far2"]))
-        on = np.full(len(x), -1)
         goals = a["goals"]
-        for i in reversed(range(goals.shape[1])):  # the lowest index wins, as the scalar loop's first hit
-            dx, dy = x - goals[:, i, 0], y - goals[:, i, 1]
-            on = np.where(ring & (dx * dx + dy * dy <= a["site2"]), i, on)
-        return on
+        dx, dy = x[:, None] - goals[:, :, 0], y[:, None] - goals[:, :, 1]
+        hit = ring[:, None] & (dx * dx + dy * dy <= a["site2"][:, None])
+        return np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)  # the first site hit, as the scalar loop
 
     def _recognise(self, fx, fy, x, y, twist, str_x, str_y, str_t, lanes) -> np.ndarray:
         """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order."""
         a = self.a
-        goals, W, b = a["rec_goals"], a["rec_W"], a["rec_b"]
-        vx, vy = twist[:, 0], twist[:, 1]
-        fs, vs, ps = [], [], []
-        for i in range(goals.shape[1]):
-            dx, dy = goals[:, i, 0] - x, goals[:, i, 1] - y
-            norm = np.sqrt(dx * dx + dy * dy)
-            near = norm < 1e-9
-            f = (fx * dx + fy * dy) / norm
-            v = (vx * dx + vy * dy) / norm
-            p = f * v
-            fs.append(np.where(near, 0.0, f))
-            vs.append(np.where(near, 0.0, v))
-            ps.append(np.where(near, 0.0, p))
-        features = fs + vs + ps + [str_x, str_y, str_t, twist[:, 2]]
-        scores = []
-        for j in range(W.shape[1]):
-            total = W[:, j, 0] * features[0]
-            for i in range(1, len(features)):
-                total = total + W[:, j, i] * features[i]
-            scores.append(b[:, j] + total)
-        finite = np.isfinite(sum(scores))
+        goals, W = a["rec_goals"], a["rec_W"]  # (n, G, 2), (n, G, F)
+        dx, dy = goals[:, :, 0] - x[:, None], goals[:, :, 1] - y[:, None]
+        norm = np.sqrt(dx * dx + dy * dy)
+        near = norm < 1e-9
+        f = (fx[:, None] * dx + fy[:, None] * dy) / norm
+        v = (twist[:, 0:1] * dx + twist[:, 1:2] * dy) / norm
+        p = f * v
+        features = np.concatenate([np.where(near, 0.0, f), np.where(near, 0.0, v), np.where(near, 0.0, p),
+                                   np.stack([str_x, str_y, str_t, twist[:, 2]], axis=1)], axis=1)[:, None, :]
+        total = W[:, :, 0] * features[:, :, 0]
+        for i in range(1, W.shape[2]):  # w_0 x_0 + w_1 x_1 + ..., left to right: no matrix product
+            total = total + W[:, :, i] * features[:, :, i]
+        scores = a["rec_b"] + total
+        check = scores[:, 0]
+        for j in range(1, scores.shape[1]):
+            check = check + scores[:, j]
+        finite = np.isfinite(check)
         if not finite.all():
             for row in np.flatnonzero(~finite).tolist():
                 recognizer = self.loops[lanes[row]].recognizer
                 recognizer.safety_flag = True
                 recognizer.nonfinite_samples += 1
-        best = np.argmax(np.stack(scores, axis=1), axis=1)
         idle = fx * fx + fy * fy < a["rec_idle2"]
-        return np.where(finite & ~idle, best, -1)
+        return np.where(finite & ~idle, np.argmax(scores, axis=1), -1)
 
     def _hlc(self, k, t, x, y, twist, human2, stretch2, on_goal, lanes, ended) -> None:
         """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed."""

@@ -2,7 +2,9 @@
 
 `make_executor` checks its arguments and `start` connects (a Dask scheduler) before the study
 writes anything; `map` takes a picklable function and a list of argument tuples and yields
-results as they finish (in any order: results carry their own ids, so order never matters).
+results as they finish (in any order: results carry their own ids, so order never matters). A
+study's job is a batch of trials run in lock-step; `workers` says how many run at once, which
+sets the batches' size.
 
 Local workers die with the study. Each is started with an initializer that, on Linux, asks the
 kernel for SIGKILL when its parent dies (`prctl(PR_SET_PDEATHSIG)`, through ctypes), and
@@ -145,6 +147,8 @@ class Dask(Executor):
             self.client = Client(self.scheduler, timeout=self.timeout)
         except (OSError, TimeoutError) as exc:
             raise ExecutorError(f"cannot reach the Dask scheduler at {self.scheduler!r}: {exc}") from None
+        threads = sum(w.get("nthreads", 1) for w in self.client.scheduler_info().get("workers", {}).values())
+        self.workers = max(1, threads)  # how many batches the study cuts its trials into: two per thread
 
     def map(self, fn: Callable, jobs: list[tuple]) -> Iterator:
         from distributed import as_completed

@@ -24,7 +24,7 @@ from statecharts.source import SourceError
 
 from ..config import trial_config_from
 from ..outcome import summarise
-from ..trial import build, run_trial
+from ..trial import BATCH, build, run_trial, run_trials
 from .config import StudyConfig, Task, parse_study_config
 from .executors import Executor, cpu_count, make_executor
 from .inputs import Inputs, inputs_of
@@ -91,22 +91,48 @@ def intent_accuracy(result, robot_goal: int | None = None) -> dict[str, int]:
 
 
 def run_task(study_text: str, study_path: str, task: dict) -> dict:
-    """One trial of a study, as a row. Picklable and self-contained: workers need only the text."""
+    """One trial of a study, as a row (a batch of one; see `run_tasks`)."""
+    return run_tasks(study_text, study_path, [task])[0]
+
+
+def run_tasks(study_text: str, study_path: str, tasks: list[dict]) -> list[dict]:
+    """Trials of a study, run together in lock-step, as rows in the order given. Picklable and
+    self-contained: workers need only the text. A trial that cannot be built or raises is an error
+    row; the others go on. A row does not depend on which tasks share the call."""
     config = _study(study_text, study_path)
-    fields = {k: v for k, v in task.items() if k != "sweep"}
-    spec = Task(**fields, overrides=tuple(task["sweep"].items()))
-    row = spec.to_dict()
-    try:
-        trial = trial_config_from(config.trial_raw(spec), config.path)
-        result = run_trial(trial, record=True, record_every=STUDY_RECORD_EVERY)
-        row.update({k: v for k, v in summarise(result).to_dict().items() if k not in row})  # the task's role stays
-        row.update(intent_accuracy(result, None if spec.robot_goal is None else int(spec.robot_goal[1:]) - 1))
-        row["error"] = None
-    except SourceError as exc:
-        row["error"] = str(exc)
-    except Exception as exc:  # a trial that raises is a result too; the study goes on
-        row["error"] = f"{type(exc).__name__}: {exc}"
-    return row
+    rows, specs, trials = [], [], []
+    for task in tasks:
+        fields = {k: v for k, v in task.items() if k != "sweep"}
+        spec = Task(**fields, overrides=tuple(task["sweep"].items()))
+        row = spec.to_dict()
+        try:
+            trials.append(trial_config_from(config.trial_raw(spec), config.path))
+        except Exception as exc:  # noqa: BLE001 - reported in its row
+            trials.append(exc)
+        rows.append(row)
+        specs.append(spec)
+    runnable = [i for i, t in enumerate(trials) if not isinstance(t, Exception)]
+    results = dict(zip(runnable, run_trials([trials[i] for i in runnable], record=True, record_every=STUDY_RECORD_EVERY)))
+    for i, (row, spec) in enumerate(zip(rows, specs)):
+        result = results.get(i, trials[i])
+        if isinstance(result, SourceError):
+            row["error"] = str(result)
+        elif isinstance(result, Exception):  # a trial that raises is a result too; the study goes on
+            row["error"] = f"{type(result).__name__}: {result}"
+        else:
+            row.update({k: v for k, v in summarise(result).to_dict().items() if k not in row})  # the task's role stays
+            row.update(intent_accuracy(result, None if spec.robot_goal is None else int(spec.robot_goal[1:]) - 1))
+            row["error"] = None
+    return rows
+
+
+def batches(tasks: list, workers: int, largest: int = BATCH) -> list[list]:
+    """Tasks cut into lock-step batches: two per worker, so that a worker that draws short trials
+    takes another batch while the others finish theirs, and none larger than `largest`."""
+    if not tasks:
+        return []
+    size = min(largest, -(-len(tasks) // (2 * max(workers, 1))))
+    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 
 def _say(line: str) -> None:
@@ -247,14 +273,15 @@ class StudyRun:
             raise StudyError(f"{self.out}: `execute` needs `prepare` first (which takes the folder)")
         key = (self.config.text, str(self.config.path))
         _STUDIES[key] = self.config  # forked workers inherit it and skip parsing the study again
-        jobs = [(*key, task.to_dict()) for task in pending]
+        jobs = [(*key, [task.to_dict() for task in batch]) for batch in batches(pending, self._executor.workers)]
         bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
         bar.done = len(self.config.tasks()) - len(pending)
         results = Appender(self.out / RESULTS)
         try:
-            for row in self._executor.map(run_task, jobs):
-                results.append(row)
-                bar.advance(failed=row.get("error") is not None)
+            for rows in self._executor.map(run_tasks, jobs):
+                for row in rows:
+                    results.append(row)
+                    bar.advance(failed=row.get("error") is not None)
         finally:
             results.close()
             bar.close()
