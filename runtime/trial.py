@@ -260,7 +260,7 @@ def _result(config, spec, layout, robot_goal, plant, loop, end: LoopEnd, last_po
         outcome = final.rsplit(".", 1)[-1]
     else:
         outcome = end.reason
-    return TrialResult(
+    result = TrialResult(
         name=config.name,
         behaviour=spec.name,
         seed=config.seed,
@@ -279,3 +279,6 @@ def _result(config, spec, layout, robot_goal, plant, loop, end: LoopEnd, last_po
         layout=layout,
         chart=loop.chart,
     )
+    if machine is not None:
+        machine.release()  # its engine instance serves the next trial of the same chart shape
+    return result

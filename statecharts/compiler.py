@@ -126,7 +126,8 @@ class Chart:
     @functools.cached_property
     def engine_class(self):
         """The python-statemachine class, built on the first `start()` (`check` never needs it,
-        and for a large chart it costs more than the rest of compiling)."""
+        and for a large chart it costs more than the rest of compiling); one per process for
+        every chart of the same shape (the class holds no parameter value, see `_engine_class`)."""
         return _engine_class(self.spec.name, self.nodes, self.edges, self.roots, self.initial)
 
     def _chain(self, index: int) -> tuple[int, ...]:
@@ -184,48 +185,70 @@ class Chart:
 
 def _enter_cb(i: int):
     def enter(model):
-        model._on_enter(i)
+        model.machine._on_enter(i)
 
     return enter
 
 
 def _exit_cb(i: int):
     def exit_(model):
-        model._on_exit(i)
+        model.machine._on_exit(i)
 
     return exit_
 
 
 def _cond_cb(k: int):
     def cond(model):
-        if model._guards[k]():
-            model._on_select(k)
+        machine = model.machine
+        if machine._guards[k]():
+            machine._on_select(k)
             return True
         return False
 
     return cond
 
 
+_ENGINE_CLASSES: dict = {}  # shape -> engine class, this process's
+
+
 def _engine_class(name: str, nodes: list[Node], edges: list[Edge], roots: list[int], initial: int):
-    def definition(i: int, is_initial: bool) -> dict:
+    """The engine class of a chart's shape: its states, which of them have enter or exit
+    callbacks, its transitions. The callbacks reach the running `Machine` by index through the
+    engine's model (a `machine.Seat`), so no parameter value is in the class, and charts that
+    differ only in their values (a trial's robot goal, a sweep's grid point) share one."""
+    def shape(i: int, is_initial: bool) -> tuple:
         node = nodes[i]
+        return (i, node.engine_id, bool(node.enter or node.bindings or any(edges[k].after is not None for k in node.edges)),
+                bool(node.exit), is_initial, node.final,
+                tuple(shape(c, c == node.initial) for c in node.children),
+                tuple((k, nodes[edges[k].target].engine_id) for k in node.edges))
+
+    key = (name, tuple(shape(r, r == initial) for r in roots))
+    cls = _ENGINE_CLASSES.get(key)
+    if cls is None:
+        cls = _ENGINE_CLASSES[key] = _build_engine_class(name, key[1])
+    return cls
+
+
+def _build_engine_class(name: str, roots: tuple):
+    def definition(shape: tuple) -> dict:
+        i, _, enter, exit_, is_initial, final, children, transitions = shape
         d: dict = {}
-        if node.enter or node.bindings or any(edges[k].after is not None for k in node.edges):
+        if enter:
             d["enter"] = [_enter_cb(i)]
-        if node.exit:
+        if exit_:
             d["exit"] = [_exit_cb(i)]
         if is_initial:
             d["initial"] = True
-        if node.final:
+        if final:
             d["final"] = True  # top level: terminates the engine; nested: raises done.state.<parent>, unheard
-        if node.children:
-            d["states"] = {nodes[c].engine_id: definition(c, c == node.initial) for c in node.children}
-        if node.edges:
-            d["transitions"] = [{"target": nodes[edges[k].target].engine_id, "event": TICK, "cond": [_cond_cb(k)]}
-                                for k in node.edges]
+        if children:
+            d["states"] = {c[1]: definition(c) for c in children}
+        if transitions:
+            d["transitions"] = [{"target": target, "event": TICK, "cond": [_cond_cb(k)]} for k, target in transitions]
         return d
 
-    states = {nodes[r].engine_id: definition(r, r == initial) for r in roots}  # a fresh dict each time
+    states = {r[1]: definition(r) for r in roots}  # a fresh dict each time
     try:
         return create_machine_class_from_definition(
             "".join(part.capitalize() for part in name.split("_")) + "Chart",

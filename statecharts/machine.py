@@ -58,7 +58,7 @@ class Machine:
         self._leaf = entry_leaf(nodes, chart.initial)
         self._done = self._terminal[self._leaf]
         self._configurations = {leaf: tuple(nodes[i].path for i in chain) for leaf, chain in chart.chains.items()}
-        self._engine = chart.engine_class(model=self)  # enters the initial configuration
+        self._engine = _engine(chart.engine_class, self)  # enters the initial configuration
 
     # ------------------------------------------------------------ the public surface
 
@@ -98,8 +98,17 @@ class Machine:
 
     @property
     def engine(self):
-        """The python-statemachine instance (for inspection; drive the machine with `tick()`)."""
+        """The python-statemachine instance (for inspection; drive the machine with `tick()`);
+        None once released."""
         return self._engine
+
+    def release(self) -> None:
+        """Give the engine instance back for another machine of the same shape to reuse (its
+        trace, leaf and outcome stay readable here; the machine can no longer tick)."""
+        engine, self._engine = self._engine, None
+        if engine is not None:
+            engine.model.machine = None
+            _SPARE.setdefault(type(engine), []).append(engine)
 
     def time_in(self, path: str) -> float:
         """Seconds since the state at `path` was last entered (by the machine's clock)."""
@@ -137,6 +146,36 @@ class Machine:
         self.trace.append((self.clock(), self._paths[edge.source], self._paths[edge.target]))
         leaf = self._leaf = self._lands[k]
         self._done = self._terminal[leaf]
+
+
+class Seat:
+    """An engine instance's model: the Machine it runs for now. The engine's callbacks reach
+    the machine through it, so a released engine can be seated for another machine."""
+
+    def __init__(self, machine: Machine):
+        self.machine = machine
+
+
+_SPARE: dict[type, list] = {}  # engine class -> released instances, this process's
+
+
+def _engine(engine_class, machine: Machine):
+    """An engine instance for `machine`, in the initial configuration, its entry callbacks run.
+
+    Building an instance registers every callback against its model (most of the cost of a
+    start); a released instance has them already, against its `Seat`: it is seated for the new
+    machine and given a fresh configuration and a fresh engine loop, as its own `__init__` does."""
+    spare = _SPARE.get(engine_class)
+    if not spare:
+        return engine_class(model=Seat(machine))
+    engine = spare.pop()
+    engine.model.machine = machine
+    setattr(engine.model, engine.state_field, None)  # where the engine keeps its configuration: none yet
+    engine.history_values = {}
+    engine._config = engine._build_configuration()
+    engine._engine = engine._get_engine()
+    engine._engine.start()
+    return engine
 
 
 def _used_actions(chart) -> set[str]:
