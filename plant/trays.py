@@ -14,6 +14,7 @@ Arrays are over the *active* trials, in the order of `lanes` (indices into the w
 from __future__ import annotations
 
 import math
+from itertools import repeat
 
 import numpy as np
 import pymunk
@@ -60,7 +61,7 @@ class TrayBatch:
         self.t = 0.0
         self.pose = np.tile(np.array([start.x, start.y, start.yaw], dtype=float), (n, 1))
         self.twist = np.zeros((n, 3))
-        self.felt = [ZERO_WRENCH] * n  # each hand's reaction to its last push
+        self.felt = [ZERO_WRENCH] * n  # each hand's reaction to its last push, per trial
         self.robot_wrench = np.zeros((n, 3))
         self.human_wrench = np.zeros((n, 3))
         self.force_t = np.zeros(n)
@@ -73,6 +74,7 @@ class TrayBatch:
         self.partners = [w.partner for w in self.worlds]
         self.lanes = np.arange(n)
         self._order()
+        self._acting, self._felt = [], []
         self._index_partners()
         self._angles()
 
@@ -90,6 +92,7 @@ class TrayBatch:
 
     def retire(self, keep: np.ndarray) -> None:
         """Keep only the active trials where `keep` is True; the others leave the space."""
+        self._store_felt()
         for i in self.lanes[~keep].tolist():
             # Chipmunk removes by moving its last constraint into the hole: taking the gear out
             # before the pivot keeps every other trial's pivot solved before its gear (the order
@@ -107,9 +110,15 @@ class TrayBatch:
         if len(self.lanes):
             self._order()
 
+    def _store_felt(self) -> None:
+        for row, felt in zip(self._acting, self._felt):  # back into the per-trial list
+            self.felt[row] = felt
+
     def _index_partners(self) -> None:
-        self._acting = [row for row, p in enumerate(self.partners) if p is not None]  # rows whose partner acts
+        """The rows whose partner acts, their `act`s and what their hands feel (from `felt`)."""
+        self._acting = [row for row, p in enumerate(self.partners) if p is not None]
         self._acts = [self.partners[row].act for row in self._acting]
+        self._felt = [self.felt[row] for row in self._acting]
         self._quit: list[int] = []
 
     def _angles(self) -> None:
@@ -118,9 +127,10 @@ class TrayBatch:
         self.cos = np.array([math.cos(a) for a in yaws])
         self.sin = np.array([math.sin(a) for a in yaws])
 
-    def step(self, dt: float, commanded: np.ndarray, on_error) -> None:
+    def step(self, dt: float, commanded: np.ndarray, on_error, lap=None) -> None:
         """One physics period for every active trial under its commanded grip twist (n, 3).
-        A partner that raises is reported as `on_error(row, exc)` and pushes nothing from then on."""
+        A partner that raises is reported as `on_error(row, exc)` and pushes nothing from then on.
+        `lap(part)`, if given, is called after the partners ("partner") and at the end ("plant")."""
         x, y, yaw = self.pose[:, 0], self.pose[:, 1], self.pose[:, 2]
         vx, vy, wz = self.twist[:, 0], self.twist[:, 1], self.twist[:, 2]
         c, s = self.cos, self.sin
@@ -129,23 +139,27 @@ class TrayBatch:
         human = np.zeros((len(self.partners), 3))
         if self._acting:
             rows = self._acting
-            hx, hy, a = (x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist()
-            hvx, hvy, w = (vx - wz * rhy)[rows].tolist(), (vy + wz * rhx)[rows].tolist(), wz[rows].tolist()
-            t, felt, acts, pushes = self.t, self.felt, self._acts, []
-            for j, row in enumerate(rows):
+            handles = np.stack([x + rhx, y + rhy, yaw], axis=1)[rows].tolist()
+            velocities = np.stack([vx - wz * rhy, vy + wz * rhx, wz], axis=1)[rows].tolist()
+            t, pushes = self.t, []
+            push = pushes.append
+            for act, handle, velocity, felt in zip(self._acts, handles, velocities, self._felt):
                 try:
-                    push = acts[j](t, new(Pose, (hx[j], hy[j], a[j])), new(Twist, (hvx[j], hvy[j], w[j])), felt[row])
+                    push(act(t, new(Pose, handle), new(Twist, velocity), felt))
                 except Exception as exc:  # noqa: BLE001 - the trial fails, the batch goes on
+                    row = rows[len(pushes)]
                     on_error(row, exc)
                     self._quit.append(row)
-                    push = ZERO_WRENCH
-                pushes.append(push)
-                felt[row] = new(Wrench, (-push[0], -push[1], -push[2]))
+                    push(ZERO_WRENCH)
             human[rows] = pushes
+            self._felt = list(map(new, repeat(Wrench), (-human[rows]).tolist()))  # what each hand feels next
             if self._quit:
+                self._store_felt()
                 for row in self._quit:
                     self.partners[row] = None
                 self._index_partners()
+        if lap:
+            lap("partner")
         fhx, fhy, thz = human[:, 0], human[:, 1], human[:, 2]
 
         inputs = self._inputs
@@ -188,6 +202,8 @@ class TrayBatch:
             self.next_sensor_t[rows] += self.sensor_period[rows]
         self.pose, self.twist = pose, twist
         self._angles()
+        if lap:
+            lap("plant")
 
     def _next_noise(self, rows: np.ndarray) -> np.ndarray:
         """The six noise values of the next reading of each trial in `rows` (blocks drawn per trial, as TrayWorld)."""

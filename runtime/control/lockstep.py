@@ -80,6 +80,7 @@ class LockStep:
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
         )
         self.ends: list[LoopEnd | BaseException | None] = [None] * n
+        self.lap = None  # lap(part): charge the time since the last lap to `part` (runtime/bench/parts.py)
         self.last_pose = [None] * n  # each trial's tray pose when it ended
 
     def run(self, durations: list[float]) -> list[LoopEnd | BaseException]:
@@ -169,27 +170,33 @@ class LockStep:
         stretch2 = str_x * str_x + str_y * str_y
         a["peak2"] = np.where((stretch2 > a["peak2"]) & a["grasped"], stretch2, a["peak2"])
         on_goal = self._at_goal(x, y)
+        lap = self.lap
+        if lap:
+            lap("laws")
 
         if k % intent_every == 0:
             a["human_active"] = fhx * fhx + fhy * fhy >= a["idle2"]
             a["intent"] = self._recognise(fhx, fhy, x, y, twist, str_x, str_y, str_t, lanes)
+            if lap:
+                lap("recogniser")
 
         ended = np.zeros(n, dtype=bool)
         if k % hlc_every == 0:
             self._hlc(k, t, x, y, twist, fhx * fhx + fhy * fhy, stretch2, on_goal, lanes, ended)
+            if lap:
+                lap("HLC")
 
         goal = a["goal"]
         tripped = ~np.isnan(a["tripped_at"])
         aimed = (goal >= 0) & ~tripped
-        ux, uy = np.zeros(n), np.zeros(n)
-        if aimed.any():
-            rows = np.flatnonzero(aimed)
-            target = a["goals"][rows, goal[rows]]
-            dxs, dys = (target[:, 0] - x[rows]).tolist(), (target[:, 1] - y[rows]).tolist()
-            for row, dx, dy in zip(rows.tolist(), dxs, dys):  # GoalLayout.direction
-                norm = math.hypot(dx, dy)
-                if norm >= 1e-9:
-                    ux[row], uy[row] = dx / norm, dy / norm
+        if aimed.any():  # GoalLayout.direction, its norm by math.hypot (not libm's hypot, nor sqrt)
+            target = a["goals"][np.arange(n), np.where(aimed, goal, 0)]
+            dx, dy = target[:, 0] - x, target[:, 1] - y
+            norm = np.array(list(map(math.hypot, dx.tolist(), dy.tolist())))
+            toward = aimed & (norm >= 1e-9)
+            ux, uy = np.where(toward, dx / norm, 0.0), np.where(toward, dy / norm, 0.0)
+        else:
+            ux = uy = np.zeros(n)
         # ActionForce.step
         placed = on_goal >= 0
         m = np.where(goal >= 0, a["magnitude"], 0.0)
@@ -212,7 +219,9 @@ class LockStep:
             toward = previous + _clip(velocity * scale - previous, step)
             command = np.where(tripped[:, None], toward, velocity)
         a["commanded"] = command
-        plant.step(dt, command, self._fail)
+        if lap:
+            lap("laws")
+        plant.step(dt, command, self._fail, lap)
 
         at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"])
         stop = ended | at_rest | self._failed
@@ -223,6 +232,8 @@ class LockStep:
         done = stop | timeout
         if done.any():
             self._finish(k, t, dt, done, at_rest, timeout, pose, lanes)
+        if lap:
+            lap("recording")
 
     def _at_goal(self, x, y) -> np.ndarray:
         """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1."""

@@ -1,0 +1,74 @@
+"""The lock-step engine gives every trial the bits it gets alone, whatever shares its batch."""
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from runtime.config import load_trial_config, trial_config_from
+from runtime.paths import specs_dir
+from runtime.study.config import parse_study_config
+from runtime.study.runner import batches
+from runtime.trial import build, run_trials
+
+STUDY = specs_dir() / "studies" / "paper.yaml"
+
+
+def _configs():
+    """Two subjects of the paper study (every robot role against every human commitment, with
+    sensor noise), and the shipped single trials (scripted and absent partners, no noise), some
+    cut short so that one batch holds trials that time out, never grasp, abort and end on a goal."""
+    study = parse_study_config(STUDY.read_text(), STUDY)
+    configs = [trial_config_from(study.trial_raw(task), study.path) for task in study.tasks()[:48]]
+    for i, path in enumerate(sorted((specs_dir() / "trials").glob("*.yaml"))):
+        config = load_trial_config(path)
+        if config.plant.get("kind", "sim") != "sim":
+            continue
+        configs.append(replace(config, duration=(0.2, 1.5, 30.0)[i % 3]))
+    return configs
+
+
+def _fingerprint(result):
+    assert not isinstance(result, BaseException), result
+    rec = result.recorder
+    return (repr(result.summary()), repr(rec.rows), rec.states, repr(result.robot_events),
+            repr(result.partner_events), repr(result.end), result.goal_reached)
+
+
+@pytest.mark.slow
+def test_batch_size_changes_no_bit():
+    configs = _configs()
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
+    ends = {a[5].split("(")[1].split(",")[0] for a in alone}
+    assert {"reason='final'", "reason='timeout'", "reason='no-grasp'", "reason='abort'"} <= ends
+    for size in (7, len(configs)):
+        together = [_fingerprint(r) for r in run_trials(configs, batch=size)]
+        for i, (a, b) in enumerate(zip(alone, together)):
+            assert a == b, f"trial {i} differs at batch size {size}"
+
+
+def test_a_failing_trial_leaves_its_batch_alone():
+    configs = _configs()[:6]
+    bad = replace(configs[2], overrides={**configs[2].overrides, "filter_cutoff": 1e6})  # above Nyquist: no build
+    results = run_trials([*configs[:2], bad, *configs[3:]], batch=6)
+    assert isinstance(results[2], Exception)
+    again = run_trials(configs[:2] + configs[3:], batch=1)
+    assert [_fingerprint(r) for r in results[:2] + results[3:]] == [_fingerprint(r) for r in again]
+
+
+def test_trays_share_a_space_without_touching():
+    from plant.trays import TrayBatch
+
+    worlds = [build(c)[3] for c in _configs()[:3]]
+    batch = TrayBatch(worlds)
+    batch.reset()
+    assert not batch.space.shapes  # nothing to collide
+    assert len(batch.space.bodies) == 2 * len(worlds) and len(batch.space.constraints) == 2 * len(worlds)
+    batch.close()
+
+
+def test_batches_keep_two_per_worker_and_every_task():
+    tasks = list(range(241))
+    cut = batches(tasks, workers=2)
+    assert len(cut) == 4 and [t for b in cut for t in b] == tasks
+    assert batches([], workers=2) == [] and batches(tasks, workers=1, largest=50)[0] == tasks[:50]
