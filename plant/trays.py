@@ -25,6 +25,7 @@ from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
 from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
 
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
+_POSE = [1, 2, 0]  # x, y, yaw of a state record
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
 
@@ -163,10 +164,7 @@ class TrayBatch:
         fhx, fhy, thz = human[:, 0], human[:, 1], human[:, 2]
 
         inputs = self._inputs
-        inputs[self._trays, 0:3] = self.twist  # the tray's own velocity, written back unchanged
-        inputs[self._trays, 3] = fhx
-        inputs[self._trays, 4] = fhy
-        inputs[self._trays, 5] = thz + rhx * fhy - rhy * fhx
+        inputs[self._trays] = np.column_stack([self.twist, fhx, fhy, thz + rhx * fhy - rhy * fhx])  # its velocity unchanged
         inputs[self._grips, 0:3] = commanded
         bulk.set_space_bodies(self.space, _INPUT, self._input)
         _cp.cpSpaceStep(self._space, dt)
@@ -175,7 +173,7 @@ class TrayBatch:
         self._state.clear()
         bulk.get_space_bodies(self.space, _STATE, self._state)
         state = np.frombuffer(self._state.float_buf()).reshape(-1, 6)[self._trays]  # angle, x, y, vx, vy, w
-        pose = state[:, [1, 2, 0]]
+        pose = state[:, _POSE]
         twist = state[:, 3:6]
 
         due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
@@ -187,15 +185,14 @@ class TrayBatch:
             rgx, rgy = c * self.grip_offset, s * self.grip_offset
             trz = self.moment * (nwz - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
             robot = np.stack([-frx, -fry, -trz], axis=1)
-            sensed_human = human.copy()
+            sensed_human = human
             noisy = np.flatnonzero(due & self.noisy)
             if len(noisy):
+                sensed_human = human.copy()
                 n = self._next_noise(noisy)
-                robot[noisy, 0] = n[:, 0] - frx[noisy]
-                robot[noisy, 1] = n[:, 1] - fry[noisy]
-                robot[noisy, 2] = n[:, 2] - trz[noisy]
+                robot[noisy] = n[:, 0:3] - np.stack([frx, fry, trz], axis=1)[noisy]
                 sensed_human[noisy] = human[noisy] + n[:, 3:6]
-            rows = np.flatnonzero(due)
+            rows = slice(None) if due.all() else np.flatnonzero(due)
             self.robot_wrench[rows] = robot[rows]
             self.human_wrench[rows] = sensed_human[rows]
             self.force_t[rows] = self.t

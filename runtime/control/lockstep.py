@@ -134,12 +134,16 @@ class LockStep:
         # The safety supervisor's check of the sample (SafetySupervisor.sample_ok), then the 200 Hz filter.
         new_reading = force_t != a["last_force_t"]
         r, h = plant.robot_wrench, plant.human_wrench
-        total = pose[:, 0] + pose[:, 1] + pose[:, 2] + twist[:, 0] + twist[:, 1] + twist[:, 2]
-        wrenches = r[:, 0] + r[:, 1] + r[:, 2] + h[:, 0] + h[:, 1] + h[:, 2]
-        total = np.where(new_reading, total + wrenches, total)
-        ok = np.isfinite(total)
-        stale = ok & (t - force_t > a["stale_after"])
-        if not ok.all() or stale.any():
+        largest = np.abs(np.concatenate([pose, twist, r, h], axis=1)).max()  # NaN if any is NaN
+        if not largest < 1e300:  # some sum of a sample's twelve numbers may not be finite: the supervisor's own sums
+            total = pose[:, 0] + pose[:, 1] + pose[:, 2] + twist[:, 0] + twist[:, 1] + twist[:, 2]
+            wrenches = r[:, 0] + r[:, 1] + r[:, 2] + h[:, 0] + h[:, 1] + h[:, 2]
+            ok = np.isfinite(np.where(new_reading, total + wrenches, total))
+        else:
+            ok = None  # every lane's sample is fine
+        stale = t - force_t > a["stale_after"]
+        if ok is not None or stale.any():
+            ok = np.ones(n, dtype=bool) if ok is None else ok
             for row in np.flatnonzero(~ok | stale).tolist():
                 safety = loops[lanes[row]].safety
                 if not ok[row]:
@@ -147,20 +151,13 @@ class LockStep:
                 else:
                     safety.trip(t, f"stale force data ({t - float(force_t[row]):.3f} s old)")
                 a["tripped_at"][row] = safety.tripped_at
-        use = ok & new_reading
-        if use.any():
-            rows = np.flatnonzero(use)
-            a["last_force_t"][rows] = force_t[rows]
-            value = np.concatenate([r[rows], h[rows]], axis=1)  # robot F_x, F_y, T_z, human F_x, F_y, T_z
-            z, sos = a["z"][rows], a["sos"][rows]
-            for j in range(sos.shape[1]):  # WrenchFilter.update: transposed direct form II per section
-                b0, b1, b2, a1, a2 = (sos[:, j, i:i + 1] for i in range(5))
-                out = b0 * value + z[:, j, 0]
-                z[:, j, 0] = b1 * value - a1 * out + z[:, j, 1]
-                z[:, j, 1] = b2 * value - a2 * out
-                value = out
-            a["z"][rows] = z
-            a["filtered"][rows] = value
+            use = ok & new_reading
+        else:
+            use = new_reading
+        if use.all():
+            self._filter(slice(None), r, h, force_t)
+        elif use.any():
+            self._filter(np.flatnonzero(use), r, h, force_t)
         filtered = a["filtered"]
         frx, fry, frt = filtered[:, 0], filtered[:, 1], filtered[:, 2]
         fhx, fhy, fht = filtered[:, 3], filtered[:, 4], filtered[:, 5]
@@ -234,6 +231,22 @@ class LockStep:
             self._finish(k, t, dt, done, at_rest, timeout, pose, lanes)
         if lap:
             lap("recording")
+
+    def _filter(self, rows, r, h, force_t) -> None:
+        """WrenchFilter.update of both sensors' new readings, in the lanes `rows`: the transposed
+        direct form II, section by section, on the six channels at once."""
+        a = self.a
+        a["last_force_t"][rows] = force_t[rows]
+        value = np.concatenate([r[rows], h[rows]], axis=1)  # robot F_x, F_y, T_z, human F_x, F_y, T_z
+        z, sos = a["z"][rows], a["sos"][rows]
+        for j in range(sos.shape[1]):
+            b0, b1, b2, a1, a2 = (sos[:, j, i:i + 1] for i in range(5))
+            out = b0 * value + z[:, j, 0]
+            z[:, j, 0] = b1 * value - a1 * out + z[:, j, 1]
+            z[:, j, 1] = b2 * value - a2 * out
+            value = out
+        a["z"][rows] = z
+        a["filtered"][rows] = value
 
     def _at_goal(self, x, y) -> np.ndarray:
         """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1."""
