@@ -73,3 +73,26 @@ def study_figures(config: Path, workers: int, repeat: int) -> dict:
         "study CPU ms per simulated second (all work)": round(cpu / simulated * 1e3, 2) if simulated else None,
         f"results.jsonl read and verified, ms ({len(rows)} rows)": round(runs[0][3], 2),
     }
+
+
+SWEPT = "F_abort"  # a parameter of every shipped behaviour (behaviours/common.yaml), swept for the sweep figure
+
+
+def sweep_figures(points: int, workers: int, repeat: int) -> dict:
+    """The paper's study over `points` values of F_abort (30 N up, in steps of 2 N), as one study."""
+    from ..paths import specs_dir
+
+    paper = specs_dir() / "studies" / "paper.yaml"
+    values = [30.0 + 2.0 * i for i in range(points)]  # N
+    with tempfile.TemporaryDirectory(prefix="proactive-sweep-") as tmp:
+        config = Path(tmp) / "paper-sweep.yaml"
+        text = paper.read_text().replace("overrides: {}", "overrides: {}\nsweep: {%s: %s}" % (SWEPT, values), 1)
+        text = text.replace("population: population ", "population: %s " % (specs_dir() / "humans" / "population.yaml"), 1)
+        config.write_text(text)
+        runs = [_run_once(config, workers) for _ in range(repeat)]
+    walls = [run[0] for run in runs]
+    return {
+        f"sweep of {points} x {SWEPT}: trials": len(runs[0][2]),
+        f"sweep wall s, {workers} workers (median of {repeat})": round(statistics.median(walls), 2),
+        "sweep CPU s, all processes (median)": round(statistics.median(run[1] for run in runs), 2),
+    }

@@ -84,6 +84,12 @@ def _add_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=2, help="with --study: worker processes (default 2)")
     p.add_argument("--check", action="store_true",
                    help="time `proactive check` on the worst-case charts, the shipped configs and hostile inputs")
+    p.add_argument("--batch", action="store_true",
+                   help="the lock-step engine against the scalar loop: CPU per trial-step at batch sizes 1, 7 and 240, "
+                        "the cost of each part, and a single trial's real-time factor")
+    p.add_argument("--sweep", metavar="POINTS", type=int, nargs="?", const=10,
+                   help="time the paper's study swept over POINTS values of F_abort (default 10: 2,400 trials), "
+                        "run as `proactive study` runs it")
     p.add_argument("--verify", metavar="CHART", nargs="?", const="hard",
                    help="time `proactive verify` on a behaviour's shipped properties (200 examples each, default hard) "
                         "and the shrinking of a planted failure")
@@ -99,6 +105,21 @@ def _bench(args) -> int:
         from ..bench.verify import verify_figures
 
         print_figures(verify_figures(args.verify, workers=args.workers), args.json)
+        return 0
+    if args.batch:
+        from ..bench.batch import batch_figures
+
+        print_figures(batch_figures(repeat=args.repeat or 3), args.json)
+        return 0
+    if args.sweep is not None:
+        from ..bench.study import StudyBenchError, sweep_figures
+
+        if args.sweep < 1:
+            raise UserError(f"--sweep must be >= 1 point, got {args.sweep}")
+        try:
+            print_figures(sweep_figures(args.sweep, args.workers, args.repeat or 1), args.json)
+        except StudyBenchError as exc:
+            raise UserError(str(exc)) from None
         return 0
     if args.check:
         from ..bench.check import check_bench

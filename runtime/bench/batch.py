@@ -1,0 +1,192 @@
+"""`proactive bench --batch`: the lock-step engine against the scalar loop, on the paper study's trials.
+
+- CPU per trial-step (one 500 Hz period of one trial) at batch sizes 1 (the scalar loop), 7 and
+  240, all trials recorded as a study records them (1 period in 10);
+- where it goes, per part (plant, partner, laws, recogniser, HLC, recording): the scalar loop's
+  parts are timed by wrapping their methods (the wrapper's own cost, measured, is taken off; what
+  no wrapper covers -- the loop's own arithmetic and the rows it records -- is "loop and
+  recording"), the engine's by the laps it takes between its parts (`LockStep.lap`);
+- one `proactive run` trial's real-time factor on one core (loop only, as `proactive bench`, and
+  the whole `run_trial` with building).
+
+Figures only, medians of `repeat` runs; nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections import defaultdict
+from contextlib import contextmanager
+
+from ..config import load_trial_config, trial_config_from
+from ..paths import specs_dir
+from ..study.config import parse_study_config
+from ..trial import build, run_trial, run_trials
+
+PARTS = ("plant", "partner", "laws", "recogniser", "HLC", "recording")
+
+
+def study_trials(n: int | None = None) -> list:
+    path = specs_dir() / "studies" / "paper.yaml"
+    config = parse_study_config(path.read_text(), path)
+    tasks = config.tasks()[:n]
+    return [trial_config_from(config.trial_raw(task), config.path) for task in tasks]
+
+
+def us_per_trial_step(configs: list, batch: int, repeat: int) -> tuple[float, int]:
+    """(median CPU us per trial-step, trial-steps) of running `configs` at `batch`."""
+    runs = []
+    for _ in range(repeat):
+        start = time.process_time()
+        results = run_trials(configs, record=True, record_every=10, batch=batch)
+        runs.append(time.process_time() - start)
+    steps = sum(r.end.steps for r in results)
+    return statistics.median(runs) / steps * 1e6, steps
+
+
+@contextmanager
+def _wrapped(targets: dict):
+    """Time every call of the methods in `targets` ({part: [(class, name), ...]}) into a dict."""
+    spent, calls, saved = defaultdict(float), defaultdict(int), []
+    clock = time.perf_counter
+
+    def wrap(cls, name, part):
+        inner = getattr(cls, name)
+
+        def timed(*args, **kwargs):
+            start = clock()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                spent[part] += clock() - start
+                calls[part] += 1
+
+        saved.append((cls, name, inner))
+        setattr(cls, name, timed)
+
+    for part, methods in targets.items():
+        for cls, name in methods:
+            wrap(cls, name, part)
+    try:
+        yield spent, calls
+    finally:
+        for cls, name, inner in saved:
+            setattr(cls, name, inner)
+
+
+def _wrapper_cost(n: int = 20000) -> float:
+    """Seconds a timing wrapper adds to one call."""
+    class Probe:
+        def call(self):
+            return None
+
+    probe = Probe()
+    start = time.perf_counter()
+    for _ in range(n):
+        probe.call()
+    bare = time.perf_counter() - start
+    with _wrapped({"probe": [(Probe, "call")]}):
+        start = time.perf_counter()
+        for _ in range(n):
+            probe.call()
+        wrapped = time.perf_counter() - start
+    return max(0.0, (wrapped - bare) / n)
+
+
+def scalar_parts(configs: list) -> dict[str, float]:
+    """us per trial-step of each part in the scalar loop (batch of one)."""
+    from plant.goals import GoalLayout
+    from plant.humans.model import HumanPartner
+    from plant.scripted import ScriptedPartner
+    from plant.tray import TrayWorld
+
+    from ..control.action_force import ActionForce
+    from ..control.admittance import Admittance
+    from ..control.filters import WrenchFilter
+    from ..control.loop import ControlLoop
+    from ..control.safety import SafetySupervisor
+    from ..intent.recognizer import LdaRecognizer
+
+    targets = {
+        "plant": [(TrayWorld, "step"), (TrayWorld, "read"), (TrayWorld, "command")],
+        "partner": [(HumanPartner, "act"), (ScriptedPartner, "act")],
+        "laws": [(WrenchFilter, "update"), (Admittance, "step"), (Admittance, "toward"), (ActionForce, "step"),
+                 (SafetySupervisor, "sample_ok"), (GoalLayout, "at_goal"), (GoalLayout, "direction")],
+        "recogniser": [(LdaRecognizer, "__call__")],
+        "HLC": [(ControlLoop, "hlc_tick")],
+    }
+    overhead = _wrapper_cost()
+    with _wrapped({"loop": [(ControlLoop, "run")]}) as (bare, _):
+        results = run_trials(configs, record=True, record_every=10, batch=1)
+    with _wrapped(targets) as (spent, calls):
+        run_trials(configs, record=True, record_every=10, batch=1)
+    steps = sum(r.end.steps for r in results)
+    parts = {part: spent[part] - calls[part] * overhead for part in targets}
+    parts["plant"] -= parts["partner"]  # the partner acts inside the plant's step
+    parts["recording"] = bare["loop"] - sum(parts.values())  # the loop's own arithmetic and the rows it records
+    return {part: parts[part] / steps * 1e6 for part in PARTS}
+
+
+def lockstep_parts(configs: list) -> dict[str, float]:
+    """us per trial-step of each part in the lock-step engine (all `configs` in one batch)."""
+    from ..control import lockstep
+
+    spent = defaultdict(float)
+    last = [0.0]
+
+    def lap(part: str) -> None:
+        now = time.perf_counter()
+        spent[part] += now - last[0]
+        last[0] = now
+
+    step = lockstep.LockStep._step
+
+    def timed_step(self, *args):
+        self.lap = lap
+        last[0] = time.perf_counter()
+        step(self, *args)
+
+    lockstep.LockStep._step = timed_step
+    try:
+        results = run_trials(configs, record=True, record_every=10, batch=len(configs))
+    finally:
+        lockstep.LockStep._step = step
+    steps = sum(r.end.steps for r in results)
+    return {part: spent[part] / steps * 1e6 for part in PARTS}
+
+
+def real_time_factor(name: str, repeat: int) -> tuple[float, float]:
+    """(loop only, whole run_trial) real-time factors of one shipped trial, unrecorded, medians."""
+    config = load_trial_config(specs_dir() / "trials" / f"{name}.yaml")
+    run_trial(config, record=False)  # warm-up: imports, caches
+    loops, wholes = [], []
+    for _ in range(repeat):
+        spec, layout, robot_goal, plant, loop = build(config)
+        loop.recorder = None
+        start = time.perf_counter()
+        end = loop.run(config.duration)
+        loops.append(end.t / (time.perf_counter() - start))
+        if loop.machine is not None:
+            loop.machine.release()
+        start = time.perf_counter()
+        result = run_trial(config, record=False)
+        wholes.append(result.end.t / (time.perf_counter() - start))
+    return statistics.median(loops), statistics.median(wholes)
+
+
+def batch_figures(repeat: int = 3) -> dict:
+    figures: dict = {}
+    every = study_trials()
+    few = every[:84]  # 12 batches of 7
+    for size, configs in ((1, every), (7, few), (len(every), every)):
+        us, steps = us_per_trial_step(configs, size, repeat)
+        figures[f"CPU us per trial-step, batch {size} ({len(configs)} trials, {steps} trial-steps)"] = round(us, 2)
+    for label, parts in (("scalar loop (batch 1)", scalar_parts(every)), (f"lock-step (batch {len(every)})", lockstep_parts(every))):
+        for part in PARTS:
+            figures[f"{label}: {part}, us per trial-step"] = round(parts[part], 2)
+    for name in ("soft_vs_soft_diff", "kcg"):
+        loop_only, whole = real_time_factor(name, max(repeat, 5))
+        figures[f"proactive run {name}: real-time factor, loop (1 core)"] = round(loop_only, 1)
+        figures[f"proactive run {name}: real-time factor, build + loop (1 core)"] = round(whole, 1)
+    return figures
