@@ -191,7 +191,8 @@ def build(config: TrialConfig):
     return spec, layout, robot_goal, plant, loop
 
 
-BATCH = 256  # trials per lock-step batch at most: past this, larger arrays gain little
+BATCH = 1024  # trials per lock-step batch at most
+NARROWEST = 80  # fewer trials than this run the scalar loop, one by one: the engine's fixed cost per period is more than they save
 
 
 def run_trial(config: TrialConfig | str | Path, record: bool = True, record_every: int = 1) -> TrialResult:
@@ -204,12 +205,13 @@ def run_trial(config: TrialConfig | str | Path, record: bool = True, record_ever
     return result
 
 
-def run_trials(configs: list, record: bool = True, record_every: int = 1,
-               batch: int = BATCH) -> list[TrialResult | Exception]:
+def run_trials(configs: list, record: bool = True, record_every: int = 1, batch: int = BATCH,
+               narrowest: int = NARROWEST) -> list[TrialResult | Exception]:
     """Run trials together: simulated trials that share their rates, goals and filter order
-    advance in lock-step, `batch` at a time (runtime/control/lockstep.py); a batch of one, and a
-    trial on another plant (the UR), runs the scalar loop. A trial's result does not depend on
-    which trials share its batch. One entry per config, in order: its result, or the exception
+    advance in lock-step, `batch` at a time (runtime/control/lockstep.py); a batch of fewer than
+    `narrowest` (a batch of one at least), and a trial on another plant (the UR), runs the scalar
+    loop (ControlLoop), trial by trial. A trial's result does not depend on which trials share its
+    batch, nor on which loop ran it. One entry per config, in order: its result, or the exception
     it raised (the others still run)."""
     if batch < 1:
         raise ValueError(f"batch must be >= 1, got {batch}")
@@ -231,8 +233,9 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1,
     for members in groups.values():
         for start in range(0, len(members), batch):
             chunk = members[start:start + batch]
-            if len(chunk) == 1:
-                results[chunk[0]] = _run_alone(*built[chunk[0]])
+            if len(chunk) < max(narrowest, 2):
+                for i in chunk:
+                    results[i] = _run_alone(*built[i])
                 continue
             engine = LockStep([built[i][-1] for i in chunk])
             ends = engine.run([built[i][0].duration for i in chunk])

@@ -1,7 +1,8 @@
 """`proactive bench --batch`: the lock-step engine against the scalar loop, on the paper study's trials.
 
 - CPU per trial-step (one 500 Hz period of one trial) at batch sizes 1 (the scalar loop), 7 and
-  240, all trials recorded as a study records them (1 period in 10);
+  240 in the engine (a batch narrower than `runtime.trial.NARROWEST` runs the scalar loop unless
+  forced, as here), all trials recorded as a study records them (1 period in 10);
 - where it goes, per part (plant, partner, laws, recogniser, HLC, recording): the scalar loop's
   parts are timed by wrapping their methods (the wrapper's own cost, measured, is taken off; what
   no wrapper covers -- the loop's own arithmetic and the rows it records -- is "loop and
@@ -39,7 +40,7 @@ def us_per_trial_step(configs: list, batch: int, repeat: int) -> tuple[float, in
     runs = []
     for _ in range(repeat):
         start = time.process_time()
-        results = run_trials(configs, record=True, record_every=10, batch=batch)
+        results = run_trials(configs, record=True, record_every=10, batch=batch, narrowest=2)
         runs.append(time.process_time() - start)
     steps = sum(r.end.steps for r in results)
     return statistics.median(runs) / steps * 1e6, steps
@@ -149,7 +150,7 @@ def lockstep_parts(configs: list) -> dict[str, float]:
 
     lockstep.LockStep._step = timed_step
     try:
-        results = run_trials(configs, record=True, record_every=10, batch=len(configs))
+        results = run_trials(configs, record=True, record_every=10, batch=len(configs), narrowest=2)
     finally:
         lockstep.LockStep._step = step
     steps = sum(r.end.steps for r in results)

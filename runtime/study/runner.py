@@ -127,11 +127,12 @@ def run_tasks(study_text: str, study_path: str, tasks: list[dict]) -> list[dict]
 
 
 def batches(tasks: list, workers: int, largest: int = BATCH) -> list[list]:
-    """Tasks cut into lock-step batches: two per worker, so that a worker that draws short trials
-    takes another batch while the others finish theirs, and none larger than `largest`."""
+    """Tasks cut into lock-step batches, one per worker (none larger than `largest`): a period of
+    the engine costs the same for one trial as for hundreds until the batch's longest trial ends,
+    so fewer, wider batches cost less; the workers' halves of a study are alike, and finish together."""
     if not tasks:
         return []
-    size = min(largest, -(-len(tasks) // (2 * max(workers, 1))))
+    size = min(largest, -(-len(tasks) // max(workers, 1)))
     return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 

@@ -38,11 +38,11 @@ def _fingerprint(result):
 @pytest.mark.slow
 def test_batch_size_changes_no_bit():
     configs = _configs()
-    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]  # the scalar loop
     ends = {a[5].split("(")[1].split(",")[0] for a in alone}
     assert {"reason='final'", "reason='timeout'", "reason='no-grasp'", "reason='abort'"} <= ends
     for size in (7, len(configs)):
-        together = [_fingerprint(r) for r in run_trials(configs, batch=size)]
+        together = [_fingerprint(r) for r in run_trials(configs, batch=size, narrowest=2)]  # the engine, however narrow
         for i, (a, b) in enumerate(zip(alone, together)):
             assert a == b, f"trial {i} differs at batch size {size}"
 
@@ -50,7 +50,7 @@ def test_batch_size_changes_no_bit():
 def test_a_failing_trial_leaves_its_batch_alone():
     configs = _configs()[:6]
     bad = replace(configs[2], overrides={**configs[2].overrides, "filter_cutoff": 1e6})  # above Nyquist: no build
-    results = run_trials([*configs[:2], bad, *configs[3:]], batch=6)
+    results = run_trials([*configs[:2], bad, *configs[3:]], batch=6, narrowest=2)
     assert isinstance(results[2], Exception)
     again = run_trials(configs[:2] + configs[3:], batch=1)
     assert [_fingerprint(r) for r in results[:2] + results[3:]] == [_fingerprint(r) for r in again]
@@ -67,8 +67,8 @@ def test_trays_share_a_space_without_touching():
     batch.close()
 
 
-def test_batches_keep_two_per_worker_and_every_task():
+def test_batches_one_per_worker_and_every_task():
     tasks = list(range(241))
     cut = batches(tasks, workers=2)
-    assert len(cut) == 4 and [t for b in cut for t in b] == tasks
+    assert len(cut) == 2 and [t for b in cut for t in b] == tasks
     assert batches([], workers=2) == [] and batches(tasks, workers=1, largest=50)[0] == tasks[:50]
