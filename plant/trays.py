@@ -14,7 +14,7 @@ Arrays are over the *active* trials, in the order of `lanes` (indices into the w
 from __future__ import annotations
 
 import math
-from itertools import repeat
+from itertools import chain, repeat
 
 import numpy as np
 import pymunk
@@ -125,8 +125,8 @@ class TrayBatch:
     def _angles(self) -> None:
         """cos and sin of every tray's yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
         yaws = self.pose[:, 2].tolist()
-        self.cos = np.array([math.cos(a) for a in yaws])
-        self.sin = np.array([math.sin(a) for a in yaws])
+        self.cos = np.fromiter(map(math.cos, yaws), float, len(yaws))
+        self.sin = np.fromiter(map(math.sin, yaws), float, len(yaws))
 
     def step(self, dt: float, commanded: np.ndarray, on_error, lap=None) -> None:
         """One physics period for every active trial under its commanded grip twist (n, 3).
@@ -139,20 +139,20 @@ class TrayBatch:
         rhx, rhy = -c * h, -s * h  # centre -> handle
         human = np.zeros((len(self.partners), 3))
         if self._acting:
-            rows = self._acting
-            handles = np.stack([x + rhx, y + rhy, yaw], axis=1)[rows].tolist()
-            velocities = np.stack([vx - wz * rhy, vy + wz * rhx, wz], axis=1)[rows].tolist()
+            rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
+            handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
+            velocities = zip((vx - wz * rhy)[rows].tolist(), (vy + wz * rhx)[rows].tolist(), wz[rows].tolist())
             t, pushes = self.t, []
             push = pushes.append
             for act, handle, velocity, felt in zip(self._acts, handles, velocities, self._felt):
                 try:
                     push(act(t, new(Pose, handle), new(Twist, velocity), felt))
                 except Exception as exc:  # noqa: BLE001 - the trial fails, the batch goes on
-                    row = rows[len(pushes)]
+                    row = self._acting[len(pushes)]
                     on_error(row, exc)
                     self._quit.append(row)
                     push(ZERO_WRENCH)
-            human[rows] = pushes
+            human[rows] = np.fromiter(chain.from_iterable(pushes), float, 3 * len(pushes)).reshape(-1, 3)
             self._felt = list(map(new, repeat(Wrench), (-human[rows]).tolist()))  # what each hand feels next
             if self._quit:
                 self._store_felt()

@@ -35,9 +35,9 @@ def batch_key(loop: ControlLoop) -> tuple:
             len(loop.recognizer.goals))
 
 
-def _clip(v, limit):
-    """`limit if v > limit else (-limit if v < -limit else v)`, elementwise (NaN stays NaN)."""
-    return np.where(v > limit, limit, np.where(v < -limit, -limit, v))
+def _clip(v, low, high):
+    """`high if v > high else (low if v < low else v)`, elementwise: the same bits (NaN stays NaN)."""
+    return np.minimum(np.maximum(v, low), high)
 
 
 class LockStep:
@@ -57,6 +57,7 @@ class LockStep:
         rec = [loop.recognizer for loop in loops]
         self.arrays = dict(
             B=axes[:, :, 0], inv=axes[:, :, 1], a_max=axes[:, :, 2], v_max=axes[:, :, 3],
+            neg_a_max=-axes[:, :, 2], neg_v_max=-axes[:, :, 3],
             force_gain=np.array([f.gain for f in forces]),
             goals=np.array([lay.positions for lay in layouts], dtype=float),  # (n, G, 2)
             site2=np.array([lay.site_radius * lay.site_radius for lay in layouts]),
@@ -74,7 +75,7 @@ class LockStep:
             # state
             velocity=np.zeros((n, 3)), commanded=np.array([loop.commanded for loop in loops], dtype=float),
             fx=np.zeros(n), fy=np.zeros(n), ref_x=np.zeros(n), ref_y=np.zeros(n),
-            magnitude=np.array([f.magnitude for f in forces]), goal=np.array([-1 if f.goal is None else f.goal for f in forces]),
+            aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces]), goal=np.array([-1 if f.goal is None else f.goal for f in forces]),
             z=np.zeros((n, sections.shape[1], 2, 6)), filtered=np.zeros((n, 6)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
@@ -112,6 +113,9 @@ class LockStep:
             loop.state = loop.recorder.state_id("waiting for grasp") if loop.recorder is not None else 0
         plant.reset()
         self._failed = np.zeros(len(loops), dtype=bool)
+        self._lanes = a["lane"].tolist()
+        every = {int(e) for e in a["record_every"]}
+        self._every = every.pop() if len(every) == 1 else None  # one recording rate for all (0: none records)
         empty = a["n_steps"] <= 0
         if empty.any():  # nothing to run: ended at once, as ControlLoop.run
             for row in np.flatnonzero(empty).tolist():
@@ -126,7 +130,7 @@ class LockStep:
 
     def _step(self, k: int, t: float, dt: float, intent_every: int, hlc_every: int) -> None:
         a, plant, loops = self.a, self.plant, self.loops
-        lanes = a["lane"].tolist()
+        lanes = self._lanes
         n = len(lanes)
         pose, twist, force_t = plant.pose, plant.twist, plant.force_t
         x, y, yaw = pose[:, 0], pose[:, 1], pose[:, 2]
@@ -165,7 +169,9 @@ class LockStep:
         swx, swy = fhx + frx, fhy + fry
         str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
         stretch2 = str_x * str_x + str_y * str_y
-        a["peak2"] = np.where((stretch2 > a["peak2"]) & a["grasped"], stretch2, a["peak2"])
+        higher = (stretch2 > a["peak2"]) & a["grasped"]
+        if np.count_nonzero(higher):
+            a["peak2"] = np.where(higher, stretch2, a["peak2"])
         on_goal = self._at_goal(x, y)
         lap = self.lap
         if lap:
@@ -189,31 +195,35 @@ class LockStep:
         if aimed.any():  # GoalLayout.direction, its norm by math.hypot (not libm's hypot, nor sqrt)
             target = a["goals"][np.arange(n), np.where(aimed, goal, 0)]
             dx, dy = target[:, 0] - x, target[:, 1] - y
-            norm = np.array(list(map(math.hypot, dx.tolist(), dy.tolist())))
+            norm = np.fromiter(map(math.hypot, dx.tolist(), dy.tolist()), float, n)
             toward = aimed & (norm >= 1e-9)
             ux, uy = np.where(toward, dx / norm, 0.0), np.where(toward, dy / norm, 0.0)
         else:
             ux = uy = np.zeros(n)
         # ActionForce.step
-        placed = on_goal >= 0
-        m = np.where(goal >= 0, a["magnitude"], 0.0)
+        m = a["aimed_magnitude"]  # |F_ref|, 0 without a goal
         ref_x, ref_y = m * ux, m * uy
         gain = a["force_gain"]
-        fax = np.where(placed, 0.0, a["fx"] + (ref_x - a["fx"]) * gain)
-        fay = np.where(placed, 0.0, a["fy"] + (ref_y - a["fy"]) * gain)
-        a["ref_x"], a["ref_y"] = np.where(placed, 0.0, ref_x), np.where(placed, 0.0, ref_y)
-        a["fx"], a["fy"] = fax, fay
+        fax = a["fx"] + (ref_x - a["fx"]) * gain
+        fay = a["fy"] + (ref_y - a["fy"]) * gain
+        placed = on_goal >= 0
+        if np.count_nonzero(placed):  # on a goal site: no action force
+            fax, fay = np.where(placed, 0.0, fax), np.where(placed, 0.0, fay)
+            ref_x, ref_y = np.where(placed, 0.0, ref_x), np.where(placed, 0.0, ref_y)
+        a["ref_x"], a["ref_y"], a["fx"], a["fy"] = ref_x, ref_y, fax, fay
         # Admittance.step, per axis
-        wrench = np.stack([fax + frx, fay + fry, frt], axis=1)
+        wrench = filtered[:, 0:3].copy()
+        wrench[:, 0] += fax
+        wrench[:, 1] += fay
         acc = (wrench - a["B"] * a["velocity"]) * a["inv"]
-        velocity = _clip(a["velocity"] + dt * _clip(acc, a["a_max"]), a["v_max"])
+        velocity = _clip(a["velocity"] + dt * _clip(acc, a["neg_a_max"], a["a_max"]), a["neg_v_max"], a["v_max"])
         a["velocity"] = command = velocity
         if tripped.any():  # the abort ramp (SafetySupervisor.scale, Admittance.toward)
             ramp = 1.0 - (t - a["tripped_at"]) / a["stop_time"]
             scale = np.where(ramp > 0.0, ramp, 0.0)[:, None]
             previous = a["commanded"]
             step = a["a_max"] * dt
-            toward = previous + _clip(velocity * scale - previous, step)
+            toward = previous + _clip(velocity * scale - previous, -step, step)
             command = np.where(tripped[:, None], toward, velocity)
         a["commanded"] = command
         if lap:
@@ -223,11 +233,15 @@ class LockStep:
         at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"])
         stop = ended | at_rest | self._failed
         timeout = k + 1 >= a["n_steps"]
-        record = (a["record_every"] > 0) & ((k % np.maximum(a["record_every"], 1) == 0) | stop)
-        if record.any():
+        every = self._every
+        if every is None:  # trials recording at different rates
+            record = (a["record_every"] > 0) & ((k % np.maximum(a["record_every"], 1) == 0) | stop)
+        else:
+            record = stop if every == 0 or k % every else np.ones(n, dtype=bool)
+        if np.count_nonzero(record):
             self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, fax, fay, record, lanes)
         done = stop | timeout
-        if done.any():
+        if np.count_nonzero(done):
             self._finish(k, t, dt, done, at_rest, timeout, pose, lanes)
         if lap:
             lap("recording")
@@ -253,6 +267,8 @@ class LockStep:
         a = self.a
         d2 = x * x + y * y
         ring = ~((d2 < a["near2"]) | (d2 > a["far2"]))
+        if not np.count_nonzero(ring):  # nobody near any goal site
+            return np.full(len(x), -1)
         goals = a["goals"]
         dx, dy = x[:, None] - goals[:, :, 0], y[:, None] - goals[:, :, 1]
         hit = ring[:, None] & (dx * dx + dy * dy <= a["site2"][:, None])
@@ -306,7 +322,7 @@ class LockStep:
                 self.ends[lane] = end
                 ended[row] = True
             force, safety = loop.interface.force, loop.safety
-            a["magnitude"][row] = force.magnitude
+            a["aimed_magnitude"][row] = 0.0 if force.goal is None else force.magnitude
             a["goal"][row] = -1 if force.goal is None else force.goal
             a["grasped"][row] = loop.grasp_t is not None
             if safety.tripped_at is not None:
@@ -347,3 +363,4 @@ class LockStep:
             a[name] = value[keep]
         self._failed = self._failed[keep]
         self.plant.retire(keep)
+        self._lanes = a["lane"].tolist()
