@@ -1,4 +1,9 @@
-"""One trial from config: behaviour spec -> compiled chart -> loop over a plant -> TrialResult."""
+"""Trials from config: behaviour spec -> compiled chart -> loop over a plant -> TrialResult.
+
+`run_trials` is the one way trials run: simulated trials together in the lock-step engine
+(control/lockstep.py), a narrow batch, a single trial and a UR trial in the scalar loop
+(control/loop.py); `run_trial` is a batch of one.
+"""
 
 from __future__ import annotations
 
@@ -206,16 +211,22 @@ def run_trial(config: TrialConfig | str | Path, record: bool = True, record_ever
 
 
 def run_trials(configs: list, record: bool = True, record_every: int = 1, batch: int = BATCH,
-               narrowest: int = NARROWEST) -> list[TrialResult | Exception]:
+               narrowest: int = NARROWEST, on_result=None) -> list[TrialResult | Exception]:
     """Run trials together: simulated trials that share their rates, goals and filter order
     advance in lock-step, `batch` at a time (runtime/control/lockstep.py); a batch of fewer than
     `narrowest` (a batch of one at least), and a trial on another plant (the UR), runs the scalar
     loop (ControlLoop), trial by trial. A trial's result does not depend on which trials share its
     batch, nor on which loop ran it. One entry per config, in order: its result, or the exception
-    it raised (the others still run)."""
+    it raised (the others still run); `on_result(i, entry)` hears of each as soon as it is known."""
     if batch < 1:
         raise ValueError(f"batch must be >= 1, got {batch}")
     results: list = [None] * len(configs)
+
+    def known(i: int, entry) -> None:
+        results[i] = entry
+        if on_result is not None:
+            on_result(i, entry)
+
     built = {}
     groups: dict = {}
     for i, config in enumerate(configs):
@@ -224,7 +235,7 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
                 config = load_trial_config(config)
             spec, layout, robot_goal, plant, loop = build(config)
         except Exception as exc:  # noqa: BLE001 - reported per trial
-            results[i] = exc
+            known(i, exc)
             continue
         loop.recorder = Recorder(record_every) if record else None
         built[i] = (config, spec, layout, robot_goal, plant, loop)
@@ -235,12 +246,14 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
             chunk = members[start:start + batch]
             if len(chunk) < max(narrowest, 2):
                 for i in chunk:
-                    results[i] = _run_alone(*built[i])
+                    known(i, _run_alone(*built[i]))
                 continue
-            engine = LockStep([built[i][-1] for i in chunk])
-            ends = engine.run([built[i][0].duration for i in chunk])
-            for i, end, last in zip(chunk, ends, engine.last_pose):
-                results[i] = end if isinstance(end, BaseException) else _result(*built[i], end, last)
+
+            def ended(lane: int, end, last, chunk=chunk) -> None:
+                i = chunk[lane]
+                known(i, end if isinstance(end, BaseException) else _result(*built[i], end, last))
+
+            LockStep([built[i][-1] for i in chunk]).run([built[i][0].duration for i in chunk], on_end=ended)
     return results
 
 

@@ -6,7 +6,8 @@
 - where it goes, per part (plant, partner, laws, recogniser, HLC, recording): the scalar loop's
   parts are timed by wrapping their methods (the wrapper's own cost, measured, is taken off; what
   no wrapper covers -- the loop's own arithmetic and the rows it records -- is "loop and
-  recording"), the engine's by the laps it takes between its parts (`LockStep.lap`);
+  recording"), the engine's by the laps it takes between its parts (`LockStep.lap`); HLC is the machines' starts
+  and ticks and the interface's refresh in the first, the whole 50 Hz block in the second;
 - one `proactive run` trial's real-time factor on one core (loop only, as `proactive bench`, and
   the whole `run_trial` with building).
 
@@ -77,20 +78,20 @@ def _wrapped(targets: dict):
 
 
 def _wrapper_cost(n: int = 20000) -> float:
-    """Seconds a timing wrapper adds to one call."""
+    """Seconds a timing wrapper adds to one call (of a method with three arguments, as most here)."""
     class Probe:
-        def call(self):
+        def call(self, a, b, c):
             return None
 
     probe = Probe()
     start = time.perf_counter()
     for _ in range(n):
-        probe.call()
+        probe.call(1.0, 2.0, 3.0)
     bare = time.perf_counter() - start
     with _wrapped({"probe": [(Probe, "call")]}):
         start = time.perf_counter()
         for _ in range(n):
-            probe.call()
+            probe.call(1.0, 2.0, 3.0)
         wrapped = time.perf_counter() - start
     return max(0.0, (wrapped - bare) / n)
 
@@ -105,6 +106,10 @@ def scalar_parts(configs: list) -> dict[str, float]:
     from ..control.action_force import ActionForce
     from ..control.admittance import Admittance
     from ..control.filters import WrenchFilter
+    from statecharts.compiler import Chart
+    from statecharts.machine import Machine
+
+    from ..control.interface import RobotInterface
     from ..control.loop import ControlLoop
     from ..control.safety import SafetySupervisor
     from ..intent.recognizer import LdaRecognizer
@@ -115,7 +120,7 @@ def scalar_parts(configs: list) -> dict[str, float]:
         "laws": [(WrenchFilter, "update"), (Admittance, "step"), (Admittance, "toward"), (ActionForce, "step"),
                  (SafetySupervisor, "sample_ok"), (GoalLayout, "at_goal"), (GoalLayout, "direction")],
         "recogniser": [(LdaRecognizer, "__call__")],
-        "HLC": [(ControlLoop, "hlc_tick")],
+        "HLC": [(Chart, "start"), (Machine, "tick"), (RobotInterface, "refresh")],
     }
     overhead = _wrapper_cost()
     with _wrapped({"loop": [(ControlLoop, "run")]}) as (bare, _):

@@ -84,8 +84,10 @@ class LockStep:
         self.lap = None  # lap(part): charge the time since the last lap to `part` (runtime/bench/parts.py)
         self.last_pose = [None] * n  # each trial's tray pose when it ended
 
-    def run(self, durations: list[float]) -> list[LoopEnd | BaseException]:
-        """Run every trial until it ends (as `ControlLoop.run`); a trial that raises gets its exception."""
+    def run(self, durations: list[float], on_end=None) -> list[LoopEnd | BaseException]:
+        """Run every trial until it ends (as `ControlLoop.run`); a trial that raises gets its exception.
+        `on_end(i, end, last_pose)` hears of each trial as it ends (its loop is then final)."""
+        self.on_end = on_end
         collecting = gc.isenabled()
         gc.disable()
         try:
@@ -121,6 +123,7 @@ class LockStep:
             for row in np.flatnonzero(empty).tolist():
                 self.ends[row] = LoopEnd("no-grasp", 0.0, 0, None, None, 0.0)
                 self.last_pose[row] = tuple(plant.pose[row].tolist())
+                self._ended(row)
             self._retire(~empty)
         k = 0
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop
@@ -348,6 +351,7 @@ class LockStep:
             peak = math.sqrt(float(a["peak2"][row]))
             loop.k = k + 1
             if self.ends[lane] is not None:  # the HLC's end, or the trial's exception
+                self._ended(lane)
                 continue
             if at_rest[row]:
                 self.ends[lane] = LoopEnd("abort", t, k + 1, loop.grasp_t, loop.safety.reason, peak)
@@ -355,7 +359,12 @@ class LockStep:
                 steps = int(a["n_steps"][row])
                 self.ends[lane] = LoopEnd("timeout" if loop.grasp_t is not None else "no-grasp", steps * dt, steps,
                                           loop.grasp_t, loop.safety.reason, peak)
+            self._ended(lane)
         self._retire(~done)
+
+    def _ended(self, lane: int) -> None:
+        if self.on_end is not None:
+            self.on_end(lane, self.ends[lane], self.last_pose[lane])
 
     def _retire(self, keep: np.ndarray) -> None:
         a = self.a

@@ -2,9 +2,11 @@
 
 `make_executor` checks its arguments and `start` connects (a Dask scheduler) before the study
 writes anything; `map` takes a picklable function and a list of argument tuples and yields
-results as they finish (in any order: results carry their own ids, so order never matters). A
-study's job is a batch of trials run in lock-step; `workers` says how many run at once, which
-sets the batches' size.
+results as they finish (in any order: results carry their own ids, so order never matters).
+`run_emitting` runs jobs whose function emits items as it goes (`fn(*args, emit=...)`: a batch of
+trials in lock-step emits each trial's row as that trial ends) and hands each item to this
+process's `emit` as it arrives: inline at once, from worker processes through a queue, from Dask
+when the job ends. `workers` says how many jobs run at once, which sets a study's batches.
 
 Local workers die with the study. Each is started with an initializer that, on Linux, asks the
 kernel for SIGKILL when its parent dies (`prctl(PR_SET_PDEATHSIG)`, through ctypes), and
@@ -22,6 +24,7 @@ import ctypes
 import ctypes.util
 import multiprocessing
 import os
+import queue
 import signal
 import sys
 import threading
@@ -62,14 +65,19 @@ def _die_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
-def _worker_init(parent: int) -> None:
+_EMITTED = None  # in a worker process: the queue its jobs' items go to
+
+
+def _worker_init(parent: int, emitted=None) -> None:
     """Worker initializer. Ctrl-C signals the whole process group; the parent stops the study and
     keeps what finished (in a worker the interrupt could land anywhere, even in a library's
     finalizer, which prints a traceback it cannot stop). SIGTERM gets its default action back
     (a forked worker inherits the study's handler)."""
+    global _EMITTED
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent(parent)
+    _EMITTED = emitted
 
 
 def _context():
@@ -105,6 +113,49 @@ def run_processes(fn: Callable, jobs: list[tuple], workers: int) -> Iterator:
     pool.shutdown()
 
 
+_JOB_DONE = "job done"  # what a worker's job puts on the queue after its last item
+
+
+def _emitting_job(fn: Callable, *args) -> None:
+    """A job in a worker process: its items go to the queue as they come, then a mark."""
+    fn(*args, emit=_EMITTED.put)
+    _EMITTED.put(_JOB_DONE)
+
+
+def _listing_job(fn: Callable, *args) -> list:
+    """A job where no queue reaches (a Dask worker): its items, returned when it ends."""
+    items: list = []
+    fn(*args, emit=items.append)
+    return items
+
+
+def emit_from_processes(fn: Callable, jobs: list[tuple], workers: int, emit: Callable) -> None:
+    context = _context() or multiprocessing.get_context()
+    emitted = context.Queue()
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init,
+                                  initargs=(os.getpid(), emitted))
+    futures = [pool.submit(_emitting_job, fn, *args) for args in jobs]
+    try:
+        finished = 0
+        while finished < len(jobs):  # a job's items reach the queue before its mark: none is lost
+            try:
+                item = emitted.get(timeout=0.2)
+            except queue.Empty:
+                for future in futures:
+                    if future.done() and future.exception() is not None:
+                        raise future.exception()
+                continue
+            if isinstance(item, str) and item == _JOB_DONE:
+                finished += 1
+            else:
+                emit(item)
+    except BaseException:  # interrupted, or a worker failed: their trials are not finished, stop them
+        _terminate(pool)
+        pool.shutdown()
+        raise
+    pool.shutdown()
+
+
 # ---------------------------------------------------------------- executors
 
 
@@ -119,6 +170,10 @@ class Executor:
     def map(self, fn: Callable, jobs: list[tuple]) -> Iterator:
         return run_inline(fn, jobs)
 
+    def run_emitting(self, fn: Callable, jobs: list[tuple], emit: Callable) -> None:
+        for args in jobs:
+            fn(*args, emit=emit)
+
     def close(self) -> None:
         pass
 
@@ -130,6 +185,13 @@ class Processes(Executor):
     def map(self, fn: Callable, jobs: list[tuple]) -> Iterator:
         workers = min(self.workers, len(jobs))
         return run_processes(fn, jobs, workers) if workers > 1 else run_inline(fn, jobs)
+
+    def run_emitting(self, fn: Callable, jobs: list[tuple], emit: Callable) -> None:
+        workers = min(self.workers, len(jobs))
+        if workers > 1:
+            emit_from_processes(fn, jobs, workers, emit)
+        else:
+            super().run_emitting(fn, jobs, emit)
 
 
 class Dask(Executor):
@@ -160,6 +222,11 @@ class Dask(Executor):
         except BaseException:
             self.client.cancel(futures)
             raise
+
+    def run_emitting(self, fn: Callable, jobs: list[tuple], emit: Callable) -> None:
+        for items in self.map(_listing_job, [(fn, *args) for args in jobs]):
+            for item in items:
+                emit(item)
 
     def close(self) -> None:
         if self.client is not None:

@@ -95,26 +95,19 @@ def run_task(study_text: str, study_path: str, task: dict) -> dict:
     return run_tasks(study_text, study_path, [task])[0]
 
 
-def run_tasks(study_text: str, study_path: str, tasks: list[dict]) -> list[dict]:
-    """Trials of a study, run together in lock-step, as rows in the order given. Picklable and
-    self-contained: workers need only the text. A trial that cannot be built or raises is an error
-    row; the others go on. A row does not depend on which tasks share the call."""
+def run_tasks(study_text: str, study_path: str, tasks: list[dict], emit=None) -> list[dict]:
+    """Trials of a study, run together in lock-step, as rows in the order given; `emit(row)`
+    hears of each row as its trial ends. Picklable and self-contained: workers need only the
+    text. A trial that cannot be built or raises is an error row; the others go on. A row does
+    not depend on which tasks share the call."""
     config = _study(study_text, study_path)
-    rows, specs, trials = [], [], []
-    for task in tasks:
-        fields = {k: v for k, v in task.items() if k != "sweep"}
-        spec = Task(**fields, overrides=tuple(task["sweep"].items()))
+    specs = [Task(**{k: v for k, v in task.items() if k != "sweep"}, overrides=tuple(task["sweep"].items()))
+             for task in tasks]
+    rows: list = [None] * len(tasks)
+
+    def done(i: int, result) -> None:
+        spec = specs[i]
         row = spec.to_dict()
-        try:
-            trials.append(trial_config_from(config.trial_raw(spec), config.path))
-        except Exception as exc:  # noqa: BLE001 - reported in its row
-            trials.append(exc)
-        rows.append(row)
-        specs.append(spec)
-    runnable = [i for i, t in enumerate(trials) if not isinstance(t, Exception)]
-    results = dict(zip(runnable, run_trials([trials[i] for i in runnable], record=True, record_every=STUDY_RECORD_EVERY)))
-    for i, (row, spec) in enumerate(zip(rows, specs)):
-        result = results.get(i, trials[i])
         if isinstance(result, SourceError):
             row["error"] = str(result)
         elif isinstance(result, Exception):  # a trial that raises is a result too; the study goes on
@@ -123,6 +116,18 @@ def run_tasks(study_text: str, study_path: str, tasks: list[dict]) -> list[dict]
             row.update({k: v for k, v in summarise(result).to_dict().items() if k not in row})  # the task's role stays
             row.update(intent_accuracy(result, None if spec.robot_goal is None else int(spec.robot_goal[1:]) - 1))
             row["error"] = None
+        rows[i] = row
+        if emit is not None:
+            emit(row)
+
+    trials, runnable = [], []
+    for i, spec in enumerate(specs):
+        try:
+            trials.append(trial_config_from(config.trial_raw(spec), config.path))
+            runnable.append(i)
+        except Exception as exc:  # noqa: BLE001 - reported in its row
+            done(i, exc)
+    run_trials(trials, record=True, record_every=STUDY_RECORD_EVERY, on_result=lambda j, result: done(runnable[j], result))
     return rows
 
 
@@ -279,10 +284,11 @@ class StudyRun:
         bar.done = len(self.config.tasks()) - len(pending)
         results = Appender(self.out / RESULTS)
         try:
-            for rows in self._executor.map(run_tasks, jobs):
-                for row in rows:
-                    results.append(row)
-                    bar.advance(failed=row.get("error") is not None)
+            def written(row: dict) -> None:  # each row the moment its trial ends
+                results.append(row)
+                bar.advance(failed=row.get("error") is not None)
+
+            self._executor.run_emitting(run_tasks, jobs, written)
         finally:
             results.close()
             bar.close()

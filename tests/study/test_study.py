@@ -187,18 +187,21 @@ def test_an_existing_directory_needs_resume_and_the_same_config(finished, tmp_pa
 
 @pytest.fixture
 def trial_raises(monkeypatch):
-    """`trial_raises("00-002")`: that trial raises RuntimeError in this process; the others run."""
-    import runtime.study.runner as study_module
+    """`trial_raises("00-002")`: that trial's loop raises RuntimeError in this process; the others run."""
+    import runtime.trial as trial_module
 
-    real = study_module.run_trial
+    real = trial_module._run_alone
 
     def patch(task_id: str) -> None:
-        def flaky(config, record=True, record_every=1):
+        def flaky(config, spec, layout, robot_goal, plant, loop):
             if config.name.endswith(f"-{task_id}"):
-                raise RuntimeError("the plant exploded")
-            return real(config, record, record_every)
+                def explode(duration):
+                    raise RuntimeError("the plant exploded")
 
-        monkeypatch.setattr(study_module, "run_trial", flaky)
+                loop.run = explode
+            return real(config, spec, layout, robot_goal, plant, loop)
+
+        monkeypatch.setattr(trial_module, "_run_alone", flaky)
 
     return patch
 
