@@ -136,3 +136,37 @@ def hlc_figures(ticks: int = 2000) -> dict[str, tuple[float, float]]:
     fire = statistics.median(fire_times) * 1e6
     out["hard, hand-written (floor)"] = (no_fire, fire)
     return out
+
+
+def start_figures(starts: int = 50) -> dict[str, tuple[float, float, float]]:
+    """{behaviour: (first start us, fresh-instance start us, reused-instance start us)}: the first
+    start of a chart's shape builds its engine class; a fresh instance registers every callback;
+    a reused one (released by the machine before it) is only reseated. Medians."""
+    from statecharts import compiler, machine
+
+    out = {}
+    for name in SCENARIOS:
+        spec = _load(name)
+
+        def bindings(p=spec.parameters):
+            return _robot(p, lambda: 0.0).bindings()
+
+        compiler._ENGINE_CLASSES.clear()
+        machine._SPARE.clear()
+        chart = statecharts.compile(spec, ROBOT_VOCABULARY)
+        started = time.perf_counter()
+        chart.start(bindings())
+        first = time.perf_counter() - started
+        fresh, reused = [], []
+        for _ in range(starts):
+            b = bindings()
+            started = time.perf_counter()
+            m = chart.start(b)  # nothing released: a new instance
+            fresh.append(time.perf_counter() - started)
+            m.release()
+            b = bindings()
+            started = time.perf_counter()
+            m = chart.start(b)  # the instance just released
+            reused.append(time.perf_counter() - started)
+        out[name] = (first * 1e6, statistics.median(fresh) * 1e6, statistics.median(reused) * 1e6)
+    return out

@@ -9,7 +9,7 @@ import time
 from ..config import load_trial_config
 from ..paths import specs_dir
 from ..trial import build
-from .hlc import hlc_figures
+from .hlc import hlc_figures, start_figures
 from .intent import recognizer_us
 
 
@@ -57,6 +57,10 @@ def run_bench(repeat: int = 5) -> dict:
     for name, (no_fire, fire) in hlc_figures().items():
         figures[f"HLC tick, us, {name}: no transition"] = round(no_fire, 2)
         figures[f"HLC tick, us, {name}: one transition"] = round(fire, 2)
+    for name, (first, fresh, reused) in start_figures().items():
+        figures[f"machine start, us, {name}: first of its shape (builds the engine class)"] = round(first, 1)
+        figures[f"machine start, us, {name}: a new engine instance"] = round(fresh, 1)
+        figures[f"machine start, us, {name}: a released instance reseated"] = round(reused, 1)
     return figures
 
 
