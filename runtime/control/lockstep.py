@@ -111,8 +111,7 @@ class LockStep:
         intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
         a["n_steps"][:] = [int(round(d / dt)) for d in durations]
         for loop in loops:
-            loop.machine = loop.grasp_t = None
-            loop.state = loop.recorder.state_id("waiting for grasp") if loop.recorder is not None else 0
+            loop.begin()
         plant.reset()
         self._failed = np.zeros(len(loops), dtype=bool)
         self._lanes = a["lane"].tolist()

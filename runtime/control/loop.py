@@ -116,6 +116,11 @@ class ControlLoop:
         self.commanded = (0.0, 0.0, 0.0)  # the last twist commanded, m/s, m/s, rad/s
         self.clock = clock or Clock()
 
+    def begin(self) -> None:
+        """A run starts with no machine and no grasp, in the state the recorder calls "waiting for grasp"."""
+        self.machine = self.grasp_t = None
+        self.state = self.recorder.state_id("waiting for grasp") if self.recorder is not None else 0
+
     def hlc_tick(self, t: float, k: int, x: float, y: float, vx: float, vy: float, human2: float, intent,
                  human_active: bool, stretch2: float, on_goal: int | None, peak2: float) -> LoopEnd | None:
         """The 50 Hz part of one trial, shared by this loop and the lock-step engine: grasp
@@ -172,8 +177,8 @@ class ControlLoop:
         idle2 = self.idle_force * self.idle_force
         n_steps = int(round(duration / dt))
         intent, human_active = None, False
-        self.machine = self.grasp_t = grasp_t = None
-        self.state = self.recorder.state_id("waiting for grasp") if self.recorder is not None else 0
+        self.begin()
+        grasp_t = None
         end = None
         fr = hf_value = (0.0, 0.0, 0.0)
         commanded = self.commanded

@@ -90,11 +90,6 @@ def intent_accuracy(result, robot_goal: int | None = None) -> dict[str, int]:
     return score
 
 
-def run_task(study_text: str, study_path: str, task: dict) -> dict:
-    """One trial of a study, as a row (a batch of one; see `run_tasks`)."""
-    return run_tasks(study_text, study_path, [task])[0]
-
-
 def run_tasks(study_text: str, study_path: str, tasks: list[dict], emit=None) -> list[dict]:
     """Trials of a study, run together in lock-step, as rows in the order given; `emit(row)`
     hears of each row as its trial ends. Picklable and self-contained: workers need only the
