@@ -192,8 +192,9 @@ class LockStep:
                 lap("HLC")
 
         goal = a["goal"]
-        tripped = ~np.isnan(a["tripped_at"])
-        aimed = (goal >= 0) & ~tripped
+        any_tripped = bool(np.count_nonzero(a["tripped_at"] == a["tripped_at"]))  # NaN where not tripped
+        tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
+        aimed = (goal >= 0) & ~tripped if any_tripped else goal >= 0
         if aimed.any():  # GoalLayout.direction, its norm by math.hypot (not libm's hypot, nor sqrt)
             target = a["goals"][np.arange(n), np.where(aimed, goal, 0)]
             dx, dy = target[:, 0] - x, target[:, 1] - y
@@ -220,7 +221,7 @@ class LockStep:
         acc = (wrench - a["B"] * a["velocity"]) * a["inv"]
         velocity = _clip(a["velocity"] + dt * _clip(acc, a["neg_a_max"], a["a_max"]), a["neg_v_max"], a["v_max"])
         a["velocity"] = command = velocity
-        if tripped.any():  # the abort ramp (SafetySupervisor.scale, Admittance.toward)
+        if any_tripped:  # the abort ramp (SafetySupervisor.scale, Admittance.toward)
             ramp = 1.0 - (t - a["tripped_at"]) / a["stop_time"]
             scale = np.where(ramp > 0.0, ramp, 0.0)[:, None]
             previous = a["commanded"]
@@ -232,7 +233,7 @@ class LockStep:
             lap("laws")
         plant.step(dt, command, self._fail, lap)
 
-        at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"])
+        at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"]) if any_tripped else np.zeros(n, dtype=bool)
         stop = ended | at_rest | self._failed
         timeout = k + 1 >= a["n_steps"]
         every = self._every
@@ -286,8 +287,9 @@ class LockStep:
         f = (fx[:, None] * dx + fy[:, None] * dy) / norm
         v = (twist[:, 0:1] * dx + twist[:, 1:2] * dy) / norm
         p = f * v
-        features = np.concatenate([np.where(near, 0.0, f), np.where(near, 0.0, v), np.where(near, 0.0, p),
-                                   np.stack([str_x, str_y, str_t, twist[:, 2]], axis=1)], axis=1)[:, None, :]
+        if np.count_nonzero(near):  # within 1e-9 m of a goal: that goal's features are 0
+            f, v, p = np.where(near, 0.0, f), np.where(near, 0.0, v), np.where(near, 0.0, p)
+        features = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[:, 2]], axis=1)], axis=1)[:, None, :]
         total = W[:, :, 0] * features[:, :, 0]
         for i in range(1, W.shape[2]):  # w_0 x_0 + w_1 x_1 + ..., left to right: no matrix product
             total = total + W[:, :, i] * features[:, :, i]
