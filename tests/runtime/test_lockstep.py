@@ -72,3 +72,25 @@ def test_batches_one_per_worker_and_every_task():
     cut = batches(tasks, workers=2)
     assert len(cut) == 2 and [t for b in cut for t in b] == tasks
     assert batches([], workers=2) == [] and batches(tasks, workers=1, largest=50)[0] == tasks[:50]
+
+
+def test_a_trial_that_raises_mid_batch_fails_alone(monkeypatch):
+    from plant.humans.model import HumanPartner
+
+    real = HumanPartner.act
+
+    def act(self, t, handle, velocity, felt):
+        if t >= 1.0 and self.commitment == "hard" and self.goal == 0:
+            raise RuntimeError("the hand slipped")
+        return real(self, t, handle, velocity, felt)
+
+    monkeypatch.setattr(HumanPartner, "act", act)
+    configs = _configs()[:24]
+    alone = run_trials(configs, batch=1)
+    together = run_trials(configs, batch=len(configs), narrowest=2)
+    assert any(isinstance(r, RuntimeError) for r in alone)
+    for a, b in zip(alone, together):
+        if isinstance(a, Exception):
+            assert isinstance(b, RuntimeError) and str(b) == str(a) == "the hand slipped"
+        else:
+            assert _fingerprint(a) == _fingerprint(b)
