@@ -70,6 +70,7 @@ class TrayBatch:
         for world in self.worlds:
             world.reset_streams()
         self.noisy = np.array([w.noise_rng is not None for w in self.worlds])
+        self._all_noisy = bool(self.noisy.all())
         self.noise = np.zeros((n, NOISE_BLOCK, 6))
         self.noise_i = np.full(n, NOISE_BLOCK)
         self.partners = [w.partner for w in self.worlds]
@@ -107,6 +108,7 @@ class TrayBatch:
         self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
         self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
         self.cos, self.sin = self.cos[keep], self.sin[keep]
+        self._all_noisy = bool(self.noisy.all())
         self._index_partners()
         if len(self.lanes):
             self._order()
@@ -178,21 +180,24 @@ class TrayBatch:
 
         due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
         if due.any():
-            nvx, nvy, nwz = twist[:, 0], twist[:, 1], twist[:, 2]
-            m = self.mass
-            frx = m * (nvx - vx) / dt - fhx
-            fry = m * (nvy - vy) / dt - fhy
+            # Newton-Euler on each tray, as TrayWorld: what its grip applied (force at the grip, torque about it).
+            fr = self.mass[:, None] * (twist[:, 0:2] - self.twist[:, 0:2]) / dt - human[:, 0:2]
+            frx, fry = fr[:, 0], fr[:, 1]
             rgx, rgy = c * self.grip_offset, s * self.grip_offset
-            trz = self.moment * (nwz - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
-            robot = np.stack([-frx, -fry, -trz], axis=1)
-            sensed_human = human
-            noisy = np.flatnonzero(due & self.noisy)
-            if len(noisy):
-                sensed_human = human.copy()
+            trz = self.moment * (twist[:, 2] - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
+            applied = np.concatenate([fr, trz[:, None]], axis=1)
+            every = due.all()
+            noisy = slice(None) if every and self._all_noisy else np.flatnonzero(due & self.noisy)
+            if self._all_noisy and every:
                 n = self._next_noise(noisy)
-                robot[noisy] = n[:, 0:3] - np.stack([frx, fry, trz], axis=1)[noisy]
-                sensed_human[noisy] = human[noisy] + n[:, 3:6]
-            rows = slice(None) if due.all() else np.flatnonzero(due)
+                robot, sensed_human = n[:, 0:3] - applied, human + n[:, 3:6]
+            else:
+                robot, sensed_human = -applied, human.copy()
+                if len(noisy):
+                    n = self._next_noise(noisy)
+                    robot[noisy] = n[:, 0:3] - applied[noisy]
+                    sensed_human[noisy] = human[noisy] + n[:, 3:6]
+            rows = slice(None) if every else np.flatnonzero(due)
             self.robot_wrench[rows] = robot[rows]
             self.human_wrench[rows] = sensed_human[rows]
             self.force_t[rows] = self.t
@@ -202,14 +207,16 @@ class TrayBatch:
         if lap:
             lap("plant")
 
-    def _next_noise(self, rows: np.ndarray) -> np.ndarray:
-        """The six noise values of the next reading of each trial in `rows` (blocks drawn per trial, as TrayWorld)."""
-        for row in rows[self.noise_i[rows] >= NOISE_BLOCK].tolist():
+    def _next_noise(self, rows) -> np.ndarray:
+        """The six noise values of the next reading of each trial in `rows` (an index array, or every
+        row), drawn in blocks per trial as TrayWorld draws them."""
+        index = np.arange(len(self.lanes))[rows]
+        for row in index[self.noise_i[index] >= NOISE_BLOCK].tolist():
             world = self.worlds[self.lanes[row]]
             self.noise[row] = noise_block(world.noise_rng, world.noise_scale)
             self.noise_i[row] = 0
-        values = self.noise[rows, self.noise_i[rows]]
-        self.noise_i[rows] += 1
+        values = self.noise[index, self.noise_i[index]]
+        self.noise_i[index] += 1
         return values
 
     def close(self) -> None:

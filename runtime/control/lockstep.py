@@ -289,14 +289,12 @@ class LockStep:
         p = f * v
         if np.count_nonzero(near):  # within 1e-9 m of a goal: that goal's features are 0
             f, v, p = np.where(near, 0.0, f), np.where(near, 0.0, v), np.where(near, 0.0, p)
-        features = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[:, 2]], axis=1)], axis=1)[:, None, :]
-        total = W[:, :, 0] * features[:, :, 0]
-        for i in range(1, W.shape[2]):  # w_0 x_0 + w_1 x_1 + ..., left to right: no matrix product
-            total = total + W[:, :, i] * features[:, :, i]
-        scores = a["rec_b"] + total
-        check = scores[:, 0]
-        for j in range(1, scores.shape[1]):
-            check = check + scores[:, j]
+        features = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[:, 2]], axis=1)], axis=1)
+        # b_j + (w_j0 x_0 + w_j1 x_1 + ...): the products, then their running sum along the features,
+        # left to right as the generated scorer adds them (`accumulate` never pairs or reorders).
+        terms = W * features[:, None, :]
+        scores = a["rec_b"] + np.add.accumulate(terms, axis=2)[:, :, -1]
+        check = np.add.accumulate(scores, axis=1)[:, -1]
         finite = np.isfinite(check)
         if not finite.all():
             for row in np.flatnonzero(~finite).tolist():
