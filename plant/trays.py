@@ -55,7 +55,9 @@ class TrayBatch:
             self._parts.append(parts)
             bodies.append((body, grip))
         self.moment = np.array([body.moment for body, _ in bodies])
-        self._ids = {body.id: (i, 0) for i, (body, _) in enumerate(bodies)} | {grip.id: (i, 1) for i, (_, grip) in enumerate(bodies)}
+        self._ids = {}  # Chipmunk's body id -> (trial, 0 for its tray or 1 for its grip)
+        for i, (body, grip) in enumerate(bodies):
+            self._ids[body.id], self._ids[grip.id] = (i, 0), (i, 1)
         self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
         self._space = self.space._space
         self._state = bulk.Buffer()  # read into, reused

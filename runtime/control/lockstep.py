@@ -10,8 +10,9 @@ runs at the HLC rate in plain Python, and a finished trial leaves the arrays.
 Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
 element, so a trial's bits do not depend on which trials share its batch. What numpy does not
 guarantee per element is done per element in Python: cos and sin (numpy may take a SIMD path)
-and the goal direction's `math.hypot` (not libm's hypot). The LDA decision is written as explicit
-sums in the generated scorer's order, never a matrix product (BLAS blocks its sums by size).
+and the goal direction's `math.hypot` (not libm's hypot). The LDA decision is the generated
+scorer's sum, term by term left to right (a running sum, `np.add.accumulate`), never a matrix
+product or a reduction (BLAS blocks its sums by size, `np.sum` pairs them).
 
 Trials in one batch share their rates and their numbers of goals and filter sections
 (`batch_key`); `runtime.trial.run_trials` groups them so.
@@ -55,18 +56,18 @@ class LockStep:
         layouts = [loop.interface.layout for loop in loops]
         sections = np.array([loop.robot_filter.sections for loop in loops])  # (n, S, 5)
         rec = [loop.recognizer for loop in loops]
-        self.arrays = dict(
+        self.a = dict(  # every trial's parameters and state, by name, one row per running trial
             B=axes[:, :, 0], inv=axes[:, :, 1], a_max=axes[:, :, 2], v_max=axes[:, :, 3],
             neg_a_max=-axes[:, :, 2], neg_v_max=-axes[:, :, 3],
             force_gain=np.array([f.gain for f in forces]),
             goals=np.array([lay.positions for lay in layouts], dtype=float),  # (n, G, 2)
             site2=np.array([lay.site_radius * lay.site_radius for lay in layouts]),
-            near2=np.array([lay._near2 for lay in layouts]), far2=np.array([lay._far2 for lay in layouts]),
+            near2=np.array([lay.ring2[0] for lay in layouts]), far2=np.array([lay.ring2[1] for lay in layouts]),
             sos=sections,
             rec_goals=np.array([r.goals for r in rec], dtype=float),
-            rec_W=np.array([[row for row, _ in r._rows] for r in rec], dtype=float),  # (n, G, F)
-            rec_b=np.array([[b for _, b in r._rows] for r in rec], dtype=float),
-            rec_idle2=np.array([r._idle2 for r in rec]),
+            rec_W=np.array([r.model.coef for r in rec], dtype=float),  # (n, G, F)
+            rec_b=np.array([r.model.intercept for r in rec], dtype=float),
+            rec_idle2=np.array([r.idle_force * r.idle_force for r in rec]),
             idle2=np.array([loop.idle_force * loop.idle_force for loop in loops]),
             stop_time=np.array([loop.safety.stop_time for loop in loops]),
             stale_after=np.array([loop.safety.stale_after for loop in loops]),
@@ -75,13 +76,14 @@ class LockStep:
             # state
             velocity=np.zeros((n, 3)), commanded=np.array([loop.commanded for loop in loops], dtype=float),
             fx=np.zeros(n), fy=np.zeros(n), ref_x=np.zeros(n), ref_y=np.zeros(n),
-            aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces]), goal=np.array([-1 if f.goal is None else f.goal for f in forces]),
+            aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces]),
+            goal=np.array([-1 if f.goal is None else f.goal for f in forces]),
             z=np.zeros((n, sections.shape[1], 2, 6)), filtered=np.zeros((n, 6)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
         )
         self.ends: list[LoopEnd | BaseException | None] = [None] * n
-        self.lap = None  # lap(part): charge the time since the last lap to `part` (runtime/bench/parts.py)
+        self.lap = None  # lap(part): charge the time since the last lap to `part` (runtime/bench/batch.py)
         self.last_pose = [None] * n  # each trial's tray pose when it ended
 
     def run(self, durations: list[float], on_end=None) -> list[LoopEnd | BaseException]:
@@ -105,7 +107,7 @@ class LockStep:
         self._failed[row] = True
 
     def _run(self, durations: list[float]) -> None:
-        a = self.a = self.arrays
+        a = self.a
         plant, loops = self.plant, self.loops
         dt = self.rates.dt
         intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
