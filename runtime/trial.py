@@ -197,7 +197,7 @@ def build(config: TrialConfig):
 
 
 BATCH = 1024  # trials per lock-step batch at most
-NARROWEST = 80  # fewer trials than this run the scalar loop, one by one: the engine's fixed cost per period is more than they save
+NARROWEST = 48  # fewer trials than this run the scalar loop, one by one: the engine's fixed cost per period is more than they save
 
 
 def run_trial(config: TrialConfig | str | Path, record: bool = True, record_every: int = 1) -> TrialResult:
