@@ -130,6 +130,8 @@ def _listing_job(fn: Callable, *args) -> list:
 
 
 def emit_from_processes(fn: Callable, jobs: list[tuple], workers: int, emit: Callable) -> None:
+    """`jobs` in worker processes; every item they emit reaches `emit` here as it arrives. A job
+    that raises (or a worker that dies) stops the rest, as `run_processes` does."""
     context = _context() or multiprocessing.get_context()
     emitted = context.Queue()
     pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init,
