@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from statecharts.search import folders_of
+from proactive_hri.statecharts.search import folders_of
 
 from .paths import behaviours_dir
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from plant.errors import PlantConfigError
-from statecharts import fields
-from statecharts.lint import lint
-from statecharts.source import SourceError, Where, load_yaml
+from proactive_hri.plant.errors import PlantConfigError
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.lint import lint
+from proactive_hri.statecharts.source import SourceError, Where, load_yaml
 
 from .charts import search_path
 from .control.vocabulary import ROBOT_VOCABULARY
@@ -45,7 +45,7 @@ def _check_trial(path: Path) -> None:
 
     config = load_trial_config(path)
     if config.plant.get("kind", "sim") == "ur":
-        from plant.ur.factory import load_for_trial
+        from proactive_hri.plant.ur.factory import load_for_trial
 
         from .trial import trial_behaviour
 
@@ -72,7 +72,7 @@ def _check_population(path: Path) -> None:
 
 
 def _check_hardware(path: Path) -> None:
-    from plant.ur.config import HardwareConfigError, load_hardware_config
+    from proactive_hri.plant.ur.config import HardwareConfigError, load_hardware_config
 
     fields.require(HARDWARE, load_yaml(path), Where(str(path), 1, 1))
     try:

@@ -13,10 +13,10 @@ import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from plant.goals import GoalLayout
-from statecharts import fields
-from statecharts.search import ChartNotFound, find_chart
-from statecharts.source import LocDict, SourceError, Where, load_yaml
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.search import ChartNotFound, find_chart
+from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
 
 from .charts import search_path
 from .schemas import TRIAL

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from plant.humans import HumanConfigError, Population
-from statecharts import fields
-from statecharts.source import SourceError, Where, load_yaml
+from proactive_hri.plant.humans import HumanConfigError, Population
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.source import SourceError, Where, load_yaml
 
 from .config import ConfigError, TrialConfig
 from .paths import specs_dir

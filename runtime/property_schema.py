@@ -12,8 +12,8 @@ subject, ...), so a properties file and a trial config read the same, and nothin
 
 from __future__ import annotations
 
-from plant.humans.params import COMMITMENTS, DECLARED
-from statecharts.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str
+from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
+from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str
 
 
 FORMS = ("always", "never", "eventually", "whenever", "at_end")

@@ -18,9 +18,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from plant.humans.params import COMMITMENTS, DECLARED
-from plant.tray import TrayParams
-from statecharts.fields import (AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, Tagged,
+from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
+from proactive_hri.plant.tray import TrayParams
+from proactive_hri.statecharts.fields import (AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, Tagged,
                                 json_schema)
 
 from .paths import specs_dir

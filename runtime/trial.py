@@ -13,13 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-import statecharts
-from plant.errors import PlantConfigError
-from plant.factory import make_plant
-from plant.goals import GoalLayout
-from plant.partners import PartnerConfigError
-from plant.protocol import Pose
-from plant.tray import TrayWorld
+from proactive_hri import statecharts
+from proactive_hri.plant.errors import PlantConfigError
+from proactive_hri.plant.factory import make_plant
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.plant.partners import PartnerConfigError
+from proactive_hri.plant.protocol import Pose
+from proactive_hri.plant.tray import TrayWorld
 
 from .config import ConfigError, TrialConfig, copy_located, load_trial_config
 from .control.action_force import ActionForce

@@ -10,13 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import statecharts
-from runtime.cli.main import main
-from runtime.control.loop import BEHAVIOUR_ABORT
-from runtime.control.vocabulary import ROBOT_VOCABULARY
-from runtime.outcome import ANY, count_switches, dwell_from_states, dwell_from_trace, judge, summarise, who_led
-from runtime.paths import behaviours_dir, specs_dir
-from runtime.trial import run_trial
+from proactive_hri import statecharts
+from proactive_hri.runtime.cli.main import main
+from proactive_hri.runtime.control.loop import BEHAVIOUR_ABORT
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri.runtime.outcome import ANY, count_switches, dwell_from_states, dwell_from_trace, judge, summarise, who_led
+from proactive_hri.runtime.paths import behaviours_dir, specs_dir
+from proactive_hri.runtime.trial import run_trial
 
 TRIALS = specs_dir() / "trials"
 PAIRINGS = sorted(p for p in TRIALS.glob("*.yaml") if p.stem.split("_vs_")[0] in ("follower", "hard", "soft"))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from runtime.version import DISTRIBUTION
+from proactive_hri.runtime.version import DISTRIBUTION
 
 ROOT = Path(__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
@@ -48,7 +48,7 @@ def run(args, cwd, env=None):
 
 
 def test_version_comes_from_the_installed_distribution():
-    out = run(["-m", "runtime.cli", "--version"], ROOT)
+    out = run(["-m", "proactive_hri", "--version"], ROOT)
     assert out.returncode == 0 and out.stdout == f"proactive {importlib.metadata.version(DISTRIBUTION)}\n"
 
 
@@ -75,7 +75,7 @@ def test_a_users_folders_in_the_current_directory_do_not_shadow_the_checkout(tmp
     paths = out.stdout.split()
     assert paths == [str(ROOT / "runtime" / "paths.py"), str(ROOT / "behaviours"), str(ROOT / "specs"),
                      str(ROOT / "behaviours" / "soft.yaml"), str(ROOT / "specs" / "humans" / "population.yaml")]
-    trial = run(["-m", "runtime.cli", "run", str(ROOT / "specs" / "trials" / "soft_vs_none.yaml")], cwd)
+    trial = run(["-m", "proactive_hri", "run", str(ROOT / "specs" / "trials" / "soft_vs_none.yaml")], cwd)
     assert trial.returncode == 0 and trial.stdout.startswith("soft_vs_none: "), trial.stderr
 
 
@@ -109,5 +109,5 @@ def test_a_wheel_ships_its_data_beneath_runtime_and_nothing_shadows_it(tmp_path)
     assert out.stdout.split() == [str(site / "runtime" / "paths.py"), str(shipped / "behaviours"),
                                   str(shipped / "specs"), str(shipped / "behaviours" / "soft.yaml"),
                                   str(shipped / "specs" / "humans" / "population.yaml")]
-    trial = run(["-m", "runtime.cli", "run", str(shipped / "specs" / "trials" / "soft_vs_none.yaml")], cwd, env)
+    trial = run(["-m", "proactive_hri", "run", str(shipped / "specs" / "trials" / "soft_vs_none.yaml")], cwd, env)
     assert trial.returncode == 0 and trial.stdout.startswith("soft_vs_none: "), trial.stderr

@@ -84,7 +84,7 @@ def run_ur_bench(seconds: float = 10.0, mass: float = 10.0, damping: float = 50.
 
 
 # ---- link drop: the emulator killed mid-trial ----
-LINK_DROP_CLIENT = "plant.ur.bench"  # `python -m plant.ur.bench CLIENT-JSON`: one client run (below)
+LINK_DROP_CLIENT = "proactive_hri.plant.ur.bench"  # `python -m proactive_hri.plant.ur.bench CLIENT-JSON`: one client run (below)
 
 
 def _link_drop_client(spec: dict) -> int:

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
-from statecharts.source import SourceError, load_yaml
+from proactive_hri.statecharts.source import SourceError, load_yaml
 
 from ..errors import PlantConfigError
 

@@ -579,7 +579,7 @@ class EmulatorControl:
 
 
 class EmulatorProcess:
-    """The emulator in a child process (`python -m plant.ur.emulator`): it shares no GIL with ur_rtde."""
+    """The emulator in a child process (`python -m proactive_hri.plant.ur.emulator`): it shares no GIL with ur_rtde."""
 
     def __init__(self, options: EmulatorOptions | None = None, ready_timeout: float = 10.0):
         self.options = options or EmulatorOptions()
@@ -590,7 +590,7 @@ class EmulatorProcess:
     def start(self) -> "EmulatorProcess":
         options = asdict(self.options)
         options["parent_pid"] = os.getpid()
-        args = [sys.executable, "-m", "plant.ur.emulator", "--options-json", json.dumps(options)]
+        args = [sys.executable, "-m", "proactive_hri.plant.ur.emulator", "--options-json", json.dumps(options)]
         self.process = subprocess.Popen(args, stdin=subprocess.DEVNULL)
         deadline = time.monotonic() + self.ready_timeout
         while True:
@@ -660,7 +660,7 @@ def options_from_args(args) -> EmulatorOptions:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m plant.ur.emulator` / `proactive ur-emulator`: serve until Ctrl-C or `shutdown`."""
+    """`python -m proactive_hri.plant.ur.emulator` / `proactive ur-emulator`: serve until Ctrl-C or `shutdown`."""
     import argparse
 
     parser = argparse.ArgumentParser(prog="ur-emulator", description=__doc__.split("\n\n")[0])

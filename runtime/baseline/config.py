@@ -5,11 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from plant.goals import GoalLayout
-from plant.humans import Population
-from plant.tray import TrayParams
-from statecharts import fields
-from statecharts.source import LocDict, Where, load_yaml
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.plant.humans import Population
+from proactive_hri.plant.tray import TrayParams
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.source import LocDict, Where, load_yaml
 
 from ..config import ConfigError
 from ..partner_files import load_population

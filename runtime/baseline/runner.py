@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from plant.dyad import DyadRun, DyadWorld, run_dyad
-from plant.humans import HumanPartner
+from proactive_hri.plant.dyad import DyadRun, DyadWorld, run_dyad
+from proactive_hri.plant.humans import HumanPartner
 
 from .config import BaselineConfig, Pairing
 

@@ -98,16 +98,16 @@ def _wrapper_cost(n: int = 20000) -> float:
 
 def scalar_parts(configs: list) -> dict[str, float]:
     """us per trial-step of each part in the scalar loop (batch of one)."""
-    from plant.goals import GoalLayout
-    from plant.humans.model import HumanPartner
-    from plant.scripted import ScriptedPartner
-    from plant.tray import TrayWorld
+    from proactive_hri.plant.goals import GoalLayout
+    from proactive_hri.plant.humans.model import HumanPartner
+    from proactive_hri.plant.scripted import ScriptedPartner
+    from proactive_hri.plant.tray import TrayWorld
 
     from ..control.action_force import ActionForce
     from ..control.admittance import Admittance
     from ..control.filters import WrenchFilter
-    from statecharts.compiler import Chart
-    from statecharts.machine import Machine
+    from proactive_hri.statecharts.compiler import Chart
+    from proactive_hri.statecharts.machine import Machine
 
     from ..control.interface import RobotInterface
     from ..control.loop import ControlLoop

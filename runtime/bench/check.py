@@ -11,7 +11,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from statecharts.bench_check import check_figures
+from proactive_hri.statecharts.bench_check import check_figures
 
 from ..check import check_file  # the very check a user runs
 from ..control.vocabulary import ROBOT_VOCABULARY

@@ -8,8 +8,8 @@ import time
 
 import numpy as np
 
-import statecharts
-from plant.goals import GoalLayout
+from proactive_hri import statecharts
+from proactive_hri.plant.goals import GoalLayout
 
 from ..control.action_force import ActionForce
 from ..control.force_levels import ForceLevels
@@ -142,7 +142,7 @@ def start_figures(starts: int = 50) -> dict[str, tuple[float, float, float]]:
     """{behaviour: (first start us, fresh-instance start us, reused-instance start us)}: the first
     start of a chart's shape builds its engine class; a fresh instance registers every callback;
     a reused one (released by the machine before it) is only reseated. Medians."""
-    from statecharts import compiler, machine
+    from proactive_hri.statecharts import compiler, machine
 
     out = {}
     for name in SCENARIOS:

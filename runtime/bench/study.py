@@ -44,7 +44,7 @@ def _run_once(config: Path, workers: int) -> tuple[float, float, list[dict], flo
     """(wall s, CPU s, result rows, verify ms) of one study run in a fresh interpreter."""
     with tempfile.TemporaryDirectory(prefix="proactive-bench-") as tmp:
         out = Path(tmp) / "study"
-        command = [sys.executable, "-m", "runtime.cli", "study", str(config), "--out", str(out),
+        command = [sys.executable, "-m", "proactive_hri", "study", str(config), "--out", str(out),
                    "--workers", str(workers), "--quiet"]
         cpu = _children_cpu()
         start = time.perf_counter()

@@ -1,4 +1,4 @@
-"""`python -m runtime.cli ARGS` is `proactive ARGS`."""
+"""`python -m proactive_hri ARGS` is `proactive ARGS`."""
 
 import sys
 

@@ -13,7 +13,7 @@ import signal
 import sys
 from pathlib import Path
 
-from statecharts.source import SourceError
+from proactive_hri.statecharts.source import SourceError
 
 from . import baseline as baseline_cli
 from . import intent as intent_cli
@@ -34,7 +34,7 @@ def _add_run(p: argparse.ArgumentParser) -> None:
 
 
 def _run(args) -> int:
-    from plant.ur import UrFault  # stdlib-only until a UrPlant is made
+    from proactive_hri.plant.ur import UrFault  # stdlib-only until a UrPlant is made
 
     from ..config import load_trial_config
     from ..trial import run_trial
@@ -231,7 +231,7 @@ def _add_diagram(p: argparse.ArgumentParser) -> None:
 
 
 def _diagram(args) -> int:
-    import statecharts
+    from proactive_hri import statecharts
 
     from ..charts import search_path
     from ..control.vocabulary import ROBOT_VOCABULARY
@@ -246,7 +246,7 @@ def _add_vocabulary(p: argparse.ArgumentParser) -> None:
 
 
 def _vocabulary(args) -> int:
-    from statecharts.reference import reference, reference_text
+    from proactive_hri.statecharts.reference import reference, reference_text
 
     from ..control.vocabulary import ROBOT_VOCABULARY
 
@@ -266,7 +266,7 @@ def _add_schema(p: argparse.ArgumentParser) -> None:
 
 
 def _schema(args) -> int:
-    import statecharts
+    from proactive_hri import statecharts
 
     if args.output not in (None, "-"):
         writable_file(args.output, "-o")

@@ -19,13 +19,13 @@ def _user_error(exc: Exception):
 
 # ---- proactive ur-emulator ----
 def add_emulator_arguments(p) -> None:
-    from plant.ur.emulator import add_arguments
+    from proactive_hri.plant.ur.emulator import add_arguments
 
     add_arguments(p)
 
 
 def run_emulator(args) -> int:
-    from plant.ur.emulator import options_from_args, serve_checked
+    from proactive_hri.plant.ur.emulator import options_from_args, serve_checked
 
     try:
         options = options_from_args(args)
@@ -36,7 +36,7 @@ def run_emulator(args) -> int:
 
 # ---- proactive ur-bench ----
 def add_bench_arguments(p) -> None:
-    from plant.ur.bench import MAX_RUNS, MAX_SECONDS
+    from proactive_hri.plant.ur.bench import MAX_RUNS, MAX_SECONDS
 
     p.add_argument("--seconds", default="10", help=f"how long to run the 500 Hz loop (default 10, at most {MAX_SECONDS:g})")
     p.add_argument("--link-drop", metavar="N", default=None,
@@ -56,9 +56,9 @@ def _number(flag: str, text: str, kind, low, high):
 
 
 def run_bench(args) -> int:
-    from plant.ur.bench import MAX_RUNS, MAX_SECONDS, MIN_SECONDS, run_link_drop_bench, run_ur_bench
-    from plant.ur.native_output import divert
-    from plant.ur.plant import UrFault, import_ur_rtde
+    from proactive_hri.plant.ur.bench import MAX_RUNS, MAX_SECONDS, MIN_SECONDS, run_link_drop_bench, run_ur_bench
+    from proactive_hri.plant.ur.native_output import divert
+    from proactive_hri.plant.ur.plant import UrFault, import_ur_rtde
 
     runs = _number("--link-drop", args.link_drop, int, 1, MAX_RUNS) if args.link_drop is not None else None
     seconds = _number("--seconds", args.seconds, float, MIN_SECONDS, MAX_SECONDS)
@@ -99,7 +99,7 @@ def apply_run_options(args, config):
         if args.host or args.hardware or args.dry_run:
             raise _user_error(ValueError("--host, --hardware and --dry-run need --plant ur"))
         return config
-    from plant.ur.native_output import divert
+    from proactive_hri.plant.ur.native_output import divert
 
     divert()  # ur_rtde's console chatter goes to a log, not into the one-line error
     plant = dict(config.plant) if config.plant.get("kind") == "ur" else {"kind": "ur"}
@@ -113,9 +113,9 @@ def apply_run_options(args, config):
 
 
 def dry_run_trial(config, seconds: float = 2.0) -> int:
-    from plant.goals import GoalLayout
-    from plant.ur.dryrun import dry_run
-    from plant.ur.factory import load_for_trial
+    from proactive_hri.plant.goals import GoalLayout
+    from proactive_hri.plant.ur.dryrun import dry_run
+    from proactive_hri.plant.ur.factory import load_for_trial
 
     try:
         hardware = load_for_trial(config.plant)

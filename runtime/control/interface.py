@@ -7,7 +7,7 @@ generator.
 
 from __future__ import annotations
 
-from statecharts.vocabulary import Bindings
+from proactive_hri.statecharts.vocabulary import Bindings
 
 from .action_force import ActionForce
 from .force_levels import ForceLevels

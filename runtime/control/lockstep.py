@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from plant.trays import TrayBatch
+from proactive_hri.plant.trays import TrayBatch
 
 from .loop import ControlLoop, LoopEnd
 

@@ -15,7 +15,7 @@ import gc
 import math
 from dataclasses import dataclass
 
-from plant.protocol import Twist, new
+from proactive_hri.plant.protocol import Twist, new
 
 from .admittance import Admittance
 from .filters import WrenchFilter

@@ -9,7 +9,7 @@ lists them.
 
 from __future__ import annotations
 
-from statecharts.vocabulary import ActionDecl, Arg, FunctionDecl, InputDecl, Vocabulary
+from proactive_hri.statecharts.vocabulary import ActionDecl, Arg, FunctionDecl, InputDecl, Vocabulary
 
 ROBOT_VOCABULARY = Vocabulary.of(
     # ---- inputs, refreshed by the loop before every HLC tick ----

@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from statecharts.source import SourceError
+from proactive_hri.statecharts.source import SourceError
 
 from .features import FEATURE_VERSION, feature_spec
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from statecharts.source import LocDict, SourceError, Where, load_yaml
+from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
 
 PROTOCOL_KEYS = {
     "protocol": "a name for the protocol (the dataset's name)",
@@ -157,7 +157,7 @@ def load_protocol(path: str | Path) -> Protocol:
         _check_keys(node, allowed, name, _where(raw, name))
         sections[name] = node
     goals = dict(raw.get("goals") or {})
-    from plant.goals import GoalLayout
+    from proactive_hri.plant.goals import GoalLayout
 
     try:
         layout = GoalLayout(**{k: (tuple(v) if k == "angles_deg" else v) for k, v in goals.items()})

@@ -10,7 +10,7 @@ from typing import Callable
 import numpy as np
 import yaml
 
-from statecharts.source import load_yaml
+from proactive_hri.statecharts.source import load_yaml
 
 from ..config import load_trial_config
 from ..control.recorder import COLUMNS as REC
@@ -103,7 +103,7 @@ def collect(protocol_path: str | Path, out: str | Path, progress: Callable[[str]
 
 
 def _positions(protocol: Protocol):
-    from plant.goals import GoalLayout
+    from proactive_hri.plant.goals import GoalLayout
 
     goals = {k: (tuple(v) if k == "angles_deg" else v) for k, v in protocol.goals.items()}
     return GoalLayout(**goals).positions

@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-import statecharts
-from statecharts.source import LocDict, Where, parse_yaml, read_source
+from proactive_hri import statecharts
+from proactive_hri.statecharts.source import LocDict, Where, parse_yaml, read_source
 
-from statecharts import fields
-from statecharts.language import COMMITMENTS
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.language import COMMITMENTS
 
 from ..config import ConfigError, chart_search, copy_located, resolve_behaviour, unknown_key_error
 from ..partner_files import load_population
@@ -105,7 +105,7 @@ class StudyConfig:
         order: the charts of each behaviour a role uses (the files the loader read, through `uses`
         and `include`), the population, the intent model (if a behaviour uses the LDA) and, on a
         UR plant, the hardware config."""
-        from plant.ur.factory import DEFAULT_HARDWARE, hardware_path
+        from proactive_hri.plant.ur.factory import DEFAULT_HARDWARE, hardware_path
 
         from ..intent.factory import DEFAULT_MODEL
         from ..partner_files import population_path

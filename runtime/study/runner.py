@@ -20,7 +20,7 @@ from typing import Callable
 
 import numpy as np
 
-from statecharts.source import SourceError
+from proactive_hri.statecharts.source import SourceError
 
 from ..config import trial_config_from
 from ..outcome import summarise

@@ -7,7 +7,7 @@ The public API (imported lazily, so `runtime.schemas` may import the properties 
 - `run_scenario(scenario, chart)` -> `Trace`: the trial, with typed accessors (`trace.stretch`, ...);
 - `check_trace(properties, trace)`: each property's `Violation`, None, or 'n/a';
 - `verify(chart, properties=None, ...)` -> `Report`: hypothesis tries to break each property;
-- `runtime.verify.pytest_plugin`: fixtures for a user's own tests.
+- `proactive_hri.runtime.verify.pytest_plugin`: fixtures for a user's own tests.
 """
 
 _EXPORTS = {

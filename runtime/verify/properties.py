@@ -22,11 +22,11 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from statecharts import fields
-from statecharts.expressions import Scope, Symbol, compile_expr, parse_expr
-from statecharts.fields import SourceErrors
-from statecharts.language import did_you_mean
-from statecharts.source import LocDict, SourceError, Where, load_yaml
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.expressions import Scope, Symbol, compile_expr, parse_expr
+from proactive_hri.statecharts.fields import SourceErrors
+from proactive_hri.statecharts.language import did_you_mean
+from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
 
 from ..config import resolve_behaviour
 from .scenario import ScenarioSpace, chart_spec

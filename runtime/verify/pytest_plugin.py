@@ -1,7 +1,7 @@
-"""Fixtures for a user's own property tests: `pytest_plugins = ["runtime.verify.pytest_plugin"]` in a conftest.
+"""Fixtures for a user's own property tests: `pytest_plugins = ["proactive_hri.runtime.verify.pytest_plugin"]` in a conftest.
 
     from hypothesis import given
-    from runtime.verify import load_properties, scenarios
+    from proactive_hri.runtime.verify import load_properties, scenarios
 
     HARD = load_properties("behaviours/hard.props.yaml")
 

@@ -32,7 +32,7 @@ from hypothesis import HealthCheck, Phase, Verbosity, given, reject, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis.database import DirectoryBasedExampleDatabase
 
-from statecharts.source import SourceError
+from proactive_hri.statecharts.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace, default_properties, load_properties
 from .scenario import Scenario, chart_path, chart_spec, human_values, run_text, trial_text

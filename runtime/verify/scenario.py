@@ -18,10 +18,10 @@ from pathlib import Path
 import yaml
 from hypothesis import strategies as st
 
-import statecharts
-from plant.humans.params import DECLARED
-from statecharts import fields
-from statecharts.source import LocDict, SourceError, Where, is_number, parse_yaml
+from proactive_hri import statecharts
+from proactive_hri.plant.humans.params import DECLARED
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.source import LocDict, SourceError, Where, is_number, parse_yaml
 
 from ..config import ConfigError, resolve_behaviour, trial_config_from
 from ..partner_files import load_population

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from plant.humans.params import DECLARED
-from statecharts.expressions import type_of_value
-from statecharts.vocabulary import Arg, FunctionDecl, InputDecl, Vocabulary
+from proactive_hri.plant.humans.params import DECLARED
+from proactive_hri.statecharts.expressions import type_of_value
+from proactive_hri.statecharts.vocabulary import Arg, FunctionDecl, InputDecl, Vocabulary
 
 WAITING = "waiting for grasp"  # the recorder's state before the chart starts
 

@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 
-import statecharts
-from runtime.control.interface import ConflictTimer, perceived_goal, update_conflict
-from runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri import statecharts
+from proactive_hri.runtime.control.interface import ConflictTimer, perceived_goal, update_conflict
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
 
 BEHAVIOURS = Path(__file__).resolve().parents[2] / "behaviours"
 CHARTS = ("kcg", "follower", "hard", "soft")

@@ -6,7 +6,7 @@ Figures (and the issue's targets: <= 20 us without a transition, <= 200 us with 
 
 import math
 
-from runtime.bench.hlc import SCENARIOS, hlc_figures
+from proactive_hri.runtime.bench.hlc import SCENARIOS, hlc_figures
 
 
 def test_hlc_bench_measures_every_behaviour_and_the_floor():

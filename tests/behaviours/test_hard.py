@@ -2,8 +2,8 @@
 
 import pytest
 
-import statecharts
-from runtime.paths import behaviours_dir
+from proactive_hri import statecharts
+from proactive_hri.runtime.paths import behaviours_dir
 
 _COMMON = statecharts.load(behaviours_dir() / "common.yaml").parameters  # the tests follow a retuning
 F_C, F_ABORT = float(_COMMON["F_C"]), float(_COMMON["F_abort"])

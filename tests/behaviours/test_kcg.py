@@ -2,8 +2,8 @@
 
 import pytest
 
-import statecharts
-from runtime.paths import behaviours_dir
+from proactive_hri import statecharts
+from proactive_hri.runtime.paths import behaviours_dir
 
 F_ABORT = float(statecharts.load(behaviours_dir() / "common.yaml").parameters["F_abort"])
 

@@ -7,8 +7,8 @@ reach abort exactly when the stretch force rises above F_abort while negotiating
 
 import pytest
 
-import statecharts
-from runtime.paths import behaviours_dir
+from proactive_hri import statecharts
+from proactive_hri.runtime.paths import behaviours_dir
 
 _COMMON = statecharts.load(behaviours_dir() / "common.yaml").parameters  # the tests follow a retuning
 F_C, F_ABORT = float(_COMMON["F_C"]), float(_COMMON["F_abort"])

@@ -20,9 +20,9 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from runtime.check import check_file
-from runtime.schemas import KINDS, kind_of, schema_text, shipped_schema
-from statecharts.source import load_yaml
+from proactive_hri.runtime.check import check_file
+from proactive_hri.runtime.schemas import KINDS, kind_of, schema_text, shipped_schema
+from proactive_hri.statecharts.source import load_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 SPECS = ROOT / "specs"
@@ -37,7 +37,7 @@ SHIPPED = {  # kind -> shipped files of that kind
 
 
 def proactive(*args, timeout=120):
-    return subprocess.run([sys.executable, "-m", "runtime.cli", *map(str, args)], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "proactive_hri", *map(str, args)], capture_output=True, text=True,
                           timeout=timeout, cwd=ROOT)
 
 

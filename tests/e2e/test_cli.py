@@ -7,13 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from runtime.paths import specs_dir
+from proactive_hri.runtime.paths import specs_dir
 
 KCG = specs_dir() / "trials" / "kcg.yaml"
 
 
 def proactive(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "runtime.cli", *map(str, args)], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "proactive_hri", *map(str, args)], capture_output=True, text=True,
                           cwd=cwd, timeout=300)
 
 

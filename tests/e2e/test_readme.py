@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from runtime.cli.main import COMMANDS
-from runtime.config import load_trial_config
-from runtime.trial import run_trial
+from proactive_hri.runtime.cli.main import COMMANDS
+from proactive_hri.runtime.config import load_trial_config
+from proactive_hri.runtime.trial import run_trial
 
 ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()

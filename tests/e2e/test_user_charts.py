@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from runtime.paths import behaviours_dir
+from proactive_hri.runtime.paths import behaviours_dir
 
 HERE = Path(__file__).parent
 SMALL = HERE.parent / "study" / "small.yaml"
@@ -24,7 +24,7 @@ CAUTIOUS_OUTCOMES = """outcomes:    # cautious: only the robot's own goal counts
 
 
 def proactive(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "runtime.cli", *map(str, args)], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "proactive_hri", *map(str, args)], capture_output=True, text=True,
                           cwd=cwd, timeout=600)
 
 

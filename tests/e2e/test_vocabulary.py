@@ -4,13 +4,13 @@ import json
 import subprocess
 import sys
 
-from runtime.control.vocabulary import ROBOT_VOCABULARY
-from statecharts.expressions import BUILTINS, LITERALS
-from statecharts.vocabulary import TYPES
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri.statecharts.expressions import BUILTINS, LITERALS
+from proactive_hri.statecharts.vocabulary import TYPES
 
 
 def vocabulary(*args):
-    out = subprocess.run([sys.executable, "-m", "runtime.cli", "vocabulary", *args], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-m", "proactive_hri", "vocabulary", *args], capture_output=True, text=True,
                          timeout=120)
     assert out.returncode == 0 and not out.stderr, out.stderr
     return out.stdout
@@ -53,6 +53,6 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     import subprocess
     import sys
 
-    shell = f"{sys.executable} -m runtime.cli vocabulary --json | head -c 10"
+    shell = f"{sys.executable} -m proactive_hri vocabulary --json | head -c 10"
     out = subprocess.run(["bash", "-c", shell], capture_output=True, text=True, timeout=60)
     assert out.stdout.startswith("{") and "Traceback" not in out.stderr, out.stderr

@@ -35,7 +35,7 @@ def free_udp_port() -> int:
 def _skip_reason(host: str) -> str | None:
     if importlib.util.find_spec("rtde_control") is None:
         return "ur_rtde is not installed (pip install 'proactive[hardware]')"
-    from plant.ur.emulator import ports_free
+    from proactive_hri.plant.ur.emulator import ports_free
 
     problem = ports_free(host)
     return f"UR emulator ports unavailable: {problem}" if problem else None
@@ -58,7 +58,7 @@ def emulator():
     reason = _skip_reason(HOST)
     if reason:
         pytest.skip(reason)
-    from plant.ur.emulator import EmulatorOptions, EmulatorProcess
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
 
     sensor_port = free_udp_port()
     em = EmulatorProcess(EmulatorOptions(host=HOST, sensor_target=("127.0.0.1", sensor_port))).start()
@@ -84,7 +84,7 @@ def emu(emulator):
 @pytest.fixture
 def ur_config(emu):
     """`ur_config({"limits.speed": 0.2, ...})`: the emulator's hardware config, pointed at it."""
-    from plant.ur.config import load_hardware_config
+    from proactive_hri.plant.ur.config import load_hardware_config
 
     def make(overrides: dict | None = None):
         values = {"robot.host": HOST, "sensor_stream.port": emu.sensor_port}

@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from plant.protocol import Pose, Twist
+from proactive_hri.plant.protocol import Pose, Twist
 
 from .conftest import UNREACHABLE
 
@@ -44,7 +44,7 @@ def _wait(predicate, timeout: float = 2.0, every: float = 0.01):
 
 def _loop(plant, twist: Twist, cycles: int):
     """Run read -> command -> step; return (samples, fault or None)."""
-    from plant.ur import UrFault
+    from proactive_hri.plant.ur import UrFault
 
     samples = []
     try:
@@ -58,7 +58,7 @@ def _loop(plant, twist: Twist, cycles: int):
 
 
 def test_connect_and_stream(emu, ur_config):
-    from plant.ur import UrPlant
+    from proactive_hri.plant.ur import UrPlant
 
     with UrPlant(ur_config()) as plant:
         assert plant.robot_info["version"][:2] == (5, 11)
@@ -78,7 +78,7 @@ def test_connect_and_stream(emu, ur_config):
 
 def test_admittance_loop_converges_to_force_over_damping(emu, ur_config):
     """M a + B v = F at 500 Hz, F from the robot-side tray sensor: the tray settles at F / B."""
-    from plant.ur import UrPlant
+    from proactive_hri.plant.ur import UrPlant
 
     mass, damping, force = 10.0, 50.0, 5.0
     with UrPlant(ur_config()) as plant:
@@ -99,7 +99,7 @@ def test_admittance_loop_converges_to_force_over_damping(emu, ur_config):
 
 
 def test_protective_stop_stops_within_one_cycle(emu, ur_config):
-    from plant.ur import UrPlant
+    from proactive_hri.plant.ur import UrPlant
 
     with UrPlant(ur_config()) as plant:
         plant.reset(Pose())
@@ -117,7 +117,7 @@ def test_protective_stop_stops_within_one_cycle(emu, ur_config):
 
 
 def test_stale_sensor_stops_within_one_cycle(emu, ur_config):
-    from plant.ur import UrPlant
+    from proactive_hri.plant.ur import UrPlant
 
     with UrPlant(ur_config()) as plant:
         plant.reset(Pose())
@@ -134,8 +134,8 @@ def test_stale_sensor_stops_within_one_cycle(emu, ur_config):
 
 DROPPED_LINK_CHILD = r"""
 import sys, time
-from plant.protocol import Pose, Twist
-from plant.ur import UrFault, UrPlant, load_hardware_config
+from proactive_hri.plant.protocol import Pose, Twist
+from proactive_hri.plant.ur import UrFault, UrPlant, load_hardware_config
 config = load_hardware_config(sys.argv[1], {"robot.host": sys.argv[2], "forces.robot": {"source": "ur_tcp"},
                                             "forces.human": {"source": "none"}})
 plant = UrPlant(config)
@@ -185,8 +185,8 @@ def test_dropped_link_stops_the_arm(emu):
 
 CHILD = r"""
 import sys
-from plant.protocol import Pose, Twist
-from plant.ur import UrPlant, load_hardware_config
+from proactive_hri.plant.protocol import Pose, Twist
+from proactive_hri.plant.ur import UrPlant, load_hardware_config
 config = load_hardware_config(sys.argv[1], {"robot.host": sys.argv[2], "forces.robot": {"source": "ur_tcp"},
                                             "forces.human": {"source": "none"}})
 plant = UrPlant(config)
@@ -221,7 +221,7 @@ def test_watchdog_stops_the_arm_when_the_client_is_killed(emu):
 
 
 def test_unreachable_host_is_one_clear_line(emu, ur_config):
-    from plant.ur import HardwareError, UrPlant
+    from proactive_hri.plant.ur import HardwareError, UrPlant
 
     config = ur_config({"robot.host": UNREACHABLE, "robot.connect_timeout": 0.5})
     with pytest.raises(HardwareError) as info:
@@ -233,7 +233,7 @@ def test_unreachable_host_is_one_clear_line(emu, ur_config):
 
 
 def test_wrong_model_is_refused_before_anything_moves(emu, ur_config):
-    from plant.ur import HardwareError, UrPlant
+    from proactive_hri.plant.ur import HardwareError, UrPlant
 
     with pytest.raises(HardwareError, match="robot.model"):
         UrPlant(ur_config({"robot.model": "UR5"}))
@@ -241,8 +241,8 @@ def test_wrong_model_is_refused_before_anything_moves(emu, ur_config):
 
 
 def test_wrong_controller_version_is_refused(ur_config):
-    from plant.ur import HardwareError, UrPlant
-    from plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
+    from proactive_hri.plant.ur import HardwareError, UrPlant
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
 
     host = "127.0.0.44"
     if ports_free(host):

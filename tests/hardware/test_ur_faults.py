@@ -65,7 +65,7 @@ def _emulator(host: str, **options):
     reason = _skip_reason(host)
     if reason:
         pytest.skip(reason)
-    from plant.ur.emulator import EmulatorOptions, EmulatorProcess
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
 
     return EmulatorProcess(EmulatorOptions(host=host, **options)).start()
 
@@ -148,7 +148,7 @@ def test_emulator_refuses_a_non_loopback_address_without_allow_remote(args, word
 
 
 def test_allow_remote_lets_a_non_loopback_address_pass_the_check():
-    from plant.ur.emulator import EmulatorOptions, check_options
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, check_options
 
     check_options(EmulatorOptions(host="0.0.0.0", allow_remote=True, sensor_target=("192.0.2.1", 5005)))
     with pytest.raises(ValueError, match="loopback"):

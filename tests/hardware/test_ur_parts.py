@@ -10,12 +10,12 @@ import threading
 
 import pytest
 
-from plant.protocol import Pose, Twist
-from plant.ur import HardwareConfigError, check_limits, load_hardware_config
-from plant.ur import rtde_wire as wire
-from plant.ur.frames import TaskFrame, tool_yaw
-from plant.ur.sensor_packet import pack_reading, unpack_reading
-from plant.ur.sim_controller import SimController, matrix_to_rotvec, rotvec_to_matrix
+from proactive_hri.plant.protocol import Pose, Twist
+from proactive_hri.plant.ur import HardwareConfigError, check_limits, load_hardware_config
+from proactive_hri.plant.ur import rtde_wire as wire
+from proactive_hri.plant.ur.frames import TaskFrame, tool_yaw
+from proactive_hri.plant.ur.sensor_packet import pack_reading, unpack_reading
+from proactive_hri.plant.ur.sim_controller import SimController, matrix_to_rotvec, rotvec_to_matrix
 
 from .conftest import EMULATOR_CONFIG, ROOT  # noqa: F401  (pytest puts tests/hardware on the path)
 
@@ -159,7 +159,7 @@ def _rtde_request(sock, kind, payload=b""):
 
 
 def test_emulator_speaks_rtde_to_a_raw_client():
-    from plant.ur.emulator import Emulator, EmulatorOptions, ports_free
+    from proactive_hri.plant.ur.emulator import Emulator, EmulatorOptions, ports_free
 
     host = "127.0.0.48"
     if ports_free(host):

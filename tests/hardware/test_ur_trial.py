@@ -18,9 +18,9 @@ SILENCE = ("script_stopped", "stale_timestamp", "stale_sensor", "command")
 
 
 def test_kcg_trial_on_the_emulated_ur10e(emu, monkeypatch):
-    from plant.ur import UrFault, UrPlant
-    from runtime.config import load_trial_config
-    from runtime.trial import run_trial
+    from proactive_hri.plant.ur import UrFault, UrPlant
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.trial import run_trial
 
     # The person pushes once the plant has reset (its bias is taken then), however long that takes.
     reset_done = threading.Event()

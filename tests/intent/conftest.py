@@ -10,7 +10,7 @@ PROTOCOL = HERE / "scripted_protocol.yaml"
 
 @pytest.fixture(scope="session")
 def small_dataset_dir(tmp_path_factory):
-    from runtime.study.collect import collect
+    from proactive_hri.runtime.study.collect import collect
 
     directory = tmp_path_factory.mktemp("intent") / "dataset"
     collect(PROTOCOL, directory)
@@ -19,13 +19,13 @@ def small_dataset_dir(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def small_dataset(small_dataset_dir):
-    from runtime.intent.dataset import Dataset
+    from proactive_hri.runtime.intent.dataset import Dataset
 
     return Dataset.load(small_dataset_dir)
 
 
 @pytest.fixture(scope="session")
 def small_model(small_dataset):
-    from runtime.intent.train import train
+    from proactive_hri.runtime.intent.train import train
 
     return train(small_dataset)

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from plant.goals import GoalLayout
-from runtime.intent.features import FEATURE_VERSION, feature_names, feature_spec, features, n_features
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.runtime.intent.features import FEATURE_VERSION, feature_names, feature_spec, features, n_features
 
 GOALS = GoalLayout().positions
 
@@ -66,7 +66,7 @@ def test_the_recognizers_generated_scores_are_the_definition(small_dataset, smal
     """The generated straight-line scores equal W features() + b bit for bit, on a goal too."""
     from operator import mul
 
-    from runtime.intent import LdaRecognizer
+    from proactive_hri.runtime.intent import LdaRecognizer
 
     goals = [tuple(g) for g in small_dataset.goal_positions]
     rec = LdaRecognizer(small_model, goals, 1.5)

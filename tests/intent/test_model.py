@@ -4,9 +4,9 @@ import json
 
 import pytest
 
-from plant.goals import GoalLayout
-from runtime.intent import DEFAULT_MODEL, IntentModelError, LdaRecognizer, load_model, make_recognizer
-from statecharts.source import SourceError
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.runtime.intent import DEFAULT_MODEL, IntentModelError, LdaRecognizer, load_model, make_recognizer
+from proactive_hri.statecharts.source import SourceError
 
 
 def test_round_trip_is_exact(small_model, tmp_path):
@@ -83,13 +83,13 @@ def test_a_layout_the_model_was_not_trained_for_fails_at_build_time(small_model)
 
 
 def test_intent_lda_false_selects_the_placeholder_without_a_model():
-    from runtime.intent import ForceDirectionRecognizer
+    from proactive_hri.runtime.intent import ForceDirectionRecognizer
 
     assert isinstance(make_recognizer({"idle_force": 1.5, "intent_lda": False}, GoalLayout()), ForceDirectionRecognizer)
 
 
 def test_reproduction_check_tolerates_rounding_and_catches_a_real_change():
-    from runtime.intent.model import REPRODUCTION_RTOL, largest_difference
+    from proactive_hri.runtime.intent.model import REPRODUCTION_RTOL, largest_difference
 
     shipped = {"coef": [[1.0, -2.5]], "classes": ["idle", "g1"], "n": 3}
     rounded = {"coef": [[1.0 + 1e-15, -2.5]], "classes": ["idle", "g1"], "n": 3}

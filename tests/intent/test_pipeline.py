@@ -4,11 +4,11 @@ import json
 import numpy as np
 import pytest
 
-from runtime.cli.main import main
-from runtime.intent import DEFAULT_MODEL, LdaRecognizer
-from runtime.study.collect import collect
-from runtime.intent.dataset import COLUMN_NAMES, Dataset, DatasetError
-from runtime.intent.train import train
+from proactive_hri.runtime.cli.main import main
+from proactive_hri.runtime.intent import DEFAULT_MODEL, LdaRecognizer
+from proactive_hri.runtime.study.collect import collect
+from proactive_hri.runtime.intent.dataset import COLUMN_NAMES, Dataset, DatasetError
+from proactive_hri.runtime.intent.train import train
 
 from .conftest import PROTOCOL
 
@@ -36,7 +36,7 @@ def test_dataset_has_schema_config_trials_and_annotation(small_dataset, tmp_path
 
 
 def test_saved_trial_configs_rerun_alone(small_dataset_dir):
-    from runtime.trial import run_trial
+    from proactive_hri.runtime.trial import run_trial
 
     meta = json.loads((small_dataset_dir / "dataset.json").read_text())
     assert (small_dataset_dir / "protocol.yaml").is_file()
@@ -93,9 +93,9 @@ def test_corrupt_dataset_fails_clearly(small_dataset, tmp_path):
 
 
 def test_trials_run_with_the_shipped_lda_model():
-    from runtime.config import load_trial_config
-    from runtime.paths import specs_dir
-    from runtime.trial import build, run_trial
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.paths import specs_dir
+    from proactive_hri.runtime.trial import build, run_trial
 
     config = load_trial_config(specs_dir() / "trials" / "kcg.yaml")
     loop = build(config)[-1]

@@ -2,9 +2,9 @@
 
 import pytest
 
-from runtime.intent.annotation import action_phase
-from runtime.cli.intent import default_protocol
-from runtime.intent.protocol import ProtocolError, load_protocol, plan
+from proactive_hri.runtime.intent.annotation import action_phase
+from proactive_hri.runtime.cli.intent import default_protocol
+from proactive_hri.runtime.intent.protocol import ProtocolError, load_protocol, plan
 
 from .conftest import PROTOCOL
 

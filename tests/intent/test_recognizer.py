@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from sklearn.discriminant_analysis import LinearDiscriminantAnalysis
 
-from plant.goals import GoalLayout
-from runtime.intent import LdaRecognizer
-from runtime.intent.dataset import Dataset
-from runtime.intent.train import train
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.runtime.intent import LdaRecognizer
+from proactive_hri.runtime.intent.dataset import Dataset
+from proactive_hri.runtime.intent.train import train
 
 
 def _sklearn_fit(dataset):

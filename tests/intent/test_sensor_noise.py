@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from plant.errors import PlantConfigError
-from plant.goals import GoalLayout
-from plant.protocol import Pose, Twist
-from plant.tray import TrayParams, TrayWorld
-from runtime.intent.train import _integrated_time
+from proactive_hri.plant.errors import PlantConfigError
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.plant.protocol import Pose, Twist
+from proactive_hri.plant.tray import TrayParams, TrayWorld
+from proactive_hri.runtime.intent.train import _integrated_time
 
 
 def _readings(noise, seed=3, steps=50):

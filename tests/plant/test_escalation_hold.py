@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from plant.goals import GoalLayout
-from plant.humans import HumanParams, HumanPartner, Population
-from plant.protocol import Pose, Twist, Wrench
-from statecharts.source import load_yaml
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.plant.humans import HumanParams, HumanPartner, Population
+from proactive_hri.plant.protocol import Pose, Twist, Wrench
+from proactive_hri.statecharts.source import load_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 LAYOUT = GoalLayout()

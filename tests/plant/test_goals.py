@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from plant.errors import PlantConfigError
-from plant.goals import GoalLayout
+from proactive_hri.plant.errors import PlantConfigError
+from proactive_hri.plant.goals import GoalLayout
 
 
 def test_three_goals_half_a_metre_away_forty_degrees_apart():

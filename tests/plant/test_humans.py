@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from plant.goals import GoalLayout
-from plant.humans import (
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.plant.humans import (
     DECLARED,
     HumanConfigError,
     HumanParams,
@@ -24,9 +24,9 @@ from plant.humans import (
     Population,
     make_human,
 )
-from plant.protocol import Pose, Twist, Wrench, ZERO_WRENCH
-from plant.tray import TrayParams
-from statecharts.source import load_yaml, parse_yaml
+from proactive_hri.plant.protocol import Pose, Twist, Wrench, ZERO_WRENCH
+from proactive_hri.plant.tray import TrayParams
+from proactive_hri.statecharts.source import load_yaml, parse_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 POPULATION = ROOT / "specs" / "humans" / "population.yaml"

@@ -9,9 +9,9 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import statecharts
-from runtime.control.vocabulary import ROBOT_VOCABULARY
-from runtime.outcome import ANY, judge
+from proactive_hri import statecharts
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri.runtime.outcome import ANY, judge
 
 CHART = {
     "statechart": "random",

@@ -11,10 +11,10 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, note
 
-import statecharts
-from runtime.paths import behaviours_dir
-from runtime.verify import load_properties, run_scenario, scenarios
-from runtime.verify.pytest_plugin import assert_properties
+from proactive_hri import statecharts
+from proactive_hri.runtime.paths import behaviours_dir
+from proactive_hri.runtime.verify import load_properties, run_scenario, scenarios
+from proactive_hri.runtime.verify.pytest_plugin import assert_properties
 
 pytestmark = pytest.mark.slow
 

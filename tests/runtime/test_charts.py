@@ -6,12 +6,12 @@ import sys
 
 import pytest
 
-import statecharts
-from runtime.charts import ENV, search_path
-from runtime.config import ConfigError, load_trial_config
-from runtime.control.vocabulary import ROBOT_VOCABULARY
-from runtime.paths import behaviours_dir, specs_dir
-from runtime.study.config import parse_study_config
+from proactive_hri import statecharts
+from proactive_hri.runtime.charts import ENV, search_path
+from proactive_hri.runtime.config import ConfigError, load_trial_config
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri.runtime.paths import behaviours_dir, specs_dir
+from proactive_hri.runtime.study.config import parse_study_config
 
 # A chart of the user's own, outside the checkout: it inherits the shipped `common` and inlines
 # the shipped `kcg`, both by name.
@@ -174,7 +174,7 @@ def test_a_study_resolves_its_behaviours_along_its_charts(tmp_path, monkeypatch)
     config = parse_study_config(text, tmp_path / "study.yaml")
     assert config.charts["hard"] == {"cautious", "common", "kcg"}
     task = config.tasks()[0]
-    from runtime.config import trial_config_from
+    from proactive_hri.runtime.config import trial_config_from
 
     trial_config = trial_config_from(config.trial_raw(task), config.path)
     assert trial_config.behaviour_path == tmp_path / "mine" / "cautious.yaml"
@@ -183,7 +183,7 @@ def test_a_study_resolves_its_behaviours_along_its_charts(tmp_path, monkeypatch)
 def test_proactive_check_finds_the_shipped_common_for_a_chart_anywhere(tmp_path):
     (tmp_path / "cautious.yaml").write_text(CAUTIOUS)
     env = {k: v for k, v in os.environ.items() if k != ENV}
-    out = subprocess.run([sys.executable, "-m", "runtime.cli", "check", str(tmp_path / "cautious.yaml")],
+    out = subprocess.run([sys.executable, "-m", "proactive_hri", "check", str(tmp_path / "cautious.yaml")],
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=120)
     assert out.returncode == 0, out.stdout + out.stderr
 

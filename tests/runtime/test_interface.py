@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from plant.goals import GoalLayout
-from runtime.control.action_force import ActionForce
-from runtime.control.force_levels import ForceLevels
-from runtime.control.interface import RobotInterface, perceived_goal
-from runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.runtime.control.action_force import ActionForce
+from proactive_hri.runtime.control.force_levels import ForceLevels
+from proactive_hri.runtime.control.interface import RobotInterface, perceived_goal
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
 
 PERIOD = 0.02  # s, the HLC period at 50 Hz
 

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from runtime.control.action_force import ActionForce
-from runtime.control.admittance import Admittance, AdmittanceGains
-from runtime.control.filters import WrenchFilter, design_lowpass
-from runtime.control.force_levels import ForceLevels
+from proactive_hri.runtime.control.action_force import ActionForce
+from proactive_hri.runtime.control.admittance import Admittance, AdmittanceGains
+from proactive_hri.runtime.control.filters import WrenchFilter, design_lowpass
+from proactive_hri.runtime.control.force_levels import ForceLevels
 
 BIG = (1e9, 1e9, 1e9)
 
@@ -171,7 +171,7 @@ def test_wrench_filter_filters_new_readings_only_and_holds_between():
 
 
 def test_filter_designs_are_cached_exactly_and_a_bad_cache_is_ignored(tmp_path, monkeypatch):
-    import runtime.control.filters as filters
+    import proactive_hri.runtime.control.filters as filters
 
     monkeypatch.setenv("PROACTIVE_CACHE", str(tmp_path))
     monkeypatch.setattr(filters, "_DESIGNS", {})

@@ -5,11 +5,11 @@ from pathlib import Path
 
 import pytest
 
-from runtime.config import load_trial_config, trial_config_from
-from runtime.paths import specs_dir
-from runtime.study.config import parse_study_config
-from runtime.study.runner import batches
-from runtime.trial import build, run_trials
+from proactive_hri.runtime.config import load_trial_config, trial_config_from
+from proactive_hri.runtime.paths import specs_dir
+from proactive_hri.runtime.study.config import parse_study_config
+from proactive_hri.runtime.study.runner import batches
+from proactive_hri.runtime.trial import build, run_trials
 
 STUDY = specs_dir() / "studies" / "paper.yaml"
 
@@ -57,7 +57,7 @@ def test_a_failing_trial_leaves_its_batch_alone():
 
 
 def test_trays_share_a_space_without_touching():
-    from plant.trays import TrayBatch
+    from proactive_hri.plant.trays import TrayBatch
 
     worlds = [build(c)[3] for c in _configs()[:3]]
     batch = TrayBatch(worlds)
@@ -75,7 +75,7 @@ def test_batches_one_per_worker_and_every_task():
 
 
 def test_a_trial_that_raises_mid_batch_fails_alone(monkeypatch):
-    from plant.humans.model import HumanPartner
+    from proactive_hri.plant.humans.model import HumanPartner
 
     real = HumanPartner.act
 

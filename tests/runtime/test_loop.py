@@ -5,19 +5,19 @@ import math
 import numpy as np
 import pytest
 
-from plant.goals import GoalLayout
-from plant.protocol import Pose, Wrench
-from plant.scripted import ScriptedPartner
-from plant.tray import TrayParams, TrayWorld
-from runtime.control.action_force import ActionForce
-from runtime.control.admittance import Admittance, AdmittanceGains
-from runtime.control.filters import WrenchFilter, design_lowpass
-from runtime.control.force_levels import ForceLevels
-from runtime.intent import ForceDirectionRecognizer
-from runtime.control.interface import RobotInterface
-from runtime.control.loop import Clock, ControlLoop, Rates
-from runtime.control.recorder import Recorder
-from runtime.control.safety import SafetySupervisor
+from proactive_hri.plant.goals import GoalLayout
+from proactive_hri.plant.protocol import Pose, Wrench
+from proactive_hri.plant.scripted import ScriptedPartner
+from proactive_hri.plant.tray import TrayParams, TrayWorld
+from proactive_hri.runtime.control.action_force import ActionForce
+from proactive_hri.runtime.control.admittance import Admittance, AdmittanceGains
+from proactive_hri.runtime.control.filters import WrenchFilter, design_lowpass
+from proactive_hri.runtime.control.force_levels import ForceLevels
+from proactive_hri.runtime.intent import ForceDirectionRecognizer
+from proactive_hri.runtime.control.interface import RobotInterface
+from proactive_hri.runtime.control.loop import Clock, ControlLoop, Rates
+from proactive_hri.runtime.control.recorder import Recorder
+from proactive_hri.runtime.control.safety import SafetySupervisor
 
 class PassiveMachine:
     """A test double for a compiled chart: releases F_ref on start and never ends."""

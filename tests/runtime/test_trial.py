@@ -2,9 +2,9 @@
 
 import pytest
 
-from runtime.config import load_trial_config
-from runtime.paths import specs_dir
-from runtime.trial import run_trial
+from proactive_hri.runtime.config import load_trial_config
+from proactive_hri.runtime.paths import specs_dir
+from proactive_hri.runtime.trial import run_trial
 
 TRIALS = specs_dir() / "trials"
 

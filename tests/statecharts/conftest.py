@@ -6,8 +6,8 @@ import textwrap
 
 import pytest
 
-import statecharts
-from statecharts import ActionDecl, Arg, FunctionDecl, InputDecl, Vocabulary
+from proactive_hri import statecharts
+from proactive_hri.statecharts import ActionDecl, Arg, FunctionDecl, InputDecl, Vocabulary
 
 VOCAB = Vocabulary.of(
     InputDecl("x", "number", "m"),
@@ -77,6 +77,6 @@ def recorder():
 @pytest.fixture(scope="session")
 def robot_vocabulary():
     """The robot's vocabulary, imported in this one place (its module may move)."""
-    from runtime.control.vocabulary import ROBOT_VOCABULARY
+    from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
 
     return ROBOT_VOCABULARY

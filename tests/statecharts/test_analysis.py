@@ -5,9 +5,9 @@ import itertools
 
 from hypothesis import given, settings, strategies as st
 
-import statecharts
-from statecharts.analysis import MAX_ATOMS, strongly_connected
-from statecharts.bench_check import chain_chart, dense_chart
+from proactive_hri import statecharts
+from proactive_hri.statecharts.analysis import MAX_ATOMS, strongly_connected
+from proactive_hri.statecharts.bench_check import chain_chart, dense_chart
 
 from .conftest import VOCAB
 

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-import statecharts
-from statecharts import ExpressionError, SpecError
+from proactive_hri import statecharts
+from proactive_hri.statecharts import ExpressionError, SpecError
 
 BEHAVIOURS = Path(__file__).resolve().parents[2] / "behaviours"
 LINE = re.compile(r"^\S+:\d+:\d+: ")

@@ -5,10 +5,10 @@ from pathlib import Path
 
 from hypothesis import given, strategies as st
 
-import statecharts
-from runtime.control.vocabulary import ROBOT_VOCABULARY
-from statecharts import SourceError, Where
-from statecharts.expressions import Scope, Symbol, compile_expr, parse_expr
+from proactive_hri import statecharts
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri.statecharts import SourceError, Where
+from proactive_hri.statecharts.expressions import Scope, Symbol, compile_expr, parse_expr
 
 BEHAVIOURS = Path(__file__).resolve().parents[2] / "behaviours"
 TEXTS = {name: (BEHAVIOURS / f"{name}.yaml").read_text() for name in ("kcg", "follower", "hard", "soft")}

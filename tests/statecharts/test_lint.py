@@ -2,7 +2,7 @@
 
 import pytest
 
-import statecharts
+from proactive_hri import statecharts
 
 BASE = """
 statechart: t

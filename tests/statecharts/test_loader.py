@@ -2,8 +2,8 @@
 
 import pytest
 
-import statecharts
-from statecharts import SpecError
+from proactive_hri import statecharts
+from proactive_hri.statecharts import SpecError
 
 LIB = "statechart: lib\nparameters:\n  F_max: 12.0   # N, largest force\n  M: {x: 8.0, y: 8.0}\n  on: 1\n"
 CHART = """

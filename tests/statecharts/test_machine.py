@@ -5,8 +5,8 @@ import time
 
 import pytest
 
-import statecharts
-from statecharts import RunawayError
+from proactive_hri import statecharts
+from proactive_hri.statecharts import RunawayError
 
 NESTED = """
 statechart: t

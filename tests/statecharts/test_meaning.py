@@ -3,9 +3,9 @@ located error, constraints checked after overrides, the schema and diagrams carr
 
 import pytest
 
-import statecharts
-from statecharts.meaning import classes_of
-from statecharts.schema import schema
+from proactive_hri import statecharts
+from proactive_hri.statecharts.meaning import classes_of
+from proactive_hri.statecharts.schema import schema
 
 INNER = """
 statechart: inner
@@ -183,6 +183,6 @@ def test_diagrams_show_tags_classes_and_constraints(outer):
 
 
 def test_the_languages_commitments_are_the_simulated_humans():
-    from plant.humans.params import COMMITMENTS
+    from proactive_hri.plant.humans.params import COMMITMENTS
 
     assert statecharts.language.COMMITMENTS == COMMITMENTS

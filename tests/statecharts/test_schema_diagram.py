@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-import statecharts
-from runtime.control.vocabulary import ROBOT_VOCABULARY
-from statecharts.language import CHART_KEYS, STATE_KEYS, TRANSITION_KEYS
-from statecharts.schema import SCHEMA_PATH, schema, schema_text
+from proactive_hri import statecharts
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
+from proactive_hri.statecharts.language import CHART_KEYS, STATE_KEYS, TRANSITION_KEYS
+from proactive_hri.statecharts.schema import SCHEMA_PATH, schema, schema_text
 
 BEHAVIOURS = Path(__file__).resolve().parents[2] / "behaviours"
 

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-import runtime.cli.main as cli_main
-from runtime.study.config import load_study_config
-from runtime.study.log import REJECTED, RESULTS, check_log, read_rows
-from runtime.study.runner import StudyError, StudyRun
+import proactive_hri.runtime.cli.main as cli_main
+from proactive_hri.runtime.study.config import load_study_config
+from proactive_hri.runtime.study.log import REJECTED, RESULTS, check_log, read_rows
+from proactive_hri.runtime.study.runner import StudyError, StudyRun
 
 HERE = Path(__file__).parent
 SMALL = HERE / "small.yaml"
@@ -21,12 +21,12 @@ PAPER = HERE.parents[1] / "specs" / "studies" / "paper.yaml"
 
 
 def cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "runtime.cli", "study", *map(str, args)], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "proactive_hri", "study", *map(str, args)], capture_output=True,
                           text=True, timeout=600, cwd=cwd)
 
 
 def start(*args):
-    return subprocess.Popen([sys.executable, "-m", "runtime.cli", "study", *map(str, args)],
+    return subprocess.Popen([sys.executable, "-m", "proactive_hri", "study", *map(str, args)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -102,7 +102,7 @@ def damage(lines: list[str], kind: str) -> tuple[bytes, list[int]]:
         return b"\n".join([*raw[:2], json.dumps(row).encode(), *raw[3:]]) + b"\n", [3]
     if kind == "an unknown trial id":
         row["id"] = "99-999"
-        from runtime.study.log import seal
+        from proactive_hri.runtime.study.log import seal
         return b"\n".join([*raw, json.dumps(seal(row)).encode()]) + b"\n", [7]
     if kind == "a duplicated row":
         return b"\n".join([*raw, raw[1], raw[4]]) + b"\n", [7, 8]
@@ -162,7 +162,7 @@ def test_every_kind_of_damage_at_once_in_a_fresh_process(clean, tmp_path):
 @pytest.fixture
 def own_copy(tmp_path):
     """The small study over copies of the shipped behaviours and population, which a test may edit."""
-    from runtime.paths import behaviours_dir, specs_dir
+    from proactive_hri.runtime.paths import behaviours_dir, specs_dir
 
     shutil.copytree(behaviours_dir(), tmp_path / "behaviours", ignore=shutil.ignore_patterns("__pycache__", "*.py"))
     shutil.copy(specs_dir() / "humans" / "population.yaml", tmp_path / "people.yaml")
@@ -196,7 +196,7 @@ def test_resume_after_editing_an_input_is_refused_naming_it(own_copy, edit, name
 
 
 def test_the_manifest_names_every_input_and_a_new_version_or_model_is_refused(own_copy):
-    from runtime.study.inputs import inputs_of
+    from proactive_hri.runtime.study.inputs import inputs_of
 
     config = load_study_config(own_copy / "study.yaml")
     inputs = inputs_of(config)
@@ -248,7 +248,7 @@ def test_an_out_that_is_a_file_is_one_line(tmp_path):
 
 
 def test_workers_are_capped_at_the_trials_with_a_warning_above_the_cpus(tmp_path):
-    from runtime.study.executors import cpu_count
+    from proactive_hri.runtime.study.executors import cpu_count
 
     done = cli(SMALL, "--out", tmp_path / "out", "--workers", "1000", "--quiet")
     assert done.returncode == 0, done.stderr
@@ -321,7 +321,7 @@ import os, signal, sys, time
 pid = os.fork()
 if pid == 0:
     sys.platform = {platform!r}
-    from runtime.study.executors import _worker_init
+    from proactive_hri.runtime.study.executors import _worker_init
     _worker_init(os.getppid())
     open({str(pid_file)!r}, "w").write(str(os.getpid()))
     time.sleep(60)

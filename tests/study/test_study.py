@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from runtime.study.log import RESULTS, read_rows
-from runtime.study.runner import StudyError, StudyRun
-from runtime.study.config import load_study_config, parse_study_config
-from runtime.study.report import COLUMNS, markdown, summarise_rows
+from proactive_hri.runtime.study.log import RESULTS, read_rows
+from proactive_hri.runtime.study.runner import StudyError, StudyRun
+from proactive_hri.runtime.study.config import load_study_config, parse_study_config
+from proactive_hri.runtime.study.report import COLUMNS, markdown, summarise_rows
 
 HERE = Path(__file__).parent
 SMALL = HERE / "small.yaml"
@@ -188,7 +188,7 @@ def test_an_existing_directory_needs_resume_and_the_same_config(finished, tmp_pa
 @pytest.fixture
 def trial_raises(monkeypatch):
     """`trial_raises("00-002")`: that trial's loop raises RuntimeError in this process; the others run."""
-    import runtime.trial as trial_module
+    import proactive_hri.runtime.trial as trial_module
 
     real = trial_module._run_alone
 
@@ -231,7 +231,7 @@ def test_dask_executor_gives_the_same_results(finished, tmp_path):
 
 
 def cli(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "runtime.cli", "study", *map(str, args)], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "proactive_hri", "study", *map(str, args)], capture_output=True,
                           text=True, timeout=600, cwd=cwd)
 
 
@@ -256,7 +256,7 @@ def test_bad_study_configs_exit_2_with_one_line(tmp_path, extra, message):
 
 
 def test_a_study_with_error_rows_writes_its_report_and_exits_1(tmp_path, trial_raises):
-    import runtime.cli.main as cli_module
+    import proactive_hri.runtime.cli.main as cli_module
 
     trial_raises("00-001")
     code = cli_module.main(["study", str(SMALL), "--out", str(tmp_path / "out"), "--workers", "1", "--quiet"])
@@ -264,7 +264,7 @@ def test_a_study_with_error_rows_writes_its_report_and_exits_1(tmp_path, trial_r
 
 
 def test_an_unknown_population_or_one_too_small_is_one_line_before_any_trial(tmp_path):
-    from runtime.paths import specs_dir
+    from proactive_hri.runtime.paths import specs_dir
 
     unknown = tmp_path / "unknown.yaml"
     unknown.write_text(SMALL.read_text().replace("population: population", "population: nobody"))
@@ -295,7 +295,7 @@ def test_ctrl_c_keeps_every_finished_trial_and_resume_completes(tmp_path):
     import time
 
     out = tmp_path / "out"
-    child = subprocess.Popen([sys.executable, "-m", "runtime.cli", "study", str(SMALL), "--out", str(out),
+    child = subprocess.Popen([sys.executable, "-m", "proactive_hri", "study", str(SMALL), "--out", str(out),
                               "--workers", "2", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                              text=True, start_new_session=True)
     deadline = time.monotonic() + 120

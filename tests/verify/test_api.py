@@ -3,9 +3,9 @@
 import numpy as np
 from hypothesis import given, settings
 
-from runtime.verify import Scenario, load_properties, run_scenario, scenarios
-from runtime.verify.pytest_plugin import properties_hold, trial_of  # noqa: F401 - fixtures of this module
-from runtime.paths import behaviours_dir
+from proactive_hri.runtime.verify import Scenario, load_properties, run_scenario, scenarios
+from proactive_hri.runtime.verify.pytest_plugin import properties_hold, trial_of  # noqa: F401 - fixtures of this module
+from proactive_hri.runtime.paths import behaviours_dir
 
 HARD = load_properties(behaviours_dir() / "hard.props.yaml")
 

@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from runtime.cli.main import main
-from runtime.paths import behaviours_dir
+from proactive_hri.runtime.cli.main import main
+from proactive_hri.runtime.paths import behaviours_dir
 
 pytestmark = pytest.mark.slow
 
@@ -61,9 +61,9 @@ def test_a_removed_abort_transition_is_found_shrunk_and_reproduced(tmp_path, mon
 
 
 def test_the_counterexample_reproduces_bit_for_bit(tmp_path, monkeypatch):
-    from runtime.verify.runner import check_property, trial_name
-    from runtime.verify import load_properties, run_scenario
-    from runtime.verify.scenario import Scenario
+    from proactive_hri.runtime.verify.runner import check_property, trial_name
+    from proactive_hri.runtime.verify import load_properties, run_scenario
+    from proactive_hri.runtime.verify.scenario import Scenario
 
     monkeypatch.chdir(tmp_path)
     chart = _charts(tmp_path, planted=True)
@@ -71,8 +71,8 @@ def test_the_counterexample_reproduces_bit_for_bit(tmp_path, monkeypatch):
     assert result.status == "failed" and result.reproduced
     assert Path(result.plot).is_file()
     # The written file and the scenario run in memory give the same recording, row for row.
-    from runtime.config import load_trial_config
-    from runtime.trial import run_trial
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.trial import run_trial
 
     from_file = run_trial(load_trial_config(result.counterexample))
     in_memory = run_scenario(Scenario(**result.scenario), chart).result

@@ -4,9 +4,9 @@ import re
 
 import pytest
 
-from runtime.cli.main import main
-from runtime.paths import behaviours_dir, specs_dir
-from runtime.schemas import schema_text
+from proactive_hri.runtime.cli.main import main
+from proactive_hri.runtime.paths import behaviours_dir, specs_dir
+from proactive_hri.runtime.schemas import schema_text
 
 GOOD = """\
 behaviour: hard
@@ -60,7 +60,7 @@ def test_a_where_reads_only_the_scenario(tmp_path, capsys):
 
 
 def test_a_chart_refuses_quoted_names(tmp_path):
-    import statecharts
+    from proactive_hri import statecharts
 
     chart = (behaviours_dir() / "kcg.yaml").read_text().replace("at_goal(robot_goal)", "at_goal('g1')")
     (tmp_path / "common.yaml").write_text((behaviours_dir() / "common.yaml").read_text())
