@@ -24,7 +24,7 @@ from proactive_hri.statecharts.source import SourceError
 
 from ..config import trial_config_from
 from ..outcome import summarise
-from ..trial import build, run_trial
+from ..trial import BATCH, build, run_trial, run_trials
 from .config import StudyConfig, Task, parse_study_config
 from .executors import Executor, cpu_count, make_executor
 from .inputs import Inputs, inputs_of
@@ -90,23 +90,50 @@ def intent_accuracy(result, robot_goal: int | None = None) -> dict[str, int]:
     return score
 
 
-def run_task(study_text: str, study_path: str, task: dict) -> dict:
-    """One trial of a study, as a row. Picklable and self-contained: workers need only the text."""
+def run_tasks(study_text: str, study_path: str, tasks: list[dict], emit=None) -> list[dict]:
+    """Trials of a study, run together in lock-step, as rows in the order given; `emit(row)`
+    hears of each row as its trial ends. Picklable and self-contained: workers need only the
+    text. A trial that cannot be built or raises is an error row; the others go on. A row does
+    not depend on which tasks share the call."""
     config = _study(study_text, study_path)
-    fields = {k: v for k, v in task.items() if k != "sweep"}
-    spec = Task(**fields, overrides=tuple(task["sweep"].items()))
-    row = spec.to_dict()
-    try:
-        trial = trial_config_from(config.trial_raw(spec), config.path)
-        result = run_trial(trial, record=True, record_every=STUDY_RECORD_EVERY)
-        row.update({k: v for k, v in summarise(result).to_dict().items() if k not in row})  # the task's role stays
-        row.update(intent_accuracy(result, None if spec.robot_goal is None else int(spec.robot_goal[1:]) - 1))
-        row["error"] = None
-    except SourceError as exc:
-        row["error"] = str(exc)
-    except Exception as exc:  # a trial that raises is a result too; the study goes on
-        row["error"] = f"{type(exc).__name__}: {exc}"
-    return row
+    specs = [Task(**{k: v for k, v in task.items() if k != "sweep"}, overrides=tuple(task["sweep"].items()))
+             for task in tasks]
+    rows: list = [None] * len(tasks)
+
+    def done(i: int, result) -> None:
+        spec = specs[i]
+        row = spec.to_dict()
+        if isinstance(result, SourceError):
+            row["error"] = str(result)
+        elif isinstance(result, Exception):  # a trial that raises is a result too; the study goes on
+            row["error"] = f"{type(result).__name__}: {result}"
+        else:
+            row.update({k: v for k, v in summarise(result).to_dict().items() if k not in row})  # the task's role stays
+            row.update(intent_accuracy(result, None if spec.robot_goal is None else int(spec.robot_goal[1:]) - 1))
+            row["error"] = None
+        rows[i] = row
+        if emit is not None:
+            emit(row)
+
+    trials, runnable = [], []
+    for i, spec in enumerate(specs):
+        try:
+            trials.append(trial_config_from(config.trial_raw(spec), config.path))
+            runnable.append(i)
+        except Exception as exc:  # noqa: BLE001 - reported in its row
+            done(i, exc)
+    run_trials(trials, record=True, record_every=STUDY_RECORD_EVERY, on_result=lambda j, result: done(runnable[j], result))
+    return rows
+
+
+def batches(tasks: list, workers: int, largest: int = BATCH) -> list[list]:
+    """Tasks cut into lock-step batches, one per worker (none larger than `largest`): a period of
+    the engine costs the same for one trial as for hundreds until the batch's longest trial ends,
+    so fewer, wider batches cost less; the workers' halves of a study are alike, and finish together."""
+    if not tasks:
+        return []
+    size = min(largest, -(-len(tasks) // max(workers, 1)))
+    return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 
 def _say(line: str) -> None:
@@ -247,14 +274,16 @@ class StudyRun:
             raise StudyError(f"{self.out}: `execute` needs `prepare` first (which takes the folder)")
         key = (self.config.text, str(self.config.path))
         _STUDIES[key] = self.config  # forked workers inherit it and skip parsing the study again
-        jobs = [(*key, task.to_dict()) for task in pending]
+        jobs = [(*key, [task.to_dict() for task in batch]) for batch in batches(pending, self._executor.workers)]
         bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
         bar.done = len(self.config.tasks()) - len(pending)
         results = Appender(self.out / RESULTS)
         try:
-            for row in self._executor.map(run_task, jobs):
+            def written(row: dict) -> None:  # each row the moment its trial ends
                 results.append(row)
                 bar.advance(failed=row.get("error") is not None)
+
+            self._executor.run_emitting(run_tasks, jobs, written)
         finally:
             results.close()
             bar.close()

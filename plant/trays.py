@@ -1,0 +1,231 @@
+"""Many simulated trays stepped together: the lock-step plant.
+
+Every trial's tray is its own body in one pymunk space, joined to its own kinematic grip as in
+`plant.tray.TrayWorld` (built by the same `add_tray`; trays have no shapes, so they never
+collide), so one `cpSpaceStep` advances them all. States are read and forces and grip twists
+written in bulk (`pymunk.batch`); the arithmetic around the step is TrayWorld's, operation for
+operation, elementwise over the trial axis, so every trial gives the bits it gives alone.
+
+Partners stay per trial, called through the `Partner` protocol with what TrayWorld passes them.
+Arrays are over the *active* trials, in the order of `lanes` (indices into the worlds given);
+`retire` takes finished trials out of the space and the arrays.
+"""
+
+from __future__ import annotations
+
+import math
+from itertools import chain, repeat
+
+import numpy as np
+import pymunk
+import pymunk.batch as bulk
+from pymunk._chipmunk import lib as _cp
+
+from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
+from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
+
+_STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
+_POSE = [1, 2, 0]  # x, y, yaw of a state record
+_INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
+
+
+class TrayBatch:
+    """The trays of `worlds` (TrayWorlds, as `make_plant` builds them) in one space; `reset` starts
+    every trial as `TrayWorld.reset(start)` would, random streams included."""
+
+    def __init__(self, worlds: list[TrayWorld]):
+        self.worlds = list(worlds)
+        n = len(self.worlds)
+        trays = [w.tray for w in self.worlds]
+        self.mass = np.array([t.mass for t in trays])
+        self.grip_offset = np.array([t.grip_offset for t in trays])
+        self.handle_offset = np.array([t.handle_offset for t in trays])
+        self.sensor_period = np.array([1.0 / t.sensor_rate for t in trays])
+        self.lanes = np.arange(n)
+        self.space = None
+
+    def reset(self, start: Pose = Pose()) -> None:
+        n = len(self.worlds)
+        self.close()
+        self.space = pymunk.Space()
+        self._parts, bodies = [], []
+        for world in self.worlds:
+            world.close()  # its own space is not used
+            body, grip, parts = add_tray(self.space, world.tray, start)
+            self._parts.append(parts)
+            bodies.append((body, grip))
+        self.moment = np.array([body.moment for body, _ in bodies])
+        self._ids = {}  # Chipmunk's body id -> (trial, 0 for its tray or 1 for its grip)
+        for i, (body, grip) in enumerate(bodies):
+            self._ids[body.id], self._ids[grip.id] = (i, 0), (i, 1)
+        self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
+        self._space = self.space._space
+        self._state = bulk.Buffer()  # read into, reused
+        self.t = 0.0
+        self.pose = np.tile(np.array([start.x, start.y, start.yaw], dtype=float), (n, 1))
+        self.twist = np.zeros((n, 3))
+        self.felt = [ZERO_WRENCH] * n  # each hand's reaction to its last push, per trial
+        self.robot_wrench = np.zeros((n, 3))
+        self.human_wrench = np.zeros((n, 3))
+        self.force_t = np.zeros(n)
+        self.next_sensor_t = self.sensor_period.copy()
+        for world in self.worlds:
+            world.reset_streams()
+        self.noisy = np.array([w.noise_rng is not None for w in self.worlds])
+        self._all_noisy = bool(self.noisy.all())
+        self.noise = np.zeros((n, NOISE_BLOCK, 6))
+        self.noise_i = np.full(n, NOISE_BLOCK)
+        self.partners = [w.partner for w in self.worlds]
+        self.lanes = np.arange(n)
+        self._order()
+        self._acting, self._felt = [], []
+        self._index_partners()
+        self._angles()
+
+    def _order(self) -> None:
+        """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
+        self._state.clear()
+        bulk.get_space_bodies(self.space, bulk.BodyFields.BODY_ID, self._state)
+        ids = np.frombuffer(self._state.int_buf(), dtype=np.uintp).tolist()
+        position = {self._ids[i]: k for k, i in enumerate(ids)}
+        self._trays = np.array([position[(i, 0)] for i in self.lanes.tolist()], dtype=np.intp)
+        self._grips = np.array([position[(i, 1)] for i in self.lanes.tolist()], dtype=np.intp)
+        self._inputs = np.zeros((len(ids), 6))  # per body: vx, vy, w, F_x, F_y, T; written in place every step
+        self._input = bulk.Buffer()
+        self._input.set_float_buf(self._inputs.reshape(-1))
+
+    def retire(self, keep: np.ndarray) -> None:
+        """Keep only the active trials where `keep` is True; the others leave the space."""
+        self._store_felt()
+        for i in self.lanes[~keep].tolist():
+            # Chipmunk removes by moving its last constraint into the hole: taking the gear out
+            # before the pivot keeps every other trial's pivot solved before its gear (the order
+            # its impulses are applied in, and so its bits).
+            self.space.remove(*reversed(self._parts[i]))
+            self._parts[i] = ()
+        self.lanes = self.lanes[keep]
+        for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "pose", "twist",
+                     "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise", "noise_i"):
+            setattr(self, name, getattr(self, name)[keep])
+        self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
+        self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
+        self.cos, self.sin = self.cos[keep], self.sin[keep]
+        self._all_noisy = bool(self.noisy.all())
+        self._index_partners()
+        if len(self.lanes):
+            self._order()
+
+    def _store_felt(self) -> None:
+        for row, felt in zip(self._acting, self._felt):  # back into the per-trial list
+            self.felt[row] = felt
+
+    def _index_partners(self) -> None:
+        """The rows whose partner acts, their `act`s and what their hands feel (from `felt`)."""
+        self._acting = [row for row, p in enumerate(self.partners) if p is not None]
+        self._acts = [self.partners[row].act for row in self._acting]
+        self._felt = [self.felt[row] for row in self._acting]
+        self._quit: list[int] = []
+
+    def _angles(self) -> None:
+        """cos and sin of every tray's yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
+        yaws = self.pose[:, 2].tolist()
+        self.cos = np.fromiter(map(math.cos, yaws), float, len(yaws))
+        self.sin = np.fromiter(map(math.sin, yaws), float, len(yaws))
+
+    def step(self, dt: float, commanded: np.ndarray, on_error, lap=None) -> None:
+        """One physics period for every active trial under its commanded grip twist (n, 3).
+        A partner that raises is reported as `on_error(row, exc)` and pushes nothing from then on.
+        `lap(part)`, if given, is called after the partners ("partner") and at the end ("plant")."""
+        x, y, yaw = self.pose[:, 0], self.pose[:, 1], self.pose[:, 2]
+        vx, vy, wz = self.twist[:, 0], self.twist[:, 1], self.twist[:, 2]
+        c, s = self.cos, self.sin
+        h = self.handle_offset
+        rhx, rhy = -c * h, -s * h  # centre -> handle
+        human = np.zeros((len(self.partners), 3))
+        if self._acting:
+            rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
+            handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
+            velocities = zip((vx - wz * rhy)[rows].tolist(), (vy + wz * rhx)[rows].tolist(), wz[rows].tolist())
+            t, pushes = self.t, []
+            push = pushes.append
+            for act, handle, velocity, felt in zip(self._acts, handles, velocities, self._felt):
+                try:
+                    push(act(t, new(Pose, handle), new(Twist, velocity), felt))
+                except Exception as exc:  # noqa: BLE001 - the trial fails, the batch goes on
+                    row = self._acting[len(pushes)]
+                    on_error(row, exc)
+                    self._quit.append(row)
+                    push(ZERO_WRENCH)
+            human[rows] = np.fromiter(chain.from_iterable(pushes), float, 3 * len(pushes)).reshape(-1, 3)
+            self._felt = list(map(new, repeat(Wrench), (-human[rows]).tolist()))  # what each hand feels next
+            if self._quit:
+                self._store_felt()
+                for row in self._quit:
+                    self.partners[row] = None
+                self._index_partners()
+        if lap:
+            lap("partner")
+        fhx, fhy, thz = human[:, 0], human[:, 1], human[:, 2]
+
+        inputs = self._inputs
+        inputs[self._trays] = np.column_stack([self.twist, fhx, fhy, thz + rhx * fhy - rhy * fhx])  # its velocity unchanged
+        inputs[self._grips, 0:3] = commanded
+        bulk.set_space_bodies(self.space, _INPUT, self._input)
+        _cp.cpSpaceStep(self._space, dt)
+        self.t += dt
+
+        self._state.clear()
+        bulk.get_space_bodies(self.space, _STATE, self._state)
+        state = np.frombuffer(self._state.float_buf()).reshape(-1, 6)[self._trays]  # angle, x, y, vx, vy, w
+        pose = state[:, _POSE]
+        twist = state[:, 3:6]
+
+        due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
+        if due.any():
+            # Newton-Euler on each tray, as TrayWorld: what its grip applied (force at the grip, torque about it).
+            fr = self.mass[:, None] * (twist[:, 0:2] - self.twist[:, 0:2]) / dt - human[:, 0:2]
+            frx, fry = fr[:, 0], fr[:, 1]
+            rgx, rgy = c * self.grip_offset, s * self.grip_offset
+            trz = self.moment * (twist[:, 2] - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
+            applied = np.concatenate([fr, trz[:, None]], axis=1)
+            every = due.all()
+            noisy = slice(None) if every and self._all_noisy else np.flatnonzero(due & self.noisy)
+            if self._all_noisy and every:
+                n = self._next_noise(noisy)
+                robot, sensed_human = n[:, 0:3] - applied, human + n[:, 3:6]
+            else:
+                robot, sensed_human = -applied, human.copy()
+                if len(noisy):
+                    n = self._next_noise(noisy)
+                    robot[noisy] = n[:, 0:3] - applied[noisy]
+                    sensed_human[noisy] = human[noisy] + n[:, 3:6]
+            rows = slice(None) if every else np.flatnonzero(due)
+            self.robot_wrench[rows] = robot[rows]
+            self.human_wrench[rows] = sensed_human[rows]
+            self.force_t[rows] = self.t
+            self.next_sensor_t[rows] += self.sensor_period[rows]
+        self.pose, self.twist = pose, twist
+        self._angles()
+        if lap:
+            lap("plant")
+
+    def _next_noise(self, rows) -> np.ndarray:
+        """The six noise values of the next reading of each trial in `rows` (an index array, or every
+        row), drawn in blocks per trial as TrayWorld draws them."""
+        index = np.arange(len(self.lanes))[rows]
+        for row in index[self.noise_i[index] >= NOISE_BLOCK].tolist():
+            world = self.worlds[self.lanes[row]]
+            self.noise[row] = noise_block(world.noise_rng, world.noise_scale)
+            self.noise_i[row] = 0
+        values = self.noise[index, self.noise_i[index]]
+        self.noise_i[index] += 1
+        return values
+
+    def close(self) -> None:
+        """Empty the space while every part is alive (see TrayWorld._clear)."""
+        if self.space is not None:
+            for parts in self._parts:
+                if parts:
+                    self.space.remove(*parts)
+            self._parts = []
+            self.space = None

@@ -1,0 +1,96 @@
+"""The lock-step engine gives every trial the bits it gets alone, whatever shares its batch."""
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from proactive_hri.runtime.config import load_trial_config, trial_config_from
+from proactive_hri.runtime.paths import specs_dir
+from proactive_hri.runtime.study.config import parse_study_config
+from proactive_hri.runtime.study.runner import batches
+from proactive_hri.runtime.trial import build, run_trials
+
+STUDY = specs_dir() / "studies" / "paper.yaml"
+
+
+def _configs():
+    """Two subjects of the paper study (every robot role against every human commitment, with
+    sensor noise), and the shipped single trials (scripted and absent partners, no noise), some
+    cut short so that one batch holds trials that time out, never grasp, abort and end on a goal."""
+    study = parse_study_config(STUDY.read_text(), STUDY)
+    configs = [trial_config_from(study.trial_raw(task), study.path) for task in study.tasks()[:48]]
+    for i, path in enumerate(sorted((specs_dir() / "trials").glob("*.yaml"))):
+        config = load_trial_config(path)
+        if config.plant.get("kind", "sim") != "sim":
+            continue
+        configs.append(replace(config, duration=(0.2, 1.5, 30.0)[i % 3]))
+    return configs
+
+
+def _fingerprint(result):
+    assert not isinstance(result, BaseException), result
+    rec = result.recorder
+    return (repr(result.summary()), repr(rec.rows), rec.states, repr(result.robot_events),
+            repr(result.partner_events), repr(result.end), result.goal_reached)
+
+
+@pytest.mark.slow
+def test_batch_size_changes_no_bit():
+    configs = _configs()
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]  # the scalar loop
+    ends = {a[5].split("(")[1].split(",")[0] for a in alone}
+    assert {"reason='final'", "reason='timeout'", "reason='no-grasp'", "reason='abort'"} <= ends
+    for size in (7, len(configs)):
+        together = [_fingerprint(r) for r in run_trials(configs, batch=size, narrowest=2)]  # the engine, however narrow
+        for i, (a, b) in enumerate(zip(alone, together)):
+            assert a == b, f"trial {i} differs at batch size {size}"
+
+
+def test_a_failing_trial_leaves_its_batch_alone():
+    configs = _configs()[:6]
+    bad = replace(configs[2], overrides={**configs[2].overrides, "filter_cutoff": 1e6})  # above Nyquist: no build
+    results = run_trials([*configs[:2], bad, *configs[3:]], batch=6, narrowest=2)
+    assert isinstance(results[2], Exception)
+    again = run_trials(configs[:2] + configs[3:], batch=1)
+    assert [_fingerprint(r) for r in results[:2] + results[3:]] == [_fingerprint(r) for r in again]
+
+
+def test_trays_share_a_space_without_touching():
+    from proactive_hri.plant.trays import TrayBatch
+
+    worlds = [build(c)[3] for c in _configs()[:3]]
+    batch = TrayBatch(worlds)
+    batch.reset()
+    assert not batch.space.shapes  # nothing to collide
+    assert len(batch.space.bodies) == 2 * len(worlds) and len(batch.space.constraints) == 2 * len(worlds)
+    batch.close()
+
+
+def test_batches_one_per_worker_and_every_task():
+    tasks = list(range(241))
+    cut = batches(tasks, workers=2)
+    assert len(cut) == 2 and [t for b in cut for t in b] == tasks
+    assert batches([], workers=2) == [] and batches(tasks, workers=1, largest=50)[0] == tasks[:50]
+
+
+def test_a_trial_that_raises_mid_batch_fails_alone(monkeypatch):
+    from proactive_hri.plant.humans.model import HumanPartner
+
+    real = HumanPartner.act
+
+    def act(self, t, handle, velocity, felt):
+        if t >= 1.0 and self.commitment == "hard" and self.goal == 0:
+            raise RuntimeError("the hand slipped")
+        return real(self, t, handle, velocity, felt)
+
+    monkeypatch.setattr(HumanPartner, "act", act)
+    configs = _configs()[:24]
+    alone = run_trials(configs, batch=1)
+    together = run_trials(configs, batch=len(configs), narrowest=2)
+    assert any(isinstance(r, RuntimeError) for r in alone)
+    for a, b in zip(alone, together):
+        if isinstance(a, Exception):
+            assert isinstance(b, RuntimeError) and str(b) == str(a) == "the hand slipped"
+        else:
+            assert _fingerprint(a) == _fingerprint(b)
