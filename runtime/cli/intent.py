@@ -108,7 +108,7 @@ def _evaluate(args) -> int:
     for split in ("test", "active"):
         if split in scores:
             print(f"confusion ({split}; rows true g1.., columns decided): {scores[split]['confusion']}")
-    print(f"paper: 93.47 % test accuracy" + (f"; plot -> {scores['plot']}" if "plot" in scores else ""))
+    print("paper: 93.47 % test accuracy" + (f"; plot -> {scores['plot']}" if "plot" in scores else ""))
     return 0
 
 

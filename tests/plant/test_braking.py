@@ -4,28 +4,18 @@ a hand that brakes along its plan, and a plan re-timed when the move is not goin
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
 from proactive_hri.plant.goals import GoalLayout
-from proactive_hri.plant.humans import HumanParams, HumanPartner, MinJerk, Population
+from proactive_hri.plant.humans import HumanParams, HumanPartner, MinJerk
 from proactive_hri.plant.protocol import Pose, Twist, Wrench
-from proactive_hri.statecharts.source import load_yaml
 
-ROOT = Path(__file__).resolve().parents[2]
 LAYOUT = GoalLayout()
 DT = 0.002
 L = 0.2275
-
-
-@pytest.fixture(scope="module")
-def params() -> HumanParams:
-    values = Population(load_yaml(ROOT / "specs" / "humans" / "population.yaml")).values("typical")
-    values.update(swap_prob=0.0, indecision_prob=0.0, gait_amplitude=0.0, grasp_force=0.0, perception_noise=0.0)
-    return HumanParams.from_mapping(values)
 
 
 def accel(path, t, h=1e-4):

@@ -1,7 +1,6 @@
 """The lock-step engine gives every trial the bits it gets alone, whatever shares its batch."""
 
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 

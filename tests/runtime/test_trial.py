@@ -1,7 +1,5 @@
 """Whole KCG trials from config over the pymunk plant."""
 
-import pytest
-
 from proactive_hri.runtime.config import load_trial_config
 from proactive_hri.runtime.paths import specs_dir
 from proactive_hri.runtime.trial import run_trial

@@ -1,0 +1,20 @@
+"""Shared fixtures of the partner tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from proactive_hri.plant.humans import HumanParams, Population
+from proactive_hri.statecharts.source import load_yaml
+
+POPULATION = Path(__file__).resolve().parents[2] / "specs" / "humans" / "population.yaml"
+
+
+@pytest.fixture(scope="module")
+def params() -> HumanParams:
+    """The shipped typical subject with every random departure and the grasp switched off: the laws alone."""
+    values = Population(load_yaml(POPULATION)).values("typical")
+    values.update(swap_prob=0.0, indecision_prob=0.0, gait_amplitude=0.0, grasp_force=0.0, perception_noise=0.0)
+    return HumanParams.from_mapping(values)
