@@ -6,8 +6,9 @@ collide), so one `cpSpaceStep` advances them all. States are read and forces and
 written in bulk (`pymunk.batch`); the arithmetic around the step is TrayWorld's, operation for
 operation, elementwise over the trial axis, so every trial gives the bits it gives alone.
 
-Partners stay per trial, called through the `Partner` protocol with what TrayWorld passes them.
-Arrays are over the *active* trials, in the order of `lanes` (indices into the worlds given);
+Simulated humans (`HumanPartner`) act together, as `plant.humans.batch.HumanBatch`: their 500 Hz
+force as arrays, their perception and decisions per trial. Other partners stay per trial, called
+through the `Partner` protocol with what TrayWorld passes them. Arrays are over the *active* trials, in the order of `lanes` (indices into the worlds given);
 `retire` takes finished trials out of the space and the arrays.
 """
 
@@ -21,6 +22,7 @@ import pymunk
 import pymunk.batch as bulk
 from pymunk._chipmunk import lib as _cp
 
+from .humans.batch import HumanBatch, batchable
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
 from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
 
@@ -78,6 +80,8 @@ class TrayBatch:
         self.partners = [w.partner for w in self.worlds]
         self.lanes = np.arange(n)
         self._order()
+        self._batched = np.array([p is not None and batchable(p) for p in self.partners], dtype=bool)
+        self._humans = HumanBatch([p for p, b in zip(self.partners, self._batched.tolist()) if b])
         self._acting, self._felt = [], []
         self._index_partners()
         self._angles()
@@ -97,6 +101,8 @@ class TrayBatch:
     def retire(self, keep: np.ndarray) -> None:
         """Keep only the active trials where `keep` is True; the others leave the space."""
         self._store_felt()
+        self._humans.keep(keep[self._batched])
+        self._batched = self._batched[keep]
         for i in self.lanes[~keep].tolist():
             # Chipmunk removes by moving its last constraint into the hole: taking the gear out
             # before the pivot keeps every other trial's pivot solved before its gear (the order
@@ -120,8 +126,11 @@ class TrayBatch:
             self.felt[row] = felt
 
     def _index_partners(self) -> None:
-        """The rows whose partner acts, their `act`s and what their hands feel (from `felt`)."""
-        self._acting = [row for row, p in enumerate(self.partners) if p is not None]
+        """The rows whose partner acts on its own (not in the human batch), their `act`s and what
+        their hands feel (from `felt`); the rows of the human batch."""
+        self._hrows = np.flatnonzero(self._batched)
+        self._acting = [row for row, (p, b) in enumerate(zip(self.partners, self._batched.tolist()))
+                        if p is not None and not b]
         self._acts = [self.partners[row].act for row in self._acting]
         self._felt = [self.felt[row] for row in self._acting]
         self._quit: list[int] = []
@@ -142,6 +151,8 @@ class TrayBatch:
         h = self.handle_offset
         rhx, rhy = -c * h, -s * h  # centre -> handle
         human = np.zeros((len(self.partners), 3))
+        if len(self._hrows):
+            self._act_humans(human, x, y, yaw, c, s, vx, vy, wz, rhx, rhy, on_error)
         if self._acting:
             rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
             handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
@@ -209,6 +220,30 @@ class TrayBatch:
         if lap:
             lap("plant")
 
+    def _act_humans(self, human, x, y, yaw, c, s, vx, vy, wz, rhx, rhy, on_error) -> None:
+        """The human batch's pushes into `human`, from the handle poses and twists TrayWorld passes."""
+        hrows = self._hrows
+        rows = slice(None) if len(hrows) == len(self.partners) else hrows
+        quit = []
+
+        def failed(local, exc):
+            row = int(hrows[local])
+            on_error(row, exc)
+            quit.append(local)
+
+        human[rows] = self._humans.act(self.t, (x + rhx)[rows], (y + rhy)[rows], yaw[rows], c[rows], s[rows],
+                                       (vx - wz * rhy)[rows], (vy + wz * rhx)[rows], wz[rows], failed)
+        if quit:  # a partner that raised pushes nothing from then on
+            keep = np.ones(len(hrows), dtype=bool)
+            keep[quit] = False
+            self._humans.keep(keep)
+            for local in quit:
+                row = int(hrows[local])
+                self.partners[row] = None
+                self._batched[row] = False
+            self._store_felt()
+            self._index_partners()
+
     def _next_noise(self, rows) -> np.ndarray:
         """The six noise values of the next reading of each trial in `rows` (an index array, or every
         row), drawn in blocks per trial as TrayWorld draws them."""
@@ -222,7 +257,11 @@ class TrayBatch:
         return values
 
     def close(self) -> None:
-        """Empty the space while every part is alive (see TrayWorld._clear)."""
+        """Empty the space while every part is alive (see TrayWorld._clear); the humans still in
+        the batch take their state."""
+        humans = getattr(self, "_humans", None)
+        if humans is not None and len(humans):
+            humans.sync()
         if self.space is not None:
             for parts in self._parts:
                 if parts:

@@ -94,3 +94,38 @@ def test_a_trial_that_raises_mid_batch_fails_alone(monkeypatch):
             assert isinstance(b, RuntimeError) and str(b) == str(a) == "the hand slipped"
         else:
             assert _fingerprint(a) == _fingerprint(b)
+
+
+def test_the_simulated_humans_act_as_one_batch():
+    from proactive_hri.plant.humans.model import HumanPartner
+    from proactive_hri.plant.trays import TrayBatch
+
+    worlds = [build(c)[3] for c in _configs()]
+    batch = TrayBatch(worlds)
+    batch.reset()
+    humans = [w.partner for w in worlds if isinstance(w.partner, HumanPartner)]
+    assert humans and batch._humans.partners == humans  # the others (scripted) act on their own
+    assert len(batch._acting) == sum(1 for w in worlds if w.partner is not None) - len(humans)
+    batch.close()
+
+
+def test_a_human_whose_decision_raises_mid_batch_fails_alone(monkeypatch):
+    from proactive_hri.plant.humans.model import HumanPartner
+
+    real = HumanPartner._look
+
+    def look(self, t, *args):
+        if t >= 1.0 and self.commitment == "soft" and self.goal == 1:
+            raise RuntimeError("lost the thread")
+        return real(self, t, *args)
+
+    monkeypatch.setattr(HumanPartner, "_look", look)
+    configs = _configs()[:24]
+    alone = run_trials(configs, batch=1)
+    together = run_trials(configs, batch=len(configs), narrowest=2)
+    assert any(isinstance(r, RuntimeError) for r in alone)
+    for a, b in zip(alone, together):
+        if isinstance(a, Exception):
+            assert isinstance(b, RuntimeError) and str(b) == str(a) == "lost the thread"
+        else:
+            assert _fingerprint(a) == _fingerprint(b)
