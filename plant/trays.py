@@ -28,6 +28,7 @@ from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
 
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
+_SIGNS = np.array([-1.0, 1.0])
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
 
@@ -231,8 +232,14 @@ class TrayBatch:
             on_error(row, exc)
             quit.append(local)
 
-        human[rows] = self._humans.act(self.t, (x + rhx)[rows], (y + rhy)[rows], yaw[rows], c[rows], s[rows],
-                                       (vx - wz * rhy)[rows], (vy + wz * rhx)[rows], wz[rows], failed)
+        pose, twist = self.pose[rows], self.twist[rows]
+        w = wz[rows]
+        cs = np.column_stack([c[rows], s[rows]])
+        rh = np.column_stack([rhx[rows], rhy[rows]])
+        handle = pose[:, 0:2] + rh  # x + rhx, y + rhy
+        # vx - wz rhy, vy + wz rhx: the same bits as adding wz (-rhy) and wz rhx
+        handle_v = twist[:, 0:2] + w[:, None] * rh[:, ::-1] * _SIGNS
+        human[rows] = self._humans.act(self.t, handle, pose[:, 2], cs, handle_v, w, failed)
         if quit:  # a partner that raised pushes nothing from then on
             keep = np.ones(len(hrows), dtype=bool)
             keep[quit] = False

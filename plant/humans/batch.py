@@ -40,12 +40,15 @@ def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.fromiter(map(math.hypot, x.tolist(), y.tolist()), float, len(x))
 
 
-# Arrays over the partners, filtered together by `keep`.
-_FIELDS = ("L", "stiffness", "damping", "follow_damping", "walking_speed", "gait_amplitude", "gait_omega",
-           "gait_phase", "wrist_stiffness", "wrist_damping", "limit", "limit_max", "grasp_along", "grasp_t",
-           "lead_x", "lead_y", "waiting", "next_look", "push", "has_path", "t0", "T", "x0", "y0", "dx", "dy",
-           "wx", "wy", "end_x", "end_y", "lagging", "saturated", "behind", "aside", "arm_force",
-           "felt_x", "felt_y")
+# Arrays over the partners, filtered together by `keep`; pairs (x, y) are (n, 2).
+_FIELDS = ("L", "stiffness", "damping", "neg_follow_damping", "walking_speed", "gait_amplitude", "gait_omega",
+           "gait_phase", "neg_wrist_stiffness", "wrist_damping", "limit", "limit_max", "grasp_along", "grasp_t",
+           "lead", "look_dt", "waiting", "next_look", "push", "has_path", "t0", "T", "p0", "span", "w", "end",
+           "lagging", "saturated", "behind", "aside", "arm_force", "felt")
+
+
+def _col(values, dtype=float) -> np.ndarray:
+    return np.array(list(values), dtype=dtype)
 
 
 class HumanBatch:
@@ -55,42 +58,37 @@ class HumanBatch:
         self.partners = list(partners)
         ps = self.partners
         par = [h.params for h in ps]
-
-        def col(values, dtype=float):
-            return np.array(list(values), dtype=dtype)
-
-        self.L = col(h.handle_offset for h in ps)
-        self.stiffness = col(p.stiffness for p in par)
-        self.damping = col(p.damping for p in par)
-        self.follow_damping = col(p.follow_damping for p in par)
-        self.walking_speed = col(p.walking_speed for p in par)
-        self.gait_amplitude = col(p.gait_amplitude for p in par)
-        self.gait_omega = col(_TWO_PI * p.gait_frequency for p in par)  # act's `_TWO_PI * f * t` is (2 pi f) t
-        self.gait_phase = col(h.gait_phase for h in ps)
-        self.wrist_stiffness = col(-p.wrist_stiffness for p in par)  # act's `-k * yaw` is (-k) yaw
-        self.wrist_damping = col(p.wrist_damping for p in par)
-        self.limit = col(h.limit for h in ps)
-        self.limit_max = col(h.limit_max for h in ps)
-        self.grasp_along = col(h.grasp_along for h in ps)
-        self.grasp_t = col(h.grasp_t for h in ps)
-        lead = [h.goals[h.lead_goal] if h.lead_goal is not None else (math.nan, math.nan) for h in ps]
-        self.lead_x = col(g[0] for g in lead)
-        self.lead_y = col(g[1] for g in lead)
         n = len(ps)
-        self.waiting = col((h.mode == "wait" for h in ps), bool)
-        self.next_look = col(h.next_look for h in ps)
-        self.push = col(h.push for h in ps)
+        self.L = _col(h.handle_offset for h in ps)[:, None]
+        self.stiffness = _col(p.stiffness for p in par)
+        self.damping = _col(p.damping for p in par)
+        self.neg_follow_damping = _col(-p.follow_damping for p in par)[:, None]  # act's `-b * v` is (-b) v
+        self.walking_speed = _col(p.walking_speed for p in par)
+        self.gait_amplitude = _col(p.gait_amplitude for p in par)
+        self.gait_omega = _col(_TWO_PI * p.gait_frequency for p in par)  # act's `_TWO_PI * f * t` is (2 pi f) t
+        self.gait_phase = _col(h.gait_phase for h in ps)
+        self.neg_wrist_stiffness = _col(-p.wrist_stiffness for p in par)  # act's `-k * yaw` is (-k) yaw
+        self.wrist_damping = _col(p.wrist_damping for p in par)
+        self.limit = _col(h.limit for h in ps)
+        self.limit_max = _col(h.limit_max for h in ps)
+        self.grasp_along = _col(h.grasp_along for h in ps)[:, None]
+        self.grasp_t = _col(h.grasp_t for h in ps)
+        self.lead = np.array([h.goals[h.lead_goal] if h.lead_goal is not None else (math.nan, math.nan) for h in ps],
+                             dtype=float).reshape(n, 2)
+        self.look_dt = _col(h.look_dt for h in ps)
+        self.waiting = _col((h.mode == "wait" for h in ps), bool)
+        self.next_look = _col(h.next_look for h in ps)
+        self.push = _col(h.push for h in ps)
         self.has_path = np.zeros(n, dtype=bool)
-        for name in ("t0", "T", "x0", "y0", "dx", "dy", "wx", "wy", "end_x", "end_y"):
-            setattr(self, name, np.zeros(n))
-        self.T[:] = 1.0
-        self.lagging = col((h.lagging for h in ps), bool)
-        self.saturated = col((h.saturated for h in ps), bool)
-        self.behind = col(h.behind for h in ps)
-        self.aside = col(h.aside for h in ps)
-        self.arm_force = col(h.arm_force for h in ps)
-        self.felt_x = np.zeros(n)  # what each hand feels: the reaction to its last push (x, y)
-        self.felt_y = np.zeros(n)
+        self.t0, self.T = np.zeros(n), np.ones(n)
+        self.p0, self.span, self.w, self.end = (np.zeros((n, 2)) for _ in range(4))
+        self.paths = [None] * n  # the plan each row's arrays hold
+        self.lagging = _col((h.lagging for h in ps), bool)
+        self.saturated = _col((h.saturated for h in ps), bool)
+        self.behind = _col(h.behind for h in ps)
+        self.aside = _col(h.aside for h in ps)
+        self.arm_force = _col(h.arm_force for h in ps)
+        self.felt = np.zeros((n, 2))  # what each hand feels: the reaction to its last push (x, y)
         for row in range(n):
             self._take_plan(row)
 
@@ -99,29 +97,26 @@ class HumanBatch:
 
     # ---- arrays <-> partners ----
     def _take_plan(self, row: int) -> None:
-        """The arrays take what partner `row`'s decisions change (its plan, push, per-step readings)."""
-        h = self.partners[row]
-        path = h.path
-        self.push[row] = h.push
-        self.lagging[row] = h.lagging
-        self.saturated[row] = h.saturated
-        self.behind[row] = h.behind
-        self.aside[row] = h.aside
+        """The arrays take partner `row`'s plan."""
+        path = self.partners[row].path
+        self.paths[row] = path
         if path is None:
             self.has_path[row] = False
             return
         self.has_path[row] = True
         self.t0[row], self.T[row] = path.t0, path.duration
-        self.x0[row], self.y0[row], self.dx[row], self.dy[row] = path.x0, path.y0, path.dx, path.dy
-        self.wx[row], self.wy[row] = path.wx, path.wy
-        self.end_x[row], self.end_y[row] = path.end
+        self.p0[row] = path.x0, path.y0
+        self.span[row] = path.dx, path.dy
+        self.w[row] = path.wx, path.wy
+        self.end[row] = path.end
 
     def _give(self, rows) -> None:
         """Partners `rows` take what the steps computed (as `act` leaves it on the partner)."""
         lagging, saturated = self.lagging[rows].tolist(), self.saturated[rows].tolist()
         behind, aside, arm = self.behind[rows].tolist(), self.aside[rows].tolist(), self.arm_force[rows].tolist()
+        partners = self.partners
         for k, row in enumerate(rows):
-            h = self.partners[row]
+            h = partners[row]
             h.lagging, h.saturated, h.behind, h.aside, h.arm_force = lagging[k], saturated[k], behind[k], aside[k], arm[k]
 
     def sync(self) -> None:
@@ -135,27 +130,52 @@ class HumanBatch:
             self._give(gone)
         for name in _FIELDS:
             setattr(self, name, getattr(self, name)[keep])
-        self.partners = [h for h, k in zip(self.partners, keep.tolist()) if k]
+        kept = keep.tolist()
+        self.partners = [h for h, k in zip(self.partners, kept) if k]
+        self.paths = [p for p, k in zip(self.paths, kept) if k]
 
     # ---- the 500 Hz step ----
-    def act(self, t: float, hx, hy, yaw, c, s, hvx, hvy, wz, on_error) -> np.ndarray:
-        """`HumanPartner.act` of every partner, as (n, 3) wrenches: handle pose (hx, hy, yaw) and
-        twist (hvx, hvy, wz) as the plant passes them, c and s the yaw's `math.cos` and `math.sin`.
+    def act(self, t: float, handle, yaw, cs, handle_v, wz, on_error) -> np.ndarray:
+        """`HumanPartner.act` of every partner, as (n, 3) wrenches: handle position (n, 2), yaw and
+        velocity (n, 2), wz, as the plant passes them; cs the yaw's `math.cos` and `math.sin` (n, 2).
         A partner that raises is reported as `on_error(row, exc)` and pushes nothing this step."""
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar act
-            return self._act(t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error)
+            return self._act(t, handle, yaw, cs, handle_v, wz, on_error)
 
-    def _act(self, t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error) -> np.ndarray:
+    def _look(self, t, rows, C, V, failed, on_error) -> None:
+        """Each due partner's look (perception and decisions, its own Python), between the steps'
+        state going to it and its plan and push coming back."""
+        self.next_look[rows] += self.look_dt[rows]  # each partner's `next_look += look_dt`
+        self._give(rows)
+        nl = self.next_look[rows].tolist()
+        cxl, cyl = C[rows].T.tolist()
+        vxl, vyl = V[rows].T.tolist()
+        fxl, fyl = self.felt[rows].T.tolist()
+        partners, paths = self.partners, self.paths
+        for k, row in enumerate(rows):
+            h = partners[row]
+            h.next_look = nl[k]
+            try:
+                h._look(t, cxl[k], cyl[k], vxl[k], vyl[k], fxl[k], fyl[k])
+            except Exception as exc:  # noqa: BLE001 - this partner fails, the others go on
+                on_error(row, exc)
+                failed.append(row)
+                continue
+            if h.path is not paths[row]:
+                self._take_plan(row)
+        self.push[rows] = [partners[row].push for row in rows]
+
+    def _act(self, t, handle, yaw, cs, handle_v, wz, on_error) -> np.ndarray:
         n = len(self.partners)
         failed = []
-        active = None  # every partner has grasped
+        active = None  # None: every partner has grasped
         if self.waiting.any():
             grasping = self.waiting & (t >= self.grasp_t)
             for row in np.flatnonzero(grasping).tolist():
                 h = self.partners[row]
                 try:
-                    h._grasp(t, Pose(float(hx[row]), float(hy[row]), float(yaw[row])))
-                except Exception as exc:  # noqa: BLE001 - this partner fails, the others go on
+                    h._grasp(t, Pose(float(handle[row, 0]), float(handle[row, 1]), float(yaw[row])))
+                except Exception as exc:  # noqa: BLE001
                     on_error(row, exc)
                     failed.append(row)
                 self.next_look[row] = h.next_look
@@ -163,96 +183,75 @@ class HumanBatch:
             if self.waiting.any():
                 active = ~self.waiting
         L = self.L
-        cx = hx + c * L
-        cy = hy + s * L
-        vx = hvx - wz * s * L
-        vy = hvy + wz * c * L
+        C = handle + cs * L  # the hand's point on the tray: cx = x + c L, cy = y + s L
+        # vx - wz s L, vy + wz c L: the same bits as adding wz (-s) L and wz c L
+        V = handle_v + wz[:, None] * cs[:, ::-1] * _SIGNS * L
 
         due = t >= self.next_look
         if active is not None:
             due &= active
+        if failed:
+            due[failed] = False
         if due.any():
-            rows = [row for row in np.flatnonzero(due).tolist() if row not in failed]
-            self._give(rows)
-            cxl, cyl, vxl, vyl = cx[rows].tolist(), cy[rows].tolist(), vx[rows].tolist(), vy[rows].tolist()
-            fxl, fyl = self.felt_x[rows].tolist(), self.felt_y[rows].tolist()
-            for k, row in enumerate(rows):
-                h = self.partners[row]
-                h.next_look += h.look_dt
-                self.next_look[row] = h.next_look
-                try:
-                    h._look(t, cxl[k], cyl[k], vxl[k], vyl[k], fxl[k], fyl[k])
-                except Exception as exc:  # noqa: BLE001
-                    on_error(row, exc)
-                    failed.append(row)
-                    continue
-                self._take_plan(row)
+            self._look(t, np.flatnonzero(due).tolist(), C, V, failed, on_error)
 
         # The arm: the impedance about the plan (MinJerk.at), or the light drag without one.
         has = self.has_path
-        fd = self.follow_damping
-        fx = -fd * vx
-        fy = -fd * vy
-        planned = has.any()
+        F = self.neg_follow_damping * V
+        planned = bool(has.any())
         if planned:
-            x0, y0, pdx, pdy, wx, wy, T = self.x0, self.y0, self.dx, self.dy, self.wx, self.wy, self.T
+            T = self.T
             tau = (t - self.t0) / T
             t2 = tau * tau
-            sp = t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
+            t3 = t2 * tau
+            sp = t3 * (10.0 + tau * (-15.0 + 6.0 * tau))
             ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
-            r = tau + t2 * tau * (-6.0 + tau * (8.0 - 3.0 * tau))
+            r = tau + t3 * (-6.0 + tau * (8.0 - 3.0 * tau))
             dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
+            p0, span, w, end = self.p0, self.span, self.w, self.end
+            target = p0 + span * sp[:, None] + w * r[:, None]
+            target_v = (span * ds[:, None] + w * dr[:, None]) / T[:, None]
             before, after = tau <= 0.0, tau >= 1.0
-            ex_, ey_ = self.end_x, self.end_y
-            tx = np.where(before, x0, np.where(after, ex_, x0 + pdx * sp + wx * r))
-            ty = np.where(before, y0, np.where(after, ey_, y0 + pdy * sp + wy * r))
-            tvx = np.where(before, wx / T, np.where(after, 0.0, (pdx * ds + wx * dr) / T))
-            tvy = np.where(before, wy / T, np.where(after, 0.0, (pdy * ds + wy * dr) / T))
-            k_, b_ = self.stiffness, self.damping
-            fx = np.where(has, k_ * (tx - cx) + b_ * (tvx - vx), fx)
-            fy = np.where(has, k_ * (ty - cy) + b_ * (tvy - vy), fy)
-        magnitude = _hypot(fx, fy)
+            if before.any():
+                b = before[:, None]
+                target, target_v = np.where(b, p0, target), np.where(b, w / T[:, None], target_v)
+            if after.any():
+                a = after[:, None]
+                target, target_v = np.where(a, end, target), np.where(a, 0.0, target_v)
+            spring = self.stiffness[:, None] * (target - C) + self.damping[:, None] * (target_v - V)
+            F = np.where(has[:, None], spring, F) if not has.all() else spring
+        fx, fy = F.T.tolist()
+        magnitude = np.fromiter(map(math.hypot, fx, fy), float, n)
         limit = self.limit
         saturated = magnitude > limit
         if planned:
-            lagging = saturated & has & (fx * (ex_ - cx) + fy * (ey_ - cy) > 0.0)
+            G = end - C  # toward the plan's end
+            FG = F * G
+            lagging = saturated & has & (FG[:, 0] + FG[:, 1] > 0.0)
         else:
             lagging = np.zeros(n, dtype=bool)
         if saturated.any():
-            k = limit / magnitude
-            fx = np.where(saturated, fx * k, fx)
-            fy = np.where(saturated, fy * k, fy)
+            sat = saturated[:, None]
+            F = np.where(sat, F * (limit / magnitude)[:, None], F)
             magnitude = np.where(saturated, limit, magnitude)
         behind, aside = self.behind, self.aside
         if planned:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
-            gdx, gdy = ex_ - cx, ey_ - cy
-            d = _hypot(gdx, gdy)
-            ex, ey = tx - cx, ty - cy
+            gx, gy = G.T.tolist()
+            d = np.fromiter(map(math.hypot, gx, gy), float, n)
+            E = target - C
+            EG = E * G
+            EGx = E * G[:, ::-1]
             far = d > 1e-9
+            along = np.where(far, (EG[:, 0] + EG[:, 1]) / d, 0.0)
+            across = np.where(far, np.abs(EGx[:, 0] - EGx[:, 1]) / d, 0.0)
             update = has if active is None else has & active
-            behind = np.where(update, np.where(far, (ex * gdx + ey * gdy) / d, 0.0), behind)
-            aside = np.where(update, np.where(far, np.abs(ex * gdy - ey * gdx) / d, 0.0), aside)
+            if update.all():
+                behind, aside = along, across
+            else:
+                behind, aside = np.where(update, along, behind), np.where(update, across, aside)
         pushing = (self.push > 0.0) & has
         if pushing.any():  # resisted: push harder toward one's goal, never past the ceiling
-            rows = np.flatnonzero(pushing)
-            px, py = cx[rows], cy[rows]
-            dx, dy = self.lead_x[rows] - px, self.lead_y[rows] - py
-            d = _hypot(dx, dy)
-            lag = behind[rows]
-            cap = self.stiffness[rows] * _hypot(np.where(0.0 > lag, 0.0, lag), aside[rows])
-            own = self.push[rows]
-            push = np.where(cap < own, cap, own)  # min(self.push, cap)
-            on = push > 0.0
-            fxr = np.where(on, fx[rows] + push * dx / d, fx[rows])
-            fyr = np.where(on, fy[rows] + push * dy / d, fy[rows])
-            mr = np.where(on, _hypot(fxr, fyr), magnitude[rows])
-            ceiling = self.limit_max[rows]
-            over = on & (mr > ceiling)
-            kr = ceiling / mr
-            fx, fy, magnitude = fx.copy(), fy.copy(), magnitude.copy()
-            fx[rows] = np.where(over, fxr * kr, fxr)
-            fy[rows] = np.where(over, fyr * kr, fyr)
-            magnitude[rows] = np.where(over, ceiling, mr)
+            F, magnitude = self._pushed(np.flatnonzero(pushing), C, F, magnitude, behind, aside)
         if active is None:
             self.lagging, self.saturated, self.arm_force = lagging, saturated, magnitude
         else:
@@ -262,22 +261,46 @@ class HumanBatch:
         self.behind, self.aside = behind, aside
 
         # What bodies add: the grasp's internal force along the tray, the gait's ripple along the motion.
-        g = self.grasp_along
-        fx = fx + g * c
-        fy = fy + g * s
-        speed = _hypot(vx, vy)
+        out = np.empty((n, 3))
+        out[:, 0:2] = F + self.grasp_along * cs
+        vx, vy = V.T.tolist()
+        speed = np.fromiter(map(math.hypot, vx, vy), float, n)
         walking = (speed > self.walking_speed) & (speed > 1e-9)
         if walking.any():
             rows = np.flatnonzero(walking)
             phase = (self.gait_omega[rows] * t + self.gait_phase[rows]).tolist()
             ripple = self.gait_amplitude[rows] * np.fromiter(map(math.sin, phase), float, len(phase)) / speed[rows]
-            fx[rows] += ripple * vx[rows]
-            fy[rows] += ripple * vy[rows]
-        tz = self.wrist_stiffness * yaw - self.wrist_damping * wz
-        out = np.column_stack([fx, fy, tz])
+            out[rows, 0:2] += ripple[:, None] * V[rows]
+        out[:, 2] = self.neg_wrist_stiffness * yaw - self.wrist_damping * wz
         if active is not None:
             out[~active] = 0.0
         if failed:
             out[failed] = 0.0
-        self.felt_x, self.felt_y = -out[:, 0], -out[:, 1]
+        self.felt = -out[:, 0:2]
         return out
+
+    def _pushed(self, rows, C, F, magnitude, behind, aside):
+        """The escalated push of the partners `rows` added (as `act`): toward its own goal, no more
+        than the stiffness asks for the lag behind and off the plan, the whole under `limit_max`."""
+        D = self.lead[rows] - C[rows]
+        dx, dy = D.T.tolist()
+        d = np.fromiter(map(math.hypot, dx, dy), float, len(dx))
+        lag = behind[rows]
+        lx, ax = np.where(0.0 > lag, 0.0, lag).tolist(), aside[rows].tolist()  # max(behind, 0.0)
+        cap = self.stiffness[rows] * np.fromiter(map(math.hypot, lx, ax), float, len(lx))
+        own = self.push[rows]
+        push = np.where(cap < own, cap, own)  # min(self.push, cap)
+        on = push > 0.0
+        Fr = F[rows]
+        Fr = np.where(on[:, None], Fr + push[:, None] * D / d[:, None], Fr)
+        fx, fy = Fr.T.tolist()
+        mr = np.where(on, np.fromiter(map(math.hypot, fx, fy), float, len(fx)), magnitude[rows])
+        ceiling = self.limit_max[rows]
+        over = on & (mr > ceiling)
+        F, magnitude = F.copy(), magnitude.copy()
+        F[rows] = np.where(over[:, None], Fr * (ceiling / mr)[:, None], Fr)
+        magnitude[rows] = np.where(over, ceiling, mr)
+        return F, magnitude
+
+
+_SIGNS = np.array([-1.0, 1.0])
