@@ -29,6 +29,7 @@ from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
 _SIGNS = np.array([-1.0, 1.0])
+HUMANS_NARROWEST = 24  # fewer simulated humans than this act one by one: the arrays' fixed cost per period is more than they save
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
 
@@ -152,6 +153,8 @@ class TrayBatch:
         h = self.handle_offset
         rhx, rhy = -c * h, -s * h  # centre -> handle
         human = np.zeros((len(self.partners), 3))
+        if 0 < len(self._hrows) < HUMANS_NARROWEST:
+            self._dissolve()
         if len(self._hrows):
             self._act_humans(human, x, y, yaw, c, s, vx, vy, wz, rhx, rhy, on_error)
         if self._acting:
@@ -220,6 +223,16 @@ class TrayBatch:
         self._angles()
         if lap:
             lap("plant")
+
+    def _dissolve(self) -> None:
+        """The humans still in the batch act on their own from now on, each from where the batch left it."""
+        self._store_felt()
+        humans = self._humans
+        for row, felt in zip(self._hrows.tolist(), humans.felt.tolist()):
+            self.felt[row] = new(Wrench, felt)
+        humans.keep(np.zeros(len(humans), dtype=bool))  # each partner takes its state
+        self._batched[:] = False
+        self._index_partners()
 
     def _act_humans(self, human, x, y, yaw, c, s, vx, vy, wz, rhx, rhy, on_error) -> None:
         """The human batch's pushes into `human`, from the handle poses and twists TrayWorld passes."""

@@ -88,7 +88,7 @@ class HumanBatch:
         self.behind = _col(h.behind for h in ps)
         self.aside = _col(h.aside for h in ps)
         self.arm_force = _col(h.arm_force for h in ps)
-        self.felt = np.zeros((n, 2))  # what each hand feels: the reaction to its last push (x, y)
+        self.felt = np.zeros((n, 3))  # what each hand feels: the reaction to its last push
         for row in range(n):
             self._take_plan(row)
 
@@ -150,7 +150,7 @@ class HumanBatch:
         nl = self.next_look[rows].tolist()
         cxl, cyl = C[rows].T.tolist()
         vxl, vyl = V[rows].T.tolist()
-        fxl, fyl = self.felt[rows].T.tolist()
+        fxl, fyl = self.felt[rows, 0:2].T.tolist()
         partners, paths = self.partners, self.paths
         for k, row in enumerate(rows):
             h = partners[row]
@@ -276,7 +276,7 @@ class HumanBatch:
             out[~active] = 0.0
         if failed:
             out[failed] = 0.0
-        self.felt = -out[:, 0:2]
+        self.felt = -out
         return out
 
     def _pushed(self, rows, C, F, magnitude, behind, aside):
