@@ -29,7 +29,7 @@ from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
 _SIGNS = np.array([-1.0, 1.0])
-HUMANS_NARROWEST = 24  # fewer simulated humans than this act one by one: the arrays' fixed cost per period is more than they save
+HUMANS_NARROWEST = 40  # fewer simulated humans than this act one by one: the arrays' fixed cost per period is more than they save
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
 

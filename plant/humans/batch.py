@@ -202,12 +202,16 @@ class HumanBatch:
         if planned:
             T = self.T
             tau = (t - self.t0) / T
-            t2 = tau * tau
-            t3 = t2 * tau
-            sp = t3 * (10.0 + tau * (-15.0 + 6.0 * tau))
-            ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
-            r = tau + t3 * (-6.0 + tau * (8.0 - 3.0 * tau))
-            dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
+            # MinJerk.at's four polynomials side by side, (n, 2, 2): [[s, ds], [r, dr]] before the
+            # leading t^3 or t^2; `8 - 3 tau` is 8 + (-3) tau, the same bits.
+            tau4 = tau[:, None, None]
+            inner = _POLY[2] + tau4 * (_POLY[1] + _POLY[0] * tau4)
+            powers = np.empty((n, 1, 2))
+            t2 = powers[:, 0, 1] = tau * tau
+            powers[:, 0, 0] = t2 * tau
+            terms = inner * powers
+            sp, ds = terms[:, 0, 0], terms[:, 0, 1]
+            r, dr = tau + terms[:, 1, 0], 1.0 + terms[:, 1, 1]
             p0, span, w, end = self.p0, self.span, self.w, self.end
             target = p0 + span * sp[:, None] + w * r[:, None]
             target_v = (span * ds[:, None] + w * dr[:, None]) / T[:, None]
@@ -304,3 +308,6 @@ class HumanBatch:
 
 
 _SIGNS = np.array([-1.0, 1.0])
+# s = t^3 (10 + t (-15 + 6 t)), ds = t^2 (30 + t (-60 + 30 t)), r = t + t^3 (-6 + t (8 - 3 t)),
+# dr = 1 + t^2 (-18 + t (32 - 15 t)): the coefficients of t^2, t and 1 inside, as [[s, ds], [r, dr]]
+_POLY = np.array([[[6.0, 30.0], [-3.0, -15.0]], [[-15.0, -60.0], [8.0, 32.0]], [[10.0, 30.0], [-6.0, -18.0]]])
