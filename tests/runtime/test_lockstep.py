@@ -129,3 +129,13 @@ def test_a_human_whose_decision_raises_mid_batch_fails_alone(monkeypatch):
             assert isinstance(b, RuntimeError) and str(b) == str(a) == "lost the thread"
         else:
             assert _fingerprint(a) == _fingerprint(b)
+
+
+def test_humans_batched_to_the_last_give_the_same_bits(monkeypatch):
+    import proactive_hri.plant.trays as trays
+
+    monkeypatch.setattr(trays, "HUMANS_NARROWEST", 1)  # the human batch however few are left
+    configs = _configs()[:24]
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
+    together = [_fingerprint(r) for r in run_trials(configs, batch=len(configs), narrowest=2)]
+    assert alone == together
