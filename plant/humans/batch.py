@@ -1,0 +1,313 @@
+"""Many simulated humans acting together: `HumanPartner.act` over the trial axis.
+
+The lock-step plant (`plant.trays.TrayBatch`) calls `HumanBatch.act` once per 500 Hz period for
+every running trial whose partner is a plain `HumanPartner`. What `act` does every step -- the
+hand's point on the tray, the minimum-jerk target (`MinJerk.at`), the impedance about it or the
+follower's drag, the comfortable limit, the tray's lag behind the plan, the escalated push and
+its ceiling, the grasp's internal force, the gait's ripple, the wrist -- is numpy arrays over the
+trials, operation for operation in `act`'s order. What runs at `perception_rate` (perception and
+decisions, `HumanPartner._look`) and the grasp stay each partner's own Python: before a look the
+partner gets what the last steps computed (`lagging`, `saturated`, `behind`, `aside`,
+`arm_force`), after it the arrays take what the decision changed (plan, push). So a partner
+ends in the state it ends in alone, events and all.
+
+Only + - * / and comparisons are done on arrays (exact per element, whatever the batch); the
+norms are `math.hypot` and the ripple's sine `math.sin`, element by element, as `act` has them
+(numpy's hypot and sin need not give the same bits). Python's `min`/`max` are `where`s (they
+differ from numpy's on NaN). The yaw's cos and sin come from the caller, computed by `math.cos`
+and `math.sin` of the same yaw.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..protocol import Pose
+from .model import _TWO_PI, HumanPartner
+
+_ACT = HumanPartner.act  # the scalar act these arrays reproduce
+
+
+def batchable(partner) -> bool:
+    """A partner `HumanBatch` can act for: a `HumanPartner` whose `act` is the model's own (not a
+    subclass's, not patched)."""
+    return type(partner) is HumanPartner and HumanPartner.act is _ACT and "act" not in vars(partner)
+
+
+def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.fromiter(map(math.hypot, x.tolist(), y.tolist()), float, len(x))
+
+
+# Arrays over the partners, filtered together by `keep`; pairs (x, y) are (n, 2).
+_FIELDS = ("L", "stiffness", "damping", "neg_follow_damping", "walking_speed", "gait_amplitude", "gait_omega",
+           "gait_phase", "neg_wrist_stiffness", "wrist_damping", "limit", "limit_max", "grasp_along", "grasp_t",
+           "lead", "look_dt", "waiting", "next_look", "push", "has_path", "t0", "T", "p0", "span", "w", "end",
+           "lagging", "saturated", "behind", "aside", "arm_force", "felt")
+
+
+def _col(values, dtype=float) -> np.ndarray:
+    return np.array(list(values), dtype=dtype)
+
+
+class HumanBatch:
+    """`HumanPartner`s (already `reset`) acting as one; row i is `partners[i]`."""
+
+    def __init__(self, partners: list[HumanPartner]):
+        self.partners = list(partners)
+        ps = self.partners
+        par = [h.params for h in ps]
+        n = len(ps)
+        self.L = _col(h.handle_offset for h in ps)[:, None]
+        self.stiffness = _col(p.stiffness for p in par)
+        self.damping = _col(p.damping for p in par)
+        self.neg_follow_damping = _col(-p.follow_damping for p in par)[:, None]  # act's `-b * v` is (-b) v
+        self.walking_speed = _col(p.walking_speed for p in par)
+        self.gait_amplitude = _col(p.gait_amplitude for p in par)
+        self.gait_omega = _col(_TWO_PI * p.gait_frequency for p in par)  # act's `_TWO_PI * f * t` is (2 pi f) t
+        self.gait_phase = _col(h.gait_phase for h in ps)
+        self.neg_wrist_stiffness = _col(-p.wrist_stiffness for p in par)  # act's `-k * yaw` is (-k) yaw
+        self.wrist_damping = _col(p.wrist_damping for p in par)
+        self.limit = _col(h.limit for h in ps)
+        self.limit_max = _col(h.limit_max for h in ps)
+        self.grasp_along = _col(h.grasp_along for h in ps)[:, None]
+        self.grasp_t = _col(h.grasp_t for h in ps)
+        self.lead = np.array([h.goals[h.lead_goal] if h.lead_goal is not None else (math.nan, math.nan) for h in ps],
+                             dtype=float).reshape(n, 2)
+        self.look_dt = _col(h.look_dt for h in ps)
+        self.waiting = _col((h.mode == "wait" for h in ps), bool)
+        self.next_look = _col(h.next_look for h in ps)
+        self.push = _col(h.push for h in ps)
+        self.has_path = np.zeros(n, dtype=bool)
+        self.t0, self.T = np.zeros(n), np.ones(n)
+        self.p0, self.span, self.w, self.end = (np.zeros((n, 2)) for _ in range(4))
+        self.paths = [None] * n  # the plan each row's arrays hold
+        self.lagging = _col((h.lagging for h in ps), bool)
+        self.saturated = _col((h.saturated for h in ps), bool)
+        self.behind = _col(h.behind for h in ps)
+        self.aside = _col(h.aside for h in ps)
+        self.arm_force = _col(h.arm_force for h in ps)
+        self.felt = np.zeros((n, 3))  # what each hand feels: the reaction to its last push
+        for row in range(n):
+            self._take_plan(row)
+
+    def __len__(self) -> int:
+        return len(self.partners)
+
+    # ---- arrays <-> partners ----
+    def _take_plan(self, row: int) -> None:
+        """The arrays take partner `row`'s plan."""
+        path = self.partners[row].path
+        self.paths[row] = path
+        if path is None:
+            self.has_path[row] = False
+            return
+        self.has_path[row] = True
+        self.t0[row], self.T[row] = path.t0, path.duration
+        self.p0[row] = path.x0, path.y0
+        self.span[row] = path.dx, path.dy
+        self.w[row] = path.wx, path.wy
+        self.end[row] = path.end
+
+    def _give(self, rows) -> None:
+        """Partners `rows` take what the steps computed (as `act` leaves it on the partner)."""
+        lagging, saturated = self.lagging[rows].tolist(), self.saturated[rows].tolist()
+        behind, aside, arm = self.behind[rows].tolist(), self.aside[rows].tolist(), self.arm_force[rows].tolist()
+        partners = self.partners
+        for k, row in enumerate(rows):
+            h = partners[row]
+            h.lagging, h.saturated, h.behind, h.aside, h.arm_force = lagging[k], saturated[k], behind[k], aside[k], arm[k]
+
+    def sync(self) -> None:
+        """Every partner takes its per-step state (done before partners leave the batch)."""
+        self._give(list(range(len(self.partners))))
+
+    def keep(self, keep: np.ndarray) -> None:
+        """Only the partners where `keep` is True stay; the others take their state and leave."""
+        gone = np.flatnonzero(~keep).tolist()
+        if gone:
+            self._give(gone)
+        for name in _FIELDS:
+            setattr(self, name, getattr(self, name)[keep])
+        kept = keep.tolist()
+        self.partners = [h for h, k in zip(self.partners, kept) if k]
+        self.paths = [p for p, k in zip(self.paths, kept) if k]
+
+    # ---- the 500 Hz step ----
+    def act(self, t: float, handle, yaw, cs, handle_v, wz, on_error) -> np.ndarray:
+        """`HumanPartner.act` of every partner, as (n, 3) wrenches: handle position (n, 2), yaw and
+        velocity (n, 2), wz, as the plant passes them; cs the yaw's `math.cos` and `math.sin` (n, 2).
+        A partner that raises is reported as `on_error(row, exc)` and pushes nothing this step."""
+        with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar act
+            return self._act(t, handle, yaw, cs, handle_v, wz, on_error)
+
+    def _look(self, t, rows, C, V, failed, on_error) -> None:
+        """Each due partner's look (perception and decisions, its own Python), between the steps'
+        state going to it and its plan and push coming back."""
+        self.next_look[rows] += self.look_dt[rows]  # each partner's `next_look += look_dt`
+        self._give(rows)
+        nl = self.next_look[rows].tolist()
+        cxl, cyl = C[rows].T.tolist()
+        vxl, vyl = V[rows].T.tolist()
+        fxl, fyl = self.felt[rows, 0:2].T.tolist()
+        partners, paths = self.partners, self.paths
+        for k, row in enumerate(rows):
+            h = partners[row]
+            h.next_look = nl[k]
+            try:
+                h._look(t, cxl[k], cyl[k], vxl[k], vyl[k], fxl[k], fyl[k])
+            except Exception as exc:  # noqa: BLE001 - this partner fails, the others go on
+                on_error(row, exc)
+                failed.append(row)
+                continue
+            if h.path is not paths[row]:
+                self._take_plan(row)
+        self.push[rows] = [partners[row].push for row in rows]
+
+    def _act(self, t, handle, yaw, cs, handle_v, wz, on_error) -> np.ndarray:
+        n = len(self.partners)
+        failed = []
+        active = None  # None: every partner has grasped
+        if self.waiting.any():
+            grasping = self.waiting & (t >= self.grasp_t)
+            for row in np.flatnonzero(grasping).tolist():
+                h = self.partners[row]
+                try:
+                    h._grasp(t, Pose(float(handle[row, 0]), float(handle[row, 1]), float(yaw[row])))
+                except Exception as exc:  # noqa: BLE001
+                    on_error(row, exc)
+                    failed.append(row)
+                self.next_look[row] = h.next_look
+            self.waiting = self.waiting & ~grasping
+            if self.waiting.any():
+                active = ~self.waiting
+        L = self.L
+        C = handle + cs * L  # the hand's point on the tray: cx = x + c L, cy = y + s L
+        # vx - wz s L, vy + wz c L: the same bits as adding wz (-s) L and wz c L
+        V = handle_v + wz[:, None] * cs[:, ::-1] * _SIGNS * L
+
+        due = t >= self.next_look
+        if active is not None:
+            due &= active
+        if failed:
+            due[failed] = False
+        if due.any():
+            self._look(t, np.flatnonzero(due).tolist(), C, V, failed, on_error)
+
+        # The arm: the impedance about the plan (MinJerk.at), or the light drag without one.
+        has = self.has_path
+        F = self.neg_follow_damping * V
+        planned = bool(has.any())
+        if planned:
+            T = self.T
+            tau = (t - self.t0) / T
+            # MinJerk.at's four polynomials side by side, (n, 2, 2): [[s, ds], [r, dr]] before the
+            # leading t^3 or t^2; `8 - 3 tau` is 8 + (-3) tau, the same bits.
+            tau4 = tau[:, None, None]
+            inner = _POLY[2] + tau4 * (_POLY[1] + _POLY[0] * tau4)
+            powers = np.empty((n, 1, 2))
+            t2 = powers[:, 0, 1] = tau * tau
+            powers[:, 0, 0] = t2 * tau
+            terms = inner * powers
+            sp, ds = terms[:, 0, 0], terms[:, 0, 1]
+            r, dr = tau + terms[:, 1, 0], 1.0 + terms[:, 1, 1]
+            p0, span, w, end = self.p0, self.span, self.w, self.end
+            target = p0 + span * sp[:, None] + w * r[:, None]
+            target_v = (span * ds[:, None] + w * dr[:, None]) / T[:, None]
+            before, after = tau <= 0.0, tau >= 1.0
+            if before.any():
+                b = before[:, None]
+                target, target_v = np.where(b, p0, target), np.where(b, w / T[:, None], target_v)
+            if after.any():
+                a = after[:, None]
+                target, target_v = np.where(a, end, target), np.where(a, 0.0, target_v)
+            spring = self.stiffness[:, None] * (target - C) + self.damping[:, None] * (target_v - V)
+            F = np.where(has[:, None], spring, F) if not has.all() else spring
+        fx, fy = F.T.tolist()
+        magnitude = np.fromiter(map(math.hypot, fx, fy), float, n)
+        limit = self.limit
+        saturated = magnitude > limit
+        if planned:
+            G = end - C  # toward the plan's end
+            FG = F * G
+            lagging = saturated & has & (FG[:, 0] + FG[:, 1] > 0.0)
+        else:
+            lagging = np.zeros(n, dtype=bool)
+        if saturated.any():
+            sat = saturated[:, None]
+            F = np.where(sat, F * (limit / magnitude)[:, None], F)
+            magnitude = np.where(saturated, limit, magnitude)
+        behind, aside = self.behind, self.aside
+        if planned:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
+            gx, gy = G.T.tolist()
+            d = np.fromiter(map(math.hypot, gx, gy), float, n)
+            E = target - C
+            EG = E * G
+            EGx = E * G[:, ::-1]
+            far = d > 1e-9
+            along = np.where(far, (EG[:, 0] + EG[:, 1]) / d, 0.0)
+            across = np.where(far, np.abs(EGx[:, 0] - EGx[:, 1]) / d, 0.0)
+            update = has if active is None else has & active
+            if update.all():
+                behind, aside = along, across
+            else:
+                behind, aside = np.where(update, along, behind), np.where(update, across, aside)
+        pushing = (self.push > 0.0) & has
+        if pushing.any():  # resisted: push harder toward one's goal, never past the ceiling
+            F, magnitude = self._pushed(np.flatnonzero(pushing), C, F, magnitude, behind, aside)
+        if active is None:
+            self.lagging, self.saturated, self.arm_force = lagging, saturated, magnitude
+        else:
+            self.lagging = np.where(active, lagging, self.lagging)
+            self.saturated = np.where(active, saturated, self.saturated)
+            self.arm_force = np.where(active, magnitude, self.arm_force)
+        self.behind, self.aside = behind, aside
+
+        # What bodies add: the grasp's internal force along the tray, the gait's ripple along the motion.
+        out = np.empty((n, 3))
+        out[:, 0:2] = F + self.grasp_along * cs
+        vx, vy = V.T.tolist()
+        speed = np.fromiter(map(math.hypot, vx, vy), float, n)
+        walking = (speed > self.walking_speed) & (speed > 1e-9)
+        if walking.any():
+            rows = np.flatnonzero(walking)
+            phase = (self.gait_omega[rows] * t + self.gait_phase[rows]).tolist()
+            ripple = self.gait_amplitude[rows] * np.fromiter(map(math.sin, phase), float, len(phase)) / speed[rows]
+            out[rows, 0:2] += ripple[:, None] * V[rows]
+        out[:, 2] = self.neg_wrist_stiffness * yaw - self.wrist_damping * wz
+        if active is not None:
+            out[~active] = 0.0
+        if failed:
+            out[failed] = 0.0
+        self.felt = -out
+        return out
+
+    def _pushed(self, rows, C, F, magnitude, behind, aside):
+        """The escalated push of the partners `rows` added (as `act`): toward its own goal, no more
+        than the stiffness asks for the lag behind and off the plan, the whole under `limit_max`."""
+        D = self.lead[rows] - C[rows]
+        dx, dy = D.T.tolist()
+        d = np.fromiter(map(math.hypot, dx, dy), float, len(dx))
+        lag = behind[rows]
+        lx, ax = np.where(0.0 > lag, 0.0, lag).tolist(), aside[rows].tolist()  # max(behind, 0.0)
+        cap = self.stiffness[rows] * np.fromiter(map(math.hypot, lx, ax), float, len(lx))
+        own = self.push[rows]
+        push = np.where(cap < own, cap, own)  # min(self.push, cap)
+        on = push > 0.0
+        Fr = F[rows]
+        Fr = np.where(on[:, None], Fr + push[:, None] * D / d[:, None], Fr)
+        fx, fy = Fr.T.tolist()
+        mr = np.where(on, np.fromiter(map(math.hypot, fx, fy), float, len(fx)), magnitude[rows])
+        ceiling = self.limit_max[rows]
+        over = on & (mr > ceiling)
+        F, magnitude = F.copy(), magnitude.copy()
+        F[rows] = np.where(over[:, None], Fr * (ceiling / mr)[:, None], Fr)
+        magnitude[rows] = np.where(over, ceiling, mr)
+        return F, magnitude
+
+
+_SIGNS = np.array([-1.0, 1.0])
+# s = t^3 (10 + t (-15 + 6 t)), ds = t^2 (30 + t (-60 + 30 t)), r = t + t^3 (-6 + t (8 - 3 t)),
+# dr = 1 + t^2 (-18 + t (32 - 15 t)): the coefficients of t^2, t and 1 inside, as [[s, ds], [r, dr]]
+_POLY = np.array([[[6.0, 30.0], [-3.0, -15.0]], [[-15.0, -60.0], [8.0, 32.0]], [[10.0, 30.0], [-6.0, -18.0]]])
