@@ -23,6 +23,7 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk import lib as _cp  # direct Chipmunk calls: half the cost of pymunk's properties
 
+from .body_memory import ANGLE, F_X, F_Y, P_X, P_Y, TORQUE, V_X, V_Y, W, body_memory
 from .errors import PlantConfigError
 from .goals import GoalLayout
 from .protocol import Partner, Pose, Sample, Twist, Wrench, ZERO_WRENCH, new
@@ -93,7 +94,7 @@ class TrayWorld:
         self._clear()
         self.space = pymunk.Space()
         self.body, self.grip, self._parts = add_tray(self.space, self.tray, start)
-        self._body, self._grip = self.body._body, self.grip._body  # the Chipmunk handles
+        self._body, self._grip = body_memory(self.body), body_memory(self.grip)  # their state, in place
         # pymunk's Space.step checks the bodies once, then only manages callbacks and deferred
         # additions, which this world never has: after that first step, step Chipmunk directly.
         self.space.step(1e-9)
@@ -129,8 +130,8 @@ class TrayWorld:
         return new(Sample, (self.t, self._pose, self._twist, self._sensed_robot, self._sensed_human, self._force_t))
 
     def command(self, twist: Twist) -> None:
-        _cp.cpBodySetVelocity(self._grip, (twist.vx, twist.vy))
-        _cp.cpBodySetAngularVelocity(self._grip, twist.wz)
+        grip = self._grip
+        grip[V_X], grip[V_Y], grip[W] = twist
 
     def step(self, dt: float) -> None:
         x, y, yaw = self._pose
@@ -145,18 +146,15 @@ class TrayWorld:
             human = self.partner.act(self.t, handle, handle_velocity, self._felt)
             fhx, fhy, thz = human
             self._felt = new(Wrench, (-fhx, -fhy, -thz))
-            _cp.cpBodySetForce(self._body, (fhx, fhy))
-            _cp.cpBodySetTorque(self._body, thz + rhx * fhy - rhy * fhx)
+            body = self._body
+            body[F_X], body[F_Y], body[TORQUE] = fhx, fhy, thz + rhx * fhy - rhy * fhx
 
         _cp.cpSpaceStep(self._space, dt)
         self.t += dt
 
         body = self._body
-        p = _cp.cpBodyGetPosition(body)
-        v = _cp.cpBodyGetVelocity(body)
-        nvx, nvy = v.x, v.y
-        nwz = _cp.cpBodyGetAngularVelocity(body)
-        self._pose = new(Pose, (p.x, p.y, _cp.cpBodyGetAngle(body)))
+        nvx, nvy, nwz = body[V_X], body[V_Y], body[W]
+        self._pose = new(Pose, (body[P_X], body[P_Y], body[ANGLE]))
         self._twist = new(Twist, (nvx, nvy, nwz))
 
         if self.t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
