@@ -180,29 +180,32 @@ class ControlLoop:
         self.begin()
         grasp_t = None
         end = None
-        fr = hf_value = (0.0, 0.0, 0.0)
+        frx = fry = frt = 0.0  # the filtered robot wrench, held between readings
+        fhx = fhy = fht = 0.0  # the filtered human wrench
         commanded = self.commanded
         peak2 = 0.0
         last_force_t = None
-        # Bound methods looked up once: the loop below runs 500 times per simulated second.
+        # Bound methods and functions looked up once: the loop below runs 500 times per simulated second.
         read, command, advance = plant.read, plant.command, plant.step
         sample_ok, at_goal, direction = safety.sample_ok, layout.at_goal, layout.direction
         force_step, admittance_step = force.step, adm.step
+        robot_update, human_update = rf.update, hf.update
+        cos, sin = math.cos, math.sin
         k = self.k
         while k < n_steps:
             t = k * dt
             sample = read()
-            new_reading = sample.force_t != last_force_t  # the 200 Hz sensor: filter it, hold it between
+            _, pose, twist, robot_wrench, human_wrench, force_t = sample
+            new_reading = force_t != last_force_t  # the 200 Hz sensor: filter it, hold it between
             if sample_ok(t, sample, new_reading) and new_reading:
-                last_force_t = sample.force_t
-                fr = rf.update(sample.force_t, sample.robot_wrench)
-                hf_value = hf.update(sample.force_t, sample.human_wrench)
-            x, y, yaw = sample.pose
-            fhx, fhy, fht = hf_value
-            c, s = math.cos(yaw), math.sin(yaw)
+                last_force_t = force_t
+                frx, fry, frt = robot_update(force_t, robot_wrench)
+                fhx, fhy, fht = human_update(force_t, human_wrench)
+            x, y, yaw = pose
+            c, s = cos(yaw), sin(yaw)
             # F_str = F_H - F_R with F_R the robot's wrench on the tray (= -sensor reading).
-            swx, swy = fhx + fr[0], fhy + fr[1]
-            str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + fr[2]
+            swx, swy = fhx + frx, fhy + fry
+            str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
             stretch2 = str_x * str_x + str_y * str_y
             if stretch2 > peak2 and grasp_t is not None:
                 peak2 = stretch2
@@ -210,10 +213,10 @@ class ControlLoop:
 
             if k % intent_every == 0:
                 human_active = fhx * fhx + fhy * fhy >= idle2
-                intent = recognizer(hf_value, sample.pose, sample.twist, (str_x, str_y, str_t))
+                intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))
 
             if k % hlc_every == 0 and end is None:
-                end = self.hlc_tick(t, k, x, y, sample.twist[0], sample.twist[1], fhx * fhx + fhy * fhy, intent,
+                end = self.hlc_tick(t, k, x, y, twist[0], twist[1], fhx * fhx + fhy * fhy, intent,
                                     human_active, stretch2, on_goal, peak2)
                 grasp_t = self.grasp_t
 
@@ -224,7 +227,7 @@ class ControlLoop:
             else:
                 ux = uy = 0.0
             fax, fay = force_step(ux, uy, on_goal is not None)
-            vx, vy, wz = admittance_step(fax + fr[0], fay + fr[1], fr[2])
+            vx, vy, wz = admittance_step(fax + frx, fay + fry, frt)
             if tripped:  # the abort ramp, within the acceleration limits
                 scale = safety.scale(t)
                 vx, vy, wz = adm.toward(commanded, (vx * scale, vy * scale, wz * scale))
@@ -234,10 +237,9 @@ class ControlLoop:
 
             stop = end is not None or (tripped and safety.at_rest(t))
             if rows is not None and (k % record_every == 0 or stop):
-                tw = sample.twist
                 rows.append((
-                    t, x, y, yaw, tw[0], tw[1], tw[2], vx, vy, wz,
-                    fr[0], fr[1], fr[2], fhx, fhy, fht, str_x, str_y, str_t,
+                    t, x, y, yaw, twist[0], twist[1], twist[2], vx, vy, wz,
+                    frx, fry, frt, fhx, fhy, fht, str_x, str_y, str_t,
                     force.ref_x, force.ref_y, fax, fay,
                     -1 if intent is None else intent, self.state,
                 ))
