@@ -150,14 +150,14 @@ class TrayWorld:
             body[F_X], body[F_Y], body[TORQUE] = fhx, fhy, thz + rhx * fhy - rhy * fhx
 
         _cp.cpSpaceStep(self._space, dt)
-        self.t += dt
+        self.t = t = self.t + dt
 
         body = self._body
         nvx, nvy, nwz = body[V_X], body[V_Y], body[W]
         self._pose = new(Pose, (body[P_X], body[P_Y], body[ANGLE]))
         self._twist = new(Twist, (nvx, nvy, nwz))
 
-        if self.t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
+        if t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
             # Newton-Euler on the tray: what the grip applied (force at the grip, torque about it).
             m = self._mass
             fhx, fhy, thz = human
@@ -173,7 +173,7 @@ class TrayWorld:
                 n = self._next_noise()
                 self._sensed_robot = new(Wrench, (n[0] - frx, n[1] - fry, n[2] - trz))
                 self._sensed_human = new(Wrench, (human[0] + n[3], human[1] + n[4], human[2] + n[5]))
-            self._force_t = self.t
+            self._force_t = t
             self._next_sensor_t += self._sensor_period
 
     def _next_noise(self):

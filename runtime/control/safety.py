@@ -35,16 +35,15 @@ class SafetySupervisor:
         or three times; a bad one is never used, so it need not be checked again).
         """
         # One sum instead of separate checks: NaN and inf propagate through it.
-        p, v = sample.pose, sample.twist
-        total = p[0] + p[1] + p[2] + v[0] + v[1] + v[2]
+        _, (px, py, pyaw), (vx, vy, wz), r, h, force_t = sample  # unpacked at once: cheaper than by name
+        total = px + py + pyaw + vx + vy + wz
         if new_reading:
-            r, h = sample.robot_wrench, sample.human_wrench
             total += r[0] + r[1] + r[2] + h[0] + h[1] + h[2]
         if not math.isfinite(total):
             self.trip(t, "non-finite sensor data")
             return False
-        if t - sample.force_t > self.stale_after:
-            self.trip(t, f"stale force data ({t - sample.force_t:.3f} s old)")
+        if t - force_t > self.stale_after:
+            self.trip(t, f"stale force data ({t - force_t:.3f} s old)")
         return True
 
     def scale(self, t: float) -> float:
