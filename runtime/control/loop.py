@@ -1,7 +1,8 @@
 """The multi-rate loop: one clock, three rates.
 
 Every control period (500 Hz): read the plant, filter new force readings (held between them),
-recognise intent every `control_rate / intent_rate` periods (250 Hz), tick the high-level
+recognise intent every `control_rate / intent_rate` periods (250 Hz; unrecorded, only the
+readings the HLC will read), tick the high-level
 machine every `control_rate / hlc_rate` periods (50 Hz), step the action force and the
 admittance, pass the twist through the safety supervisor, command the plant, step it, record.
 
@@ -175,6 +176,10 @@ class ControlLoop:
         rows = self.recorder.rows if self.recorder is not None else None
         record_every = self.recorder.every if self.recorder is not None else 1
         idle2 = self.idle_force * self.idle_force
+        # A recogniser is a pure function of its sample, so a reading nothing reads need not be
+        # computed: recorded, every reading is (the rows hold it); unrecorded, only those an HLC
+        # tick reads before the next replaces it (1 in 5 at 250 Hz under a 50 Hz HLC).
+        every_reading = rows is not None
         n_steps = int(round(duration / dt))
         intent, human_active = None, False
         self.begin()
@@ -213,7 +218,8 @@ class ControlLoop:
 
             if k % intent_every == 0:
                 human_active = fhx * fhx + fhy * fhy >= idle2
-                intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))
+                if every_reading or -(-k // hlc_every) * hlc_every < k + intent_every:
+                    intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))
 
             if k % hlc_every == 0 and end is None:
                 end = self.hlc_tick(t, k, x, y, twist[0], twist[1], fhx * fhx + fhy * fhy, intent,

@@ -51,3 +51,14 @@ def test_the_seed_changes_the_force_draw():
         result = run_trial(config)
         draws.add(next(d for _, n, d in result.robot_events if n == "sample_force"))
     assert len(draws) > 1
+
+
+def test_an_unrecorded_trial_ends_as_a_recorded_one():
+    """Unrecorded, the loop computes only the recogniser readings an HLC tick reads: the same trial."""
+    paths = sorted(p for p in TRIALS.glob("*_vs_*.yaml") if not p.name.startswith("ur10e"))
+    for path in paths:
+        recorded, bare = run_trial(path), run_trial(path, record=False)
+        assert bare.recorder is None
+        assert repr(bare.end) == repr(recorded.end), path.name
+        assert (bare.summary(), bare.trace, bare.robot_events, bare.partner_events) == (
+            recorded.summary(), recorded.trace, recorded.robot_events, recorded.partner_events), path.name
