@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from math import cos, sin
 
 import numpy as np
 import pymunk
@@ -136,7 +137,7 @@ class TrayWorld:
     def step(self, dt: float) -> None:
         x, y, yaw = self._pose
         vx, vy, wz = self._twist
-        c, s = math.cos(yaw), math.sin(yaw)
+        c, s = cos(yaw), sin(yaw)
         h = self._handle_offset
         rhx, rhy = -c * h, -s * h  # centre -> handle
         human = ZERO_WRENCH

@@ -82,6 +82,7 @@ class WrenchFilter:
             (b0 / a0, b1 / a0, b2 / a0, a1 / a0, a2 / a0) for b0, b1, b2, a0, a1, a2 in sos
         ]
         self._state = [[0.0] * 6 for _ in sos]  # per section: z0, z1 of F_x, then F_y, then T_z
+        self._cascade = tuple(zip(self.sections, self._state))  # paired once, not per reading
         self._last_t = None
         self.value = (0.0, 0.0, 0.0)
 
@@ -89,7 +90,7 @@ class WrenchFilter:
         if t != self._last_t:
             self._last_t = t
             x, y, r = wrench
-            for (b0, b1, b2, a1, a2), z in zip(self.sections, self._state):
+            for (b0, b1, b2, a1, a2), z in self._cascade:
                 ox = b0 * x + z[0]
                 z[0] = b1 * x - a1 * ox + z[1]
                 z[1] = b2 * x - a2 * ox

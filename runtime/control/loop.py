@@ -237,8 +237,8 @@ class ControlLoop:
             if tripped:  # the abort ramp, within the acceleration limits
                 scale = safety.scale(t)
                 vx, vy, wz = adm.toward(commanded, (vx * scale, vy * scale, wz * scale))
-            commanded = (vx, vy, wz)
-            command(new(Twist, commanded))
+            commanded = new(Twist, (vx, vy, wz))
+            command(commanded)
             advance(dt)
 
             stop = end is not None or (tripped and safety.at_rest(t))
