@@ -140,8 +140,9 @@ class TrayWorld:
         c, s = cos(yaw), sin(yaw)
         h = self._handle_offset
         rhx, rhy = -c * h, -s * h  # centre -> handle
-        human = ZERO_WRENCH
-        if self.partner is not None:
+        if self.partner is None:
+            human = ZERO_WRENCH
+        else:
             handle = new(Pose, (x + rhx, y + rhy, yaw))
             handle_velocity = new(Twist, (vx - wz * rhy, vy + wz * rhx, wz))
             human = self.partner.act(self.t, handle, handle_velocity, self._felt)

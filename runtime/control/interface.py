@@ -171,8 +171,7 @@ class RobotInterface:
             return
         self.evidence[intent] += self.hlc_period
         self.inputs["evidence_time"] = sum(self.evidence)
-        best = max(range(self.n_goals), key=lambda i: self.evidence[i])
-        self.inputs["likely_goal"] = best
+        self.inputs["likely_goal"] = self.evidence.index(max(self.evidence))  # the first of equals, as max by key
 
     def drop_intent_after_idle(self, gap) -> None:
         """Readings an idle spell of `gap` s separates from the present belong to an earlier action

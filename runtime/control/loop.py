@@ -218,7 +218,8 @@ class ControlLoop:
 
             if k % intent_every == 0:
                 human_active = fhx * fhx + fhy * fhy >= idle2
-                if every_reading or -(-k // hlc_every) * hlc_every < k + intent_every:
+                phase = k % hlc_every  # an HLC tick reads this reading if one falls before the next reading
+                if every_reading or phase == 0 or phase > hlc_every - intent_every:
                     intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))
 
             if k % hlc_every == 0 and end is None:
