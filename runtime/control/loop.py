@@ -2,9 +2,9 @@
 
 Every control period (500 Hz): read the plant, filter new force readings (held between them),
 recognise intent every `control_rate / intent_rate` periods (250 Hz; unrecorded, only the
-readings the HLC will read), tick the high-level
-machine every `control_rate / hlc_rate` periods (50 Hz), step the action force and the
-admittance, pass the twist through the safety supervisor, command the plant, step it, record.
+readings the HLC reads), tick the high-level machine every `control_rate / hlc_rate` periods
+(50 Hz), step the action force and the admittance, pass the twist through the safety
+supervisor, command the plant, step it, record.
 
 The loop owns time: t = k / control_rate. The machine's timers read this clock, never a wall
 clock; on hardware the plant's `step` waits for the robot's fixed period.
