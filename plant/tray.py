@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from math import cos, sin
 
 import numpy as np
 import pymunk
 from pymunk._chipmunk import lib as _cp  # direct Chipmunk calls: half the cost of pymunk's properties
 
+from .body_memory import ANGLE, F_X, F_Y, P_X, P_Y, TORQUE, V_X, V_Y, W, body_memory
 from .errors import PlantConfigError
 from .goals import GoalLayout
 from .protocol import Partner, Pose, Sample, Twist, Wrench, ZERO_WRENCH, new
@@ -93,7 +95,7 @@ class TrayWorld:
         self._clear()
         self.space = pymunk.Space()
         self.body, self.grip, self._parts = add_tray(self.space, self.tray, start)
-        self._body, self._grip = self.body._body, self.grip._body  # the Chipmunk handles
+        self._body, self._grip = body_memory(self.body), body_memory(self.grip)  # their state, in place
         # pymunk's Space.step checks the bodies once, then only manages callbacks and deferred
         # additions, which this world never has: after that first step, step Chipmunk directly.
         self.space.step(1e-9)
@@ -129,37 +131,35 @@ class TrayWorld:
         return new(Sample, (self.t, self._pose, self._twist, self._sensed_robot, self._sensed_human, self._force_t))
 
     def command(self, twist: Twist) -> None:
-        _cp.cpBodySetVelocity(self._grip, (twist.vx, twist.vy))
-        _cp.cpBodySetAngularVelocity(self._grip, twist.wz)
+        grip = self._grip
+        grip[V_X], grip[V_Y], grip[W] = twist
 
     def step(self, dt: float) -> None:
         x, y, yaw = self._pose
         vx, vy, wz = self._twist
-        c, s = math.cos(yaw), math.sin(yaw)
+        c, s = cos(yaw), sin(yaw)
         h = self._handle_offset
         rhx, rhy = -c * h, -s * h  # centre -> handle
-        human = ZERO_WRENCH
-        if self.partner is not None:
+        if self.partner is None:
+            human = ZERO_WRENCH
+        else:
             handle = new(Pose, (x + rhx, y + rhy, yaw))
             handle_velocity = new(Twist, (vx - wz * rhy, vy + wz * rhx, wz))
             human = self.partner.act(self.t, handle, handle_velocity, self._felt)
             fhx, fhy, thz = human
             self._felt = new(Wrench, (-fhx, -fhy, -thz))
-            _cp.cpBodySetForce(self._body, (fhx, fhy))
-            _cp.cpBodySetTorque(self._body, thz + rhx * fhy - rhy * fhx)
+            body = self._body
+            body[F_X], body[F_Y], body[TORQUE] = fhx, fhy, thz + rhx * fhy - rhy * fhx
 
         _cp.cpSpaceStep(self._space, dt)
-        self.t += dt
+        self.t = t = self.t + dt
 
         body = self._body
-        p = _cp.cpBodyGetPosition(body)
-        v = _cp.cpBodyGetVelocity(body)
-        nvx, nvy = v.x, v.y
-        nwz = _cp.cpBodyGetAngularVelocity(body)
-        self._pose = new(Pose, (p.x, p.y, _cp.cpBodyGetAngle(body)))
+        nvx, nvy, nwz = body[V_X], body[V_Y], body[W]
+        self._pose = new(Pose, (body[P_X], body[P_Y], body[ANGLE]))
         self._twist = new(Twist, (nvx, nvy, nwz))
 
-        if self.t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
+        if t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
             # Newton-Euler on the tray: what the grip applied (force at the grip, torque about it).
             m = self._mass
             fhx, fhy, thz = human
@@ -175,7 +175,7 @@ class TrayWorld:
                 n = self._next_noise()
                 self._sensed_robot = new(Wrench, (n[0] - frx, n[1] - fry, n[2] - trz))
                 self._sensed_human = new(Wrench, (human[0] + n[3], human[1] + n[4], human[2] + n[5]))
-            self._force_t = self.t
+            self._force_t = t
             self._next_sensor_t += self._sensor_period
 
     def _next_noise(self):
