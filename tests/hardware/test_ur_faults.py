@@ -20,6 +20,8 @@ import time
 
 import pytest
 
+from proactive_hri.plant.ur.sim_controller import SPEEDL
+
 from .conftest import EMULATOR_CONFIG, HOST, ROOT, _skip_reason
 
 pytestmark = pytest.mark.hardware
@@ -91,6 +93,9 @@ def test_emulator_killed_mid_trial(run, tmp_path):
     try:
         armed = _wait(lambda: em.control.state()["watchdog"] is not None, timeout=15)
         assert armed, "the trial never armed the watchdog"
+        # the loop has begun (a speedL after the reset's own), not still the setup after arming
+        looping = _wait(lambda: em.control.state()["commands"].get(str(SPEEDL), 0) > 1, timeout=15)
+        assert looping, "the trial never commanded the arm"
         time.sleep(random.Random(run).uniform(0.0, 0.1))  # somewhere in the 500 Hz loop
         em.process.send_signal(signal.SIGKILL)
         out, err = client.communicate(timeout=10)
