@@ -49,44 +49,80 @@ class TrayBatch:
         self.space = None
 
     def reset(self, start: Pose = Pose()) -> None:
-        n = len(self.worlds)
+        worlds = self.worlds
         self.close()
         self.space = pymunk.Space()
-        self._parts, bodies = [], []
-        for world in self.worlds:
+        self.worlds, self._parts, self._ids = [], [], {}
+        self.lanes = np.arange(0)
+        for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "force_t", "next_sensor_t",
+                     "t", "noise_i"):
+            setattr(self, name, np.zeros(0, dtype=np.int64 if name == "noise_i" else float))
+        self.pose, self.twist, self.robot_wrench, self.human_wrench = (np.zeros((0, 3)) for _ in range(4))
+        self.noisy, self._batched = np.zeros(0, dtype=bool), np.zeros(0, dtype=bool)
+        self.noise = np.zeros((0, NOISE_BLOCK, 6))
+        self.felt, self.partners = [], []
+        self.cos, self.sin = np.zeros(0), np.zeros(0)
+        self._humans = HumanBatch([])
+        self._acting, self._felt = [], []
+        self._state = bulk.Buffer()  # read into, reused
+        self._space = self.space._space
+        self.admit(worlds, start, first=True)
+
+    def admit(self, worlds: list[TrayWorld], start: Pose = Pose(), first: bool = False) -> None:
+        """More trials join the running ones, each starting as `TrayWorld.reset(start)` would (its
+        own clock at 0, random streams included); they take the next indices of `worlds`."""
+        n0, n = len(self.worlds), len(worlds)
+        self.worlds.extend(worlds)
+        trays = [w.tray for w in worlds]
+        bodies = []
+        for i, world in enumerate(worlds, n0):
             world.close()  # its own space is not used
             body, grip, parts = add_tray(self.space, world.tray, start)
             self._parts.append(parts)
             bodies.append((body, grip))
-        self.moment = np.array([body.moment for body, _ in bodies])
-        self._ids = {}  # Chipmunk's body id -> (trial, 0 for its tray or 1 for its grip)
-        for i, (body, grip) in enumerate(bodies):
             self._ids[body.id], self._ids[grip.id] = (i, 0), (i, 1)
-        self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
-        self._space = self.space._space
-        self._state = bulk.Buffer()  # read into, reused
-        self.t = 0.0
-        self.pose = np.tile(np.array([start.x, start.y, start.yaw], dtype=float), (n, 1))
-        self.twist = np.zeros((n, 3))
-        self.felt = [ZERO_WRENCH] * n  # each hand's reaction to its last push, per trial
-        self.robot_wrench = np.zeros((n, 3))
-        self.human_wrench = np.zeros((n, 3))
-        self.force_t = np.zeros(n)
-        self.next_sensor_t = self.sensor_period.copy()
-        for world in self.worlds:
+        if first:
+            self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
+            self._space = self.space._space
+
+        def grow(name, values):
+            setattr(self, name, np.concatenate([getattr(self, name), np.asarray(values, dtype=getattr(self, name).dtype)]))
+
+        grow("mass", [t.mass for t in trays])
+        grow("grip_offset", [t.grip_offset for t in trays])
+        grow("handle_offset", [t.handle_offset for t in trays])
+        periods = [1.0 / t.sensor_rate for t in trays]
+        grow("sensor_period", periods)
+        grow("moment", [body.moment for body, _ in bodies])
+        grow("t", np.zeros(n))  # each trial's own clock
+        start_pose = np.tile(np.array([start.x, start.y, start.yaw], dtype=float), (n, 1))
+        grow("pose", start_pose.reshape(n, 3))
+        grow("twist", np.zeros((n, 3)))
+        grow("robot_wrench", np.zeros((n, 3)))
+        grow("human_wrench", np.zeros((n, 3)))
+        grow("force_t", np.zeros(n))
+        grow("next_sensor_t", periods)
+        self._store_felt()
+        self.felt.extend([ZERO_WRENCH] * n)  # each hand's reaction to its last push, per trial
+        for world in worlds:
             world.reset_streams()
-        self.noisy = np.array([w.noise_rng is not None for w in self.worlds])
+        grow("noisy", [w.noise_rng is not None for w in worlds])
         self._all_noisy = bool(self.noisy.all())
-        self.noise = np.zeros((n, NOISE_BLOCK, 6))
-        self.noise_i = np.full(n, NOISE_BLOCK)
-        self.partners = [w.partner for w in self.worlds]
-        self.lanes = np.arange(n)
-        self._order()
-        self._batched = np.array([p is not None and batchable(p) for p in self.partners], dtype=bool)
-        self._humans = HumanBatch([p for p, b in zip(self.partners, self._batched.tolist()) if b])
+        grow("noise", np.zeros((n, NOISE_BLOCK, 6)))
+        grow("noise_i", np.full(n, NOISE_BLOCK))
+        partners = [w.partner for w in worlds]
+        self.partners.extend(partners)
+        self.lanes = np.concatenate([self.lanes, np.arange(n0, n0 + n)])
+        if len(self.lanes):
+            self._order()
+        joining = [p is not None and batchable(p) for p in partners]
+        grow("_batched", joining)
+        self._humans.extend(HumanBatch([p for p, b in zip(partners, joining) if b]))
         self._acting, self._felt = [], []
         self._index_partners()
-        self._angles()
+        yaws = start_pose[:, 2].tolist()
+        grow("cos", np.fromiter(map(math.cos, yaws), float, n))
+        grow("sin", np.fromiter(map(math.sin, yaws), float, n))
 
     def _order(self) -> None:
         """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
@@ -113,7 +149,7 @@ class TrayBatch:
             self._parts[i] = ()
         self.lanes = self.lanes[keep]
         for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "pose", "twist",
-                     "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise", "noise_i"):
+                     "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise", "noise_i", "t"):
             setattr(self, name, getattr(self, name)[keep])
         self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
         self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
@@ -161,9 +197,9 @@ class TrayBatch:
             rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
             handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
             velocities = zip((vx - wz * rhy)[rows].tolist(), (vy + wz * rhx)[rows].tolist(), wz[rows].tolist())
-            t, pushes = self.t, []
+            times, pushes = self.t[rows].tolist(), []
             push = pushes.append
-            for act, handle, velocity, felt in zip(self._acts, handles, velocities, self._felt):
+            for act, t, handle, velocity, felt in zip(self._acts, times, handles, velocities, self._felt):
                 try:
                     push(act(t, new(Pose, handle), new(Twist, velocity), felt))
                 except Exception as exc:  # noqa: BLE001 - the trial fails, the batch goes on
@@ -217,7 +253,7 @@ class TrayBatch:
             rows = slice(None) if every else np.flatnonzero(due)
             self.robot_wrench[rows] = robot[rows]
             self.human_wrench[rows] = sensed_human[rows]
-            self.force_t[rows] = self.t
+            self.force_t[rows] = self.t[rows]
             self.next_sensor_t[rows] += self.sensor_period[rows]
         self.pose, self.twist = pose, twist
         self._angles()
@@ -252,7 +288,7 @@ class TrayBatch:
         handle = pose[:, 0:2] + rh  # x + rhx, y + rhy
         # vx - wz rhy, vy + wz rhx: the same bits as adding wz (-rhy) and wz rhx
         handle_v = twist[:, 0:2] + w[:, None] * rh[:, ::-1] * _SIGNS
-        human[rows] = self._humans.act(self.t, handle, pose[:, 2], cs, handle_v, w, failed)
+        human[rows] = self._humans.act(self.t[rows], handle, pose[:, 2], cs, handle_v, w, failed)
         if quit:  # a partner that raised pushes nothing from then on
             keep = np.ones(len(hrows), dtype=bool)
             keep[quit] = False

@@ -197,6 +197,7 @@ def build(config: TrialConfig):
 
 
 BATCH = 1024  # trials per lock-step batch at most
+WIDTH = 96  # trials of a batch running at once: as they end, the batch's next trials take their lanes
 NARROWEST = 48  # fewer trials than this run the scalar loop, one by one: the engine's fixed cost per period is more than they save
 
 
@@ -211,7 +212,7 @@ def run_trial(config: TrialConfig | str | Path, record: bool = True, record_ever
 
 
 def run_trials(configs: list, record: bool = True, record_every: int = 1, batch: int = BATCH,
-               narrowest: int = NARROWEST, on_result=None) -> list[TrialResult | Exception]:
+               narrowest: int = NARROWEST, on_result=None, width: int = WIDTH) -> list[TrialResult | Exception]:
     """Run trials together: simulated trials that share their rates, goals and filter order
     advance in lock-step, `batch` at a time (runtime/control/lockstep.py); a batch of fewer than
     `narrowest` (a batch of one at least), and a trial on another plant (the UR), runs the scalar
@@ -253,7 +254,7 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
                 i = chunk[lane]
                 known(i, end if isinstance(end, BaseException) else _result(*built[i], end, last))
 
-            LockStep([built[i][-1] for i in chunk]).run([built[i][0].duration for i in chunk], on_end=ended)
+            LockStep([built[i][-1] for i in chunk], width).run([built[i][0].duration for i in chunk], on_end=ended)
     return results
 
 

@@ -119,6 +119,13 @@ class HumanBatch:
             h = partners[row]
             h.lagging, h.saturated, h.behind, h.aside, h.arm_force = lagging[k], saturated[k], behind[k], aside[k], arm[k]
 
+    def extend(self, other: "HumanBatch") -> None:
+        """`other`'s partners join as the last rows."""
+        for name in _FIELDS:
+            setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)]))
+        self.partners.extend(other.partners)
+        self.paths.extend(other.paths)
+
     def sync(self) -> None:
         """Every partner takes its per-step state (done before partners leave the batch)."""
         self._give(list(range(len(self.partners))))
@@ -140,6 +147,7 @@ class HumanBatch:
         velocity (n, 2), wz, as the plant passes them; cs the yaw's `math.cos` and `math.sin` (n, 2).
         A partner that raises is reported as `on_error(row, exc)` and pushes nothing this step."""
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar act
+            t = np.broadcast_to(np.asarray(t, dtype=float), (len(self.partners),))  # each partner's own clock
             return self._act(t, handle, yaw, cs, handle_v, wz, on_error)
 
     def _look(self, t, rows, C, V, failed, on_error) -> None:
@@ -148,6 +156,7 @@ class HumanBatch:
         self.next_look[rows] += self.look_dt[rows]  # each partner's `next_look += look_dt`
         self._give(rows)
         nl = self.next_look[rows].tolist()
+        tl = t[rows].tolist()
         cxl, cyl = C[rows].T.tolist()
         vxl, vyl = V[rows].T.tolist()
         fxl, fyl = self.felt[rows, 0:2].T.tolist()
@@ -156,7 +165,7 @@ class HumanBatch:
             h = partners[row]
             h.next_look = nl[k]
             try:
-                h._look(t, cxl[k], cyl[k], vxl[k], vyl[k], fxl[k], fyl[k])
+                h._look(tl[k], cxl[k], cyl[k], vxl[k], vyl[k], fxl[k], fyl[k])
             except Exception as exc:  # noqa: BLE001 - this partner fails, the others go on
                 on_error(row, exc)
                 failed.append(row)
@@ -174,7 +183,7 @@ class HumanBatch:
             for row in np.flatnonzero(grasping).tolist():
                 h = self.partners[row]
                 try:
-                    h._grasp(t, Pose(float(handle[row, 0]), float(handle[row, 1]), float(yaw[row])))
+                    h._grasp(float(t[row]), Pose(float(handle[row, 0]), float(handle[row, 1]), float(yaw[row])))
                 except Exception as exc:  # noqa: BLE001
                     on_error(row, exc)
                     failed.append(row)
@@ -272,7 +281,7 @@ class HumanBatch:
         walking = (speed > self.walking_speed) & (speed > 1e-9)
         if walking.any():
             rows = np.flatnonzero(walking)
-            phase = (self.gait_omega[rows] * t + self.gait_phase[rows]).tolist()
+            phase = (self.gait_omega[rows] * t[rows] + self.gait_phase[rows]).tolist()
             ripple = self.gait_amplitude[rows] * np.fromiter(map(math.sin, phase), float, len(phase)) / speed[rows]
             out[rows, 0:2] += ripple[:, None] * V[rows]
         out[:, 2] = self.neg_wrist_stiffness * yaw - self.wrist_damping * wz

@@ -42,49 +42,66 @@ def _clip(v, low, high):
 
 
 class LockStep:
-    def __init__(self, loops: list[ControlLoop]):
+    """`loops` run `width` at a time (all at once by default): as running trials end, the next
+    join in their place, each on its own clock (time and period from 0). New trials join only at
+    periods where every rate's phase is the same for all (multiples of the recogniser's, the HLC's
+    and the recording periods), so `k % every` is every trial's own."""
+
+    def __init__(self, loops: list[ControlLoop], width: int | None = None):
         keys = {batch_key(loop) for loop in loops}
         if len(keys) != 1:
             raise ValueError("a lock-step batch needs trials with the same rates, goals and filter order")
         self.loops = list(loops)
-        self.plant = TrayBatch([loop.plant for loop in loops])
-        first = loops[0]
-        self.rates = first.rates
+        self.width = len(self.loops) if width is None else max(1, int(width))
+        self.rates = loops[0].rates
+        self.plant = TrayBatch([loop.plant for loop in loops[:self.width]])
+        self.a = self._arrays(self.loops[:self.width], 0)
+        n = len(self.loops)
+        self.ends: list[LoopEnd | BaseException | None] = [None] * n
+        self.lap = None  # lap(part): charge the time since the last lap to `part` (runtime/bench/batch.py)
+        self.last_pose = [None] * n  # each trial's tray pose when it ended
+        self.lanes_run = 0  # running lanes summed over the periods (its mean: lanes_run / periods)
+        self.periods = 0
+
+    @staticmethod
+    def _arrays(loops: list[ControlLoop], first: int) -> dict:
+        """The parameters and starting state of `loops` (lanes first, first + 1, ...), by name."""
         n = len(loops)
-        axes = np.array([loop.admittance.axes for loop in loops])  # (n, 3 axes, (B, inv, a_max, v_max))
+        axes = np.array([loop.admittance.axes for loop in loops]).reshape(n, 3, 4)  # (n, 3 axes, (B, inv, a_max, v_max))
         forces = [loop.interface.force for loop in loops]
         layouts = [loop.interface.layout for loop in loops]
-        sections = np.array([loop.robot_filter.sections for loop in loops])  # (n, S, 5)
+        sections = np.array([loop.robot_filter.sections for loop in loops]).reshape(n, -1, 5)  # (n, S, 5)
         rec = [loop.recognizer for loop in loops]
-        self.a = dict(  # every trial's parameters and state, by name, one row per running trial
+        G = len(loops[0].interface.layout.positions) if loops else 0
+        return dict(  # every trial's parameters and state, by name, one row per running trial
             B=axes[:, :, 0], inv=axes[:, :, 1], a_max=axes[:, :, 2], v_max=axes[:, :, 3],
             neg_a_max=-axes[:, :, 2], neg_v_max=-axes[:, :, 3],
-            force_gain=np.array([f.gain for f in forces]),
-            goals=np.array([lay.positions for lay in layouts], dtype=float),  # (n, G, 2)
-            site2=np.array([lay.site_radius * lay.site_radius for lay in layouts]),
-            near2=np.array([lay.ring2[0] for lay in layouts]), far2=np.array([lay.ring2[1] for lay in layouts]),
+            force_gain=np.array([f.gain for f in forces], dtype=float),
+            goals=np.array([lay.positions for lay in layouts], dtype=float).reshape(n, G, 2),  # (n, G, 2)
+            site2=np.array([lay.site_radius * lay.site_radius for lay in layouts], dtype=float),
+            near2=np.array([lay.ring2[0] for lay in layouts], dtype=float),
+            far2=np.array([lay.ring2[1] for lay in layouts], dtype=float),
             sos=sections,
-            rec_goals=np.array([r.goals for r in rec], dtype=float),
-            rec_W=np.array([r.model.coef for r in rec], dtype=float),  # (n, G, F)
-            rec_b=np.array([r.model.intercept for r in rec], dtype=float),
-            rec_idle2=np.array([r.idle_force * r.idle_force for r in rec]),
-            idle2=np.array([loop.idle_force * loop.idle_force for loop in loops]),
-            stop_time=np.array([loop.safety.stop_time for loop in loops]),
-            stale_after=np.array([loop.safety.stale_after for loop in loops]),
-            record_every=np.array([loop.recorder.every if loop.recorder is not None else 0 for loop in loops]),
-            lane=np.arange(n),
+            rec_goals=np.array([r.goals for r in rec], dtype=float).reshape(n, -1, 2),
+            rec_W=np.array([r.model.coef for r in rec], dtype=float).reshape(n, len(rec[0].goals) if rec else 0, -1),
+            rec_b=np.array([r.model.intercept for r in rec], dtype=float).reshape(n, -1),
+            rec_idle2=np.array([r.idle_force * r.idle_force for r in rec], dtype=float),
+            idle2=np.array([loop.idle_force * loop.idle_force for loop in loops], dtype=float),
+            stop_time=np.array([loop.safety.stop_time for loop in loops], dtype=float),
+            stale_after=np.array([loop.safety.stale_after for loop in loops], dtype=float),
+            record_every=np.array([loop.recorder.every if loop.recorder is not None else 0 for loop in loops],
+                                  dtype=np.int64),
+            lane=np.arange(first, first + n),
+            k0=np.zeros(n, dtype=np.int64),  # the shared period each trial joined at
             # state
-            velocity=np.zeros((n, 3)), commanded=np.array([loop.commanded for loop in loops], dtype=float),
+            velocity=np.zeros((n, 3)), commanded=np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3),
             fx=np.zeros(n), fy=np.zeros(n), ref_x=np.zeros(n), ref_y=np.zeros(n),
-            aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces]),
-            goal=np.array([-1 if f.goal is None else f.goal for f in forces]),
+            aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces], dtype=float),
+            goal=np.array([-1 if f.goal is None else f.goal for f in forces], dtype=np.int64),
             z=np.zeros((n, sections.shape[1], 2, 6)), filtered=np.zeros((n, 6)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
         )
-        self.ends: list[LoopEnd | BaseException | None] = [None] * n
-        self.lap = None  # lap(part): charge the time since the last lap to `part` (runtime/bench/batch.py)
-        self.last_pose = [None] * n  # each trial's tray pose when it ended
 
     def run(self, durations: list[float], on_end=None) -> list[LoopEnd | BaseException]:
         """Run every trial until it ends (as `ControlLoop.run`); a trial that raises gets its exception.
@@ -106,33 +123,74 @@ class LockStep:
             self.ends[lane] = exc
         self._failed[row] = True
 
+    def _begin(self, first: int, last: int, k: int) -> None:
+        """Trials first..last-1 (their arrays and trays in place) start at period `k`; those with
+        nothing to run end at once, as ControlLoop.run."""
+        a = self.a
+        n = last - first
+        rows = slice(len(a["lane"]) - n, None)
+        a["n_steps"][rows] = [int(round(d / self.rates.dt)) for d in self._durations[first:last]]
+        a["k0"][rows] = k
+        for loop in self.loops[first:last]:
+            loop.begin()
+        self._failed = np.concatenate([self._failed, np.zeros(n, dtype=bool)])
+        self._lanes = a["lane"].tolist()
+        empty = a["n_steps"] <= 0
+        empty[:len(a["lane"]) - n] = False
+        if empty.any():
+            for row in np.flatnonzero(empty).tolist():
+                lane = self._lanes[row]
+                self.ends[lane] = LoopEnd("no-grasp", 0.0, 0, None, None, 0.0)
+                self.last_pose[lane] = tuple(self.plant.pose[row].tolist())
+                self._ended(lane)
+            self._retire(~empty)
+
+    def _admit(self, k: int) -> None:
+        """Pending trials join in free lanes, up to `width` running."""
+        first = self._next
+        last = min(len(self.loops), first + self.width - len(self._lanes))
+        if last <= first:
+            return
+        self._next = last
+        new = self._arrays(self.loops[first:last], first)
+        a = self.a
+        for name, value in a.items():
+            a[name] = np.concatenate([value, new[name]])
+        self.plant.admit([loop.plant for loop in self.loops[first:last]])
+        self._begin(first, last, k)
+
     def _run(self, durations: list[float]) -> None:
         a = self.a
-        plant, loops = self.plant, self.loops
+        self._durations = list(durations)
         dt = self.rates.dt
         intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
-        a["n_steps"][:] = [int(round(d / dt)) for d in durations]
-        for loop in loops:
-            loop.begin()
-        plant.reset()
-        self._failed = np.zeros(len(loops), dtype=bool)
-        self._lanes = a["lane"].tolist()
-        every = {int(e) for e in a["record_every"]}
-        self._every = every.pop() if len(every) == 1 else None  # one recording rate for all (0: none records)
-        empty = a["n_steps"] <= 0
-        if empty.any():  # nothing to run: ended at once, as ControlLoop.run
-            for row in np.flatnonzero(empty).tolist():
-                self.ends[row] = LoopEnd("no-grasp", 0.0, 0, None, None, 0.0)
-                self.last_pose[row] = tuple(plant.pose[row].tolist())
-                self._ended(row)
-            self._retire(~empty)
+        every = {int(loop.recorder.every) if loop.recorder is not None else 0 for loop in self.loops}
+        self._every = next(iter(every)) if len(every) == 1 else None  # one recording rate for all (0: none records)
+        align = math.lcm(intent_every, hlc_every, *(e for e in every if e > 0))
+        self.plant.reset()
+        self._failed = np.zeros(0, dtype=bool)
+        self._lanes = []
+        n0 = len(a["lane"])
+        self._next = n0
+        self._begin(0, n0, 0)
         k = 0
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop
-            while len(a["lane"]):
-                self._step(k, k * dt, dt, intent_every, hlc_every)
+            while True:
+                if self._next < len(self.loops) and len(self._lanes) < self.width and k % align == 0:
+                    self._admit(k)
+                if not self._lanes:
+                    if self._next >= len(self.loops):
+                        break
+                    k += align - k % align  # nothing running: on to the next period new trials may join at
+                    continue
+                local = k - a["k0"]  # each trial's own period
+                self.lanes_run += len(self._lanes)
+                self.periods += 1
+                self._step(k, local, local * dt, dt, intent_every, hlc_every)
                 k += 1
 
-    def _step(self, k: int, t: float, dt: float, intent_every: int, hlc_every: int) -> None:
+    def _step(self, k: int, local: np.ndarray, t: np.ndarray, dt: float, intent_every: int, hlc_every: int) -> None:
+        """One period: `k` the shared period (its phases every trial's), `local` and `t` each trial's own."""
         a, plant, loops = self.a, self.plant, self.loops
         lanes = self._lanes
         n = len(lanes)
@@ -154,10 +212,11 @@ class LockStep:
             ok = np.ones(n, dtype=bool) if ok is None else ok
             for row in np.flatnonzero(~ok | stale).tolist():
                 safety = loops[lanes[row]].safety
+                tr = float(t[row])
                 if not ok[row]:
-                    safety.trip(t, "non-finite sensor data")
+                    safety.trip(tr, "non-finite sensor data")
                 else:
-                    safety.trip(t, f"stale force data ({t - float(force_t[row]):.3f} s old)")
+                    safety.trip(tr, f"stale force data ({tr - float(force_t[row]):.3f} s old)")
                 a["tripped_at"][row] = safety.tripped_at
             use = ok & new_reading
         else:
@@ -189,7 +248,7 @@ class LockStep:
 
         ended = np.zeros(n, dtype=bool)
         if k % hlc_every == 0:
-            self._hlc(k, t, x, y, twist, fhx * fhx + fhy * fhy, stretch2, on_goal, lanes, ended)
+            self._hlc(local, t, x, y, twist, fhx * fhx + fhy * fhy, stretch2, on_goal, lanes, ended)
             if lap:
                 lap("HLC")
 
@@ -237,17 +296,17 @@ class LockStep:
 
         at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"]) if any_tripped else np.zeros(n, dtype=bool)
         stop = ended | at_rest | self._failed
-        timeout = k + 1 >= a["n_steps"]
+        timeout = local + 1 >= a["n_steps"]
         every = self._every
         if every is None:  # trials recording at different rates
-            record = (a["record_every"] > 0) & ((k % np.maximum(a["record_every"], 1) == 0) | stop)
+            record = (a["record_every"] > 0) & ((local % np.maximum(a["record_every"], 1) == 0) | stop)
         else:
             record = stop if every == 0 or k % every else np.ones(n, dtype=bool)
         if np.count_nonzero(record):
             self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, fax, fay, record, lanes)
         done = stop | timeout
         if np.count_nonzero(done):
-            self._finish(k, t, dt, done, at_rest, timeout, pose, lanes)
+            self._finish(local, t, dt, done, at_rest, timeout, pose, lanes)
         if lap:
             lap("recording")
 
@@ -309,15 +368,15 @@ class LockStep:
     def _hlc(self, k, t, x, y, twist, human2, stretch2, on_goal, lanes, ended) -> None:
         """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed."""
         a, loops = self.a, self.loops
-        columns = zip(x.tolist(), y.tolist(), twist[:, 0].tolist(), twist[:, 1].tolist(), human2.tolist(),
+        columns = zip(t.tolist(), k.tolist(), x.tolist(), y.tolist(), twist[:, 0].tolist(), twist[:, 1].tolist(), human2.tolist(),
                       a["intent"].tolist(), a["human_active"].tolist(), stretch2.tolist(), on_goal.tolist(),
                       a["peak2"].tolist())
-        for row, (lane, (xi, yi, vxi, vyi, h2, intent, active, s2, goal, peak2)) in enumerate(zip(lanes, columns)):
+        for row, (lane, (ti, ki, xi, yi, vxi, vyi, h2, intent, active, s2, goal, peak2)) in enumerate(zip(lanes, columns)):
             if self._failed[row]:
                 continue
             loop = loops[lane]
             try:
-                end = loop.hlc_tick(t, k, xi, yi, vxi, vyi, h2, None if intent < 0 else intent, active, s2,
+                end = loop.hlc_tick(ti, ki, xi, yi, vxi, vyi, h2, None if intent < 0 else intent, active, s2,
                                     None if goal < 0 else goal, peak2)
             except Exception as exc:  # noqa: BLE001 - this trial fails, the batch goes on
                 self._fail(row, exc)
@@ -337,9 +396,9 @@ class LockStep:
         rows = np.flatnonzero(record)
         values = np.column_stack([pose[rows], twist[rows], command[rows], filtered[rows], str_x[rows], str_y[rows],
                                   str_t[rows], a["ref_x"][rows], a["ref_y"][rows], fax[rows], fay[rows]]).tolist()
-        for row, v, intent in zip(rows.tolist(), values, a["intent"][rows].tolist()):
+        for row, ti, v, intent in zip(rows.tolist(), t[rows].tolist(), values, a["intent"][rows].tolist()):
             loop = self.loops[lanes[row]]
-            loop.recorder.rows.append((t, *v, intent, loop.state))
+            loop.recorder.rows.append((ti, *v, intent, loop.state))
 
     def _finish(self, k, t, dt, done, at_rest, timeout, pose, lanes) -> None:
         """The trials that ended this period leave the batch, each with its LoopEnd (as ControlLoop.run)."""
@@ -350,12 +409,13 @@ class LockStep:
             self.last_pose[lane] = tuple(self.plant.pose[row].tolist())
             loop.commanded = tuple(a["commanded"][row].tolist())
             peak = math.sqrt(float(a["peak2"][row]))
-            loop.k = k + 1
+            kr, tr = int(k[row]), float(t[row])
+            loop.k = kr + 1
             if self.ends[lane] is not None:  # the HLC's end, or the trial's exception
                 self._ended(lane)
                 continue
             if at_rest[row]:
-                self.ends[lane] = LoopEnd("abort", t, k + 1, loop.grasp_t, loop.safety.reason, peak)
+                self.ends[lane] = LoopEnd("abort", tr, kr + 1, loop.grasp_t, loop.safety.reason, peak)
             else:
                 steps = int(a["n_steps"][row])
                 self.ends[lane] = LoopEnd("timeout" if loop.grasp_t is not None else "no-grasp", steps * dt, steps,

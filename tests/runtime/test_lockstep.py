@@ -138,3 +138,19 @@ def test_humans_batched_to_the_last_give_the_same_bits(monkeypatch):
     alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
     together = [_fingerprint(r) for r in run_trials(configs, batch=len(configs), narrowest=2)]
     assert alone == together
+
+
+@pytest.mark.parametrize("humans_narrowest", [None, 1])
+def test_trials_joining_freed_lanes_give_the_same_bits(monkeypatch, humans_narrowest):
+    import proactive_hri.plant.trays as trays
+
+    if humans_narrowest is not None:
+        monkeypatch.setattr(trays, "HUMANS_NARROWEST", humans_narrowest)  # joining humans enter the human batch
+    configs = [replace(c, duration=(0.0, 0.3, 1.1, 2.5, 30.0, 0.73)[i % 6]) if i % 4 else c
+               for i, c in enumerate(_configs()[:40])]
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
+    seen = []
+    together = run_trials(configs, batch=len(configs), narrowest=2, width=8, on_result=lambda i, r: seen.append(i))
+    assert sorted(seen) == list(range(len(configs))) and seen != sorted(seen)  # streamed as each ends
+    for i, (a, b) in enumerate(zip(alone, together)):
+        assert a == _fingerprint(b), f"trial {i} differs when joining freed lanes"
