@@ -196,8 +196,7 @@ def build(config: TrialConfig):
     return spec, layout, robot_goal, plant, loop
 
 
-BATCH = 1024  # trials per lock-step batch at most
-WIDTH = 96  # trials of a batch running at once: as they end, the batch's next trials take their lanes
+BATCH = 1024  # trials running at once in a lock-step batch at most: as they end, the group's next trials take their lanes
 NARROWEST = 48  # fewer trials than this run the scalar loop, one by one: the engine's fixed cost per period is more than they save
 
 
@@ -212,10 +211,10 @@ def run_trial(config: TrialConfig | str | Path, record: bool = True, record_ever
 
 
 def run_trials(configs: list, record: bool = True, record_every: int = 1, batch: int = BATCH,
-               narrowest: int = NARROWEST, on_result=None, width: int = WIDTH) -> list[TrialResult | Exception]:
+               narrowest: int = NARROWEST, on_result=None) -> list[TrialResult | Exception]:
     """Run trials together: simulated trials that share their rates, goals and filter order
-    advance in lock-step, `batch` at a time (runtime/control/lockstep.py); a batch of fewer than
-    `narrowest` (a batch of one at least), and a trial on another plant (the UR), runs the scalar
+    advance in lock-step, `batch` running at once, the next taking a lane as one ends
+    (runtime/control/lockstep.py); a group of fewer than `narrowest` (a group of one at least), and a trial on another plant (the UR), runs the scalar
     loop (ControlLoop), trial by trial. A trial's result does not depend on which trials share its
     batch, nor on which loop ran it. One entry per config, in order: its result, or the exception
     it raised (the others still run); `on_result(i, entry)` hears of each as soon as it is known."""
@@ -243,18 +242,16 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
         key = batch_key(loop) if isinstance(plant, TrayWorld) else ("alone", i)
         groups.setdefault(key, []).append(i)
     for members in groups.values():
-        for start in range(0, len(members), batch):
-            chunk = members[start:start + batch]
-            if len(chunk) < max(narrowest, 2):
-                for i in chunk:
-                    known(i, _run_alone(*built[i]))
-                continue
+        if min(batch, len(members)) < max(narrowest, 2):  # too narrow for the engine
+            for i in members:
+                known(i, _run_alone(*built[i]))
+            continue
 
-            def ended(lane: int, end, last, chunk=chunk) -> None:
-                i = chunk[lane]
-                known(i, end if isinstance(end, BaseException) else _result(*built[i], end, last))
+        def ended(lane: int, end, last, members=members) -> None:
+            i = members[lane]
+            known(i, end if isinstance(end, BaseException) else _result(*built[i], end, last))
 
-            LockStep([built[i][-1] for i in chunk], width).run([built[i][0].duration for i in chunk], on_end=ended)
+        LockStep([built[i][-1] for i in members], batch).run([built[i][0].duration for i in members], on_end=ended)
     return results
 
 

@@ -126,10 +126,15 @@ def run_tasks(study_text: str, study_path: str, tasks: list[dict], emit=None) ->
     return rows
 
 
-def batches(tasks: list, workers: int, largest: int = BATCH) -> list[list]:
-    """Tasks cut into lock-step batches, one per worker (none larger than `largest`): a period of
-    the engine costs the same for one trial as for hundreds until the batch's longest trial ends,
-    so fewer, wider batches cost less; the workers' halves of a study are alike, and finish together."""
+SHARE = 8 * BATCH  # trials per job at most: a worker's share, BATCH running at once, the next joining as they end
+
+
+def batches(tasks: list, workers: int, largest: int = SHARE) -> list[list]:
+    """Tasks cut into jobs, one share per worker (none larger than `largest`): a period of the
+    engine costs the same for one trial as for hundreds until the batch's longest trial ends, so
+    fewer, wider batches cost less; within a share, trials take the lanes others free
+    (`run_trials`), so a worker's share ends with its last trial, not with a narrow last batch;
+    the workers' shares are alike, and finish together."""
     if not tasks:
         return []
     size = min(largest, -(-len(tasks) // max(workers, 1)))

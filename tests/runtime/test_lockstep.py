@@ -150,7 +150,7 @@ def test_trials_joining_freed_lanes_give_the_same_bits(monkeypatch, humans_narro
                for i, c in enumerate(_configs()[:40])]
     alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
     seen = []
-    together = run_trials(configs, batch=len(configs), narrowest=2, width=8, on_result=lambda i, r: seen.append(i))
+    together = run_trials(configs, batch=8, narrowest=2, on_result=lambda i, r: seen.append(i))
     assert sorted(seen) == list(range(len(configs))) and seen != sorted(seen)  # streamed as each ends
     for i, (a, b) in enumerate(zip(alone, together)):
         assert a == _fingerprint(b), f"trial {i} differs when joining freed lanes"
