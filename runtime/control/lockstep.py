@@ -5,7 +5,11 @@ Each trial is built as for the scalar loop (`runtime.trial.build` gives a `Contr
 loop (see loop.py) elementwise: filters, stretch, goal sites, the recogniser's scores, safety,
 action force and admittance are numpy arrays over the active trials; the trays are one
 `TrayBatch`; each trial's HLC (`ControlLoop.hlc_tick`: grasp detection, its machine, its ends)
-runs at the HLC rate in plain Python, and a finished trial leaves the arrays.
+runs at the HLC rate in plain Python, and a finished trial leaves the arrays; the next trial
+waiting joins in its place (`width` run at once), its clock, period and random streams its own
+from 0, so it runs as it runs alone. It joins only at a period where every rate's phase is the
+same for all (a multiple of the recogniser's, the HLC's and the recording periods: every 20 ms
+at the defaults), so one shared period index gives each trial's phases.
 
 Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
 element, so a trial's bits do not depend on which trials share its batch. What numpy does not
