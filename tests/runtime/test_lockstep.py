@@ -73,26 +73,36 @@ def test_batches_one_per_worker_and_every_task():
     assert batches([], workers=2) == [] and batches(tasks, workers=1, largest=50)[0] == tasks[:50]
 
 
-def test_a_trial_that_raises_mid_batch_fails_alone(monkeypatch):
+def _fails_alone(monkeypatch, method: str, commitment: str, goal: int, message: str) -> None:
+    """Make HumanPartner.`method` raise `message` from t = 1 s for one kind of human: those trials
+    fail alone, in a batch as one by one, and every other trial keeps its bits."""
     from proactive_hri.plant.humans.model import HumanPartner
 
-    real = HumanPartner.act
+    real = getattr(HumanPartner, method)
 
-    def act(self, t, handle, velocity, felt):
-        if t >= 1.0 and self.commitment == "hard" and self.goal == 0:
-            raise RuntimeError("the hand slipped")
-        return real(self, t, handle, velocity, felt)
+    def failing(self, t, *args):
+        if t >= 1.0 and self.commitment == commitment and self.goal == goal:
+            raise RuntimeError(message)
+        return real(self, t, *args)
 
-    monkeypatch.setattr(HumanPartner, "act", act)
+    monkeypatch.setattr(HumanPartner, method, failing)
     configs = _configs()[:24]
     alone = run_trials(configs, batch=1)
     together = run_trials(configs, batch=len(configs), narrowest=2)
     assert any(isinstance(r, RuntimeError) for r in alone)
     for a, b in zip(alone, together):
         if isinstance(a, Exception):
-            assert isinstance(b, RuntimeError) and str(b) == str(a) == "the hand slipped"
+            assert isinstance(b, RuntimeError) and str(b) == str(a) == message
         else:
             assert _fingerprint(a) == _fingerprint(b)
+
+
+def test_a_trial_that_raises_mid_batch_fails_alone(monkeypatch):
+    _fails_alone(monkeypatch, "act", "hard", 0, "the hand slipped")  # a patched act: the per-trial path
+
+
+def test_a_human_whose_decision_raises_mid_batch_fails_alone(monkeypatch):
+    _fails_alone(monkeypatch, "_look", "soft", 1, "lost the thread")  # inside the human batch
 
 
 def test_the_simulated_humans_act_as_one_batch():
@@ -106,28 +116,6 @@ def test_the_simulated_humans_act_as_one_batch():
     assert humans and batch._humans.partners == humans  # the others (scripted) act on their own
     assert len(batch._acting) == sum(1 for w in worlds if w.partner is not None) - len(humans)
     batch.close()
-
-
-def test_a_human_whose_decision_raises_mid_batch_fails_alone(monkeypatch):
-    from proactive_hri.plant.humans.model import HumanPartner
-
-    real = HumanPartner._look
-
-    def look(self, t, *args):
-        if t >= 1.0 and self.commitment == "soft" and self.goal == 1:
-            raise RuntimeError("lost the thread")
-        return real(self, t, *args)
-
-    monkeypatch.setattr(HumanPartner, "_look", look)
-    configs = _configs()[:24]
-    alone = run_trials(configs, batch=1)
-    together = run_trials(configs, batch=len(configs), narrowest=2)
-    assert any(isinstance(r, RuntimeError) for r in alone)
-    for a, b in zip(alone, together):
-        if isinstance(a, Exception):
-            assert isinstance(b, RuntimeError) and str(b) == str(a) == "lost the thread"
-        else:
-            assert _fingerprint(a) == _fingerprint(b)
 
 
 def test_humans_batched_to_the_last_give_the_same_bits(monkeypatch):
