@@ -276,8 +276,10 @@ class HumanPartner:
         Peshkin 2007 found dyads splitting a move's acceleration and braking between them)."""
         if t - self.planned_t < self.params.reaction_time:
             return
-        if self.saturated or (reading == goal and self.behind < 0.0):
-            self.path = self._path_to(t, cx, cy, vx, vy, goal)
+        ahead = self.behind < 0.0  # the tray is ahead of the plan: a re-plan need not arrive later
+        if self.saturated or (reading == goal and ahead):
+            due = self.path.t0 + self.path.duration if ahead and self.path is not None else None
+            self.path = self._path_to(t, cx, cy, vx, vy, goal, due=due)
             self.planned_t = t
             self.saturated = self.lagging = False
             self.behind = 0.0
@@ -330,7 +332,8 @@ class HumanPartner:
         self.perception.forget()
         self._log(t, "follow", why)
 
-    def _path_to(self, t: float, cx: float, cy: float, vx: float, vy: float, goal: int) -> MinJerk:
+    def _path_to(self, t: float, cx: float, cy: float, vx: float, vy: float, goal: int,
+                 due: float | None = None) -> MinJerk:
         """A fresh minimum-jerk plan from here to rest on `goal`, along the straight line, starting
         at the tray's current speed toward the goal (none if it moves away: the hand brakes that).
 
@@ -338,7 +341,10 @@ class HumanPartner:
         T(d) = move_duration * log2(1 + d / target_width) / log2(1 + D / target_width), D the
         layout's mean goal distance. A plan made while moving toward the goal at v is no longer
         than 2 d / v: a quintic from v to rest over d never reverses while v T <= 2 d, so a person
-        carried fast arrives sooner rather than backing up.
+        carried fast arrives sooner rather than backing up. Re-timed with the tray ahead of the plan
+        (a partner carries it), it arrives no later than the plan it replaces was `due`: a slow
+        subject carried along does not re-plan its own long move from every point of the way
+        (which would put its arrival off further at every re-plan).
         """
         p = self.params
         gx, gy = self.goals[goal]
@@ -347,6 +353,8 @@ class HumanPartner:
         w = p.target_width
         duration = p.move_duration * math.log2(1.0 + d / w) / math.log2(1.0 + self.reference_distance / w)
         toward = max(0.0, (vx * dx + vy * dy) / d) if d > 1e-9 else 0.0
+        if due is not None:
+            duration = min(duration, due - t)
         if toward > 0.0:
             duration = min(duration, 2.0 * d / toward)
         duration = max(duration, self.look_dt)

@@ -111,6 +111,20 @@ def test_a_shared_goal_is_reached_when_nobody_errs(chart):
     shared()
 
 
+def test_a_slow_subject_carried_to_the_shared_goal_arrives():
+    """A counterexample the thorough profile found: subject 2 moves slowly (its own move takes
+    about 11 s); carried ahead by KCG toward the goal it shares, it re-planned its whole move from
+    every point of the way, braking forever (a stalemate). A re-plan ahead of plan now keeps the
+    arrival time of the plan it replaces."""
+    from proactive_hri.runtime.verify.scenario import Scenario
+
+    scenario = Scenario(robot_goal="g1", seed=281, duration=30.0, partner={
+        "kind": "human", "commitment": "hard", "goal": "g1", "subject": 2, "population": "population",
+        "parameters": {"swap_prob": 0.0, "indecision_prob": 0.0, "force_limit_max": 18.0}})
+    trace = run_scenario(scenario, PROPS["kcg"].chart)
+    assert trace.outcome == "nominal" and trace.value("goal_reached") == trace.value("robot_goal")
+
+
 def test_the_shipped_properties_cover_the_papers_claims():
     names = {chart: {p.name for p in props.properties} for chart, props in PROPS.items()}
     for chart in PROPS:
