@@ -38,14 +38,8 @@ class TrayBatch:
     every trial as `TrayWorld.reset(start)` would, random streams included."""
 
     def __init__(self, worlds: list[TrayWorld]):
-        self.worlds = list(worlds)
-        n = len(self.worlds)
-        trays = [w.tray for w in self.worlds]
-        self.mass = np.array([t.mass for t in trays])
-        self.grip_offset = np.array([t.grip_offset for t in trays])
-        self.handle_offset = np.array([t.handle_offset for t in trays])
-        self.sensor_period = np.array([1.0 / t.sensor_rate for t in trays])
-        self.lanes = np.arange(n)
+        self.worlds = list(worlds)  # the arrays are built by reset, from these
+        self.lanes = np.arange(len(self.worlds))
         self.space = None
 
     def reset(self, start: Pose = Pose()) -> None:

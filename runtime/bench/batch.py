@@ -24,7 +24,8 @@ from contextlib import contextmanager
 from ..config import load_trial_config, trial_config_from
 from ..paths import specs_dir
 from ..study.config import parse_study_config
-from ..trial import build, run_trial, run_trials
+from ..trial import run_trial, run_trials
+from .loop import trial_wall
 
 PARTS = ("plant", "partner", "laws", "recogniser", "HLC", "recording")
 
@@ -168,13 +169,8 @@ def real_time_factor(name: str, repeat: int) -> tuple[float, float]:
     run_trial(config, record=False)  # warm-up: imports, caches
     loops, wholes = [], []
     for _ in range(repeat):
-        spec, layout, robot_goal, plant, loop = build(config)
-        loop.recorder = None
-        start = time.perf_counter()
-        end = loop.run(config.duration)
-        loops.append(end.t / (time.perf_counter() - start))
-        if loop.machine is not None:
-            loop.machine.release()
+        wall, _, simulated = trial_wall(config)
+        loops.append(simulated / wall)
         start = time.perf_counter()
         result = run_trial(config, record=False)
         wholes.append(result.end.t / (time.perf_counter() - start))

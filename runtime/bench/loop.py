@@ -17,13 +17,15 @@ def _kcg_config():
     return load_trial_config(specs_dir() / "trials" / "kcg.yaml")
 
 
-def _trial_wall(config) -> tuple[float, int, float]:
-    """(wall seconds, 500 Hz steps, simulated seconds) of one KCG trial without recording."""
+def trial_wall(config) -> tuple[float, int, float]:
+    """(wall seconds, 500 Hz steps, simulated seconds) of one trial's loop without recording."""
     spec, layout, robot_goal, plant, loop = build(config)
     loop.recorder = None
     start = time.perf_counter()
     end = loop.run(config.duration)
     wall = time.perf_counter() - start
+    if loop.machine is not None:
+        loop.machine.release()  # its engine instance serves the next run, as in run_trials
     return wall, end.steps, end.t
 
 
@@ -43,8 +45,8 @@ def _hlc_tick_us(config, n: int = 2000) -> float:
 
 def run_bench(repeat: int = 5) -> dict:
     config = _kcg_config()
-    _trial_wall(config)  # warm-up: imports, caches
-    runs = [_trial_wall(config) for _ in range(repeat)]
+    trial_wall(config)  # warm-up: imports, caches
+    runs = [trial_wall(config) for _ in range(repeat)]
     us_per_step = statistics.median(wall / steps * 1e6 for wall, steps, _ in runs)
     rtf = statistics.median(sim / wall for wall, _, sim in runs)
     figures = {

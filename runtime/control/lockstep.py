@@ -199,7 +199,7 @@ class LockStep:
         lanes = self._lanes
         n = len(lanes)
         pose, twist, force_t = plant.pose, plant.twist, plant.force_t
-        x, y, yaw = pose[:, 0], pose[:, 1], pose[:, 2]
+        x, y = pose[:, 0], pose[:, 1]
 
         # The safety supervisor's check of the sample (SafetySupervisor.sample_ok), then the 200 Hz filter.
         new_reading = force_t != a["last_force_t"]

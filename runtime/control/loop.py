@@ -168,7 +168,7 @@ class ControlLoop:
                 gc.enable()
 
     def _run(self, duration: float) -> LoopEnd:
-        plant, iface, force, layout = self.plant, self.interface, self.interface.force, self.interface.layout
+        plant, force, layout = self.plant, self.interface.force, self.interface.layout
         adm, safety, recognizer = self.admittance, self.safety, self.recognizer
         rf, hf = self.robot_filter, self.human_filter
         dt = self.rates.dt

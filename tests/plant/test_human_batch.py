@@ -10,7 +10,6 @@ waiting, holding, leading, escalation and its release, giving up, following, hel
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
@@ -20,8 +19,8 @@ from proactive_hri.plant.humans.batch import HumanBatch, batchable
 from proactive_hri.plant.protocol import Pose, Twist, Wrench
 from proactive_hri.statecharts.source import load_yaml
 
-ROOT = Path(__file__).resolve().parents[2]
-POPULATION = ROOT / "specs" / "humans" / "population.yaml"
+from .conftest import POPULATION
+
 LAYOUT = GoalLayout()
 DT = 0.002
 
