@@ -3,6 +3,9 @@
 # Values from the paper where it gives them; the others are marked "chosen" with the reason.
 statechart: common
 doc: Rates, admittance gains, action-force limits and the safety thresholds shared by all controllers.
+constraints:
+  - check: action_gap > 0
+    doc: with no idle spell at all every reading would be dropped as it comes, and no perception step could ever decide
 parameters:
   # ---- rates ----
   control_rate: 500        # Hz, admittance + action force (paper: 500 Hz twist controller)

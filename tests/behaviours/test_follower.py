@@ -72,3 +72,15 @@ def test_the_gap_is_longer_than_a_reaction_time(run):
     # The chart's stated reason for its value: a moving hand's brief dips do not end the action.
     r = run("follower")
     assert 0.3 <= r.chart.spec.parameters["action_gap"] < r.chart.spec.parameters["perceive_time"]
+
+
+@pytest.mark.parametrize("gap", [0.0, -1.0])
+def test_a_gap_that_is_no_idle_spell_is_refused(gap):
+    # With action_gap <= 0 every reading would be dropped as it comes: no perception step could decide.
+    from proactive_hri import statecharts
+    from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
+    from proactive_hri.runtime.paths import behaviours_dir
+
+    spec = statecharts.load(behaviours_dir() / "follower.yaml", overrides={"action_gap": gap})
+    with pytest.raises(statecharts.SpecError, match=r"common.yaml:\d+:\d+: constraint `action_gap > 0` does not hold"):
+        statecharts.compile(spec, ROBOT_VOCABULARY)
