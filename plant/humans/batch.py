@@ -36,14 +36,10 @@ def batchable(partner) -> bool:
     return type(partner) is HumanPartner and HumanPartner.act is _ACT and "act" not in vars(partner)
 
 
-def _hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    return np.fromiter(map(math.hypot, x.tolist(), y.tolist()), float, len(x))
-
-
 # Arrays over the partners, filtered together by `keep`; pairs (x, y) are (n, 2).
 _FIELDS = ("L", "stiffness", "damping", "neg_follow_damping", "walking_speed", "gait_amplitude", "gait_omega",
            "gait_phase", "neg_wrist_stiffness", "wrist_damping", "limit", "limit_max", "grasp_along", "grasp_t",
-           "lead", "look_dt", "waiting", "next_look", "push", "has_path", "t0", "T", "p0", "span", "w", "end",
+           "lead", "look_dt", "waiting", "next_look", "looks", "push", "has_path", "t0", "T", "p0", "span", "w", "end",
            "lagging", "saturated", "behind", "aside", "arm_force", "felt")
 
 
@@ -78,6 +74,7 @@ class HumanBatch:
         self.look_dt = _col(h.look_dt for h in ps)
         self.waiting = _col((h.mode == "wait" for h in ps), bool)
         self.next_look = _col(h.next_look for h in ps)
+        self.looks = _col((h.looks for h in ps), np.int64)
         self.push = _col(h.push for h in ps)
         self.has_path = np.zeros(n, dtype=bool)
         self.t0, self.T = np.zeros(n), np.ones(n)
@@ -153,9 +150,10 @@ class HumanBatch:
     def _look(self, t, rows, C, V, failed, on_error) -> None:
         """Each due partner's look (perception and decisions, its own Python), between the steps'
         state going to it and its plan and push coming back."""
-        self.next_look[rows] += self.look_dt[rows]  # each partner's `next_look += look_dt`
+        looks = self.looks[rows] = self.looks[rows] + 1
+        self.next_look[rows] = looks * self.look_dt[rows]  # each partner's `looks * look_dt`
         self._give(rows)
-        nl = self.next_look[rows].tolist()
+        nl, nk = self.next_look[rows].tolist(), looks.tolist()
         tl = t[rows].tolist()
         cxl, cyl = C[rows].T.tolist()
         vxl, vyl = V[rows].T.tolist()
@@ -163,7 +161,7 @@ class HumanBatch:
         partners, paths = self.partners, self.paths
         for k, row in enumerate(rows):
             h = partners[row]
-            h.next_look = nl[k]
+            h.next_look, h.looks = nl[k], nk[k]
             try:
                 h._look(tl[k], cxl[k], cyl[k], vxl[k], vyl[k], fxl[k], fyl[k])
             except Exception as exc:  # noqa: BLE001 - this partner fails, the others go on
@@ -187,7 +185,7 @@ class HumanBatch:
                 except Exception as exc:  # noqa: BLE001
                     on_error(row, exc)
                     failed.append(row)
-                self.next_look[row] = h.next_look
+                self.next_look[row], self.looks[row] = h.next_look, h.looks
             self.waiting = self.waiting & ~grasping
             if self.waiting.any():
                 active = ~self.waiting
@@ -233,8 +231,7 @@ class HumanBatch:
                 target, target_v = np.where(a, end, target), np.where(a, 0.0, target_v)
             spring = self.stiffness[:, None] * (target - C) + self.damping[:, None] * (target_v - V)
             F = np.where(has[:, None], spring, F) if not has.all() else spring
-        fx, fy = F.T.tolist()
-        magnitude = np.fromiter(map(math.hypot, fx, fy), float, n)
+        magnitude = np.sqrt(F[:, 0] * F[:, 0] + F[:, 1] * F[:, 1])
         limit = self.limit
         saturated = magnitude > limit
         if planned:
@@ -249,8 +246,7 @@ class HumanBatch:
             magnitude = np.where(saturated, limit, magnitude)
         behind, aside = self.behind, self.aside
         if planned:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
-            gx, gy = G.T.tolist()
-            d = np.fromiter(map(math.hypot, gx, gy), float, n)
+            d = np.sqrt(G[:, 0] * G[:, 0] + G[:, 1] * G[:, 1])
             E = target - C
             EG = E * G
             EGx = E * G[:, ::-1]
@@ -276,8 +272,7 @@ class HumanBatch:
         # What bodies add: the grasp's internal force along the tray, the gait's ripple along the motion.
         out = np.empty((n, 3))
         out[:, 0:2] = F + self.grasp_along * cs
-        vx, vy = V.T.tolist()
-        speed = np.fromiter(map(math.hypot, vx, vy), float, n)
+        speed = np.sqrt(V[:, 0] * V[:, 0] + V[:, 1] * V[:, 1])
         walking = (speed > self.walking_speed) & (speed > 1e-9)
         if walking.any():
             rows = np.flatnonzero(walking)
@@ -296,18 +291,17 @@ class HumanBatch:
         """The escalated push of the partners `rows` added (as `act`): toward its own goal, no more
         than the stiffness asks for the lag behind and off the plan, the whole under `limit_max`."""
         D = self.lead[rows] - C[rows]
-        dx, dy = D.T.tolist()
-        d = np.fromiter(map(math.hypot, dx, dy), float, len(dx))
+        d = np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1])
         lag = behind[rows]
-        lx, ax = np.where(0.0 > lag, 0.0, lag).tolist(), aside[rows].tolist()  # max(behind, 0.0)
-        cap = self.stiffness[rows] * np.fromiter(map(math.hypot, lx, ax), float, len(lx))
+        lag = np.where(0.0 > lag, 0.0, lag)  # max(behind, 0.0)
+        across = aside[rows]
+        cap = self.stiffness[rows] * np.sqrt(lag * lag + across * across)
         own = self.push[rows]
         push = np.where(cap < own, cap, own)  # min(self.push, cap)
         on = push > 0.0
         Fr = F[rows]
         Fr = np.where(on[:, None], Fr + push[:, None] * D / d[:, None], Fr)
-        fx, fy = Fr.T.tolist()
-        mr = np.where(on, np.fromiter(map(math.hypot, fx, fy), float, len(fx)), magnitude[rows])
+        mr = np.where(on, np.sqrt(Fr[:, 0] * Fr[:, 0] + Fr[:, 1] * Fr[:, 1]), magnitude[rows])
         ceiling = self.limit_max[rows]
         over = on & (mr > ceiling)
         F, magnitude = F.copy(), magnitude.copy()

@@ -37,12 +37,15 @@ from the Generator given to `reset`, drawn in a fixed order. The grasp squeezes 
 it toward the partner) or, with `stretch_prob`, stretches it (pulls it back).
 
 `act` is called every 500 Hz physics step and stays plain scalar Python; perception and
-decisions run at `perception_rate`.
+decisions run at `perception_rate`, at its multiples of the trial's clock (from the first at or
+after the grasp), so every subject of a study looks at the same moments. Norms are square roots
+of sums of squares (exactly rounded, in Python and in numpy alike: `batch.py` computes them as arrays).
 """
 
 from __future__ import annotations
 
 import math
+from math import sqrt
 
 from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH, new
 from .minjerk import MinJerk
@@ -76,7 +79,7 @@ class HumanPartner:
         self.goals = [(float(x), float(y)) for x, y in goals]
         if self.goal is not None and not 0 <= self.goal < len(self.goals):
             raise ValueError(f"goal index {self.goal} is not in the layout ({len(self.goals)} goals)")
-        self.reference_distance = sum(math.hypot(x, y) for x, y in self.goals) / len(self.goals)
+        self.reference_distance = sum(sqrt(x * x + y * y) for x, y in self.goals) / len(self.goals)
         self.rng = rng
         self.events = [(0.0, "start_signal", "first beep: grasp the handle")]
         # Per-trial draws, always all of them and in this order, so a seed means one trial.
@@ -108,8 +111,9 @@ class HumanPartner:
         self.replans = 0  # plans re-timed from where the tray was
         self.release_rate = 0.0  # N/s, letting go of the escalated push
         self.given_up = False
-        self.next_look = 0.0
         self.look_dt = 1.0 / p.perception_rate
+        self.looks = 0  # looks are due at multiples of look_dt on the trial's clock
+        self.next_look = 0.0
         self.arm_force = 0.0  # |hand force| before grasp and gait terms, N (what patience reads)
         self.saturated = False  # the hand is at its comfortable limit, either way
         self.lagging = False  # ... pulling forward: behind its plan
@@ -133,7 +137,8 @@ class HumanPartner:
         vy = handle_velocity.vy + wz * c * L
 
         if t >= self.next_look:
-            self.next_look += self.look_dt
+            self.looks += 1
+            self.next_look = self.looks * self.look_dt
             self._look(t, cx, cy, vx, vy, felt.fx, felt.fy)
 
         # The arm: spring-damper toward the virtual target, or a light drag when following or
@@ -148,7 +153,7 @@ class HumanPartner:
             # brakes (people's own and jointly carried point-to-point moves end at rest).
             fx = p.stiffness * (tx - cx) + p.damping * (tvx - vx)
             fy = p.stiffness * (ty - cy) + p.damping * (tvy - vy)
-        magnitude = math.hypot(fx, fy)
+        magnitude = sqrt(fx * fx + fy * fy)
         self.lagging = False
         self.saturated = magnitude > self.limit
         if self.saturated:
@@ -162,21 +167,22 @@ class HumanPartner:
         if path is not None:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
             gx, gy = path.end
             dx, dy = gx - cx, gy - cy
-            d = math.hypot(dx, dy)
+            d = sqrt(dx * dx + dy * dy)
             ex, ey = tx - cx, ty - cy
             self.behind = (ex * dx + ey * dy) / d if d > 1e-9 else 0.0
             self.aside = abs(ex * dy - ey * dx) / d if d > 1e-9 else 0.0
         if self.push > 0.0 and path is not None:  # resisted: push harder toward one's goal, never past the ceiling
             gx, gy = self.goals[self.lead_goal]
             dx, dy = gx - cx, gy - cy
-            d = math.hypot(dx, dy)
+            d = sqrt(dx * dx + dy * dy)
             # ... to win the tray back onto its plan, not to outrun it: no more than the hand's
             # stiffness asks for the tray's lag behind the plan and off its line to the goal.
-            push = min(self.push, p.stiffness * math.hypot(max(self.behind, 0.0), self.aside))
+            lag = max(self.behind, 0.0)
+            push = min(self.push, p.stiffness * sqrt(lag * lag + self.aside * self.aside))
             if push > 0.0:
                 fx += push * dx / d
                 fy += push * dy / d
-                magnitude = math.hypot(fx, fy)
+                magnitude = sqrt(fx * fx + fy * fy)
                 if magnitude > self.limit_max:
                     k = self.limit_max / magnitude
                     fx *= k
@@ -187,7 +193,7 @@ class HumanPartner:
         # What bodies add: the grasp's internal force along the tray, the gait's ripple along the motion.
         fx += self.grasp_along * c
         fy += self.grasp_along * s
-        speed = math.hypot(vx, vy)
+        speed = sqrt(vx * vx + vy * vy)
         if speed > p.walking_speed and speed > 1e-9:
             ripple = p.gait_amplitude * math.sin(_TWO_PI * p.gait_frequency * t + self.gait_phase) / speed
             fx += ripple * vx
@@ -308,7 +314,8 @@ class HumanPartner:
     # ---- mode changes ----
     def _grasp(self, t: float, handle: Pose) -> None:
         self.mode = "hold"
-        self.next_look = t
+        self.looks = math.ceil(t / self.look_dt)  # the first look at or after the grasp
+        self.next_look = self.looks * self.look_dt
         kind = "squeezes" if self.grasp_along >= 0 else "stretches"
         self._log(t, "grasp", f"{kind} the tray with {abs(self.grasp_along):.1f} N")
         if self.indecisive:
@@ -349,7 +356,7 @@ class HumanPartner:
         p = self.params
         gx, gy = self.goals[goal]
         dx, dy = gx - cx, gy - cy
-        d = math.hypot(dx, dy)
+        d = sqrt(dx * dx + dy * dy)
         w = p.target_width
         duration = p.move_duration * math.log2(1.0 + d / w) / math.log2(1.0 + self.reference_distance / w)
         toward = max(0.0, (vx * dx + vy * dy) / d) if d > 1e-9 else 0.0

@@ -67,7 +67,7 @@ class Perception:
 
     @property
     def force(self) -> float:
-        return math.hypot(self.px, self.py)
+        return math.sqrt(self.px * self.px + self.py * self.py)
 
     def update(self, dt: float, cx: float, cy: float, vx: float, vy: float, felt_x: float, felt_y: float) -> int | None:
         """One look, `dt` after the previous: tray centre (cx, cy) moving at (vx, vy), the tray
@@ -96,13 +96,13 @@ class Perception:
     def read(self, cx: float, cy: float) -> int | None:
         """The goal the current perceived force points at, or None (not decisive / no goal)."""
         px, py = self.px, self.py
-        magnitude = math.hypot(px, py)
+        magnitude = math.sqrt(px * px + py * py)
         if magnitude < self.decisive_force:
             return None
         best, best_cos = None, _COS_READ
         for k, (gx, gy) in enumerate(self.goals):
             dx, dy = gx - cx, gy - cy
-            d = math.hypot(dx, dy)
+            d = math.sqrt(dx * dx + dy * dy)
             if d < 1e-6:
                 continue
             cos = (px * dx + py * dy) / (magnitude * d)
