@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from ..protocol import Pose
+from .looks import BatchLooks
 from .model import _TWO_PI, HumanPartner
 
 _ACT = HumanPartner.act  # the scalar act these arrays reproduce
@@ -39,7 +40,7 @@ def batchable(partner) -> bool:
 # Arrays over the partners, filtered together by `keep`; pairs (x, y) are (n, 2).
 _FIELDS = ("L", "stiffness", "damping", "neg_follow_damping", "walking_speed", "gait_amplitude", "gait_omega",
            "gait_phase", "neg_wrist_stiffness", "wrist_damping", "limit", "limit_max", "grasp_along", "grasp_t",
-           "lead", "look_dt", "waiting", "next_look", "looks", "push", "has_path", "t0", "T", "p0", "span", "w", "end",
+           "lead", "look_dt", "waiting", "next_look", "n_looks", "has_path", "t0", "T", "p0", "span", "w", "end",
            "lagging", "saturated", "behind", "aside", "arm_force", "felt")
 
 
@@ -74,8 +75,7 @@ class HumanBatch:
         self.look_dt = _col(h.look_dt for h in ps)
         self.waiting = _col((h.mode == "wait" for h in ps), bool)
         self.next_look = _col(h.next_look for h in ps)
-        self.looks = _col((h.looks for h in ps), np.int64)
-        self.push = _col(h.push for h in ps)
+        self.n_looks = _col((h.n_looks for h in ps), np.int64)
         self.has_path = np.zeros(n, dtype=bool)
         self.t0, self.T = np.zeros(n), np.ones(n)
         self.p0, self.span, self.w, self.end = (np.zeros((n, 2)) for _ in range(4))
@@ -86,6 +86,7 @@ class HumanBatch:
         self.aside = _col(h.aside for h in ps)
         self.arm_force = _col(h.arm_force for h in ps)
         self.felt = np.zeros((n, 3))  # what each hand feels: the reaction to its last push
+        self.looking = BatchLooks(ps)  # perception, decisions and the escalated push
         for row in range(n):
             self._take_plan(row)
 
@@ -108,32 +109,40 @@ class HumanBatch:
         self.end[row] = path.end
 
     def _give(self, rows) -> None:
-        """Partners `rows` take what the steps computed (as `act` leaves it on the partner)."""
+        """Partners `rows` take what the steps computed (as `act` leaves it on the partner) and
+        their look schedule."""
         lagging, saturated = self.lagging[rows].tolist(), self.saturated[rows].tolist()
         behind, aside, arm = self.behind[rows].tolist(), self.aside[rows].tolist(), self.arm_force[rows].tolist()
+        next_look, n_looks = self.next_look[rows].tolist(), self.n_looks[rows].tolist()
         partners = self.partners
         for k, row in enumerate(rows):
             h = partners[row]
             h.lagging, h.saturated, h.behind, h.aside, h.arm_force = lagging[k], saturated[k], behind[k], aside[k], arm[k]
+            h.next_look, h.n_looks = next_look[k], n_looks[k]
 
     def extend(self, other: "HumanBatch") -> None:
         """`other`'s partners join as the last rows."""
         for name in _FIELDS:
             setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)]))
+        self.looking.extend(other.looking)
         self.partners.extend(other.partners)
         self.paths.extend(other.paths)
 
     def sync(self) -> None:
-        """Every partner takes its per-step state (done before partners leave the batch)."""
-        self._give(list(range(len(self.partners))))
+        """Every partner takes its state (done before partners leave the batch)."""
+        every = list(range(len(self.partners)))
+        self._give(every)
+        self.looking.store(every, noise=True)
 
     def keep(self, keep: np.ndarray) -> None:
         """Only the partners where `keep` is True stay; the others take their state and leave."""
         gone = np.flatnonzero(~keep).tolist()
         if gone:
             self._give(gone)
+            self.looking.store(gone, noise=True)
         for name in _FIELDS:
             setattr(self, name, getattr(self, name)[keep])
+        self.looking.keep(keep)
         kept = keep.tolist()
         self.partners = [h for h, k in zip(self.partners, kept) if k]
         self.paths = [p for p, k in zip(self.paths, kept) if k]
@@ -148,29 +157,31 @@ class HumanBatch:
             return self._act(t, handle, yaw, cs, handle_v, wz, on_error)
 
     def _look(self, t, rows, C, V, failed, on_error) -> None:
-        """Each due partner's look (perception and decisions, its own Python), between the steps'
-        state going to it and its plan and push coming back."""
-        looks = self.looks[rows] = self.looks[rows] + 1
-        self.next_look[rows] = looks * self.look_dt[rows]  # each partner's `looks * look_dt`
-        self._give(rows)
-        nl, nk = self.next_look[rows].tolist(), looks.tolist()
-        tl = t[rows].tolist()
-        cxl, cyl = C[rows].T.tolist()
-        vxl, vyl = V[rows].T.tolist()
-        fxl, fyl = self.felt[rows, 0:2].T.tolist()
+        """The due partners' looks (`HumanPartner._look`): as arrays (looks.py), but for the looks
+        that decide something, which each partner's own `_react` finishes from the state the
+        arrays hand it; the arrays then take back its plan and look-state."""
+        n_looks = self.n_looks[rows] = self.n_looks[rows] + 1
+        self.next_look[rows] = n_looks * self.look_dt[rows]  # each partner's `n_looks * look_dt`
+        looking = self.looking
+        hand = (self.look_dt[rows], self.behind[rows], self.saturated[rows], self.lagging[rows], self.arm_force[rows])
+        deciding = looking.look(t[rows], rows, C[rows], V[rows], self.felt[rows, 0:2], hand).tolist()
+        if not deciding:
+            return
+        self._give(deciding)
+        looking.store(deciding)
         partners, paths = self.partners, self.paths
-        for k, row in enumerate(rows):
+        for row in deciding:
             h = partners[row]
-            h.next_look, h.looks = nl[k], nk[k]
+            (cx, cy), (vx, vy) = C[row].tolist(), V[row].tolist()
             try:
-                h._look(tl[k], cxl[k], cyl[k], vxl[k], vyl[k], fxl[k], fyl[k])
+                h._react(float(t[row]), h.perception.reading, cx, cy, vx, vy)
             except Exception as exc:  # noqa: BLE001 - this partner fails, the others go on
                 on_error(row, exc)
                 failed.append(row)
                 continue
+            looking.load(row)
             if h.path is not paths[row]:
                 self._take_plan(row)
-        self.push[rows] = [partners[row].push for row in rows]
 
     def _act(self, t, handle, yaw, cs, handle_v, wz, on_error) -> np.ndarray:
         n = len(self.partners)
@@ -185,7 +196,8 @@ class HumanBatch:
                 except Exception as exc:  # noqa: BLE001
                     on_error(row, exc)
                     failed.append(row)
-                self.next_look[row], self.looks[row] = h.next_look, h.looks
+                self.next_look[row], self.n_looks[row] = h.next_look, h.n_looks
+                self.looking.load(row)
             self.waiting = self.waiting & ~grasping
             if self.waiting.any():
                 active = ~self.waiting
@@ -200,7 +212,7 @@ class HumanBatch:
         if failed:
             due[failed] = False
         if due.any():
-            self._look(t, np.flatnonzero(due).tolist(), C, V, failed, on_error)
+            self._look(t, np.flatnonzero(due), C, V, failed, on_error)
 
         # The arm: the impedance about the plan (MinJerk.at), or the light drag without one.
         has = self.has_path
@@ -258,7 +270,7 @@ class HumanBatch:
                 behind, aside = along, across
             else:
                 behind, aside = np.where(update, along, behind), np.where(update, across, aside)
-        pushing = (self.push > 0.0) & has
+        pushing = (self.looking.push > 0.0) & has
         if pushing.any():  # resisted: push harder toward one's goal, never past the ceiling
             F, magnitude = self._pushed(np.flatnonzero(pushing), C, F, magnitude, behind, aside)
         if active is None:
@@ -296,7 +308,7 @@ class HumanBatch:
         lag = np.where(0.0 > lag, 0.0, lag)  # max(behind, 0.0)
         across = aside[rows]
         cap = self.stiffness[rows] * np.sqrt(lag * lag + across * across)
-        own = self.push[rows]
+        own = self.looking.push[rows]
         push = np.where(cap < own, cap, own)  # min(self.push, cap)
         on = push > 0.0
         Fr = F[rows]

@@ -112,7 +112,7 @@ class HumanPartner:
         self.release_rate = 0.0  # N/s, letting go of the escalated push
         self.given_up = False
         self.look_dt = 1.0 / p.perception_rate
-        self.looks = 0  # looks are due at multiples of look_dt on the trial's clock
+        self.n_looks = 0  # looks are due at multiples of look_dt on the trial's clock
         self.next_look = 0.0
         self.arm_force = 0.0  # |hand force| before grasp and gait terms, N (what patience reads)
         self.saturated = False  # the hand is at its comfortable limit, either way
@@ -137,8 +137,8 @@ class HumanPartner:
         vy = handle_velocity.vy + wz * c * L
 
         if t >= self.next_look:
-            self.looks += 1
-            self.next_look = self.looks * self.look_dt
+            self.n_looks += 1
+            self.next_look = self.n_looks * self.look_dt
             self._look(t, cx, cy, vx, vy, felt.fx, felt.fy)
 
         # The arm: spring-damper toward the virtual target, or a light drag when following or
@@ -203,8 +203,12 @@ class HumanPartner:
 
     # ---- decisions, at perception_rate ----
     def _look(self, t: float, cx: float, cy: float, vx: float, vy: float, felt_x: float, felt_y: float) -> None:
+        reading = self.perception.update(self.look_dt, cx, cy, vx, vy, felt_x, felt_y)
+        self._react(t, reading, cx, cy, vx, vy)
+
+    def _react(self, t: float, reading: int | None, cx: float, cy: float, vx: float, vy: float) -> None:
+        """What a look decides, given its reading of the partner."""
         dt = self.look_dt
-        reading = self.perception.update(dt, cx, cy, vx, vy, felt_x, felt_y)
         if self.pending is not None:
             if t >= self.pending[0]:
                 _, action, goal = self.pending
@@ -314,8 +318,8 @@ class HumanPartner:
     # ---- mode changes ----
     def _grasp(self, t: float, handle: Pose) -> None:
         self.mode = "hold"
-        self.looks = math.ceil(t / self.look_dt)  # the first look at or after the grasp
-        self.next_look = self.looks * self.look_dt
+        self.n_looks = math.ceil(t / self.look_dt)  # the first look at or after the grasp
+        self.next_look = self.n_looks * self.look_dt
         kind = "squeezes" if self.grasp_along >= 0 else "stretches"
         self._log(t, "grasp", f"{kind} the tray with {abs(self.grasp_along):.1f} N")
         if self.indecisive:

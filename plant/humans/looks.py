@@ -1,0 +1,286 @@
+"""Many simulated humans looking together: `HumanPartner._look` over the partners due to look.
+
+A look is the perception's update (`Perception.update`: the noisy perceived partner force,
+low-passed, read as a goal, accumulated as evidence) and what it decides (`HumanPartner._react`).
+The update is done here as arrays for every partner due. Most looks decide nothing new: a leading
+partner's escalated push grows or is let go, a soft one's patience runs, and that too is done here
+as arrays. A look that may change more than that -- a pending decision falling due, the move's
+onset, a re-timed plan, the escalation starting or stopping, giving up, perceiving the partner,
+taking the initiative -- is the partner's own Python (`_react`), from the state these arrays hand
+it, and the arrays take back what it changed. So each partner ends as it ends looking alone.
+
+While a partner is in the batch these arrays own its perception (force, reading, evidence, quiet
+time, noise stream) and its escalation's running state (`last_conflict`, `last_resisted`, `push`,
+`resisted_time`); `store` hands them back to the partner object.
+
+As in batch.py: only + - * / sqrt and comparisons on arrays, in the scalar code's order; Python's
+`min(a, b)` is `where(b < a, b, a)` and `max(0.0, v)` is `where(v > 0.0, v, 0.0)` (NaN included).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .perception import _COS_READ, _NOISE_BLOCK
+
+MODES = ("wait", "hold", "lead", "follow", "help")
+_HOLD, _LEAD, _FOLLOW, _HELP = 1, 2, 3, 4
+
+# Per partner, filtered together by `keep`; evidence and goals are (n, G) and (n, G, 2).
+_FIELDS = ("mode", "soft", "lead_goal", "adopted", "pending_t", "onset_t", "escalating", "release_rate",
+           "planned_t", "last_conflict", "last_resisted", "push", "resisted_time", "reaction_time",
+           "escalation_rate", "limit_max", "patience_time", "patience_force", "initiative_after",
+           "damping", "sigma", "gain", "decisive", "perceive_time", "goals", "px", "py", "evidence",
+           "quiet_time", "reading", "slot", "noise_i")
+
+
+def _where_min(a, b):
+    return np.where(b < a, b, a)  # Python's min(a, b)
+
+
+def _positive(v):
+    return np.where(v > 0.0, v, 0.0)  # Python's max(0.0, v)
+
+
+class BatchLooks:
+    """The look-state of `partners` (already `reset`), row i `partners[i]`."""
+
+    def __init__(self, partners: list):
+        n = len(partners)
+        goals = {len(h.goals) for h in partners}
+        if len(goals) > 1:
+            raise ValueError("a human batch needs partners with the same number of goals")
+        self.G = goals.pop() if goals else 0
+        self.mode = np.zeros(n, dtype=np.int64)
+        self.soft = np.array([h.commitment == "soft" for h in partners], dtype=bool)
+        self.lead_goal = np.array([-1 if h.lead_goal is None else h.lead_goal for h in partners], dtype=np.int64)
+        par = [h.params for h in partners]
+        for name, values in (("reaction_time", (p.reaction_time for p in par)),
+                             ("escalation_rate", (p.escalation_rate for p in par)),
+                             ("limit_max", (h.limit_max for h in partners)),
+                             ("patience_time", (p.patience_time for p in par)),
+                             ("patience_force", (p.patience_force for p in par)),
+                             ("initiative_after", (p.initiative_after for p in par))):
+            setattr(self, name, np.array(list(values), dtype=float))
+        perceptions = [h.perception for h in partners]
+        self.damping = np.array([q.partner_damping for q in perceptions], dtype=float)
+        self.sigma = np.array([q.noise_std for q in perceptions], dtype=float)
+        # Perception.update's `a = dt / tau`, at most 1, with dt the look period
+        a = np.array([h.look_dt for h in partners], dtype=float) / np.array([q.tau for q in perceptions], dtype=float)
+        self.gain = np.where(a > 1.0, 1.0, a)
+        self.decisive = np.array([q.decisive_force for q in perceptions], dtype=float)
+        self.perceive_time = np.array([q.perceive_time for q in perceptions], dtype=float)
+        self.goals = np.array([q.goals for q in perceptions], dtype=float).reshape(n, self.G, 2)
+        for name in ("adopted", "reading"):
+            setattr(self, name, np.full(n, -1, dtype=np.int64))
+        for name in ("pending_t", "onset_t", "release_rate", "planned_t", "last_conflict", "last_resisted", "push",
+                     "resisted_time", "px", "py", "quiet_time"):
+            setattr(self, name, np.zeros(n))
+        self.escalating = np.zeros(n, dtype=bool)
+        self.evidence = np.zeros((n, self.G))
+        # Noise blocks live in a pool whose rows outlast the partners' (a finished trial's row is
+        # reused, not compacted away: a block is 2048 numbers).
+        self.pool = np.empty((max(n, 1), _NOISE_BLOCK))
+        self.free: list[int] = []
+        self.slot = np.arange(n, dtype=np.int64)
+        self.noise_i = np.zeros(n, dtype=np.int64)
+        self.partners = list(partners)
+        for row in range(n):
+            self._load_noise(row, partners[row])
+            self.load(row)
+
+    def _load_noise(self, row: int, h) -> None:
+        noise = h.noise
+        if len(noise.buffer) == _NOISE_BLOCK:
+            self.pool[self.slot[row]] = noise.buffer
+            self.noise_i[row] = noise.i
+        else:  # none drawn yet: the next draw fetches a block, as Noise.next does
+            self.noise_i[row] = _NOISE_BLOCK
+
+    # ---- arrays <-> partners ----
+    def load(self, row: int) -> None:
+        """The arrays take partner `row`'s look-state (after its own Python changed it)."""
+        h = self.partners[row]
+        q = h.perception
+        self.mode[row] = MODES.index(h.mode)
+        self.adopted[row] = -1 if h.adopted is None else h.adopted
+        self.pending_t[row] = np.inf if h.pending is None else h.pending[0]
+        self.onset_t[row] = h.onset_t
+        self.escalating[row] = h.escalating
+        self.release_rate[row] = h.release_rate
+        self.planned_t[row] = h.planned_t
+        self.last_conflict[row] = h.last_conflict
+        self.last_resisted[row] = h.last_resisted
+        self.push[row] = h.push
+        self.resisted_time[row] = h.resisted_time
+        self.px[row], self.py[row] = q.px, q.py
+        self.evidence[row] = q.evidence
+        self.quiet_time[row] = q.quiet_time
+        self.reading[row] = -1 if q.reading is None else q.reading
+
+    def store(self, rows, noise: bool = False) -> None:
+        """Partners `rows` take the look-state the arrays own (with their noise streams if `noise`)."""
+        rows = list(rows)
+        if not rows:
+            return
+        idx = np.array(rows, dtype=np.int64)
+        columns = zip(self.last_conflict[idx].tolist(), self.last_resisted[idx].tolist(), self.push[idx].tolist(),
+                      self.resisted_time[idx].tolist(), self.px[idx].tolist(), self.py[idx].tolist(),
+                      self.evidence[idx].tolist(), self.quiet_time[idx].tolist(), self.reading[idx].tolist())
+        for row, (lc, lr, push, rt, px, py, evidence, quiet, reading) in zip(rows, columns):
+            h = self.partners[row]
+            h.last_conflict, h.last_resisted, h.push, h.resisted_time = lc, lr, push, rt
+            q = h.perception
+            q.px, q.py, q.evidence, q.quiet_time = px, py, evidence, quiet
+            q.reading = None if reading < 0 else reading
+            if noise:
+                i = int(self.noise_i[row])
+                if i < _NOISE_BLOCK:
+                    h.noise.buffer, h.noise.i = self.pool[self.slot[row]].tolist(), i
+                else:  # used up (or never drawn): its next draw fetches a block
+                    h.noise.buffer, h.noise.i = [], 0
+
+    def extend(self, other: "BatchLooks") -> None:
+        """`other`'s partners join as the last rows (their noise blocks into free pool rows)."""
+        if not self.partners:  # an empty batch takes the joiners' number of goals
+            self.G = other.G
+            self.evidence, self.goals = np.zeros((0, self.G)), np.zeros((0, self.G, 2))
+        elif other.partners and other.G != self.G:
+            raise ValueError("a human batch needs partners with the same number of goals")
+        slots = []
+        for block in other.pool[other.slot]:
+            if not self.free:
+                self.free = list(range(len(self.pool), 2 * len(self.pool) + 1))
+                self.pool = np.concatenate([self.pool, np.empty((len(self.free), _NOISE_BLOCK))])
+            slot = self.free.pop()
+            self.pool[slot] = block
+            slots.append(slot)
+        other.slot = np.array(slots, dtype=np.int64)
+        for name in _FIELDS:
+            setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)]))
+        self.partners.extend(other.partners)
+
+    def keep(self, keep: np.ndarray) -> None:
+        """Only the partners where `keep` is True stay (call `store` for the others first)."""
+        self.free.extend(self.slot[~keep].tolist())
+        for name in _FIELDS:
+            setattr(self, name, getattr(self, name)[keep])
+        self.partners = [h for h, k in zip(self.partners, keep.tolist()) if k]
+
+    # ---- a look ----
+    def look(self, t, rows, C, V, felt, hand) -> np.ndarray:
+        """The looks of partners `rows` (an index array; t, C, V, felt and `hand` theirs): perception,
+        and whatever needs no Python. `hand` is what the last steps left: (look_dt, behind, saturated,
+        lagging, arm_force). Returns the rows whose look the partner's own `_react` must finish."""
+        dt, behind, saturated, lagging, arm_force = hand
+        reading = self._perceive(rows, dt, C, V, felt)
+        mode = self.mode[rows]
+        pending = self.pending_t[rows] < np.inf
+        python = pending & (t >= self.pending_t[rows])
+        idle = ~pending
+        python |= idle & (mode == _HOLD) & (t >= self.onset_t[rows])
+        rt = self.reaction_time[rows]
+        # where HumanPartner._retime would re-plan (for a goal): past a reaction time since the last
+        # plan (its `t - planned_t < reaction_time: return`), at the limit or carried ahead by one agreeing
+        planned_due = ~(t - self.planned_t[rows] < rt)
+        ahead = behind < 0.0
+
+        def retimes(goal):
+            return planned_due & (saturated | ((reading == goal) & ahead))
+
+        leading = idle & (mode == _LEAD)
+        if leading.any():
+            python |= self._lead(rows, t, dt, reading, leading, rt, retimes, lagging, arm_force)
+        following = idle & (mode == _FOLLOW)
+        helping = idle & (mode == _HELP)
+        if following.any() or helping.any():
+            evidence = self.evidence[rows]
+            reached = evidence >= self.perceive_time[rows][:, None]
+            perceived = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)  # Perception.perceived
+            python |= following & ((perceived >= 0) | (self.quiet_time[rows] >= self.initiative_after[rows]))
+            adopted = self.adopted[rows]
+            other = (perceived >= 0) & (perceived != adopted)
+            python |= helping & (other | retimes(adopted))
+        return rows[python]
+
+    def _lead(self, rows, t, dt, reading, leading, rt, retimes, lagging, arm_force) -> np.ndarray:
+        """HumanPartner._while_leading for the leading `rows`: its arithmetic done where nothing else
+        happens; returns where something else would (re-timing, the escalation's start or stop,
+        giving up)."""
+        goal = self.lead_goal[rows]
+        conflict = (reading >= 0) & (reading != goal)
+        last_conflict = np.where(conflict, t, self.last_conflict[rows])
+        recent = t - last_conflict < rt
+        python = ~recent & retimes(goal)
+        resisted = conflict | (lagging & recent)
+        escalating = self.escalating[rows]
+        last_resisted = np.where(resisted, t, self.last_resisted[rows])
+        python |= resisted & ~escalating
+        released = ~resisted & (t - last_resisted >= rt)
+        python |= released & escalating
+        push = self.push[rows]
+        push = np.where(resisted, _where_min(self.limit_max[rows], push + self.escalation_rate[rows] * dt),
+                        np.where(released, _positive(push - self.release_rate[rows] * dt), push))
+        soft = self.soft[rows]
+        resisted_time = self.resisted_time[rows]
+        resisted_time = np.where(soft, np.where(resisted, resisted_time + dt, _positive(resisted_time - dt)),
+                                 resisted_time)
+        python |= soft & ((resisted_time >= self.patience_time[rows]) | (arm_force >= self.patience_force[rows]))
+        quiet = leading & ~python
+        commit = rows[quiet]
+        self.last_conflict[commit] = last_conflict[quiet]
+        self.last_resisted[commit] = last_resisted[quiet]
+        self.push[commit] = push[quiet]
+        self.resisted_time[commit] = resisted_time[quiet]
+        return leading & python
+
+    def _draws(self, rows):
+        """Each partner's next two standard normals (Noise.next twice), its block refilled from its
+        own Generator when used up."""
+        i = self.noise_i[rows]
+        slot = self.slot[rows]
+        if not (i >= _NOISE_BLOCK - 1).any():
+            self.noise_i[rows] = i + 2
+            return self.pool[slot, i], self.pool[slot, i + 1]
+        draws = np.empty((len(rows), 2))
+        for k, row in enumerate(rows.tolist()):
+            for j in range(2):
+                if self.noise_i[row] >= _NOISE_BLOCK:
+                    self.pool[self.slot[row]] = self.partners[row].rng.standard_normal(_NOISE_BLOCK)
+                    self.noise_i[row] = 0
+                draws[k, j] = self.pool[self.slot[row], self.noise_i[row]]
+                self.noise_i[row] += 1
+        return draws[:, 0], draws[:, 1]
+
+    def _perceive(self, rows, dt, C, V, felt) -> np.ndarray:
+        """Perception.update of partners `rows`: their readings (-1: none)."""
+        n0, n1 = self._draws(rows)
+        sigma, damping, gain = self.sigma[rows], self.damping[rows], self.gain[rows]
+        raw_x = damping * V[:, 0] + felt[:, 0] + sigma * n0
+        raw_y = damping * V[:, 1] + felt[:, 1] + sigma * n1
+        px, py = self.px[rows], self.py[rows]
+        px = px + (raw_x - px) * gain
+        py = py + (raw_y - py) * gain
+        self.px[rows], self.py[rows] = px, py
+        # Perception.read: the goal the force points at best, within the reading cone, if decisive
+        magnitude = np.sqrt(px * px + py * py)
+        goals = self.goals[rows]
+        dx, dy = goals[:, :, 0] - C[:, 0:1], goals[:, :, 1] - C[:, 1:2]
+        d = np.sqrt(dx * dx + dy * dy)
+        cos = (px[:, None] * dx + py[:, None] * dy) / (magnitude[:, None] * d)
+        within = ~(d < 1e-6) & (cos > _COS_READ)
+        cos = np.where(within, cos, -np.inf)
+        best = np.argmax(cos, axis=1)  # the first of equals, as the scalar loop's strict `>`
+        read = ~(magnitude < self.decisive[rows]) & within.any(axis=1)
+        reading = np.where(read, best, -1)
+        self.reading[rows] = reading
+        # the evidence: the goal read gains dt, the others lose it (not below 0); no reading: quiet
+        quiet = self.quiet_time[rows]
+        self.quiet_time[rows] = np.where(read, 0.0, quiet + dt)
+        if read.any():
+            hit = rows[read]
+            e = self.evidence[hit]
+            ddt = dt[read][:, None]
+            on = np.arange(self.G)[None, :] == reading[read][:, None]
+            self.evidence[hit] = np.where(on, e + ddt, np.where(e > 0.0, _positive(e - ddt), e))
+        return reading
