@@ -171,6 +171,11 @@ class LockStep:
         every = {int(loop.recorder.every) if loop.recorder is not None else 0 for loop in self.loops}
         self._every = next(iter(every)) if len(every) == 1 else None  # one recording rate for all (0: none records)
         align = math.lcm(intent_every, hlc_every, *(e for e in every if e > 0))
+        # A reading is read if an HLC tick or a recorded row falls before the next replaces it (as the
+        # scalar loop, unrecorded, computes only those): per phase of `align`, whether it is.
+        read_by = [k for k in range(align) if k % hlc_every == 0 or (self._every is not None and self._every > 0
+                                                                      and k % self._every == 0)]
+        self._read = [self._every is None or any(j <= k < j + intent_every for k in read_by) for j in range(align)]
         self.plant.reset()
         self._failed = np.zeros(0, dtype=bool)
         self._lanes = []
@@ -246,7 +251,13 @@ class LockStep:
 
         if k % intent_every == 0:
             a["human_active"] = fhx * fhx + fhy * fhy >= a["idle2"]
-            a["intent"] = self._recognise(fhx, fhy, x, y, twist, str_x, str_y, str_t, lanes)
+            if self._read[k % len(self._read)]:
+                a["intent"] = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
+            else:  # nothing reads this reading but the last row of a trial coming to rest after an abort
+                rows = np.flatnonzero(a["tripped_at"] == a["tripped_at"])  # NaN where not tripped
+                if len(rows):
+                    a["intent"][rows] = self._recognise(rows, fhx[rows], fhy[rows], x[rows], y[rows], twist[rows],
+                                                        str_x[rows], str_y[rows], str_t[rows])
             if lap:
                 lap("recogniser")
 
@@ -342,10 +353,11 @@ class LockStep:
         hit = ring[:, None] & (dx * dx + dy * dy <= a["site2"][:, None])
         return np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)  # the first site hit, as the scalar loop
 
-    def _recognise(self, fx, fy, x, y, twist, str_x, str_y, str_t, lanes) -> np.ndarray:
-        """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order."""
+    def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
+        """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order, of the
+        lanes `rows` (fx ... str_t theirs)."""
         a = self.a
-        goals, W = a["rec_goals"], a["rec_W"]  # (n, G, 2), (n, G, F)
+        goals, W = a["rec_goals"][rows], a["rec_W"][rows]  # (n, G, 2), (n, G, F)
         dx, dy = goals[:, :, 0] - x[:, None], goals[:, :, 1] - y[:, None]
         norm = np.sqrt(dx * dx + dy * dy)
         near = norm < 1e-9
@@ -358,15 +370,15 @@ class LockStep:
         # b_j + (w_j0 x_0 + w_j1 x_1 + ...): the products, then their running sum along the features,
         # left to right as the generated scorer adds them (`accumulate` never pairs or reorders).
         terms = W * features[:, None, :]
-        scores = a["rec_b"] + np.add.accumulate(terms, axis=2)[:, :, -1]
+        scores = a["rec_b"][rows] + np.add.accumulate(terms, axis=2)[:, :, -1]
         check = np.add.accumulate(scores, axis=1)[:, -1]
         finite = np.isfinite(check)
         if not finite.all():
-            for row in np.flatnonzero(~finite).tolist():
-                recognizer = self.loops[lanes[row]].recognizer
+            for row in np.arange(len(self._lanes))[rows][~finite].tolist():
+                recognizer = self.loops[self._lanes[row]].recognizer
                 recognizer.safety_flag = True
                 recognizer.nonfinite_samples += 1
-        idle = fx * fx + fy * fy < a["rec_idle2"]
+        idle = fx * fx + fy * fy < a["rec_idle2"][rows]
         return np.where(finite & ~idle, np.argmax(scores, axis=1), -1)
 
     def _hlc(self, k, t, x, y, twist, human2, stretch2, on_goal, lanes, ended) -> None:
