@@ -4,7 +4,7 @@ from dataclasses import replace
 
 import pytest
 
-from proactive_hri.runtime.config import load_trial_config, trial_config_from
+from proactive_hri.runtime.config import copy_located, load_trial_config, trial_config_from
 from proactive_hri.runtime.paths import specs_dir
 from proactive_hri.runtime.study.config import parse_study_config
 from proactive_hri.runtime.study.runner import batches
@@ -27,6 +27,13 @@ def _configs():
     return configs
 
 
+def _with(overrides, **values):
+    """The trial's overrides plus `values` (their positions kept)."""
+    overrides = copy_located(overrides)
+    overrides.update(values)
+    return overrides
+
+
 def _fingerprint(result):
     assert not isinstance(result, BaseException), result
     rec = result.recorder
@@ -35,13 +42,18 @@ def _fingerprint(result):
 
 
 @pytest.mark.slow
-def test_batch_size_changes_no_bit():
+@pytest.mark.parametrize("record_every", [1, 10])
+def test_batch_size_changes_no_bit(record_every):
+    """Every row recorded, and 1 in 10 as a study records (the engine then computes only the
+    readings the HLC and the rows read, and every reading of a trial coming to rest)."""
     configs = _configs()
-    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]  # the scalar loop
+    if record_every > 1:  # aborts come to rest between the periods whose readings are read
+        configs = [replace(c, overrides=_with(c.overrides, abort_stop_time=0.513)) for c in configs]
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1, record_every=record_every)]  # the scalar loop
     ends = {a[5].split("(")[1].split(",")[0] for a in alone}
     assert {"reason='final'", "reason='timeout'", "reason='no-grasp'", "reason='abort'"} <= ends
     for size in (7, len(configs)):
-        together = [_fingerprint(r) for r in run_trials(configs, batch=size, narrowest=2)]  # the engine, however narrow
+        together = [_fingerprint(r) for r in run_trials(configs, batch=size, narrowest=2, record_every=record_every)]
         for i, (a, b) in enumerate(zip(alone, together)):
             assert a == b, f"trial {i} differs at batch size {size}"
 
