@@ -23,6 +23,7 @@ import pymunk.batch as bulk
 from pymunk._chipmunk import lib as _cp
 
 from .humans.batch import HumanBatch, batchable
+from .pool import BlockPool
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
 from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
 
@@ -31,6 +32,15 @@ _POSE = [1, 2, 0]  # x, y, yaw of a state record
 _SIGNS = np.array([-1.0, 1.0])
 HUMANS_NARROWEST = 40  # fewer simulated humans than this act one by one: the arrays' fixed cost per period is more than they save
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
+
+
+def _cos_sin(yaws: np.ndarray) -> np.ndarray:
+    """(n, 2): cos and sin of every yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
+    values = yaws.tolist()
+    out = np.empty((len(values), 2))
+    out[:, 0] = np.fromiter(map(math.cos, values), float, len(values))
+    out[:, 1] = np.fromiter(map(math.sin, values), float, len(values))
+    return out
 
 
 class TrayBatch:
@@ -46,16 +56,18 @@ class TrayBatch:
         worlds = self.worlds
         self.close()
         self.space = pymunk.Space()
-        self.worlds, self._parts, self._ids = [], [], {}
+        self.worlds, self._parts = [], []
+        self._body_ids = np.zeros((0, 2), dtype=np.uintp)  # each active trial's tray and grip, as Chipmunk names them
         self.lanes = np.arange(0)
         for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "force_t", "next_sensor_t",
                      "t", "noise_i"):
             setattr(self, name, np.zeros(0, dtype=np.int64 if name == "noise_i" else float))
         self.pose, self.twist, self.robot_wrench, self.human_wrench = (np.zeros((0, 3)) for _ in range(4))
         self.noisy, self._batched = np.zeros(0, dtype=bool), np.zeros(0, dtype=bool)
-        self.noise = np.zeros((0, NOISE_BLOCK, 6))
+        self.noise = BlockPool((NOISE_BLOCK, 6))  # each trial's block of sensor noise, by slot
+        self.noise_slot = np.zeros(0, dtype=np.int64)
         self.felt, self.partners = [], []
-        self.cos, self.sin = np.zeros(0), np.zeros(0)
+        self.cs = np.zeros((0, 2))  # cos and sin of each yaw, side by side
         self._humans = HumanBatch([])
         self._acting, self._felt = [], []
         self._state = bulk.Buffer()  # read into, reused
@@ -74,7 +86,6 @@ class TrayBatch:
             body, grip, parts = add_tray(self.space, world.tray, start)
             self._parts.append(parts)
             bodies.append((body, grip))
-            self._ids[body.id], self._ids[grip.id] = (i, 0), (i, 1)
         if first:
             self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
             self._space = self.space._space
@@ -82,6 +93,7 @@ class TrayBatch:
         def grow(name, values):
             setattr(self, name, np.concatenate([getattr(self, name), np.asarray(values, dtype=getattr(self, name).dtype)]))
 
+        grow("_body_ids", [(body.id, grip.id) for body, grip in bodies])
         grow("mass", [t.mass for t in trays])
         grow("grip_offset", [t.grip_offset for t in trays])
         grow("handle_offset", [t.handle_offset for t in trays])
@@ -102,7 +114,7 @@ class TrayBatch:
             world.reset_streams()
         grow("noisy", [w.noise_rng is not None for w in worlds])
         self._all_noisy = bool(self.noisy.all())
-        grow("noise", np.zeros((n, NOISE_BLOCK, 6)))
+        self.noise_slot = np.concatenate([self.noise_slot, self.noise.take(n)])
         grow("noise_i", np.full(n, NOISE_BLOCK))
         partners = [w.partner for w in worlds]
         self.partners.extend(partners)
@@ -114,18 +126,16 @@ class TrayBatch:
         self._humans.extend(HumanBatch([p for p, b in zip(partners, joining) if b]))
         self._acting, self._felt = [], []
         self._index_partners()
-        yaws = start_pose[:, 2].tolist()
-        grow("cos", np.fromiter(map(math.cos, yaws), float, n))
-        grow("sin", np.fromiter(map(math.sin, yaws), float, n))
+        grow("cs", _cos_sin(start_pose[:, 2]))
 
     def _order(self) -> None:
         """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
         self._state.clear()
         bulk.get_space_bodies(self.space, bulk.BodyFields.BODY_ID, self._state)
-        ids = np.frombuffer(self._state.int_buf(), dtype=np.uintp).tolist()
-        position = {self._ids[i]: k for k, i in enumerate(ids)}
-        self._trays = np.array([position[(i, 0)] for i in self.lanes.tolist()], dtype=np.intp)
-        self._grips = np.array([position[(i, 1)] for i in self.lanes.tolist()], dtype=np.intp)
+        ids = np.frombuffer(self._state.int_buf(), dtype=np.uintp)
+        by_id = np.argsort(ids)
+        where = by_id[np.searchsorted(ids, self._body_ids, sorter=by_id)]
+        self._trays, self._grips = where[:, 0].astype(np.intp), where[:, 1].astype(np.intp)
         self._inputs = np.zeros((len(ids), 6))  # per body: vx, vy, w, F_x, F_y, T; written in place every step
         self._input = bulk.Buffer()
         self._input.set_float_buf(self._inputs.reshape(-1))
@@ -142,16 +152,26 @@ class TrayBatch:
             self.space.remove(*reversed(self._parts[i]))
             self._parts[i] = ()
         self.lanes = self.lanes[keep]
+        self.noise.give(self.noise_slot[~keep])
         for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "pose", "twist",
-                     "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise", "noise_i", "t"):
+                     "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise_slot", "noise_i", "t"):
             setattr(self, name, getattr(self, name)[keep])
+        self._body_ids = self._body_ids[keep]
         self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
         self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
-        self.cos, self.sin = self.cos[keep], self.sin[keep]
+        self.cs = self.cs[keep]
         self._all_noisy = bool(self.noisy.all())
         self._index_partners()
         if len(self.lanes):
             self._order()
+
+    @property
+    def cos(self) -> np.ndarray:
+        return self.cs[:, 0]
+
+    @property
+    def sin(self) -> np.ndarray:
+        return self.cs[:, 1]
 
     def _store_felt(self) -> None:
         for row, felt in zip(self._acting, self._felt):  # back into the per-trial list
@@ -169,9 +189,7 @@ class TrayBatch:
 
     def _angles(self) -> None:
         """cos and sin of every tray's yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
-        yaws = self.pose[:, 2].tolist()
-        self.cos = np.fromiter(map(math.cos, yaws), float, len(yaws))
-        self.sin = np.fromiter(map(math.sin, yaws), float, len(yaws))
+        self.cs = _cos_sin(self.pose[:, 2])
 
     def step(self, dt: float, commanded: np.ndarray, on_error, lap=None) -> None:
         """One physics period for every active trial under its commanded grip twist (n, 3).
@@ -180,13 +198,13 @@ class TrayBatch:
         x, y, yaw = self.pose[:, 0], self.pose[:, 1], self.pose[:, 2]
         vx, vy, wz = self.twist[:, 0], self.twist[:, 1], self.twist[:, 2]
         c, s = self.cos, self.sin
-        h = self.handle_offset
-        rhx, rhy = -c * h, -s * h  # centre -> handle
+        rh = -self.cs * self.handle_offset[:, None]  # centre -> handle
+        rhx, rhy = rh[:, 0], rh[:, 1]
         human = np.zeros((len(self.partners), 3))
         if 0 < len(self._hrows) < HUMANS_NARROWEST:
             self._dissolve()
         if len(self._hrows):
-            self._act_humans(human, x, y, yaw, c, s, vx, vy, wz, rhx, rhy, on_error)
+            self._act_humans(human, wz, rh, on_error)
         if self._acting:
             rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
             handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
@@ -213,7 +231,8 @@ class TrayBatch:
         fhx, fhy, thz = human[:, 0], human[:, 1], human[:, 2]
 
         inputs = self._inputs
-        inputs[self._trays] = np.column_stack([self.twist, fhx, fhy, thz + rhx * fhy - rhy * fhx])  # its velocity unchanged
+        torque = thz + rhx * fhy - rhy * fhx
+        inputs[self._trays] = np.concatenate([self.twist, human[:, 0:2], torque[:, None]], axis=1)  # its velocity unchanged
         inputs[self._grips, 0:3] = commanded
         bulk.set_space_bodies(self.space, _INPUT, self._input)
         _cp.cpSpaceStep(self._space, dt)
@@ -264,7 +283,7 @@ class TrayBatch:
         self._batched[:] = False
         self._index_partners()
 
-    def _act_humans(self, human, x, y, yaw, c, s, vx, vy, wz, rhx, rhy, on_error) -> None:
+    def _act_humans(self, human, wz, rh, on_error) -> None:
         """The human batch's pushes into `human`, from the handle poses and twists TrayWorld passes."""
         hrows = self._hrows
         rows = slice(None) if len(hrows) == len(self.partners) else hrows
@@ -277,8 +296,7 @@ class TrayBatch:
 
         pose, twist = self.pose[rows], self.twist[rows]
         w = wz[rows]
-        cs = np.column_stack([c[rows], s[rows]])
-        rh = np.column_stack([rhx[rows], rhy[rows]])
+        cs, rh = self.cs[rows], rh[rows]
         handle = pose[:, 0:2] + rh  # x + rhx, y + rhy
         # vx - wz rhy, vy + wz rhx: the same bits as adding wz (-rhy) and wz rhx
         handle_v = twist[:, 0:2] + w[:, None] * rh[:, ::-1] * _SIGNS
@@ -300,9 +318,9 @@ class TrayBatch:
         index = np.arange(len(self.lanes))[rows]
         for row in index[self.noise_i[index] >= NOISE_BLOCK].tolist():
             world = self.worlds[self.lanes[row]]
-            self.noise[row] = noise_block(world.noise_rng, world.noise_scale)
+            self.noise.blocks[self.noise_slot[row]] = noise_block(world.noise_rng, world.noise_scale)
             self.noise_i[row] = 0
-        values = self.noise[index, self.noise_i[index]]
+        values = self.noise.blocks[self.noise_slot[index], self.noise_i[index]]
         self.noise_i[index] += 1
         return values
 

@@ -87,6 +87,17 @@ def _layout(config: TrialConfig) -> GoalLayout:
 
 
 _COMPILED: dict = {}
+_READ: dict | None = None  # folder -> its YAML files, read once while `run_trials` builds its trials
+
+
+def _yaml_files(folder) -> tuple:
+    """(name, content) of every YAML file in `folder`, sorted; read once per `run_trials` call."""
+    if _READ is not None and str(folder) in _READ:
+        return _READ[str(folder)]
+    files = tuple(sorted((str(p), p.read_bytes()) for p in Path(folder).glob("*.yaml")))
+    if _READ is not None:
+        _READ[str(folder)] = files
+    return files
 
 
 def compiled_behaviour(path: Path, overrides, search=()):
@@ -96,8 +107,7 @@ def compiled_behaviour(path: Path, overrides, search=()):
     `uses` and `include`s live there), so an edited spec is compiled afresh.
     """
     path = Path(path)
-    folders = (path.parent, *search)
-    files = tuple(sorted((str(p), p.read_bytes()) for folder in folders for p in Path(folder).glob("*.yaml")))
+    files = tuple(_yaml_files(folder) for folder in (path.parent, *search))
     key = (str(path.resolve()), hash(files), json.dumps(overrides, sort_keys=True, default=repr))
     cached = _COMPILED.get(key)
     if cached is None:
@@ -227,20 +237,25 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
         if on_result is not None:
             on_result(i, entry)
 
+    global _READ
     built = {}
     groups: dict = {}
-    for i, config in enumerate(configs):
-        try:
-            if not isinstance(config, TrialConfig):
-                config = load_trial_config(config)
-            spec, layout, robot_goal, plant, loop = build(config)
-        except Exception as exc:  # noqa: BLE001 - reported per trial
-            known(i, exc)
-            continue
-        loop.recorder = Recorder(record_every) if record else None
-        built[i] = (config, spec, layout, robot_goal, plant, loop)
-        key = batch_key(loop) if isinstance(plant, TrayWorld) else ("alone", i)
-        groups.setdefault(key, []).append(i)
+    _READ = {}  # the behaviours' files are read once for all the trials built here
+    try:
+        for i, config in enumerate(configs):
+            try:
+                if not isinstance(config, TrialConfig):
+                    config = load_trial_config(config)
+                spec, layout, robot_goal, plant, loop = build(config)
+            except Exception as exc:  # noqa: BLE001 - reported per trial
+                known(i, exc)
+                continue
+            loop.recorder = Recorder(record_every) if record else None
+            built[i] = (config, spec, layout, robot_goal, plant, loop)
+            key = batch_key(loop) if isinstance(plant, TrayWorld) else ("alone", i)
+            groups.setdefault(key, []).append(i)
+    finally:
+        _READ = None
     for members in groups.values():
         if min(batch, len(members)) < max(narrowest, 2):  # too narrow for the engine
             for i in members:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..pool import BlockPool
 from .perception import _COS_READ, _NOISE_BLOCK
 
 MODES = ("wait", "hold", "lead", "follow", "help")
@@ -78,11 +79,8 @@ class BatchLooks:
             setattr(self, name, np.zeros(n))
         self.escalating = np.zeros(n, dtype=bool)
         self.evidence = np.zeros((n, self.G))
-        # Noise blocks live in a pool whose rows outlast the partners' (a finished trial's row is
-        # reused, not compacted away: a block is 2048 numbers).
-        self.pool = np.empty((max(n, 1), _NOISE_BLOCK))
-        self.free: list[int] = []
-        self.slot = np.arange(n, dtype=np.int64)
+        self.pool = BlockPool((_NOISE_BLOCK,))  # each partner's block of noise, by slot
+        self.slot = self.pool.take(n)
         self.noise_i = np.zeros(n, dtype=np.int64)
         self.partners = list(partners)
         for row in range(n):
@@ -92,7 +90,7 @@ class BatchLooks:
     def _load_noise(self, row: int, h) -> None:
         noise = h.noise
         if len(noise.buffer) == _NOISE_BLOCK:
-            self.pool[self.slot[row]] = noise.buffer
+            self.pool.blocks[self.slot[row]] = noise.buffer
             self.noise_i[row] = noise.i
         else:  # none drawn yet: the next draw fetches a block, as Noise.next does
             self.noise_i[row] = _NOISE_BLOCK
@@ -136,7 +134,7 @@ class BatchLooks:
             if noise:
                 i = int(self.noise_i[row])
                 if i < _NOISE_BLOCK:
-                    h.noise.buffer, h.noise.i = self.pool[self.slot[row]].tolist(), i
+                    h.noise.buffer, h.noise.i = self.pool.blocks[self.slot[row]].tolist(), i
                 else:  # used up (or never drawn): its next draw fetches a block
                     h.noise.buffer, h.noise.i = [], 0
 
@@ -147,22 +145,16 @@ class BatchLooks:
             self.evidence, self.goals = np.zeros((0, self.G)), np.zeros((0, self.G, 2))
         elif other.partners and other.G != self.G:
             raise ValueError("a human batch needs partners with the same number of goals")
-        slots = []
-        for block in other.pool[other.slot]:
-            if not self.free:
-                self.free = list(range(len(self.pool), 2 * len(self.pool) + 1))
-                self.pool = np.concatenate([self.pool, np.empty((len(self.free), _NOISE_BLOCK))])
-            slot = self.free.pop()
-            self.pool[slot] = block
-            slots.append(slot)
-        other.slot = np.array(slots, dtype=np.int64)
+        slots = self.pool.take(len(other.partners))
+        self.pool.blocks[slots] = other.pool.blocks[other.slot]
+        other.slot = slots
         for name in _FIELDS:
             setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)]))
         self.partners.extend(other.partners)
 
     def keep(self, keep: np.ndarray) -> None:
         """Only the partners where `keep` is True stay (call `store` for the others first)."""
-        self.free.extend(self.slot[~keep].tolist())
+        self.pool.give(self.slot[~keep])
         for name in _FIELDS:
             setattr(self, name, getattr(self, name)[keep])
         self.partners = [h for h, k in zip(self.partners, keep.tolist()) if k]
@@ -241,14 +233,15 @@ class BatchLooks:
         slot = self.slot[rows]
         if not (i >= _NOISE_BLOCK - 1).any():
             self.noise_i[rows] = i + 2
-            return self.pool[slot, i], self.pool[slot, i + 1]
+            blocks = self.pool.blocks
+            return blocks[slot, i], blocks[slot, i + 1]
         draws = np.empty((len(rows), 2))
         for k, row in enumerate(rows.tolist()):
             for j in range(2):
                 if self.noise_i[row] >= _NOISE_BLOCK:
-                    self.pool[self.slot[row]] = self.partners[row].rng.standard_normal(_NOISE_BLOCK)
+                    self.pool.blocks[self.slot[row]] = self.partners[row].rng.standard_normal(_NOISE_BLOCK)
                     self.noise_i[row] = 0
-                draws[k, j] = self.pool[self.slot[row], self.noise_i[row]]
+                draws[k, j] = self.pool.blocks[self.slot[row], self.noise_i[row]]
                 self.noise_i[row] += 1
         return draws[:, 0], draws[:, 1]
 

@@ -26,13 +26,18 @@ from ..paths import specs_dir
 from ..study.config import parse_study_config
 from ..trial import run_trial, run_trials
 from .loop import trial_wall
+from .study import sweep_text
 
 PARTS = ("plant", "partner", "laws", "recogniser", "HLC", "recording")
+KEPT_FULL_POINTS = 4  # F_abort values of the sweep whose trials keep a batch of 240 full
 
 
-def study_trials(n: int | None = None) -> list:
+def study_trials(n: int | None = None, sweep_points: int = 0) -> list:
+    """The paper study's trial configs (the first `n`), or those of its sweep over `sweep_points`
+    values of F_abort (as `proactive bench --sweep` runs it)."""
     path = specs_dir() / "studies" / "paper.yaml"
-    config = parse_study_config(path.read_text(), path)
+    text = sweep_text(sweep_points) if sweep_points else path.read_text()
+    config = parse_study_config(text, path)
     tasks = config.tasks()[:n]
     return [trial_config_from(config.trial_raw(task), config.path) for task in tasks]
 
@@ -184,6 +189,11 @@ def batch_figures(repeat: int = 3) -> dict:
     for size, configs in ((1, every), (7, few), (len(every), every)):
         us, steps = us_per_trial_step(configs, size, repeat)
         figures[f"CPU us per trial-step, batch {size} ({len(configs)} trials, {steps} trial-steps)"] = round(us, 2)
+    # A fixed set of trials thins as its shorter trials end; lanes refilled from a sweep stay full.
+    swept = study_trials(sweep_points=KEPT_FULL_POINTS)
+    us, steps = us_per_trial_step(swept, len(every), repeat)
+    figures[f"CPU us per trial-step, batch {len(every)} kept full ({len(swept)} trials of a {KEPT_FULL_POINTS}-point "
+            f"sweep, {steps} trial-steps)"] = round(us, 2)
     for label, parts in (("scalar loop (batch 1)", scalar_parts(every)), (f"lock-step (batch {len(every)})", lockstep_parts(every))):
         for part in PARTS:
             figures[f"{label}: {part}, us per trial-step"] = round(parts[part], 2)

@@ -78,17 +78,22 @@ def study_figures(config: Path, workers: int, repeat: int) -> dict:
 SWEPT = "F_abort"  # a parameter of every shipped behaviour (behaviours/common.yaml), swept for the sweep figure
 
 
-def sweep_figures(points: int, workers: int, repeat: int) -> dict:
-    """The paper's study over `points` values of F_abort (30 N up, in steps of 2 N), as one study."""
+def sweep_text(points: int) -> str:
+    """The paper's study config swept over `points` values of F_abort (30 N up, in steps of 2 N),
+    its population named by absolute path (the text may be written anywhere)."""
     from ..paths import specs_dir
 
     paper = specs_dir() / "studies" / "paper.yaml"
     values = [30.0 + 2.0 * i for i in range(points)]  # N
+    text = paper.read_text().replace("overrides: {}", "overrides: {}\nsweep: {%s: %s}" % (SWEPT, values), 1)
+    return text.replace("population: population ", "population: %s " % (specs_dir() / "humans" / "population.yaml"), 1)
+
+
+def sweep_figures(points: int, workers: int, repeat: int) -> dict:
+    """The paper's study over `points` values of F_abort, as one study."""
     with tempfile.TemporaryDirectory(prefix="proactive-sweep-") as tmp:
         config = Path(tmp) / "paper-sweep.yaml"
-        text = paper.read_text().replace("overrides: {}", "overrides: {}\nsweep: {%s: %s}" % (SWEPT, values), 1)
-        text = text.replace("population: population ", "population: %s " % (specs_dir() / "humans" / "population.yaml"), 1)
-        config.write_text(text)
+        config.write_text(sweep_text(points))
         runs = [_run_once(config, workers) for _ in range(repeat)]
     walls = [run[0] for run in runs]
     return {
