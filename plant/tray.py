@@ -116,6 +116,22 @@ class TrayWorld:
         self._noise_i = 0
         return self.read()
 
+    def adopt(self, space, parts, t: float, pose: Pose, twist: Twist, felt: Wrench, sensed_robot: Wrench,
+              sensed_human: Wrench, force_t: float, next_sensor_t: float, noise, noise_i: int) -> None:
+        """Go on from a state stepped elsewhere (`plant.trays.TrayBatch.hand_back`): `parts` (tray,
+        grip and their joints, as `add_tray` made them) in `space`, already stepped; the clock, the
+        last pose and twist, what the hand feels, the latched readings, the noise block and its index."""
+        self._clear()
+        self.space, self._parts = space, parts
+        self.body, self.grip = parts[0], parts[1]
+        self._body, self._grip = body_memory(self.body), body_memory(self.grip)
+        self._space = space._space
+        self.moment = self.body.moment
+        self.t, self._pose, self._twist, self._felt = t, pose, twist, felt
+        self._sensed_robot, self._sensed_human, self._force_t = sensed_robot, sensed_human, force_t
+        self._next_sensor_t = next_sensor_t
+        self._noise, self._noise_i = noise, noise_i
+
     def reset_streams(self) -> None:
         """A trial's random streams, as every reset starts them: the sensor noise's child stream
         (`noise_rng`, None without noise), then the partner's reset on the plant's rng."""

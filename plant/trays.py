@@ -324,6 +324,33 @@ class TrayBatch:
         self.noise_i[index] += 1
         return values
 
+    def hand_back(self, dt: float) -> list:
+        """Every active trial's tray goes back to its own TrayWorld, which steps on from where the
+        batch left it (the same bodies and joints, moved to a space of their own whose last step
+        was `dt`, so Chipmunk warm-starts the joints as it did here); its partner acts on its own.
+        Returns the worlds, in row order; the batch is then empty."""
+        if len(self._hrows):
+            self._dissolve()
+        self._store_felt()
+        worlds = []
+        rows = zip(self.lanes.tolist(), self.t.tolist(), self.pose.tolist(), self.twist.tolist(),
+                   self.robot_wrench.tolist(), self.human_wrench.tolist(), self.force_t.tolist(),
+                   self.next_sensor_t.tolist(), self.noise_i.tolist(), self.noise_slot.tolist(), self.felt)
+        for lane, t, pose, twist, robot, human, force_t, next_sensor_t, noise_i, slot, felt in rows:
+            world = self.worlds[lane]
+            parts = self._parts[lane]
+            self.space.remove(*reversed(parts))
+            self._parts[lane] = ()
+            space = pymunk.Space()
+            space.step(dt)  # an empty step: the joints' next step scales their cached impulses by dt / dt
+            space.add(*parts)
+            noise = self.noise.blocks[slot].tolist() if world.noise_rng is not None else None
+            world.adopt(space, parts, t, Pose(*pose), Twist(*twist), felt, Wrench(*robot), Wrench(*human), force_t,
+                        next_sensor_t, noise, noise_i)
+            worlds.append(world)
+        self.retire(np.zeros(len(self.lanes), dtype=bool))
+        return worlds
+
     def close(self) -> None:
         """Empty the space while every part is alive (see TrayWorld._clear); the humans still in
         the batch take their state."""

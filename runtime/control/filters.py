@@ -86,6 +86,14 @@ class WrenchFilter:
         self._last_t = None
         self.value = (0.0, 0.0, 0.0)
 
+    def restore(self, state, last_t: float | None, value) -> None:
+        """Take a filter state from elsewhere (the lock-step engine's): per section, z0 and z1 of
+        F_x, F_y and T_z as `_state` holds them; the time and value of the last reading."""
+        for z, section in zip(self._state, state):
+            z[:] = section
+        self._last_t = last_t
+        self.value = tuple(value)
+
     def update(self, t: float, wrench) -> tuple[float, float, float]:
         if t != self._last_t:
             self._last_t = t

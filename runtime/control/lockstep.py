@@ -31,7 +31,12 @@ import numpy as np
 
 from proactive_hri.plant.trays import TrayBatch
 
-from .loop import ControlLoop, LoopEnd
+from proactive_hri.plant.protocol import Twist
+
+from .loop import ControlLoop, LoopEnd, Resume
+
+
+TAIL = 12  # with nothing left to join, fewer trials than this go on alone: the arrays' fixed cost per period is more than they save
 
 
 def batch_key(loop: ControlLoop) -> tuple:
@@ -51,13 +56,14 @@ class LockStep:
     periods where every rate's phase is the same for all (multiples of the recogniser's, the HLC's
     and the recording periods), so `k % every` is every trial's own."""
 
-    def __init__(self, loops: list[ControlLoop], width: int | None = None):
+    def __init__(self, loops: list[ControlLoop], width: int | None = None, tail: int | None = None):
         keys = {batch_key(loop) for loop in loops}
         if len(keys) != 1:
             raise ValueError("a lock-step batch needs trials with the same rates, goals and filter order")
         self.loops = list(loops)
         self.width = len(self.loops) if width is None else max(1, int(width))
         self.rates = loops[0].rates
+        self.tail = TAIL if tail is None else tail
         self.plant = TrayBatch([loop.plant for loop in loops[:self.width]])
         self.a = self._arrays(self.loops[:self.width], 0)
         n = len(self.loops)
@@ -197,6 +203,9 @@ class LockStep:
                 self.periods += 1
                 self._step(k, local, local * dt, dt, intent_every, hlc_every)
                 k += 1
+                if self._next >= len(self.loops) and 0 < len(self._lanes) < self.tail:
+                    self._go_alone(k)
+                    break
 
     def _step(self, k: int, local: np.ndarray, t: np.ndarray, dt: float, intent_every: int, hlc_every: int) -> None:
         """One period: `k` the shared period (its phases every trial's), `local` and `t` each trial's own."""
@@ -324,6 +333,39 @@ class LockStep:
             self._finish(local, t, dt, done, at_rest, timeout, pose, lanes)
         if lap:
             lap("recording")
+
+    def _go_alone(self, k: int) -> None:
+        """The running trials leave the batch and each finishes in its own ControlLoop, from the
+        state the arrays hold (its parts take theirs, its plant its tray), as it would have here."""
+        a = self.a
+        worlds = self.plant.hand_back(self.rates.dt)
+        # the filters' state per section, as WrenchFilter holds it: z0 and z1 of each channel in turn,
+        # the robot's F_x, F_y, T_z, then the human's (the engine's z: (n, sections, (z0, z1), 6 channels))
+        z = a["z"]
+        columns = zip(self._lanes, worlds, (k - a["k0"]).tolist(), a["filtered"].tolist(), a["last_force_t"].tolist(),
+                      a["intent"].tolist(), a["human_active"].tolist(), a["peak2"].tolist(), a["commanded"].tolist(),
+                      a["velocity"].tolist(), a["fx"].tolist(), a["fy"].tolist(), a["ref_x"].tolist(),
+                      a["ref_y"].tolist(), z.transpose(0, 1, 3, 2).reshape(len(z), z.shape[1], 12).tolist())
+        for lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, fx, fy, rx, ry, zs in columns:
+            loop = self.loops[lane]
+            last_t = None if last_t != last_t else last_t  # NaN: nothing filtered yet
+            loop.robot_filter.restore([section[:6] for section in zs], last_t, filtered[:3])
+            loop.human_filter.restore([section[6:] for section in zs], last_t, filtered[3:])
+            loop.admittance.velocity = tuple(velocity)
+            force = loop.interface.force
+            force.fx, force.fy, force.ref_x, force.ref_y = fx, fy, rx, ry
+            resume = Resume(local, tuple(filtered), last_t, None if intent < 0 else intent, active, peak2,
+                            Twist(*commanded))
+            try:
+                end = loop.run(self._durations[lane], resume)
+                last = tuple(world.read().pose)
+            except Exception as exc:  # noqa: BLE001 - reported per trial
+                end, last = exc, None
+            finally:
+                world.close()
+            self.ends[lane], self.last_pose[lane] = end, last
+            self._ended(lane)
+        self._lanes = []
 
     def _filter(self, rows, r, h, force_t) -> None:
         """WrenchFilter.update of both sensors' new readings, in the lanes `rows`: the transposed

@@ -81,6 +81,20 @@ class LoopEnd:
     peak_stretch: float = 0.0  # N, largest planar |F_str| after the grasp, at the control rate
 
 
+@dataclass
+class Resume:
+    """Where a run stands between two periods, for `ControlLoop.run` to go on from (the lock-step
+    engine hands its last trials over; the parts -- admittance, action force, filters, safety,
+    machine, plant -- hold their own state)."""
+    k: int  # the next period
+    filtered: tuple  # the filtered robot and human wrenches, held between readings (6)
+    last_force_t: float | None  # the time of the last reading filtered
+    intent: int | None
+    human_active: bool
+    peak2: float
+    commanded: tuple  # the last twist commanded
+
+
 class ControlLoop:
     def __init__(
         self,
@@ -155,19 +169,20 @@ class ControlLoop:
             iface.events.append((t, "goal reached", f"beep 3: g{on_goal + 1}"))
         return end
 
-    def run(self, duration: float) -> LoopEnd:
-        """Run until the machine ends the trial, the abort ramp comes to rest, or `duration`."""
+    def run(self, duration: float, resume: Resume | None = None) -> LoopEnd:
+        """Run until the machine ends the trial, the abort ramp comes to rest, or `duration`;
+        from the start, or from where `resume` says a run stands."""
         # No garbage collection inside the loop: a collection of a large heap pauses for tens of
         # ms, longer than a 500 Hz period and than the UR watchdog's 20 ms. The loop makes no cycles.
         collecting = gc.isenabled()
         gc.disable()
         try:
-            return self._run(duration)
+            return self._run(duration, resume)
         finally:
             if collecting:
                 gc.enable()
 
-    def _run(self, duration: float) -> LoopEnd:
+    def _run(self, duration: float, resume: Resume | None) -> LoopEnd:
         plant, force, layout = self.plant, self.interface.force, self.interface.layout
         adm, safety, recognizer = self.admittance, self.safety, self.recognizer
         rf, hf = self.robot_filter, self.human_filter
@@ -181,15 +196,21 @@ class ControlLoop:
         # tick reads before the next replaces it (1 in 5 at 250 Hz under a 50 Hz HLC).
         every_reading = rows is not None
         n_steps = int(round(duration / dt))
-        intent, human_active = None, False
-        self.begin()
-        grasp_t = None
         end = None
-        frx = fry = frt = 0.0  # the filtered robot wrench, held between readings
-        fhx = fhy = fht = 0.0  # the filtered human wrench
-        commanded = self.commanded
-        peak2 = 0.0
-        last_force_t = None
+        if resume is None:
+            intent, human_active = None, False
+            self.begin()
+            frx = fry = frt = 0.0  # the filtered robot wrench, held between readings
+            fhx = fhy = fht = 0.0  # the filtered human wrench
+            commanded = self.commanded
+            peak2 = 0.0
+            last_force_t = None
+        else:
+            intent, human_active, peak2, last_force_t = resume.intent, resume.human_active, resume.peak2, resume.last_force_t
+            frx, fry, frt, fhx, fhy, fht = resume.filtered
+            commanded = new(Twist, resume.commanded)
+            self.k = resume.k
+        grasp_t = self.grasp_t
         # Bound methods and functions looked up once: the loop below runs 500 times per simulated second.
         read, command, advance = plant.read, plant.command, plant.step
         sample_ok, at_goal, direction = safety.sample_ok, layout.at_goal, layout.direction

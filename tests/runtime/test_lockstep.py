@@ -1,9 +1,11 @@
 """The lock-step engine gives every trial the bits it gets alone, whatever shares its batch."""
 
+import functools
 from dataclasses import replace
 
 import pytest
 
+from proactive_hri.runtime.control import lockstep
 from proactive_hri.runtime.config import copy_located, load_trial_config, trial_config_from
 from proactive_hri.runtime.paths import specs_dir
 from proactive_hri.runtime.study.config import parse_study_config
@@ -41,15 +43,25 @@ def _fingerprint(result):
             repr(result.partner_events), repr(result.end), result.goal_reached)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("record_every", [1, 10])
-def test_batch_size_changes_no_bit(record_every):
-    """Every row recorded, and 1 in 10 as a study records (the engine then computes only the
-    readings the HLC and the rows read, and every reading of a trial coming to rest)."""
+@functools.cache
+def _alone(record_every: int):
+    """The configs and their fingerprints in the scalar loop."""
     configs = _configs()
     if record_every > 1:  # aborts come to rest between the periods whose readings are read
         configs = [replace(c, overrides=_with(c.overrides, abort_stop_time=0.513)) for c in configs]
-    alone = [_fingerprint(r) for r in run_trials(configs, batch=1, record_every=record_every)]  # the scalar loop
+    return configs, [_fingerprint(r) for r in run_trials(configs, batch=1, record_every=record_every)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("record_every", [1, 10])
+@pytest.mark.parametrize("tail", [0, lockstep.TAIL, 10_000])
+def test_batch_size_changes_no_bit(record_every, tail, monkeypatch):
+    """Every row recorded, and 1 in 10 as a study records (the engine then computes only the
+    readings the HLC and the rows read, and every reading of a trial coming to rest); the last
+    trials in the engine to their end (tail 0), handed over to the scalar loop as the engine
+    does, or handed over right after their first period."""
+    monkeypatch.setattr(lockstep, "TAIL", tail)
+    configs, alone = _alone(record_every)
     ends = {a[5].split("(")[1].split(",")[0] for a in alone}
     assert {"reason='final'", "reason='timeout'", "reason='no-grasp'", "reason='abort'"} <= ends
     for size in (7, len(configs)):
