@@ -72,7 +72,7 @@ class GoalLayout:
         """Unit vector from (x, y) toward the goal; (0, 0) on the goal itself."""
         gx, gy = self.positions[goal]
         dx, dy = gx - x, gy - y
-        norm = math.hypot(dx, dy)
+        norm = math.sqrt(dx * dx + dy * dy)  # as the lock-step engine computes it, per element
         if norm < 1e-9:
             return 0.0, 0.0
         return dx / norm, dy / norm

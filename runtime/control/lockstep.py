@@ -12,11 +12,16 @@ same for all (a multiple of the recogniser's, the HLC's and the recording period
 at the defaults), so one shared period index gives each trial's phases.
 
 Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
-element, so a trial's bits do not depend on which trials share its batch. What numpy does not
-guarantee per element is done per element in Python: cos and sin (numpy may take a SIMD path)
-and the goal direction's `math.hypot` (not libm's hypot). The LDA decision is the generated
-scorer's sum, term by term left to right (a running sum, `np.add.accumulate`), never a matrix
-product or a reduction (BLAS blocks its sums by size, `np.sum` pairs them).
+element, so a trial's bits do not depend on which trials share its batch (norms are square roots
+of sums of squares on both sides; the yaws' cos and sin, where numpy may take a SIMD path, are
+libm's one at a time, plant/trays.py). The LDA decision is the generated scorer's sum, term by
+term left to right (a running sum, `np.add.accumulate`), never a matrix product or a reduction
+(BLAS blocks its sums by size, `np.sum` pairs them).
+
+With nothing left to join, the last few running trials (fewer than `TAIL`) leave the batch and
+finish alone, each in its own ControlLoop from the state the arrays hold (`Resume`), their trays
+handed back to their TrayWorlds: over a handful of lanes the arrays' fixed cost per period is
+more than they save.
 
 Trials in one batch share their rates and their numbers of goals and filter sections
 (`batch_key`); `runtime.trial.run_trials` groups them so.
@@ -280,10 +285,10 @@ class LockStep:
         any_tripped = bool(np.count_nonzero(a["tripped_at"] == a["tripped_at"]))  # NaN where not tripped
         tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
         aimed = (goal >= 0) & ~tripped if any_tripped else goal >= 0
-        if aimed.any():  # GoalLayout.direction, its norm by math.hypot (not libm's hypot, nor sqrt)
+        if aimed.any():  # GoalLayout.direction
             target = a["goals"][np.arange(n), np.where(aimed, goal, 0)]
             dx, dy = target[:, 0] - x, target[:, 1] - y
-            norm = np.fromiter(map(math.hypot, dx.tolist(), dy.tolist()), float, n)
+            norm = np.sqrt(dx * dx + dy * dy)
             toward = aimed & (norm >= 1e-9)
             ux, uy = np.where(toward, dx / norm, 0.0), np.where(toward, dy / norm, 0.0)
         else:
@@ -387,13 +392,15 @@ class LockStep:
         """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1."""
         a = self.a
         d2 = x * x + y * y
-        ring = ~((d2 < a["near2"]) | (d2 > a["far2"]))
-        if not np.count_nonzero(ring):  # nobody near any goal site
-            return np.full(len(x), -1)
-        goals = a["goals"]
-        dx, dy = x[:, None] - goals[:, :, 0], y[:, None] - goals[:, :, 1]
-        hit = ring[:, None] & (dx * dx + dy * dy <= a["site2"][:, None])
-        return np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)  # the first site hit, as the scalar loop
+        site = np.full(len(x), -1)
+        ring = np.flatnonzero(~((d2 < a["near2"]) | (d2 > a["far2"])))
+        if not len(ring):  # nobody near any goal site
+            return site
+        goals = a["goals"][ring]
+        dx, dy = x[ring, None] - goals[:, :, 0], y[ring, None] - goals[:, :, 1]
+        hit = dx * dx + dy * dy <= a["site2"][ring, None]
+        site[ring] = np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)  # the first site hit, as the scalar loop
+        return site
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
         """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order, of the
