@@ -315,13 +315,16 @@ class TrayBatch:
     def _next_noise(self, rows) -> np.ndarray:
         """The six noise values of the next reading of each trial in `rows` (an index array, or every
         row), drawn in blocks per trial as TrayWorld draws them."""
-        index = np.arange(len(self.lanes))[rows]
-        for row in index[self.noise_i[index] >= NOISE_BLOCK].tolist():
-            world = self.worlds[self.lanes[row]]
-            self.noise.blocks[self.noise_slot[row]] = noise_block(world.noise_rng, world.noise_scale)
-            self.noise_i[row] = 0
-        values = self.noise.blocks[self.noise_slot[index], self.noise_i[index]]
-        self.noise_i[index] += 1
+        i = self.noise_i[rows]
+        used_up = i >= NOISE_BLOCK
+        if used_up.any():
+            for row in np.arange(len(self.lanes))[rows][used_up].tolist():
+                world = self.worlds[self.lanes[row]]
+                self.noise.blocks[self.noise_slot[row]] = noise_block(world.noise_rng, world.noise_scale)
+                self.noise_i[row] = 0
+            i = self.noise_i[rows]
+        values = self.noise.blocks[self.noise_slot[rows], i]
+        self.noise_i[rows] = i + 1  # (after the read: `i` may be a view of noise_i)
         return values
 
     def hand_back(self, dt: float) -> list:

@@ -272,7 +272,7 @@ class HumanBatch:
                 behind, aside = np.where(update, along, behind), np.where(update, across, aside)
         pushing = (self.looking.push > 0.0) & has
         if pushing.any():  # resisted: push harder toward one's goal, never past the ceiling
-            F, magnitude = self._pushed(np.flatnonzero(pushing), C, F, magnitude, behind, aside)
+            F, magnitude = self._pushed(pushing, C, F, magnitude, behind, aside)
         if active is None:
             self.lagging, self.saturated, self.arm_force = lagging, saturated, magnitude
         else:
@@ -299,27 +299,23 @@ class HumanBatch:
         self.felt = -out
         return out
 
-    def _pushed(self, rows, C, F, magnitude, behind, aside):
-        """The escalated push of the partners `rows` added (as `act`): toward its own goal, no more
-        than the stiffness asks for the lag behind and off the plan, the whole under `limit_max`."""
-        D = self.lead[rows] - C[rows]
+    def _pushed(self, pushing, C, F, magnitude, behind, aside):
+        """The escalated push of the partners where `pushing` added (as `act`): toward its own goal,
+        no more than the stiffness asks for the lag behind and off the plan, the whole under
+        `limit_max`. Computed for every row (cheaper than gathering the few), taken where pushing."""
+        D = self.lead - C
         d = np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1])
-        lag = behind[rows]
-        lag = np.where(0.0 > lag, 0.0, lag)  # max(behind, 0.0)
-        across = aside[rows]
-        cap = self.stiffness[rows] * np.sqrt(lag * lag + across * across)
-        own = self.looking.push[rows]
+        lag = np.where(0.0 > behind, 0.0, behind)  # max(behind, 0.0)
+        cap = self.stiffness * np.sqrt(lag * lag + aside * aside)
+        own = self.looking.push
         push = np.where(cap < own, cap, own)  # min(self.push, cap)
-        on = push > 0.0
-        Fr = F[rows]
-        Fr = np.where(on[:, None], Fr + push[:, None] * D / d[:, None], Fr)
-        mr = np.where(on, np.sqrt(Fr[:, 0] * Fr[:, 0] + Fr[:, 1] * Fr[:, 1]), magnitude[rows])
-        ceiling = self.limit_max[rows]
-        over = on & (mr > ceiling)
-        F, magnitude = F.copy(), magnitude.copy()
-        F[rows] = np.where(over[:, None], Fr * (ceiling / mr)[:, None], Fr)
-        magnitude[rows] = np.where(over, ceiling, mr)
-        return F, magnitude
+        on = pushing & (push > 0.0)
+        Fp = F + push[:, None] * D / d[:, None]
+        mp = np.sqrt(Fp[:, 0] * Fp[:, 0] + Fp[:, 1] * Fp[:, 1])
+        ceiling = self.limit_max
+        over = on & (mp > ceiling)
+        Fp = np.where(over[:, None], Fp * (ceiling / mp)[:, None], Fp)
+        return np.where(on[:, None], Fp, F), np.where(on, np.where(over, ceiling, mp), magnitude)
 
 
 _SIGNS = np.array([-1.0, 1.0])
