@@ -2,7 +2,9 @@
 
 - CPU per trial-step (one 500 Hz period of one trial) at batch sizes 1 (the scalar loop), 7 and
   240 in the engine (a batch narrower than `runtime.trial.NARROWEST` runs the scalar loop unless
-  forced, as here), all trials recorded as a study records them (1 period in 10);
+  forced, as here), all trials recorded as a study records them (1 period in 10); and with 240
+  lanes kept full, the trials of a 4-point sweep joining as others end (the paper study's own 240
+  thin out as their shorter trials end: about 80 run per period);
 - where it goes, per part (plant, partner, laws, recogniser, HLC, recording): the scalar loop's
   parts are timed by wrapping their methods (the wrapper's own cost, measured, is taken off; what
   no wrapper covers -- the loop's own arithmetic and the rows it records -- is "loop and
