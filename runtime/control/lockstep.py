@@ -41,6 +41,7 @@ from proactive_hri.plant.protocol import Twist
 from .loop import ControlLoop, LoopEnd, Resume
 
 
+JOIN = 8  # trials join at least this many at once (or all that are left): each joining costs its concatenations
 TAIL = 12  # with nothing left to join, fewer trials than this go on alone: the arrays' fixed cost per period is more than they save
 
 
@@ -196,7 +197,8 @@ class LockStep:
         k = 0
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop
             while True:
-                if self._next < len(self.loops) and len(self._lanes) < self.width and k % align == 0:
+                if (self._next < len(self.loops) and k % align == 0
+                        and len(self._lanes) <= self.width - min(JOIN, self.width, len(self.loops) - self._next)):
                     self._admit(k)
                 if not self._lanes:
                     if self._next >= len(self.loops):
