@@ -70,10 +70,7 @@ class Machine:
         for guard in guards:
             if guard():
                 self._fire()
-                if self._done:
-                    guards, durings = self._plans[self._leaf]
-                    break
-                guards, durings = self._plans[self._leaf]
+                durings = self._plans[self._leaf][1]  # the configuration the macrostep ended in
                 break
         for action in durings:
             action()

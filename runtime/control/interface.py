@@ -96,14 +96,14 @@ class RobotInterface:
 
     # ---- inputs ----
     def refresh(self, t: float, x: float, y: float, vx: float, vy: float, intent, human_active: bool, stretch: float):
-        inputs = self.inputs
+        inputs, force = self.inputs, self.force
         if intent is not None:
             self.last_human_goal = intent
-        goal = self.force.goal
+        goal = force.goal
         inputs["intent"] = intent
         inputs["human_active"] = human_active
         inputs["idle_for"] = 0.0 if human_active else inputs["idle_for"] + self.hlc_period
-        self._refresh_conflict(tick=True)
+        update_conflict(inputs, goal, self._conflict_timer, True)
         inputs["stretch"] = stretch
         if goal is not None:
             ux, uy = self.layout.direction(goal, x, y)
@@ -111,7 +111,7 @@ class RobotInterface:
         else:
             inputs["speed_to_goal"] = 0.0
         inputs["aimed_goal"] = goal
-        inputs["f_ref"] = self.force.magnitude
+        inputs["f_ref"] = force.magnitude
         inputs["time_in_trial"] = t
 
     def _refresh_conflict(self, tick: bool = False) -> None:

@@ -370,30 +370,57 @@ class LockStep:
         return np.where(finite & ~idle, np.argmax(scores, axis=1), -1)
 
     def _hlc(self, k, t, x, y, twist, human2, stretch2, on_goal, lanes, ended) -> None:
-        """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed."""
-        a, loops = self.a, self.loops
-        columns = zip(t.tolist(), k.tolist(), x.tolist(), y.tolist(), twist[:, 0].tolist(), twist[:, 1].tolist(), human2.tolist(),
-                      a["intent"].tolist(), a["human_active"].tolist(), stretch2.tolist(), on_goal.tolist(),
-                      a["peak2"].tolist())
-        for row, (lane, (ti, ki, xi, yi, vxi, vyi, h2, intent, active, s2, goal, peak2)) in enumerate(zip(lanes, columns)):
-            if self._failed[row]:
+        """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed,
+        each column in one assignment (a failed trial's row keeps its values)."""
+        a = self.a
+        parts = self._hlc_parts(lanes)
+        failed = self._failed.tolist() if np.count_nonzero(self._failed) else None
+        magnitudes, goals, grasped = a["aimed_magnitude"].tolist(), a["goal"].tolist(), a["grasped"].tolist()
+        tripped = None  # the rows whose supervisor tripped, with the time it did
+        columns = zip(t.tolist(), k.tolist(), x.tolist(), y.tolist(), twist[:, 0].tolist(), twist[:, 1].tolist(),
+                      human2.tolist(), a["intent"].tolist(), a["human_active"].tolist(), stretch2.tolist(),
+                      on_goal.tolist(), a["peak2"].tolist())
+        for row, ((lane, tick, force, loop, safety), (ti, ki, xi, yi, vxi, vyi, h2, intent, active, s2, goal, peak2)) \
+                in enumerate(zip(parts, columns)):
+            if failed is not None and failed[row]:
                 continue
-            loop = loops[lane]
             try:
-                end = loop.hlc_tick(ti, ki, xi, yi, vxi, vyi, h2, None if intent < 0 else intent, active, s2,
-                                    None if goal < 0 else goal, peak2)
+                end = tick(ti, ki, xi, yi, vxi, vyi, h2, None if intent < 0 else intent, active, s2,
+                           None if goal < 0 else goal, peak2)
             except Exception as exc:  # noqa: BLE001 - this trial fails, the batch goes on
                 self._fail(row, exc)
                 continue
             if end is not None:
                 self.ends[lane] = end
                 ended[row] = True
-            force, safety = loop.interface.force, loop.safety
-            a["aimed_magnitude"][row] = 0.0 if force.goal is None else force.magnitude
-            a["goal"][row] = -1 if force.goal is None else force.goal
-            a["grasped"][row] = loop.grasp_t is not None
+            aimed = force.goal
+            if aimed is None:
+                magnitudes[row], goals[row] = 0.0, -1
+            else:
+                magnitudes[row], goals[row] = force.magnitude, aimed
+            grasped[row] = loop.grasp_t is not None
             if safety.tripped_at is not None:
-                a["tripped_at"][row] = safety.tripped_at
+                if tripped is None:
+                    tripped = []
+                tripped.append((row, safety.tripped_at))
+        a["aimed_magnitude"][:] = magnitudes
+        a["goal"][:] = goals
+        a["grasped"][:] = grasped
+        if tripped:
+            rows, times = zip(*tripped)
+            a["tripped_at"][list(rows)] = times
+
+    def _hlc_parts(self, lanes: list[int]) -> list[tuple]:
+        """(lane, its bound `hlc_tick`, its action force, its loop, its safety supervisor) of each
+        running lane, looked up again only when the running lanes change (`_lanes` is then a new list)."""
+        cached = getattr(self, "_hlc_cached", None)
+        if cached is not None and cached[0] is lanes:
+            return cached[1]
+        loops = self.loops
+        parts = [(lane, loops[lane].hlc_tick, loops[lane].interface.force, loops[lane], loops[lane].safety)
+                 for lane in lanes]
+        self._hlc_cached = (lanes, parts)
+        return parts
 
     def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, fax, fay, record, lanes) -> None:
         a = self.a

@@ -113,6 +113,7 @@ class ControlLoop:
         self.machine = None
         self.grasp_t: float | None = None
         self.state = 0  # the recorded state's index
+        self._recorded_leaf = None
         self.k = 0
         self.commanded = (0.0, 0.0, 0.0)  # the last twist commanded, m/s, m/s, rad/s
         self.clock = clock or Clock()
@@ -121,31 +122,36 @@ class ControlLoop:
         """A run starts with no machine and no grasp, in the state the recorder calls "waiting for grasp"."""
         self.machine = self.grasp_t = None
         self.state = self.recorder.state_id("waiting for grasp") if self.recorder is not None else 0
+        self._recorded_leaf = None  # the machine's leaf `state` was last taken from
 
     def hlc_tick(self, t: float, k: int, x: float, y: float, vx: float, vy: float, human2: float, intent,
                  human_active: bool, stretch2: float, on_goal: int | None, peak2: float) -> LoopEnd | None:
         """The 50 Hz part of one trial, shared by this loop and the lock-step engine: grasp
         detection (|F_H|^2 = `human2`), the machine's start or tick, and the end it decides."""
-        iface, safety = self.interface, self.safety
+        iface = self.interface
         iface.on_goal = on_goal
         self.clock.t = t  # what the machine's timers and the interface read
-        if self.grasp_t is None and human2 >= self.grasp_force * self.grasp_force:
-            self.grasp_t = t
-            iface.events.append((t, "grasp detected", "beep 2: the trial starts"))
         machine = self.machine
-        if self.grasp_t is not None and (machine is None or not machine.done):
-            iface.refresh(t, x, y, vx, vy, intent, human_active, math.sqrt(stretch2))
-            if machine is None:  # the HLC starts at the grasp: enter the initial states
-                machine = self.machine = self.chart.start(iface.bindings())
-            else:
-                machine.tick()
         if machine is None:
-            return None
-        end = None
+            if self.grasp_t is None:
+                if not human2 >= self.grasp_force * self.grasp_force:  # (NaN grasps nothing)
+                    return None
+                self.grasp_t = t
+                iface.events.append((t, "grasp detected", "beep 2: the trial starts"))
+            iface.refresh(t, x, y, vx, vy, intent, human_active, math.sqrt(stretch2))
+            machine = self.machine = self.chart.start(iface.bindings())  # the HLC starts at the grasp
+        elif not machine.done:
+            iface.refresh(t, x, y, vx, vy, intent, human_active, math.sqrt(stretch2))
+            machine.tick()
+        safety = self.safety
         if iface.aborted:
             safety.trip(t, BEHAVIOUR_ABORT)
         if self.recorder is not None:
-            self.state = self.recorder.state_id(machine.leaf)
+            leaf = machine.leaf
+            if leaf is not self._recorded_leaf:  # the state's index changes only with the leaf
+                self._recorded_leaf = leaf
+                self.state = self.recorder.state_id(leaf)
+        end = None
         if machine.done and not iface.aborted:
             end = LoopEnd("final", t, k, self.grasp_t, safety.reason, math.sqrt(peak2))
         elif on_goal is not None and not safety.tripped:
