@@ -310,6 +310,15 @@ class Compiled:
     const: bool
     value: object  # the constant value when const
     make: Callable  # env -> () -> value
+    # A bare input or include slot: ("inputs", name) or ("slots", index), so that an operator on it
+    # reads `env.inputs[name]` in its own closure instead of calling one more (a guard runs every tick).
+    read: tuple | None = None
+
+
+def _where_read(c: Compiled, env) -> tuple:
+    """(container, key) of a bare read, bound to one machine."""
+    container, key = c.read
+    return getattr(env, container), key
 
 
 def _const(value, type_) -> Compiled:
@@ -373,14 +382,14 @@ class _Compiler:
                 inputs = env.inputs
                 return lambda: inputs[key]
 
-            return Compiled(sym.type, False, None, make_input)
+            return Compiled(sym.type, False, None, make_input, ("inputs", key))
         index = sym.key
 
         def make_slot(env):
             slots = env.slots
             return lambda: slots[index]
 
-        return Compiled(sym.type, False, None, make_slot)
+        return Compiled(sym.type, False, None, make_slot, ("slots", index))
 
     def visit_UnaryOp(self, node):
         if isinstance(node.op, ast.Not):
@@ -388,8 +397,7 @@ class _Compiler:
             folded = self.fold([a], operator.not_, "bool", node)
             if folded:
                 return folded
-            ma = a.make
-            return Compiled("bool", False, None, lambda env: (lambda f: lambda: not f())(ma(env)))
+            return Compiled("bool", False, None, _negate(a))
         a = self.number(node.operand)
         fn = operator.neg if isinstance(node.op, ast.USub) else operator.pos
         folded = self.fold([a], fn, "number", node)
@@ -425,10 +433,9 @@ class _Compiler:
             live.append(p)
         if not live:
             return _const(is_and, "bool")
-        result = live[0]
-        for nxt in live[1:]:
-            result = Compiled("bool", False, None, _and(result, nxt) if is_and else _or(result, nxt))
-        return result
+        if len(live) == 1:
+            return live[0]
+        return Compiled("bool", False, None, _all(live) if is_and else _any(live))
 
     def visit_Compare(self, node):
         operands = [node.left, *node.comparators]
@@ -452,7 +459,7 @@ class _Compiler:
             if result.const and nxt.const:
                 result = _const(result.value and nxt.value, "bool")
             else:
-                result = Compiled("bool", False, None, _and(result, nxt))
+                result = Compiled("bool", False, None, _all([result, nxt]))
         return result
 
     def visit_Call(self, node):
@@ -463,19 +470,7 @@ class _Compiler:
             folded = self.fold(args, fn, "number", node)
             if folded:
                 return folded
-            makers = [a.make for a in args]
-
-            def make_builtin(env):
-                fs = [m(env) for m in makers]
-                if len(fs) == 1:
-                    f0 = fs[0]
-                    return lambda: fn(f0())
-                if len(fs) == 2:
-                    f0, f1 = fs
-                    return lambda: fn(f0(), f1())
-                return lambda: fn(*[f() for f in fs])
-
-            return Compiled("number", False, None, make_builtin)
+            return Compiled("number", False, None, _call(lambda env: fn, args))
         decl = self.scope.functions.get(name)
         if decl is None:
             if name in self.scope.actions:
@@ -487,23 +482,7 @@ class _Compiler:
             raise self.error(f"unknown function {name!r}", node, hint=hint or
                              f"declared functions: {', '.join(sorted(self.scope.functions)) or 'none'}")
         args = self.arguments(decl, node.args, node, "function")
-        makers = [a.make for a in args]
-        arity = len(makers)
-
-        def make_call(env):
-            fn = env.functions[name]
-            fs = [m(env) for m in makers]
-            if arity == 0:
-                return fn
-            if arity == 1:
-                f0 = fs[0]
-                return lambda: fn(f0())
-            if arity == 2:
-                f0, f1 = fs
-                return lambda: fn(f0(), f1())
-            return lambda: fn(*[f() for f in fs])
-
-        return Compiled(decl.returns, False, None, make_call)
+        return Compiled(decl.returns, False, None, _call(lambda env: env.functions[name], args))
 
     def arguments(self, decl, arg_nodes, node, kind: str) -> list[Compiled]:
         if len(arg_nodes) != len(decl.args):
@@ -525,23 +504,97 @@ class _Compiler:
 
 
 def _binary(fn, a: Compiled, b: Compiled):
+    """`fn(a, b)`; a constant operand is bound, a bare read is read in the same closure."""
     ma, mb = a.make, b.make
     if b.const:
         vb = b.value
-
-        def make(env):
-            fa = ma(env)
-            return lambda: fn(fa(), vb)
+        if a.read:
+            def make(env):
+                da, ka = _where_read(a, env)
+                return lambda: fn(da[ka], vb)
+        else:
+            def make(env):
+                fa = ma(env)
+                return lambda: fn(fa(), vb)
     elif a.const:
         va = a.value
-
+        if b.read:
+            def make(env):
+                db, kb = _where_read(b, env)
+                return lambda: fn(va, db[kb])
+        else:
+            def make(env):
+                fb = mb(env)
+                return lambda: fn(va, fb())
+    elif a.read and b.read:
         def make(env):
-            fb = mb(env)
-            return lambda: fn(va, fb())
+            (da, ka), (db, kb) = _where_read(a, env), _where_read(b, env)
+            return lambda: fn(da[ka], db[kb])
     else:
         def make(env):
             fa, fb = ma(env), mb(env)
             return lambda: fn(fa(), fb())
+    return make
+
+
+def _negate(a: Compiled):
+    if a.read:
+        def make(env):
+            da, ka = _where_read(a, env)
+            return lambda: not da[ka]
+    else:
+        ma = a.make
+
+        def make(env):
+            fa = ma(env)
+            return lambda: not fa()
+    return make
+
+
+def _call(function, args: list[Compiled]):
+    """`fn(*args)` with `fn = function(env)`: constant arguments are bound, the first argument may
+    be computed (`clip(x, 0, hi)`, `at_goal(g)`, `min(x, k)`); other shapes call each argument."""
+    makers = [a.make for a in args]
+    if not args:
+        return function
+    rest_const = all(a.const for a in args[1:])
+    if rest_const and len(args) <= 3:
+        rest = tuple(a.value for a in args[1:])
+        first = args[0]
+        if first.const:
+            values = (first.value, *rest)
+
+            def make(env):
+                fn = function(env)
+                return lambda: fn(*values)
+            return make
+        m0 = first.make
+        if not rest:
+            def make(env):
+                fn, f0 = function(env), m0(env)
+                return lambda: fn(f0())
+        elif len(rest) == 1:
+            v1 = rest[0]
+
+            def make(env):
+                fn, f0 = function(env), m0(env)
+                return lambda: fn(f0(), v1)
+        else:
+            v1, v2 = rest
+
+            def make(env):
+                fn, f0 = function(env), m0(env)
+                return lambda: fn(f0(), v1, v2)
+        return make
+    if len(args) == 2:
+        def make(env):
+            fn, f0, f1 = function(env), makers[0](env), makers[1](env)
+            return lambda: fn(f0(), f1())
+        return make
+
+    def make(env):
+        fn, fs = function(env), [m(env) for m in makers]
+        return lambda: fn(*[f() for f in fs])
     return make
 
 
@@ -563,23 +616,55 @@ def _divide(a: Compiled, b: Compiled, where: Where, text: str):
     return make
 
 
-def _and(a: Compiled, b: Compiled):
-    ma, mb = a.make, b.make
+def _all(parts: list[Compiled]):
+    """`a and b and ...` in one closure: the parts in order, the first falsy one's value."""
+    makers = [p.make for p in parts]
+    if len(makers) == 2:
+        def make(env):
+            f0, f1 = makers[0](env), makers[1](env)
+            return lambda: f0() and f1()
+    elif len(makers) == 3:
+        def make(env):
+            f0, f1, f2 = (m(env) for m in makers)
+            return lambda: f0() and f1() and f2()
+    else:
+        def make(env):
+            fs = [m(env) for m in makers]
 
-    def make(env):
-        fa, fb = ma(env), mb(env)
-        return lambda: fa() and fb()
-
+            def every():
+                value = True
+                for f in fs:
+                    value = f()
+                    if not value:
+                        return value
+                return value
+            return every
     return make
 
 
-def _or(a: Compiled, b: Compiled):
-    ma, mb = a.make, b.make
+def _any(parts: list[Compiled]):
+    """`a or b or ...` in one closure: the parts in order, the first truthy one's value."""
+    makers = [p.make for p in parts]
+    if len(makers) == 2:
+        def make(env):
+            f0, f1 = makers[0](env), makers[1](env)
+            return lambda: f0() or f1()
+    elif len(makers) == 3:
+        def make(env):
+            f0, f1, f2 = (m(env) for m in makers)
+            return lambda: f0() or f1() or f2()
+    else:
+        def make(env):
+            fs = [m(env) for m in makers]
 
-    def make(env):
-        fa, fb = ma(env), mb(env)
-        return lambda: fa() or fb()
-
+            def some():
+                value = False
+                for f in fs:
+                    value = f()
+                    if value:
+                        return value
+                return value
+            return some
     return make
 
 

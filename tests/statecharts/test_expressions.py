@@ -36,6 +36,11 @@ def value(text, scope, env=None, expected=None):
     ("0 < x < 2", True), ("0 < x < 0.5", False), ("seen == g3", True), ("seen != none", True), ("near(seen)", True),
     ("gain(x) == 2", True), ("s == g8", True), ("min(x, k)", 1.0), ("max(x, k)", 2.0), ("abs(-x)", 1.0),
     ("clip(x * 10, 0, k)", 2.0), ("true", True), ("none == seen", False), ("1e3 > x", True),
+    # each shape the closures specialise: reads beside constants or reads, n-ary and/or, bound arguments
+    ("2 - x", 1.0), ("seen == s", False), ("not flag", False), ("not x > k", True), ("near(g3)", True),
+    ("clip(x, 0, k)", 1.0), ("min(k, x)", 1.0), ("x > 0 and flag and seen == g3 and x < 2", True),
+    ("x > 0 and flag and x > 2 and seen == g3", False), ("x < 0 or not flag or seen != g3 or x > 0", True),
+    ("x < 0 or not flag or x > 2", False),
 ])
 def test_values(scope, text, expected):
     assert value(text, scope) == expected
