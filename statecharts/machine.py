@@ -39,25 +39,23 @@ class Machine:
         missing += [f"function {f!r}" for f in _used_functions(chart) if f not in self.functions]
         if missing:
             raise ValueError(f"bindings for chart {chart.name!r} lack {', '.join(missing)}")
-        nodes = chart.nodes
+        shape = _shape(chart)
         self.slots = [None] * chart.n_slots
-        self.entered = [0.0] * len(nodes)
+        self.entered = [0.0] * len(chart.nodes)
         self.trace: list[tuple[float, str, str]] = []
-        self._guards = [edge.make(self) for edge in chart.edges]
-        self._enter = [tuple(m(self) for m in n.enter) for n in nodes]
-        self._exit = [tuple(m(self) for m in n.exit) for n in nodes]
-        self._bind = [tuple((slot, m(self)) for slot, m in n.bindings) for n in nodes]
-        durings = [tuple(m(self) for m in n.during) for n in nodes]
-        self._plans = {}
-        for leaf, chain in chart.chains.items():
-            guards = tuple(self._guards[k] for s in reversed(chain) for k in nodes[s].edges)
-            self._plans[leaf] = (guards, tuple(a for s in chain for a in durings[s]))
-        self._paths = [n.path for n in nodes]
-        self._terminal = [n.terminal for n in nodes]
-        self._lands = [entry_leaf(nodes, e.target) for e in chart.edges]  # the leaf each transition lands in
-        self._leaf = entry_leaf(nodes, chart.initial)
+        # A state's callbacks and a transition's guard are bound to this machine's inputs when a
+        # configuration that holds them is first entered (`_prepare`): a trial visits few of them.
+        self._guards: list = [None] * len(chart.edges)
+        self._enter: list = [None] * len(chart.nodes)
+        self._exit: list = [None] * len(chart.nodes)
+        self._bind: list = [None] * len(chart.nodes)
+        self._during: list = [None] * len(chart.nodes)
+        self._plans: dict = {}  # leaf -> (its chain's guards innermost first, its chain's durings outermost first)
+        self._paths, self._terminal, self._lands = shape.paths, shape.terminal, shape.lands
+        self._configurations = shape.configurations
+        self._leaf = shape.initial_leaf
         self._done = self._terminal[self._leaf]
-        self._configurations = {leaf: tuple(nodes[i].path for i in chain) for leaf, chain in chart.chains.items()}
+        self._prepare(self._leaf)
         self._engine = _engine(chart.engine_class, self)  # enters the initial configuration
 
     # ------------------------------------------------------------ the public surface
@@ -143,6 +141,44 @@ class Machine:
         self.trace.append((self.clock(), self._paths[edge.source], self._paths[edge.target]))
         leaf = self._leaf = self._lands[k]
         self._done = self._terminal[leaf]
+        if leaf not in self._plans:  # before the engine enters it: its states' callbacks are bound now
+            self._prepare(leaf)
+
+    def _prepare(self, leaf: int) -> None:
+        """Bind the callbacks of the states active at `leaf` and the guards of their transitions."""
+        nodes, guards = self.chart.nodes, self._guards
+        chain = self.chart.chains[leaf]
+        for s in chain:
+            if self._enter[s] is None:
+                node = nodes[s]
+                self._enter[s] = tuple(m(self) for m in node.enter)
+                self._exit[s] = tuple(m(self) for m in node.exit)
+                self._bind[s] = tuple((slot, m(self)) for slot, m in node.bindings)
+                self._during[s] = tuple(m(self) for m in node.during)
+                for k in node.edges:
+                    guards[k] = self.chart.edges[k].make(self)
+        self._plans[leaf] = (tuple(guards[k] for s in reversed(chain) for k in nodes[s].edges),
+                             tuple(a for s in chain for a in self._during[s]))
+
+
+class _Shape:
+    """What every machine of one chart shares: paths, final leaves, where each transition lands,
+    each leaf's configuration."""
+
+    def __init__(self, chart):
+        nodes = chart.nodes
+        self.paths = [n.path for n in nodes]
+        self.terminal = [n.terminal for n in nodes]
+        self.lands = [entry_leaf(nodes, e.target) for e in chart.edges]  # the leaf each transition lands in
+        self.initial_leaf = entry_leaf(nodes, chart.initial)
+        self.configurations = {leaf: tuple(nodes[i].path for i in chain) for leaf, chain in chart.chains.items()}
+
+
+def _shape(chart) -> _Shape:
+    shape = getattr(chart, "_machine_shape", None)
+    if shape is None:
+        shape = chart._machine_shape = _Shape(chart)
+    return shape
 
 
 class Seat:
