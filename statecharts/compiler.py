@@ -25,7 +25,7 @@ from . import analysis, meaning
 from .expressions import (Compiled, Scope, Symbol, accepts, compile_action, compile_expr, goal_index, is_goal_literal,
                           type_of_value)
 from .language import did_you_mean
-from .machine import TICK, Machine
+from .machine import Machine, event_of
 from .model import Spec, SpecError, State, Transition
 from .source import Where
 from .vocabulary import Vocabulary
@@ -245,7 +245,7 @@ def _build_engine_class(name: str, roots: tuple):
         if children:
             d["states"] = {c[1]: definition(c) for c in children}
         if transitions:
-            d["transitions"] = [{"target": target, "event": TICK, "cond": [_cond_cb(k)]} for k, target in transitions]
+            d["transitions"] = [{"target": target, "event": event_of(k), "cond": [_cond_cb(k)]} for k, target in transitions]
         return d
 
     states = {r[1]: definition(r) for r in roots}  # a fresh dict each time

@@ -1,26 +1,35 @@
 """One running chart: the HLC tick, with a fast path around the engine.
 
 `tick()` evaluates, in plain Python, the guards of every transition that could fire from the
-active configuration (the leaf's and its ancestors'). Only when one is true does it enter
-python-statemachine: every transition is compiled as the event `tick` plus its guard, and
-`send("tick")` makes the engine run one microstep with its own SCXML semantics (it re-evaluates
-the guards, picks the first enabled transition of the innermost state, runs exit, transition
-and entry callbacks). While a guard of the new configuration is true the machine sends again, in
-the same tick and at the same clock time, so a tick is one macrostep: transitions chain until the
-configuration is stable, as eventless transitions do in SCXML. Afterwards the `during` actions of
-the states now active run, outermost first. A tick that fires nothing never touches the engine.
+active configuration (the leaf's and its ancestors', innermost first, in document order: the
+order the engine selects in). Only when one is true does it enter python-statemachine: every
+transition k is compiled as its own event `t<k>` plus its guard, and sending the event of the
+first true guard makes the engine run one microstep with its own SCXML semantics (it selects
+the transitions the event names from the active configuration, checks the guard again, runs
+exit, transition and entry callbacks); the engine never evaluates the guards of the transitions
+the fast path already found false. While a guard of the new configuration is true the machine
+sends again, in the same tick and at the same clock time, so a tick is one macrostep:
+transitions chain until the configuration is stable, as eventless transitions do in SCXML.
+Afterwards the `during` actions of the states now active run, outermost first. A tick that fires
+nothing never touches the engine.
 
 The machine is the engine's model: the engine's callbacks call `_on_enter`, `_on_exit` and the
 guards by index (see compiler.py); a guard that answers True records the transition
 (`_on_select`). Nothing fires while the engine enters the initial configuration: only `tick()`
-sends the event.
+sends events.
 """
 
 from __future__ import annotations
 
 from .analysis import entry_leaf
 
-TICK = "tick"  # the one event: every transition is `tick` + guard; `Machine.tick()` is its only sender
+
+
+def event_of(k: int) -> str:
+    """The engine event of transition k: every transition is its own event + its guard, and
+    `Machine.tick()` is the only sender."""
+    return f"t{k}"
+
 MAX_MICROSTEPS = 1000  # transitions in one tick before the machine declares a runaway loop
 
 
@@ -50,8 +59,9 @@ class Machine:
         self._exit: list = [None] * len(chart.nodes)
         self._bind: list = [None] * len(chart.nodes)
         self._during: list = [None] * len(chart.nodes)
-        self._plans: dict = {}  # leaf -> (its chain's guards innermost first, its chain's durings outermost first)
-        self._paths, self._terminal, self._lands = shape.paths, shape.terminal, shape.lands
+        # leaf -> (its chain's guards innermost first, its chain's durings outermost first, the guards' transitions)
+        self._plans: dict = {}
+        self._paths, self._terminal, self._lands, self._events = shape.paths, shape.terminal, shape.lands, shape.events
         self._configurations = shape.configurations
         self._leaf = shape.initial_leaf
         self._done = self._terminal[self._leaf]
@@ -64,10 +74,10 @@ class Machine:
         """One HLC tick: at most one macrostep of transitions, then the active states' `during`."""
         if self._done:
             return
-        guards, durings = self._plans[self._leaf]
+        guards, durings, edges = self._plans[self._leaf]
         for guard in guards:
             if guard():
-                self._fire()
+                self._fire(edges[guards.index(guard)])
                 durings = self._plans[self._leaf][1]  # the configuration the macrostep ended in
                 break
         for action in durings:
@@ -114,12 +124,17 @@ class Machine:
 
     # ------------------------------------------------------------ engine callbacks
 
-    def _fire(self) -> None:
-        """Microsteps until no guard of the active configuration is true (one macrostep)."""
-        send = self._engine.send
+    def _fire(self, k: int) -> None:
+        """Microsteps until no guard of the active configuration is true (one macrostep); k is the
+        first transition whose guard is true, in the engine's order (innermost state first)."""
+        send, events = self._engine.send, self._events
         for _ in range(MAX_MICROSTEPS):
-            send(TICK)
-            if self._done or not any(guard() for guard in self._plans[self._leaf][0]):
+            send(events[k])
+            if self._done:
+                return
+            guards, _, edges = self._plans[self._leaf]
+            k = next((edges[i] for i, guard in enumerate(guards) if guard()), None)
+            if k is None:
                 return
         raise RunawayError(f"chart {self.chart.name!r}: more than {MAX_MICROSTEPS} transitions in one tick "
                            f"(an eventless loop); last: {self.trace[-1][1]} -> {self.trace[-1][2]}")
@@ -157,8 +172,8 @@ class Machine:
                 self._during[s] = tuple(m(self) for m in node.during)
                 for k in node.edges:
                     guards[k] = self.chart.edges[k].make(self)
-        self._plans[leaf] = (tuple(guards[k] for s in reversed(chain) for k in nodes[s].edges),
-                             tuple(a for s in chain for a in self._during[s]))
+        edges = tuple(k for s in reversed(chain) for k in nodes[s].edges)
+        self._plans[leaf] = (tuple(guards[k] for k in edges), tuple(a for s in chain for a in self._during[s]), edges)
 
 
 class _Shape:
@@ -170,6 +185,7 @@ class _Shape:
         self.paths = [n.path for n in nodes]
         self.terminal = [n.terminal for n in nodes]
         self.lands = [entry_leaf(nodes, e.target) for e in chart.edges]  # the leaf each transition lands in
+        self.events = [event_of(e.index) for e in chart.edges]
         self.initial_leaf = entry_leaf(nodes, chart.initial)
         self.configurations = {leaf: tuple(nodes[i].path for i in chain) for leaf, chain in chart.chains.items()}
 

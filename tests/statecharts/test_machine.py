@@ -155,6 +155,37 @@ def test_compiling_twice_and_running_two_machines_are_independent(write, vocab, 
     assert (ma.leaf, mb.leaf, mc.leaf) == ("outer.b", "outer.a", "outer.b")
 
 
+def test_the_engine_takes_the_first_true_guard_innermost_first_and_asks_no_false_one_again(write, vocab, recorder):
+    text = """
+    statechart: t
+    initial: outer
+    states:
+      outer:
+        initial: a
+        states:
+          a:
+            transitions:
+              - {to: b, when: gain(1) > 5}
+              - {to: c, when: flag}
+          b: {}
+          c: {}
+        transitions:
+          - {to: d, when: flag}
+      d: {final: true}
+    """
+    chart = statecharts.compile(statecharts.load(write("t", text)), vocab)
+    rec = recorder(flag=True)
+    bindings = rec.bindings()
+    asked = []
+    gain = bindings.functions["gain"]
+    bindings.functions["gain"] = lambda k: asked.append(k) or gain(k)
+    m = chart.start(bindings)
+    m.tick()
+    # a's own second transition before its parent's, then the macrostep goes on from c
+    assert [(src, dst) for _, src, dst in m.trace] == [("outer.a", "outer.c"), ("outer", "d")] and m.leaf == "d"
+    assert asked == [1]  # the fast path's one evaluation of the false guard: the engine did not repeat it
+
+
 def test_self_transition_reenters_and_restarts_its_timer(build):
     text = """
     statechart: t
