@@ -63,8 +63,10 @@ class Machine:
         self._plans: dict = {}
         self._paths, self._terminal, self._lands, self._events = shape.paths, shape.terminal, shape.lands, shape.events
         self._configurations = shape.configurations
-        self._leaf = shape.initial_leaf
-        self._done = self._terminal[self._leaf]
+        self._leaf = shape.initial_leaf  # the active atomic state's index
+        # Plain attributes, read by the loop every tick (kept by `_on_select`):
+        self.leaf: str = self._paths[self._leaf]  # its path
+        self.done: bool = self._terminal[self._leaf]  # a final state that nothing leaves is active
         self._prepare(self._leaf)
         self._engine = _engine(chart.engine_class, self)  # enters the initial configuration
 
@@ -72,7 +74,7 @@ class Machine:
 
     def tick(self) -> None:
         """One HLC tick: at most one macrostep of transitions, then the active states' `during`."""
-        if self._done:
+        if self.done:
             return
         guards, durings, edges = self._plans[self._leaf]
         for guard in guards:
@@ -89,17 +91,8 @@ class Machine:
         return self._configurations[self._leaf]
 
     @property
-    def leaf(self) -> str:
-        return self._paths[self._leaf]
-
-    @property
-    def done(self) -> bool:
-        """A final state that nothing leaves is active."""
-        return self._done
-
-    @property
     def final(self) -> str | None:
-        return self._paths[self._leaf] if self._done else None
+        return self.leaf if self.done else None
 
     @property
     def engine(self):
@@ -120,7 +113,7 @@ class Machine:
         return self.clock() - self.entered[self.chart.by_path[path].index]
 
     def __repr__(self) -> str:
-        return f"<Machine {self.chart.name} at {self.leaf}{' (done)' if self._done else ''}>"
+        return f"<Machine {self.chart.name} at {self.leaf}{' (done)' if self.done else ''}>"
 
     # ------------------------------------------------------------ engine callbacks
 
@@ -130,7 +123,7 @@ class Machine:
         send, events = self._engine.send, self._events
         for _ in range(MAX_MICROSTEPS):
             send(events[k])
-            if self._done:
+            if self.done:
                 return
             guards, _, edges = self._plans[self._leaf]
             k = next((edges[i] for i, guard in enumerate(guards) if guard()), None)
@@ -155,7 +148,7 @@ class Machine:
         edge = self.chart.edges[k]
         self.trace.append((self.clock(), self._paths[edge.source], self._paths[edge.target]))
         leaf = self._leaf = self._lands[k]
-        self._done = self._terminal[leaf]
+        self.leaf, self.done = self._paths[leaf], self._terminal[leaf]
         if leaf not in self._plans:  # before the engine enters it: its states' callbacks are bound now
             self._prepare(leaf)
 
