@@ -120,9 +120,9 @@ class Machine:
     def _fire(self, k: int) -> None:
         """Microsteps until no guard of the active configuration is true (one macrostep); k is the
         first transition whose guard is true, in the engine's order (innermost state first)."""
-        send, events = self._engine.send, self._events
+        engine, events = self._engine, self._events
         for _ in range(MAX_MICROSTEPS):
-            send(events[k])
+            getattr(engine, events[k])()  # the event, bound to the engine, sent (`send` would bind it twice)
             if self.done:
                 return
             guards, _, edges = self._plans[self._leaf]
