@@ -23,14 +23,13 @@ from __future__ import annotations
 
 from .analysis import entry_leaf
 
+MAX_MICROSTEPS = 1000  # transitions in one tick before the machine declares a runaway loop
 
 
 def event_of(k: int) -> str:
     """The engine event of transition k: every transition is its own event + its guard, and
     `Machine.tick()` is the only sender."""
     return f"t{k}"
-
-MAX_MICROSTEPS = 1000  # transitions in one tick before the machine declares a runaway loop
 
 
 class RunawayError(RuntimeError):
@@ -79,7 +78,7 @@ class Machine:
         guards, durings, edges = self._plans[self._leaf]
         for guard in guards:
             if guard():
-                self._fire(edges[guards.index(guard)])
+                self._fire(edges[guards.index(guard)])  # (a guard met twice answered the same the first time)
                 durings = self._plans[self._leaf][1]  # the configuration the macrostep ended in
                 break
         for action in durings:
