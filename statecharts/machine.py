@@ -1,27 +1,35 @@
 """One running chart: the HLC tick, with a fast path around the engine.
 
 `tick()` evaluates, in plain Python, the guards of every transition that could fire from the
-active configuration (the leaf's and its ancestors'). Only when one is true does it enter
-python-statemachine: every transition is compiled as the event `tick` plus its guard, and
-`send("tick")` makes the engine run one microstep with its own SCXML semantics (it re-evaluates
-the guards, picks the first enabled transition of the innermost state, runs exit, transition
-and entry callbacks). While a guard of the new configuration is true the machine sends again, in
-the same tick and at the same clock time, so a tick is one macrostep: transitions chain until the
-configuration is stable, as eventless transitions do in SCXML. Afterwards the `during` actions of
-the states now active run, outermost first. A tick that fires nothing never touches the engine.
+active configuration (the leaf's and its ancestors', innermost first, in document order: the
+order the engine selects in). Only when one is true does it enter python-statemachine: every
+transition k is compiled as its own event `t<k>` plus its guard, and sending the event of the
+first true guard makes the engine run one microstep with its own SCXML semantics (it selects
+the transitions the event names from the active configuration, checks the guard again, runs
+exit, transition and entry callbacks); the engine never evaluates the guards of the transitions
+the fast path already found false. While a guard of the new configuration is true the machine
+sends again, in the same tick and at the same clock time, so a tick is one macrostep:
+transitions chain until the configuration is stable, as eventless transitions do in SCXML.
+Afterwards the `during` actions of the states now active run, outermost first. A tick that fires
+nothing never touches the engine.
 
 The machine is the engine's model: the engine's callbacks call `_on_enter`, `_on_exit` and the
 guards by index (see compiler.py); a guard that answers True records the transition
 (`_on_select`). Nothing fires while the engine enters the initial configuration: only `tick()`
-sends the event.
+sends events.
 """
 
 from __future__ import annotations
 
 from .analysis import entry_leaf
 
-TICK = "tick"  # the one event: every transition is `tick` + guard; `Machine.tick()` is its only sender
 MAX_MICROSTEPS = 1000  # transitions in one tick before the machine declares a runaway loop
+
+
+def event_of(k: int) -> str:
+    """The engine event of transition k: every transition is its own event + its guard, and
+    `Machine.tick()` is the only sender."""
+    return f"t{k}"
 
 
 class RunawayError(RuntimeError):
@@ -39,41 +47,39 @@ class Machine:
         missing += [f"function {f!r}" for f in _used_functions(chart) if f not in self.functions]
         if missing:
             raise ValueError(f"bindings for chart {chart.name!r} lack {', '.join(missing)}")
-        nodes = chart.nodes
+        shape = _shape(chart)
         self.slots = [None] * chart.n_slots
-        self.entered = [0.0] * len(nodes)
+        self.entered = [0.0] * len(chart.nodes)
         self.trace: list[tuple[float, str, str]] = []
-        self._guards = [edge.make(self) for edge in chart.edges]
-        self._enter = [tuple(m(self) for m in n.enter) for n in nodes]
-        self._exit = [tuple(m(self) for m in n.exit) for n in nodes]
-        self._bind = [tuple((slot, m(self)) for slot, m in n.bindings) for n in nodes]
-        durings = [tuple(m(self) for m in n.during) for n in nodes]
-        self._plans = {}
-        for leaf, chain in chart.chains.items():
-            guards = tuple(self._guards[k] for s in reversed(chain) for k in nodes[s].edges)
-            self._plans[leaf] = (guards, tuple(a for s in chain for a in durings[s]))
-        self._paths = [n.path for n in nodes]
-        self._terminal = [n.terminal for n in nodes]
-        self._lands = [entry_leaf(nodes, e.target) for e in chart.edges]  # the leaf each transition lands in
-        self._leaf = entry_leaf(nodes, chart.initial)
-        self._done = self._terminal[self._leaf]
-        self._configurations = {leaf: tuple(nodes[i].path for i in chain) for leaf, chain in chart.chains.items()}
+        # A state's callbacks and a transition's guard are bound to this machine's inputs when a
+        # configuration that holds them is first entered (`_prepare`): a trial visits few of them.
+        self._guards: list = [None] * len(chart.edges)
+        self._enter: list = [None] * len(chart.nodes)
+        self._exit: list = [None] * len(chart.nodes)
+        self._bind: list = [None] * len(chart.nodes)
+        self._during: list = [None] * len(chart.nodes)
+        # leaf -> (its chain's guards innermost first, its chain's durings outermost first, the guards' transitions)
+        self._plans: dict = {}
+        self._paths, self._terminal, self._lands, self._events = shape.paths, shape.terminal, shape.lands, shape.events
+        self._configurations = shape.configurations
+        self._leaf = shape.initial_leaf  # the active atomic state's index
+        # Plain attributes, read by the loop every tick (kept by `_on_select`):
+        self.leaf: str = self._paths[self._leaf]  # its path
+        self.done: bool = self._terminal[self._leaf]  # a final state that nothing leaves is active
+        self._prepare(self._leaf)
         self._engine = _engine(chart.engine_class, self)  # enters the initial configuration
 
     # ------------------------------------------------------------ the public surface
 
     def tick(self) -> None:
         """One HLC tick: at most one macrostep of transitions, then the active states' `during`."""
-        if self._done:
+        if self.done:
             return
-        guards, durings = self._plans[self._leaf]
+        guards, durings, edges = self._plans[self._leaf]
         for guard in guards:
             if guard():
-                self._fire()
-                if self._done:
-                    guards, durings = self._plans[self._leaf]
-                    break
-                guards, durings = self._plans[self._leaf]
+                self._fire(edges[guards.index(guard)])  # (a guard met twice answered the same the first time)
+                durings = self._plans[self._leaf][1]  # the configuration the macrostep ended in
                 break
         for action in durings:
             action()
@@ -84,17 +90,8 @@ class Machine:
         return self._configurations[self._leaf]
 
     @property
-    def leaf(self) -> str:
-        return self._paths[self._leaf]
-
-    @property
-    def done(self) -> bool:
-        """A final state that nothing leaves is active."""
-        return self._done
-
-    @property
     def final(self) -> str | None:
-        return self._paths[self._leaf] if self._done else None
+        return self.leaf if self.done else None
 
     @property
     def engine(self):
@@ -115,16 +112,21 @@ class Machine:
         return self.clock() - self.entered[self.chart.by_path[path].index]
 
     def __repr__(self) -> str:
-        return f"<Machine {self.chart.name} at {self.leaf}{' (done)' if self._done else ''}>"
+        return f"<Machine {self.chart.name} at {self.leaf}{' (done)' if self.done else ''}>"
 
     # ------------------------------------------------------------ engine callbacks
 
-    def _fire(self) -> None:
-        """Microsteps until no guard of the active configuration is true (one macrostep)."""
-        send = self._engine.send
+    def _fire(self, k: int) -> None:
+        """Microsteps until no guard of the active configuration is true (one macrostep); k is the
+        first transition whose guard is true, in the engine's order (innermost state first)."""
+        engine, events = self._engine, self._events
         for _ in range(MAX_MICROSTEPS):
-            send(TICK)
-            if self._done or not any(guard() for guard in self._plans[self._leaf][0]):
+            getattr(engine, events[k])()  # the event, bound to the engine, sent (`send` would bind it twice)
+            if self.done:
+                return
+            guards, _, edges = self._plans[self._leaf]
+            k = next((edges[i] for i, guard in enumerate(guards) if guard()), None)
+            if k is None:
                 return
         raise RunawayError(f"chart {self.chart.name!r}: more than {MAX_MICROSTEPS} transitions in one tick "
                            f"(an eventless loop); last: {self.trace[-1][1]} -> {self.trace[-1][2]}")
@@ -145,7 +147,46 @@ class Machine:
         edge = self.chart.edges[k]
         self.trace.append((self.clock(), self._paths[edge.source], self._paths[edge.target]))
         leaf = self._leaf = self._lands[k]
-        self._done = self._terminal[leaf]
+        self.leaf, self.done = self._paths[leaf], self._terminal[leaf]
+        if leaf not in self._plans:  # before the engine enters it: its states' callbacks are bound now
+            self._prepare(leaf)
+
+    def _prepare(self, leaf: int) -> None:
+        """Bind the callbacks of the states active at `leaf` and the guards of their transitions."""
+        nodes, guards = self.chart.nodes, self._guards
+        chain = self.chart.chains[leaf]
+        for s in chain:
+            if self._enter[s] is None:
+                node = nodes[s]
+                self._enter[s] = tuple(m(self) for m in node.enter)
+                self._exit[s] = tuple(m(self) for m in node.exit)
+                self._bind[s] = tuple((slot, m(self)) for slot, m in node.bindings)
+                self._during[s] = tuple(m(self) for m in node.during)
+                for k in node.edges:
+                    guards[k] = self.chart.edges[k].make(self)
+        edges = tuple(k for s in reversed(chain) for k in nodes[s].edges)
+        self._plans[leaf] = (tuple(guards[k] for k in edges), tuple(a for s in chain for a in self._during[s]), edges)
+
+
+class _Shape:
+    """What every machine of one chart shares: paths, final leaves, where each transition lands,
+    each leaf's configuration."""
+
+    def __init__(self, chart):
+        nodes = chart.nodes
+        self.paths = [n.path for n in nodes]
+        self.terminal = [n.terminal for n in nodes]
+        self.lands = [entry_leaf(nodes, e.target) for e in chart.edges]  # the leaf each transition lands in
+        self.events = [event_of(e.index) for e in chart.edges]
+        self.initial_leaf = entry_leaf(nodes, chart.initial)
+        self.configurations = {leaf: tuple(nodes[i].path for i in chain) for leaf, chain in chart.chains.items()}
+
+
+def _shape(chart) -> _Shape:
+    shape = getattr(chart, "_machine_shape", None)
+    if shape is None:
+        shape = chart._machine_shape = _Shape(chart)
+    return shape
 
 
 class Seat:
