@@ -26,7 +26,7 @@ import numpy as np
 
 from ..protocol import Pose
 from .looks import BatchLooks
-from .model import _TWO_PI, HumanPartner
+from .model import _TWO_PI, LOOK_SLACK, HumanPartner
 
 _ACT = HumanPartner.act  # the scalar act these arrays reproduce
 
@@ -161,7 +161,7 @@ class HumanBatch:
         that decide something, which each partner's own `_react` finishes from the state the
         arrays hand it; the arrays then take back its plan and look-state."""
         n_looks = self.n_looks[rows] = self.n_looks[rows] + 1
-        self.next_look[rows] = n_looks * self.look_dt[rows]  # each partner's `n_looks * look_dt`
+        self.next_look[rows] = n_looks * self.look_dt[rows] - LOOK_SLACK  # each partner's `n_looks * look_dt - LOOK_SLACK`
         looking = self.looking
         hand = (self.look_dt[rows], self.behind[rows], self.saturated[rows], self.lagging[rows], self.arm_force[rows])
         deciding = looking.look(t[rows], rows, C[rows], V[rows], self.felt[rows, 0:2], hand).tolist()

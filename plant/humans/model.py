@@ -53,6 +53,9 @@ from .params import HumanParams, check_commitment
 from .perception import Noise, Perception
 
 _TWO_PI = 2.0 * math.pi
+# s: a look falls due this much before its multiple of the perception period, so that the trial's
+# clock (k periods of dt) and the multiple (n / perception_rate), which round apart, agree on it
+LOOK_SLACK = 1e-9
 
 
 class HumanPartner:
@@ -138,7 +141,7 @@ class HumanPartner:
 
         if t >= self.next_look:
             self.n_looks += 1
-            self.next_look = self.n_looks * self.look_dt
+            self.next_look = self.n_looks * self.look_dt - LOOK_SLACK
             self._look(t, cx, cy, vx, vy, felt.fx, felt.fy)
 
         # The arm: spring-damper toward the virtual target, or a light drag when following or
@@ -318,8 +321,8 @@ class HumanPartner:
     # ---- mode changes ----
     def _grasp(self, t: float, handle: Pose) -> None:
         self.mode = "hold"
-        self.n_looks = math.ceil(t / self.look_dt)  # the first look at or after the grasp
-        self.next_look = self.n_looks * self.look_dt
+        self.n_looks = math.ceil((t - LOOK_SLACK) / self.look_dt)  # the first look at or after the grasp
+        self.next_look = self.n_looks * self.look_dt - LOOK_SLACK
         kind = "squeezes" if self.grasp_along >= 0 else "stretches"
         self._log(t, "grasp", f"{kind} the tray with {abs(self.grasp_along):.1f} N")
         if self.indecisive:
