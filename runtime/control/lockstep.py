@@ -111,7 +111,7 @@ class LockStep:
             k0=np.zeros(n, dtype=np.int64),  # the shared period each trial joined at
             # state
             velocity=np.zeros((n, 3)), commanded=np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3),
-            fx=np.zeros(n), fy=np.zeros(n), ref_x=np.zeros(n), ref_y=np.zeros(n),
+            force=np.zeros((n, 2)), ref=np.zeros((n, 2)),  # the action force F_act and its F_ref
             aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces], dtype=float),
             goal=np.array([-1 if f.goal is None else f.goal for f in forces], dtype=np.int64),
             z=np.zeros((n, sections.shape[1], 2, 6)), filtered=np.zeros((n, 6)), last_force_t=np.full(n, np.nan),
@@ -287,29 +287,23 @@ class LockStep:
         any_tripped = bool(np.count_nonzero(a["tripped_at"] == a["tripped_at"]))  # NaN where not tripped
         tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
         aimed = (goal >= 0) & ~tripped if any_tripped else goal >= 0
-        if aimed.any():  # GoalLayout.direction
-            target = a["goals"][np.arange(n), np.where(aimed, goal, 0)]
-            dx, dy = target[:, 0] - x, target[:, 1] - y
-            norm = np.sqrt(dx * dx + dy * dy)
+        if aimed.any():  # GoalLayout.direction: x and y side by side
+            D = a["goals"][np.arange(n), np.where(aimed, goal, 0)] - pose[:, 0:2]
+            norm = np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1])
             toward = aimed & (norm >= 1e-9)
-            ux, uy = np.where(toward, dx / norm, 0.0), np.where(toward, dy / norm, 0.0)
+            U = np.where(toward[:, None], D / norm[:, None], 0.0)
         else:
-            ux = uy = np.zeros(n)
+            U = np.zeros((n, 2))
         # ActionForce.step
-        m = a["aimed_magnitude"]  # |F_ref|, 0 without a goal
-        ref_x, ref_y = m * ux, m * uy
-        gain = a["force_gain"]
-        fax = a["fx"] + (ref_x - a["fx"]) * gain
-        fay = a["fy"] + (ref_y - a["fy"]) * gain
+        ref = a["aimed_magnitude"][:, None] * U  # |F_ref| (0 without a goal) along the direction
+        force = a["force"] + (ref - a["force"]) * a["force_gain"][:, None]
         placed = on_goal >= 0
         if np.count_nonzero(placed):  # on a goal site: no action force
-            fax, fay = np.where(placed, 0.0, fax), np.where(placed, 0.0, fay)
-            ref_x, ref_y = np.where(placed, 0.0, ref_x), np.where(placed, 0.0, ref_y)
-        a["ref_x"], a["ref_y"], a["fx"], a["fy"] = ref_x, ref_y, fax, fay
+            force, ref = np.where(placed[:, None], 0.0, force), np.where(placed[:, None], 0.0, ref)
+        a["ref"], a["force"] = ref, force
         # Admittance.step, per axis
         wrench = filtered[:, 0:3].copy()
-        wrench[:, 0] += fax
-        wrench[:, 1] += fay
+        wrench[:, 0:2] += force
         acc = (wrench - a["B"] * a["velocity"]) * a["inv"]
         velocity = _clip(a["velocity"] + dt * _clip(acc, a["neg_a_max"], a["a_max"]), a["neg_v_max"], a["v_max"])
         a["velocity"] = command = velocity
@@ -334,7 +328,7 @@ class LockStep:
         else:
             record = stop if every == 0 or k % every else np.ones(n, dtype=bool)
         if np.count_nonzero(record):
-            self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, fax, fay, record, lanes)
+            self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, record, lanes)
         done = stop | timeout
         if np.count_nonzero(done):
             self._finish(local, t, dt, done, at_rest, timeout, pose, lanes)
@@ -351,16 +345,16 @@ class LockStep:
         z = a["z"]
         columns = zip(self._lanes, worlds, (k - a["k0"]).tolist(), a["filtered"].tolist(), a["last_force_t"].tolist(),
                       a["intent"].tolist(), a["human_active"].tolist(), a["peak2"].tolist(), a["commanded"].tolist(),
-                      a["velocity"].tolist(), a["fx"].tolist(), a["fy"].tolist(), a["ref_x"].tolist(),
-                      a["ref_y"].tolist(), z.transpose(0, 1, 3, 2).reshape(len(z), z.shape[1], 12).tolist())
-        for lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, fx, fy, rx, ry, zs in columns:
+                      a["velocity"].tolist(), a["force"].tolist(), a["ref"].tolist(),
+                      z.transpose(0, 1, 3, 2).reshape(len(z), z.shape[1], 12).tolist())
+        for lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, f_act, f_ref, zs in columns:
             loop = self.loops[lane]
             last_t = None if last_t != last_t else last_t  # NaN: nothing filtered yet
             loop.robot_filter.restore([section[:6] for section in zs], last_t, filtered[:3])
             loop.human_filter.restore([section[6:] for section in zs], last_t, filtered[3:])
             loop.admittance.velocity = tuple(velocity)
             force = loop.interface.force
-            force.fx, force.fy, force.ref_x, force.ref_y = fx, fy, rx, ry
+            (force.fx, force.fy), (force.ref_x, force.ref_y) = f_act, f_ref
             resume = Resume(local, tuple(filtered), last_t, None if intent < 0 else intent, active, peak2,
                             Twist(*commanded))
             try:
@@ -485,11 +479,11 @@ class LockStep:
         self._hlc_cached = (lanes, parts)
         return parts
 
-    def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, fax, fay, record, lanes) -> None:
+    def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, record, lanes) -> None:
         a = self.a
         rows = np.flatnonzero(record)
         values = np.column_stack([pose[rows], twist[rows], command[rows], filtered[rows], str_x[rows], str_y[rows],
-                                  str_t[rows], a["ref_x"][rows], a["ref_y"][rows], fax[rows], fay[rows]]).tolist()
+                                  str_t[rows], a["ref"][rows], a["force"][rows]]).tolist()
         for row, ti, v, intent in zip(rows.tolist(), t[rows].tolist(), values, a["intent"][rows].tolist()):
             loop = self.loops[lanes[row]]
             loop.recorder.rows.append((ti, *v, intent, loop.state))
