@@ -53,8 +53,8 @@ from .params import HumanParams, check_commitment
 from .perception import Noise, Perception
 
 _TWO_PI = 2.0 * math.pi
-# s: a look falls due this much before its multiple of the perception period, so that the trial's
-# clock (k periods of dt) and the multiple (n / perception_rate), which round apart, agree on it
+# s: a look falls due this much before its multiple of the perception period, so that the plant's
+# clock (a running sum of dt) and the multiple (n / perception_rate), which round apart, agree on it
 LOOK_SLACK = 1e-9
 
 

@@ -300,3 +300,29 @@ def test_every_population_source_is_of_a_known_kind():
         assert source.split(":")[0].split(" (")[0].strip() in SOURCE_KINDS, (name, source)
         if source.startswith("lit"):
             assert any(ch.isdigit() for ch in source), (name, "a literature source names its year")
+
+
+def test_subjects_look_at_multiples_of_the_perception_period_whenever_they_grasp(population):
+    """Looks fall on the trial's clock (n / perception_rate), the first at or after the grasp: in
+    the very control period of each multiple (the plant's clock and n / rate round apart), so subjects with
+    different reaction times, and trials that started at different periods of a batch, look in
+    the same periods."""
+    seen = {}
+    for grasp in (0.2, 0.3371, 0.45):
+        human = HumanPartner(typical(population, grasp_reaction=grasp), "soft", 0)
+        looks = []
+        inner = human._look
+        human._look = lambda t, *args, inner=inner, looks=looks: (looks.append(t), inner(t, *args))
+        human.reset(list(LAYOUT.positions), np.random.default_rng(1))
+        t = 0.0
+        for _ in range(3000):
+            human.act(t, Pose(-L, 0.0, 0.0), Twist(), ZERO_WRENCH)
+            t += DT  # the plant's clock, a running sum (as TrayWorld keeps it), not k * dt
+        rate = human.params.perception_rate
+        assert looks and looks[0] >= grasp - 1e-9 and looks[0] - grasp < 1.0 / rate
+        assert all(abs(t * rate - round(t * rate)) < 1e-6 for t in looks)  # on the period's multiples
+        per = round(1.0 / (rate * DT))  # control periods per look
+        assert all(round(t / DT) % per == 0 for t in looks)  # not one period late
+        seen[grasp] = {round(t / DT) for t in looks}
+    late = max(min(s) for s in seen.values())
+    assert len({frozenset(k for k in s if k >= late) for s in seen.values()}) == 1  # the same periods
