@@ -160,11 +160,12 @@ class HumanBatch:
         """The due partners' looks (`HumanPartner._look`): as arrays (looks.py), but for the looks
         that decide something, which each partner's own `_react` finishes from the state the
         arrays hand it; the arrays then take back its plan and look-state."""
-        n_looks = self.n_looks[rows] = self.n_looks[rows] + 1
-        self.next_look[rows] = n_looks * self.look_dt[rows] - LOOK_SLACK  # each partner's `n_looks * look_dt - LOOK_SLACK`
+        sel = slice(None) if len(rows) == len(self.partners) else rows  # every partner (they look together): views
+        n_looks = self.n_looks[sel] = self.n_looks[sel] + 1
+        self.next_look[sel] = n_looks * self.look_dt[sel] - LOOK_SLACK  # each partner's `n_looks * look_dt - LOOK_SLACK`
         looking = self.looking
-        hand = (self.look_dt[rows], self.behind[rows], self.saturated[rows], self.lagging[rows], self.arm_force[rows])
-        deciding = looking.look(t[rows], rows, C[rows], V[rows], self.felt[rows, 0:2], hand).tolist()
+        hand = (self.look_dt[sel], self.behind[sel], self.saturated[sel], self.lagging[sel], self.arm_force[sel])
+        deciding = looking.look(t[sel], rows, C[sel], V[sel], self.felt[sel, 0:2], hand).tolist()
         if not deciding:
             return
         self._give(deciding)

@@ -165,16 +165,17 @@ class BatchLooks:
         and whatever needs no Python. `hand` is what the last steps left: (look_dt, behind, saturated,
         lagging, arm_force). Returns the rows whose look the partner's own `_react` must finish."""
         dt, behind, saturated, lagging, arm_force = hand
-        reading = self._perceive(rows, dt, C, V, felt)
-        mode = self.mode[rows]
-        pending = self.pending_t[rows] < np.inf
-        python = pending & (t >= self.pending_t[rows])
+        sel = slice(None) if len(rows) == len(self.mode) else rows  # every partner (they look together): views, not copies
+        reading = self._perceive(rows, sel, dt, C, V, felt)
+        mode = self.mode[sel]
+        pending = self.pending_t[sel] < np.inf
+        python = pending & (t >= self.pending_t[sel])
         idle = ~pending
-        python |= idle & (mode == _HOLD) & (t >= self.onset_t[rows])
-        rt = self.reaction_time[rows]
+        python |= idle & (mode == _HOLD) & (t >= self.onset_t[sel])
+        rt = self.reaction_time[sel]
         # where HumanPartner._retime would re-plan (for a goal): past a reaction time since the last
         # plan (its `t - planned_t < reaction_time: return`), at the limit or carried ahead by one agreeing
-        planned_due = ~(t - self.planned_t[rows] < rt)
+        planned_due = ~(t - self.planned_t[sel] < rt)
         ahead = behind < 0.0
 
         def retimes(goal):
@@ -182,42 +183,42 @@ class BatchLooks:
 
         leading = idle & (mode == _LEAD)
         if leading.any():
-            python |= self._lead(rows, t, dt, reading, leading, rt, retimes, lagging, arm_force)
+            python |= self._lead(rows, sel, t, dt, reading, leading, rt, retimes, lagging, arm_force)
         following = idle & (mode == _FOLLOW)
         helping = idle & (mode == _HELP)
         if following.any() or helping.any():
-            evidence = self.evidence[rows]
-            reached = evidence >= self.perceive_time[rows][:, None]
+            evidence = self.evidence[sel]
+            reached = evidence >= self.perceive_time[sel][:, None]
             perceived = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)  # Perception.perceived
-            python |= following & ((perceived >= 0) | (self.quiet_time[rows] >= self.initiative_after[rows]))
-            adopted = self.adopted[rows]
+            python |= following & ((perceived >= 0) | (self.quiet_time[sel] >= self.initiative_after[sel]))
+            adopted = self.adopted[sel]
             other = (perceived >= 0) & (perceived != adopted)
             python |= helping & (other | retimes(adopted))
         return rows[python]
 
-    def _lead(self, rows, t, dt, reading, leading, rt, retimes, lagging, arm_force) -> np.ndarray:
+    def _lead(self, rows, sel, t, dt, reading, leading, rt, retimes, lagging, arm_force) -> np.ndarray:
         """HumanPartner._while_leading for the leading `rows`: its arithmetic done where nothing else
         happens; returns where something else would (re-timing, the escalation's start or stop,
         giving up)."""
-        goal = self.lead_goal[rows]
+        goal = self.lead_goal[sel]
         conflict = (reading >= 0) & (reading != goal)
-        last_conflict = np.where(conflict, t, self.last_conflict[rows])
+        last_conflict = np.where(conflict, t, self.last_conflict[sel])
         recent = t - last_conflict < rt
         python = ~recent & retimes(goal)
         resisted = conflict | (lagging & recent)
-        escalating = self.escalating[rows]
-        last_resisted = np.where(resisted, t, self.last_resisted[rows])
+        escalating = self.escalating[sel]
+        last_resisted = np.where(resisted, t, self.last_resisted[sel])
         python |= resisted & ~escalating
         released = ~resisted & (t - last_resisted >= rt)
         python |= released & escalating
-        push = self.push[rows]
-        push = np.where(resisted, _where_min(self.limit_max[rows], push + self.escalation_rate[rows] * dt),
-                        np.where(released, _positive(push - self.release_rate[rows] * dt), push))
-        soft = self.soft[rows]
-        resisted_time = self.resisted_time[rows]
+        push = self.push[sel]
+        push = np.where(resisted, _where_min(self.limit_max[sel], push + self.escalation_rate[sel] * dt),
+                        np.where(released, _positive(push - self.release_rate[sel] * dt), push))
+        soft = self.soft[sel]
+        resisted_time = self.resisted_time[sel]
         resisted_time = np.where(soft, np.where(resisted, resisted_time + dt, _positive(resisted_time - dt)),
                                  resisted_time)
-        python |= soft & ((resisted_time >= self.patience_time[rows]) | (arm_force >= self.patience_force[rows]))
+        python |= soft & ((resisted_time >= self.patience_time[sel]) | (arm_force >= self.patience_force[sel]))
         quiet = leading & ~python
         commit = rows[quiet]
         self.last_conflict[commit] = last_conflict[quiet]
@@ -226,15 +227,16 @@ class BatchLooks:
         self.resisted_time[commit] = resisted_time[quiet]
         return leading & python
 
-    def _draws(self, rows):
+    def _draws(self, rows, sel):
         """Each partner's next two standard normals (Noise.next twice), its block refilled from its
         own Generator when used up."""
-        i = self.noise_i[rows]
-        slot = self.slot[rows]
+        i = self.noise_i[sel]
+        slot = self.slot[sel]
         if not (i >= _NOISE_BLOCK - 1).any():
-            self.noise_i[rows] = i + 2
             blocks = self.pool.blocks
-            return blocks[slot, i], blocks[slot, i + 1]
+            n0, n1 = blocks[slot, i], blocks[slot, i + 1]
+            self.noise_i[sel] = i + 2  # (after the reads: `i` may be a view of noise_i)
+            return n0, n1
         draws = np.empty((len(rows), 2))
         for k, row in enumerate(rows.tolist()):
             for j in range(2):
@@ -245,31 +247,31 @@ class BatchLooks:
                 self.noise_i[row] += 1
         return draws[:, 0], draws[:, 1]
 
-    def _perceive(self, rows, dt, C, V, felt) -> np.ndarray:
+    def _perceive(self, rows, sel, dt, C, V, felt) -> np.ndarray:
         """Perception.update of partners `rows`: their readings (-1: none)."""
-        n0, n1 = self._draws(rows)
-        sigma, damping, gain = self.sigma[rows], self.damping[rows], self.gain[rows]
+        n0, n1 = self._draws(rows, sel)
+        sigma, damping, gain = self.sigma[sel], self.damping[sel], self.gain[sel]
         raw_x = damping * V[:, 0] + felt[:, 0] + sigma * n0
         raw_y = damping * V[:, 1] + felt[:, 1] + sigma * n1
-        px, py = self.px[rows], self.py[rows]
+        px, py = self.px[sel], self.py[sel]
         px = px + (raw_x - px) * gain
         py = py + (raw_y - py) * gain
-        self.px[rows], self.py[rows] = px, py
+        self.px[sel], self.py[sel] = px, py
         # Perception.read: the goal the force points at best, within the reading cone, if decisive
         magnitude = np.sqrt(px * px + py * py)
-        goals = self.goals[rows]
+        goals = self.goals[sel]
         dx, dy = goals[:, :, 0] - C[:, 0:1], goals[:, :, 1] - C[:, 1:2]
         d = np.sqrt(dx * dx + dy * dy)
         cos = (px[:, None] * dx + py[:, None] * dy) / (magnitude[:, None] * d)
         within = ~(d < 1e-6) & (cos > _COS_READ)
         cos = np.where(within, cos, -np.inf)
         best = np.argmax(cos, axis=1)  # the first of equals, as the scalar loop's strict `>`
-        read = ~(magnitude < self.decisive[rows]) & within.any(axis=1)
+        read = ~(magnitude < self.decisive[sel]) & within.any(axis=1)
         reading = np.where(read, best, -1)
-        self.reading[rows] = reading
+        self.reading[sel] = reading
         # the evidence: the goal read gains dt, the others lose it (not below 0); no reading: quiet
-        quiet = self.quiet_time[rows]
-        self.quiet_time[rows] = np.where(read, 0.0, quiet + dt)
+        quiet = self.quiet_time[sel]
+        self.quiet_time[sel] = np.where(read, 0.0, quiet + dt)
         if read.any():
             hit = rows[read]
             e = self.evidence[hit]
