@@ -15,6 +15,10 @@ parent is gone. The pool is forked on Linux, so the parent of each worker is the
 itself (a forkserver would be the parent instead), and it is forked from the main thread, whose
 exit is what PR_SET_PDEATHSIG watches. When the study stops early (Ctrl-C, SIGTERM, an error),
 it terminates its workers rather than waiting for their trials.
+
+A `SideProcess` is one more such worker, forked before the pool, for work that runs beside the
+trials as it comes up (the report's figures): jobs go to it one at a time and their results wait
+there, by key, until asked for.
 """
 
 from __future__ import annotations
@@ -24,11 +28,13 @@ import ctypes
 import ctypes.util
 import multiprocessing
 import os
+import pickle
 import queue
 import signal
 import sys
 import threading
 import time
+import traceback
 from typing import Callable, Iterator
 
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
@@ -156,6 +162,78 @@ def emit_from_processes(fn: Callable, jobs: list[tuple], workers: int, emit: Cal
         pool.shutdown()
         raise
     pool.shutdown()
+
+
+class SideProcessError(Exception):
+    """The side process died, or a job it ran raised something that cannot be sent back."""
+
+
+def _side_loop(parent: int, jobs, results, warm: Callable | None) -> None:
+    """A side process: set up as a pool worker, warmed, then each job's result (or the exception
+    it raised) sent back under its key, until the parent is done with it."""
+    _worker_init(parent)
+    if warm is not None:
+        try:
+            warm()
+        except Exception:  # noqa: BLE001 - the jobs that need it raise the same, and say so
+            pass
+    for key, fn, args in iter(jobs.get, None):
+        try:
+            results.put((key, fn(*args), None))
+        except Exception as exc:  # noqa: BLE001 - raised again in the parent, by `result`
+            try:
+                pickle.dumps(exc)
+            except Exception:  # noqa: BLE001
+                exc = SideProcessError("".join(traceback.format_exception(exc)))
+            results.put((key, None, exc))
+
+
+class SideProcess:
+    """One worker process beside a study's pool, running jobs as they are handed over:
+    `submit(key, fn, *args)` returns at once, `result(key)` waits for that job. `warm` runs in it
+    first (an import the jobs need, paid while this process is still busy elsewhere). Start it
+    before the pool, while this process has no threads yet; like the pool's workers it dies with
+    the study and leaves Ctrl-C to it."""
+
+    def __init__(self, warm: Callable | None = None):
+        context = _context() or multiprocessing.get_context()
+        self._jobs, self._results = context.Queue(), context.Queue()
+        self._process = context.Process(target=_side_loop, args=(os.getpid(), self._jobs, self._results, warm),
+                                        name="side-process", daemon=True)
+        self._done: dict = {}
+
+    def start(self) -> None:
+        self._process.start()
+
+    def submit(self, key, fn: Callable, *args) -> None:
+        self._done.pop(key, None)
+        self._jobs.put((key, fn, args))
+
+    def result(self, key):
+        while key not in self._done:
+            try:
+                got, value, error = self._results.get(timeout=0.2)
+            except queue.Empty:
+                if self._process.is_alive():
+                    continue
+                try:  # what it sent just before it ended
+                    got, value, error = self._results.get(timeout=0.5)
+                except queue.Empty:
+                    raise SideProcessError(f"the side process ended (exit code {self._process.exitcode})") from None
+            self._done[got] = (value, error)
+        value, error = self._done[key]
+        if error is not None:
+            raise error
+        return value
+
+    def close(self) -> None:
+        if self._process.is_alive():
+            self._process.terminate()
+        if self._process.pid is not None:
+            self._process.join()
+        self._jobs.cancel_join_thread()  # jobs it never took need not reach it
+        self._jobs.close()
+        self._results.close()
 
 
 # ---------------------------------------------------------------- executors

@@ -1,10 +1,11 @@
 """The study's figures: outcomes per role (beside the study's reference, where it declares one),
 time in tagged states, and the paper's example-trial figure (projected power, F_act, F_str,
-active state over time)."""
+active state over time). Each is saved as PNG to `out`, a path or a binary file."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 from matplotlib.figure import Figure  # not pyplot: files only, no GUI state, a lighter import
@@ -13,7 +14,7 @@ KINDS = {"success": "tab:green", "failure": "tab:red", "abort": "tab:orange", "s
          "not_judged": "tab:gray", "errors": "black"}
 
 
-def outcomes_plot(summary: dict, path: Path, reference: dict | None = None) -> Path:
+def outcomes_plot(summary: dict, out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
     """One bar per role, split by class; a pale bar beside it for the role's reference numbers."""
     refs = (reference or {}).get("roles") or {}
     label = (reference or {}).get("label", "reference")
@@ -38,11 +39,11 @@ def outcomes_plot(summary: dict, path: Path, reference: dict | None = None) -> P
     ax.set_title("Outcomes per robot role" + (f" (solid: this study, pale: the {label})" if refs else ""))
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    fig.savefig(out, dpi=110, format="png")
+    return out
 
 
-def dwell_plot(rows: list[dict], path: Path, reference: dict | None = None) -> Path:
+def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
     """Per role with tagged states: the distribution of time per trial in each tag (dashed: the reference's means)."""
     refs = (reference or {}).get("roles") or {}
     roles = list(dict.fromkeys(r["robot_role"] for r in rows if not r.get("error") and r.get("dwell_s")))
@@ -64,8 +65,8 @@ def dwell_plot(rows: list[dict], path: Path, reference: dict | None = None) -> P
         ax.legend(fontsize=8)
     axes[0].set_ylabel("trials")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    fig.savefig(out, dpi=110, format="png")
+    return out
 
 
 def projected_power(rec, layout, force_cols) -> np.ndarray:
@@ -83,7 +84,7 @@ def projected_power(rec, layout, force_cols) -> np.ndarray:
     return np.array(out)
 
 
-def example_plot(result, row: dict, path: Path) -> Path:
+def example_plot(result, row: dict, out: Path | BinaryIO) -> Path | BinaryIO:
     rec, layout = result.recorder, result.layout
     t = rec.column("t") - (result.end.grasp_t or 0.0)
     human = projected_power(rec, layout, (rec.column("FH_x"), rec.column("FH_y")))
@@ -117,5 +118,5 @@ def example_plot(result, row: dict, path: Path) -> Path:
         ax.axvline(0.0, color="tab:blue", lw=1)  # the grasp (second beep)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    fig.savefig(out, dpi=110, format="png")
+    return out

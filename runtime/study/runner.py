@@ -11,6 +11,7 @@ looks complete.
 from __future__ import annotations
 
 import functools
+import importlib.util
 import json
 import os
 import sys
@@ -24,9 +25,10 @@ from proactive_hri.statecharts.source import SourceError
 
 from ..config import trial_config_from
 from ..outcome import summarise
-from ..trial import BATCH, build, run_trial, run_trials
+from ..trial import BATCH, build, run_trials
 from .config import StudyConfig, Task, parse_study_config
 from .executors import Executor, cpu_count, make_executor
+from .figures import ReportFigures, pick_examples
 from .inputs import Inputs, inputs_of
 from .log import LOCK, REJECTED, RESULTS, Appender, FolderLock, check_log, repair
 from .progress import Progress
@@ -162,6 +164,7 @@ class StudyRun:
     def __post_init__(self):
         self._lock = FolderLock(self.out)
         self._executor: Executor | None = None  # made and started by `validate`
+        self._figures: ReportFigures | None = None  # started by `validate`, or made by `finish`
 
     @functools.cached_property
     def inputs(self) -> Inputs:
@@ -174,6 +177,9 @@ class StudyRun:
         self.close()
 
     def close(self) -> None:
+        if self._figures is not None:
+            self._figures.close()
+            self._figures = None
         if self._executor is not None:
             self._executor.close()
             self._executor = None
@@ -181,17 +187,30 @@ class StudyRun:
 
     def validate(self) -> None:
         """Check everything the study will need, writing nothing: the executor and its worker
-        count, the output folder, the example figures asked for, every robot role and grid point
-        built, and last (it may wait) the Dask scheduler."""
+        count, the output folder, matplotlib (which every figure needs; the example ids were
+        checked by `parse_study_config`), every robot role and grid point built, and last (it may
+        wait) the Dask scheduler. Starts the figures' side process before any other worker."""
         tasks = self.config.tasks()
         executor = make_executor(self.executor_kind, self.workers, self.scheduler, len(tasks))
         if self.executor_kind == "process" and executor.workers > cpu_count():
             self.say(f"warning: {executor.workers} worker processes on {cpu_count()} CPUs; the trials will share them")
         self.check_out()
-        from . import plots  # noqa: F401  (matplotlib, which every figure needs; example ids: parse_study_config)
+        if importlib.util.find_spec("matplotlib") is None:  # found, not imported: the side process imports it
+            raise StudyError("the report's figures need matplotlib: pip install matplotlib")
         self.check_trials()
-        executor.start()
+        _STUDIES[(self.config.text, str(self.config.path))] = self.config  # forked workers skip parsing it again
+        self._start_figures()  # forked before the pool and the Dask client start threads here
+        try:
+            executor.start()
+        except BaseException:
+            self.close()
+            raise
         self._executor = executor
+
+    def _start_figures(self) -> None:
+        if self._figures is None:
+            self._figures = ReportFigures(self.config, self.out, beside=self.workers > 1)
+            self._figures.start()
 
     def check_out(self) -> None:
         out = self.out
@@ -278,7 +297,6 @@ class StudyRun:
         if self._lock.fd is None:
             raise StudyError(f"{self.out}: `execute` needs `prepare` first (which takes the folder)")
         key = (self.config.text, str(self.config.path))
-        _STUDIES[key] = self.config  # forked workers inherit it and skip parsing the study again
         jobs = [(*key, [task.to_dict() for task in batch]) for batch in batches(pending, self._executor.workers)]
         bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
         bar.done = len(self.config.tasks()) - len(pending)
@@ -286,6 +304,7 @@ class StudyRun:
         try:
             def written(row: dict) -> None:  # each row the moment its trial ends
                 results.append(row)
+                self._figures.written(row)  # an example's figure is drawn now, beside the other trials
                 bar.advance(failed=row.get("error") is not None)
 
             self._executor.run_emitting(run_tasks, jobs, written)
@@ -313,53 +332,16 @@ class StudyRun:
         return [check.rows[task.id] for task in tasks]
 
     def examples(self, rows: list[dict]) -> list[dict]:
-        """Rows to draw the paper's example figure for: the config's, else for each role with a
-        robot goal the first trial where the human's goal differs from it (grid point 0)."""
-        by_id = {r["id"]: r for r in rows}
-        if self.config.examples:  # ids checked by `parse_study_config`
-            return [by_id[i] for i in self.config.examples]
-        picks = []
-        for role in self.config.behaviours:
-            for r in rows:
-                if (r["grid"] == 0 and not r.get("error") and r["robot_role"] == role and r.get("robot_goal")
-                        and r.get("human_goal") and r["robot_goal"] != r["human_goal"]):
-                    picks.append(r)
-                    break
-        return picks
+        """Rows the report draws an example figure for (`figures.pick_examples`)."""
+        return pick_examples(self.config, rows)
 
     def finish(self) -> dict:
-        """Write the report and its figures, once every trial has exactly one verified row. The figures
-        are drawn in worker processes, side by side (matplotlib's drawing is most of this step)."""
-        from .executors import run_inline, run_processes
-        from .report import plain, summarise_rows, write_report
+        """Write the report and its figures, once every trial has exactly one verified row. The
+        example figures were drawn as their rows came in, where a side process runs (`figures`)."""
+        from .report import write_report
 
         rows = self.verified_rows()
         self._check_inputs(inputs_of(self.config), "while this study ran")  # every trial read them again
-        first = [r for r in rows if r["grid"] == 0]
-        reference = plain(self.config.reference or {})
-        jobs = [("outcomes", summarise_rows(first, list(self.config.behaviours)), reference, str(self.out / "outcomes.png")),
-                ("dwell", first, reference, str(self.out / "dwell.png"))]
-        for row in self.examples(rows):
-            png = self.out / f"example_{row['robot_role']}_vs_{row['human']}_{row['id']}.png"
-            jobs.append(("example", self.config.text, str(self.config.path), row, str(png)))
-        workers = min(self.workers, len(jobs))
-        drawn = list(run_processes(draw_figure, jobs, workers) if workers > 1 else run_inline(draw_figure, jobs))
-        order = {job[-1]: i for i, job in enumerate(jobs)}
-        return write_report(self.config, rows, self.out, sorted(drawn, key=order.get), self.inputs.digest)
-
-
-def draw_figure(kind: str, *args) -> str:
-    """One figure of the report (picklable, for a worker process); returns its path."""
-    from . import plots as study_plots
-
-    if kind == "outcomes":
-        summary, reference, png = args
-        return str(study_plots.outcomes_plot(summary, Path(png), reference))
-    if kind == "dwell":
-        rows, reference, png = args
-        return str(study_plots.dwell_plot(rows, Path(png), reference))
-    study_text, study_path, row, png = args  # an example trial, re-run with every period recorded
-    config = _study(study_text, study_path)
-    task = next(t for t in config.tasks() if t.id == row["id"])
-    result = run_trial(trial_config_from(config.trial_raw(task), config.path), record=True)
-    return str(study_plots.example_plot(result, row, Path(png)))
+        self._start_figures()
+        plots = self._figures.write(rows)
+        return write_report(self.config, rows, self.out, plots, self.inputs.digest)

@@ -1,0 +1,128 @@
+"""The report's figures: which trials get an example figure, and drawing them while the trials run.
+
+matplotlib's import and drawing cost a sixth of the paper study's CPU. With more than one worker, a
+side process (`executors.SideProcess`), forked before the trials, imports matplotlib while the
+study is still setting up and draws each example figure as soon as its trial's row is written,
+beside the trials; only the outcome and dwell figures, which need every row, are left for the end.
+The study process itself then never imports matplotlib. Figures come back as PNG bytes and are
+written with the report, so a folder never holds figures of a study that has not finished.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+from ..config import trial_config_from
+from ..trial import run_trial
+from .config import StudyConfig
+from .executors import SideProcess
+from .log import seal
+from .report import plain, summarise_rows, write_atomic
+
+
+def pick_examples(config: StudyConfig, rows: list[dict]) -> list[dict]:
+    """Rows to draw the paper's example figure for: the config's, else for each role with a
+    robot goal the first trial where the human's goal differs from it (grid point 0)."""
+    by_id = {r["id"]: r for r in rows}
+    if config.examples:  # ids checked by `parse_study_config`
+        return [by_id[i] for i in config.examples]
+    picks = []
+    for role in config.behaviours:
+        for r in rows:
+            if (r["grid"] == 0 and not r.get("error") and r["robot_role"] == role and r.get("robot_goal")
+                    and r.get("human_goal") and r["robot_goal"] != r["human_goal"]):
+                picks.append(r)
+                break
+    return picks
+
+
+def expected_examples(config: StudyConfig) -> set[str]:
+    """Ids `pick_examples` picks unless a trial ends in an error, known before any row: the
+    config's, else each role's first trial with two different goals (grid point 0)."""
+    if config.examples:
+        return set(config.examples)
+    first: dict[str, str] = {}
+    for t in config.tasks():
+        if t.grid == 0 and t.robot_goal and t.human_goal and t.robot_goal != t.human_goal:
+            first.setdefault(t.robot_role, t.id)
+    return set(first.values())
+
+
+def example_name(row: dict) -> str:
+    return f"example_{row['robot_role']}_vs_{row['human']}_{row['id']}.png"
+
+
+def draw_figure(kind: str, *args) -> bytes:
+    """One figure of the report, as PNG bytes (picklable, for a worker process)."""
+    from . import plots
+    from .runner import _study  # the study's parsed config, cached in this process
+
+    png = io.BytesIO()
+    if kind == "outcomes":
+        summary, reference = args
+        plots.outcomes_plot(summary, png, reference)
+    elif kind == "dwell":
+        rows, reference = args
+        plots.dwell_plot(rows, png, reference)
+    else:
+        study_text, study_path, row = args  # an example trial, re-run with every period recorded
+        config = _study(study_text, study_path)
+        task = next(t for t in config.tasks() if t.id == row["id"])
+        result = run_trial(trial_config_from(config.trial_raw(task), config.path), record=True)
+        plots.example_plot(result, row, png)
+    return png.getvalue()
+
+
+def _import_plots() -> None:
+    from . import plots  # noqa: F401
+
+
+class ReportFigures:
+    """A study's figures into `out`: drawn beside the trials in a side process (`beside`), else
+    here, all at the end. `start` before the trial pool, `written(row)` for each row as it is
+    logged, `write(rows)` once every row is verified, `close` in any case."""
+
+    def __init__(self, config: StudyConfig, out: Path, beside: bool):
+        self.config, self.out = config, out
+        self._side = SideProcess(warm=_import_plots) if beside else None
+        self._expected = expected_examples(config)
+        self._early: dict[str, dict] = {}  # example rows handed to the side process, by figure name
+
+    def start(self) -> None:
+        if self._side is not None:
+            self._side.start()
+
+    def written(self, row: dict) -> None:
+        if self._side is None or row["id"] not in self._expected:
+            return
+        logged = plain(seal(row))  # the row as results.jsonl holds it, which `write` is given
+        self._early[example_name(logged)] = logged
+        self._side.submit(example_name(logged), draw_figure, *self._example_job(logged))
+
+    def _example_job(self, row: dict) -> tuple:
+        return ("example", self.config.text, str(self.config.path), row)
+
+    def write(self, rows: list[dict]) -> list[str]:
+        """Every figure of the report from the verified `rows`, written; their paths in the report's order."""
+        reference = plain(self.config.reference or {})
+        first = [r for r in rows if r["grid"] == 0]
+        jobs = {"outcomes.png": ("outcomes", summarise_rows(first, list(self.config.behaviours)), reference),
+                "dwell.png": ("dwell", first, reference)}
+        for row in pick_examples(self.config, rows):
+            jobs[example_name(row)] = None if self._early.get(example_name(row)) == row else self._example_job(row)
+        if self._side is None:
+            drawn = {name: draw_figure(*job) for name, job in jobs.items()}
+        else:
+            for name, job in jobs.items():
+                if job is not None:
+                    self._side.submit(name, draw_figure, *job)
+            drawn = {name: self._side.result(name) for name in jobs}
+        for name, png in drawn.items():
+            write_atomic(self.out / name, png)
+        return [str(self.out / name) for name in jobs]
+
+    def close(self) -> None:
+        if self._side is not None:
+            self._side.close()
+            self._side = None
