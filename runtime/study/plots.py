@@ -8,7 +8,19 @@ from pathlib import Path
 from typing import BinaryIO
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure  # not pyplot: files only, no GUI state, a lighter import
+
+DPI = 110
+
+
+def save_png(fig: Figure, out: Path | BinaryIO) -> Path | BinaryIO:
+    """The figure as PNG, through the Agg canvas itself: `savefig` would first draw it once more,
+    unseen, for the placeholder layout engine `tight_layout` leaves behind."""
+    fig.set_dpi(DPI)
+    FigureCanvasAgg(fig).print_png(out)
+    return out
+
 
 KINDS = {"success": "tab:green", "failure": "tab:red", "abort": "tab:orange", "stalemate": "tab:purple",
          "not_judged": "tab:gray", "errors": "black"}
@@ -39,8 +51,7 @@ def outcomes_plot(summary: dict, out: Path | BinaryIO, reference: dict | None = 
     ax.set_title("Outcomes per robot role" + (f" (solid: this study, pale: the {label})" if refs else ""))
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(out, dpi=110, format="png")
-    return out
+    return save_png(fig, out)
 
 
 def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
@@ -67,8 +78,7 @@ def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = 
         ax.legend(fontsize=8)
     axes[0].set_ylabel("trials")
     fig.tight_layout()
-    fig.savefig(out, dpi=110, format="png")
-    return out
+    return save_png(fig, out)
 
 
 def projected_power(rec, layout, force_cols) -> np.ndarray:
@@ -120,5 +130,4 @@ def example_plot(result, row: dict, out: Path | BinaryIO) -> Path | BinaryIO:
         ax.axvline(0.0, color="tab:blue", lw=1)  # the grasp (second beep)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out, dpi=110, format="png")
-    return out
+    return save_png(fig, out)
