@@ -168,9 +168,22 @@ class SideProcessError(Exception):
     """The side process died, or a job it ran raised something that cannot be sent back."""
 
 
+def _side_job(results, key, fn: Callable, args: tuple) -> None:
+    """One job of a side process: its result, or the exception it raised, sent back under its key."""
+    try:
+        results.put((key, fn(*args), None))
+    except Exception as exc:  # noqa: BLE001 - raised again in the parent, by `result`
+        try:
+            pickle.dumps(exc)
+        except Exception:  # noqa: BLE001
+            exc = SideProcessError("".join(traceback.format_exception(exc)))
+        results.put((key, None, exc))
+
+
 def _side_loop(parent: int, jobs, results, warm: Callable | None) -> None:
-    """A side process: set up as a pool worker, warmed, then each job's result (or the exception
-    it raised) sent back under its key, until the parent is done with it."""
+    """A side process: set up as a pool worker, warmed, then each job run until the parent is done
+    with it. On Linux each job runs in a fork of this warm process, so jobs handed over together
+    run side by side (this process starts no threads, so it forks safely); elsewhere one by one."""
     _worker_init(parent)
     if warm is not None:
         try:
@@ -178,14 +191,30 @@ def _side_loop(parent: int, jobs, results, warm: Callable | None) -> None:
         except Exception:  # noqa: BLE001 - the jobs that need it raise the same, and say so
             pass
     for key, fn, args in iter(jobs.get, None):
+        if not sys.platform.startswith("linux"):
+            _side_job(results, key, fn, args)
+            continue
+        if os.fork() == 0:
+            _worker_init(os.getppid())  # the death signal is not inherited: it dies with this process
+            _side_job(results, key, fn, args)
+            results.close()
+            results.join_thread()  # the result is in the pipe before this fork exits
+            os._exit(0)
+        _reap()
+    while True:  # the parent is done: wait for the jobs still running (their CPU counts as this process's)
         try:
-            results.put((key, fn(*args), None))
-        except Exception as exc:  # noqa: BLE001 - raised again in the parent, by `result`
-            try:
-                pickle.dumps(exc)
-            except Exception:  # noqa: BLE001
-                exc = SideProcessError("".join(traceback.format_exception(exc)))
-            results.put((key, None, exc))
+            os.wait()
+        except ChildProcessError:
+            break
+
+
+def _reap() -> None:
+    """Collect the side process's jobs that ended (none waits)."""
+    try:
+        while os.waitpid(-1, os.WNOHANG)[0]:
+            pass
+    except ChildProcessError:  # no job left at all
+        pass
 
 
 class SideProcess:
@@ -201,12 +230,14 @@ class SideProcess:
         self._process = context.Process(target=_side_loop, args=(os.getpid(), self._jobs, self._results, warm),
                                         name="side-process", daemon=True)
         self._done: dict = {}
+        self._asked: set = set()  # keys submitted
 
     def start(self) -> None:
         self._process.start()
 
     def submit(self, key, fn: Callable, *args) -> None:
         self._done.pop(key, None)
+        self._asked.add(key)
         self._jobs.put((key, fn, args))
 
     def result(self, key):
@@ -227,6 +258,10 @@ class SideProcess:
         return value
 
     def close(self) -> None:
+        """Once every job's result is in, the process ends by itself; else it is terminated."""
+        if self._process.is_alive() and self._asked <= self._done.keys():
+            self._jobs.put(None)
+            self._process.join(5.0)
         if self._process.is_alive():
             self._process.terminate()
         if self._process.pid is not None:

@@ -79,15 +79,19 @@ def _import_plots() -> None:
 
 
 class ReportFigures:
-    """A study's figures into `out`: drawn beside the trials in a side process (`beside`), else
-    here, all at the end. `start` before the trial pool, `written(row)` for each row as it is
-    logged, `write(rows)` once every row is verified, `close` in any case."""
+    """A study's figures into `out`: drawn in a side process (`beside`), else here, at the end.
+    `start` before the trial pool; `written(row)` for each row as it is logged: an example's
+    figure waits for `worker_free` (a trial worker's share is done), so that it takes a CPU the
+    trials no longer need; `draw(rows)` once every row is verified, then `write`; `close` in any case."""
 
     def __init__(self, config: StudyConfig, out: Path, beside: bool):
         self.config, self.out = config, out
         self._side = SideProcess(warm=_import_plots) if beside else None
         self._expected = expected_examples(config)
         self._early: dict[str, dict] = {}  # example rows handed to the side process, by figure name
+        self._waiting: list[str] = []  # of those, the ones not submitted yet
+        self._free = False
+        self._jobs: dict[str, tuple | None] = {}  # figure name: its job, None if drawn early
 
     def start(self) -> None:
         if self._side is not None:
@@ -96,31 +100,41 @@ class ReportFigures:
     def written(self, row: dict) -> None:
         if self._side is None or row["id"] not in self._expected:
             return
-        logged = plain(seal(row))  # the row as results.jsonl holds it, which `write` is given
+        logged = plain(seal(row))  # the row as results.jsonl holds it, which `draw` is given
         self._early[example_name(logged)] = logged
-        self._side.submit(example_name(logged), draw_figure, *self._example_job(logged))
+        self._waiting.append(example_name(logged))
+        if self._free:
+            self.worker_free()
+
+    def worker_free(self) -> None:
+        self._free = True
+        for name in self._waiting:
+            self._side.submit(name, draw_figure, *self._example_job(self._early[name]))
+        self._waiting.clear()
 
     def _example_job(self, row: dict) -> tuple:
         return ("example", self.config.text, str(self.config.path), row)
 
-    def write(self, rows: list[dict]) -> list[str]:
-        """Every figure of the report from the verified `rows`, written; their paths in the report's order."""
+    def draw(self, rows: list[dict]) -> None:
+        """Start every figure not drawn yet, from the verified `rows` (beside, `write` waits for them)."""
         reference = plain(self.config.reference or {})
         first = [r for r in rows if r["grid"] == 0]
-        jobs = {"outcomes.png": ("outcomes", summarise_rows(first, list(self.config.behaviours)), reference),
-                "dwell.png": ("dwell", first, reference)}
+        self._jobs = {"outcomes.png": ("outcomes", summarise_rows(first, list(self.config.behaviours)), reference),
+                      "dwell.png": ("dwell", first, reference)}
         for row in pick_examples(self.config, rows):
-            jobs[example_name(row)] = None if self._early.get(example_name(row)) == row else self._example_job(row)
-        if self._side is None:
-            drawn = {name: draw_figure(*job) for name, job in jobs.items()}
-        else:
-            for name, job in jobs.items():
+            self._jobs[example_name(row)] = None if self._early.get(example_name(row)) == row else self._example_job(row)
+        if self._side is not None:
+            self.worker_free()
+            for name, job in self._jobs.items():
                 if job is not None:
                     self._side.submit(name, draw_figure, *job)
-            drawn = {name: self._side.result(name) for name in jobs}
-        for name, png in drawn.items():
+
+    def write(self) -> list[str]:
+        """The figures `draw` started, written; their paths in the report's order."""
+        for name, job in self._jobs.items():
+            png = draw_figure(*job) if self._side is None else self._side.result(name)
             write_atomic(self.out / name, png)
-        return [str(self.out / name) for name in jobs]
+        return [str(self.out / name) for name in self._jobs]
 
     def close(self) -> None:
         if self._side is not None:

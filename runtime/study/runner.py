@@ -297,14 +297,20 @@ class StudyRun:
         if self._lock.fd is None:
             raise StudyError(f"{self.out}: `execute` needs `prepare` first (which takes the folder)")
         key = (self.config.text, str(self.config.path))
-        jobs = [(*key, [task.to_dict() for task in batch]) for batch in batches(pending, self._executor.workers)]
+        shares = batches(pending, self._executor.workers)
+        jobs = [(*key, [task.to_dict() for task in share]) for share in shares]
+        unfinished = [{task.id for task in share} for share in shares]
         bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
         bar.done = len(self.config.tasks()) - len(pending)
         results = Appender(self.out / RESULTS)
         try:
             def written(row: dict) -> None:  # each row the moment its trial ends
                 results.append(row)
-                self._figures.written(row)  # an example's figure is drawn now, beside the other trials
+                self._figures.written(row)
+                for left in unfinished:
+                    left.discard(row["id"])
+                    if not left:  # a worker's share is done: figures drawn now take no CPU from the trials
+                        self._figures.worker_free()
                 bar.advance(failed=row.get("error") is not None)
 
             self._executor.run_emitting(run_tasks, jobs, written)
@@ -336,12 +342,12 @@ class StudyRun:
         return pick_examples(self.config, rows)
 
     def finish(self) -> dict:
-        """Write the report and its figures, once every trial has exactly one verified row. The
-        example figures were drawn as their rows came in, where a side process runs (`figures`)."""
+        """Write the report and its figures, once every trial has exactly one verified row. Where
+        a side process draws them (`figures`), the example figures may be drawn already."""
         from .report import write_report
 
         rows = self.verified_rows()
-        self._check_inputs(inputs_of(self.config), "while this study ran")  # every trial read them again
         self._start_figures()
-        plots = self._figures.write(rows)
-        return write_report(self.config, rows, self.out, plots, self.inputs.digest)
+        self._figures.draw(rows)  # beside, while the inputs are checked; written only if they pass
+        self._check_inputs(inputs_of(self.config), "while this study ran")  # every trial read them again
+        return write_report(self.config, rows, self.out, self._figures.write(), self.inputs.digest)
