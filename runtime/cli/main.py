@@ -303,19 +303,25 @@ COMMANDS = {
 }
 
 
-def parser() -> argparse.ArgumentParser:
+def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The command line's parser; of the commands, only the one `argv` names (all, without argv)
+    gets its arguments: adding them imports that command's modules, the UR emulator's among them."""
     from ..version import version
 
+    named = None if argv is None else next((a for a in argv if not a.startswith("-")), "")
     top = argparse.ArgumentParser(prog="proactive", description="Proactive robot control for collaborative manipulation.")
     top.add_argument("--version", action="version", version=f"proactive {version()}")
     sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (add, _, help_text) in COMMANDS.items():
-        add(sub.add_parser(name, help=help_text, description=help_text))
+        command = sub.add_parser(name, help=help_text, description=help_text)
+        if named is None or name == named:
+            add(command)
     return top
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = parser(argv).parse_args(argv)
     _, run, _ = COMMANDS[args.command]
     try:
         return run(args)
