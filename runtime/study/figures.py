@@ -91,7 +91,8 @@ class ReportFigures:
         self._early: dict[str, dict] = {}  # example rows handed to the side process, by figure name
         self._waiting: list[str] = []  # of those, the ones not submitted yet
         self._free = False
-        self._jobs: dict[str, tuple | None] = {}  # figure name: its job, None if drawn early
+        self._jobs: dict[str, tuple] = {}  # figure name: its job, started by `draw`
+        self._keys: dict[str, tuple] = {}  # figure name: the key of its job in the side process
 
     def start(self) -> None:
         if self._side is not None:
@@ -109,7 +110,7 @@ class ReportFigures:
     def worker_free(self) -> None:
         self._free = True
         for name in self._waiting:
-            self._side.submit(name, draw_figure, *self._example_job(self._early[name]))
+            self._side.submit(("early", name), draw_figure, *self._example_job(self._early[name]))
         self._waiting.clear()
 
     def _example_job(self, row: dict) -> tuple:
@@ -121,18 +122,20 @@ class ReportFigures:
         first = [r for r in rows if r["grid"] == 0]
         self._jobs = {"outcomes.png": ("outcomes", summarise_rows(first, list(self.config.behaviours)), reference),
                       "dwell.png": ("dwell", first, reference)}
-        for row in pick_examples(self.config, rows):
-            self._jobs[example_name(row)] = None if self._early.get(example_name(row)) == row else self._example_job(row)
-        if self._side is not None:
-            self.worker_free()
-            for name, job in self._jobs.items():
-                if job is not None:
-                    self._side.submit(name, draw_figure, *job)
+        self._jobs.update((example_name(row), self._example_job(row)) for row in pick_examples(self.config, rows))
+        if self._side is None:
+            return
+        self.worker_free()
+        for name, job in self._jobs.items():
+            early = self._early.get(name)
+            self._keys[name] = ("early", name) if early is not None and job == self._example_job(early) else name
+            if self._keys[name] == name:
+                self._side.submit(name, draw_figure, *job)
 
     def write(self) -> list[str]:
         """The figures `draw` started, written; their paths in the report's order."""
         for name, job in self._jobs.items():
-            png = draw_figure(*job) if self._side is None else self._side.result(name)
+            png = draw_figure(*job) if self._side is None else self._side.result(self._keys[name])
             write_atomic(self.out / name, png)
         return [str(self.out / name) for name in self._jobs]
 

@@ -299,7 +299,8 @@ class StudyRun:
         key = (self.config.text, str(self.config.path))
         shares = batches(pending, self._executor.workers)
         jobs = [(*key, [task.to_dict() for task in share]) for share in shares]
-        unfinished = [{task.id for task in share} for share in shares]
+        share_of = {task.id: k for k, share in enumerate(shares) for task in share}
+        unfinished = [len(share) for share in shares]
         bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
         bar.done = len(self.config.tasks()) - len(pending)
         results = Appender(self.out / RESULTS)
@@ -307,10 +308,10 @@ class StudyRun:
             def written(row: dict) -> None:  # each row the moment its trial ends
                 results.append(row)
                 self._figures.written(row)
-                for left in unfinished:
-                    left.discard(row["id"])
-                    if not left:  # a worker's share is done: figures drawn now take no CPU from the trials
-                        self._figures.worker_free()
+                share = share_of[row["id"]]
+                unfinished[share] -= 1
+                if not unfinished[share]:  # a worker is free: figures drawn now take no CPU from the trials
+                    self._figures.worker_free()
                 bar.advance(failed=row.get("error") is not None)
 
             self._executor.run_emitting(run_tasks, jobs, written)

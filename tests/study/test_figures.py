@@ -1,13 +1,17 @@
 """The report's figures: which examples are known before any row, and the side process that draws them."""
 
+import json
 import os
 from pathlib import Path
 
 import pytest
 
+from proactive_hri.runtime.study import figures
 from proactive_hri.runtime.study.config import load_study_config
 from proactive_hri.runtime.study.executors import SideProcess
-from proactive_hri.runtime.study.figures import expected_examples, pick_examples
+from proactive_hri.runtime.study.figures import ReportFigures, example_name, expected_examples, pick_examples
+from proactive_hri.runtime.study.log import seal
+from proactive_hri.runtime.study.report import plain
 
 HERE = Path(__file__).parent
 SMALL = HERE / "small.yaml"
@@ -64,3 +68,26 @@ def test_a_side_process_with_jobs_running_is_stopped_by_close():
     side.submit("slow", time.sleep, 60)
     side.close()  # its result never asked for: terminated, not waited for
     assert not side._process.is_alive()
+
+
+def _row_as_png(kind: str, *args) -> bytes:
+    """A stand-in for drawing: the figure's "picture" is the row it was drawn from."""
+    return json.dumps(args[-1] if kind == "example" else kind, sort_keys=True).encode()
+
+
+def test_an_example_drawn_early_is_drawn_again_from_the_logged_row_when_they_differ(tmp_path, monkeypatch):
+    monkeypatch.setattr(figures, "draw_figure", _row_as_png)
+    config = load_study_config(SMALL)
+    logged = [plain(seal({**row, "tray_goal": "g1"})) for row in planned_rows(config)]
+    pick = pick_examples(config, logged)[0]
+    report = ReportFigures(config, tmp_path, beside=True)
+    report.start()
+    try:
+        report.written({**pick, "tray_goal": "g2"})  # as it came from the worker, unlike what the log holds
+        report.worker_free()
+        report.draw(logged)
+        paths = report.write()
+    finally:
+        report.close()
+    assert str(tmp_path / example_name(pick)) in paths
+    assert json.loads((tmp_path / example_name(pick)).read_bytes()) == pick
