@@ -105,8 +105,6 @@ class StudyConfig:
         order: the charts of each behaviour a role uses (the files the loader read, through `uses`
         and `include`), the population, the intent model (if a behaviour uses the LDA) and, on a
         UR plant, the hardware config."""
-        from proactive_hri.plant.ur.factory import DEFAULT_HARDWARE, hardware_path
-
         from ..intent.factory import DEFAULT_MODEL
         from ..partner_files import population_path
 
@@ -123,6 +121,8 @@ class StudyConfig:
             files.append(DEFAULT_MODEL)
         plant = self.trial.get("plant") or {}
         if isinstance(plant, dict) and plant.get("kind") == "ur":
+            from proactive_hri.plant.ur.factory import DEFAULT_HARDWARE, hardware_path  # the UR's modules only for a UR
+
             files.append(hardware_path(str(plant.get("hardware") or DEFAULT_HARDWARE)))
         return list(dict.fromkeys(Path(f).resolve() for f in files))
 
