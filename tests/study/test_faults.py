@@ -289,7 +289,7 @@ def test_a_signalled_study_takes_its_workers_with_it_and_resume_completes_identi
     child = start(PAPER, "--out", out, "--workers", "2", "--quiet")
     wait_for_rows(out, child)
     workers = [p.pid for p in psutil.Process(child.pid).children(recursive=True)]
-    assert child.poll() is None and len(workers) == 3  # two trial workers and the figures' side process
+    assert child.poll() is None and len(workers) >= 3  # two trial workers, the figures' side process (and a figure it draws)
     os.kill(child.pid, getattr(signal, signal_name))  # the parent only, as `kill` or an OOM killer would
     _, err = child.communicate(timeout=60)
     deadline = time.monotonic() + 5
