@@ -1,11 +1,13 @@
-"""The report's figures: which trials get an example figure, and drawing them while the trials run.
+"""The report's figures: which trials get an example figure, and drawing them beside the trials.
 
 matplotlib's import and drawing cost a sixth of the paper study's CPU. With more than one worker, a
-side process (`executors.SideProcess`), forked before the trials, imports matplotlib while the
-study is still setting up and draws each example figure as soon as its trial's row is written,
-beside the trials; only the outcome and dwell figures, which need every row, are left for the end.
-The study process itself then never imports matplotlib. Figures come back as PNG bytes and are
-written with the report, so a folder never holds figures of a study that has not finished.
+side process (`executors.SideProcess`), forked before the trials, imports matplotlib while they
+start and draws each figure in a fork of its own, so figures run side by side. An example figure
+is drawn once its trial's row is written and a trial worker has finished its share: the CPU that
+worker no longer needs draws it while the last trials run. Only the outcome and dwell figures,
+which need every row, are left for the end. The study process itself never imports matplotlib
+then. Figures come back as PNG bytes and are written with the report, so a folder never holds
+figures of a study that has not finished.
 """
 
 from __future__ import annotations
