@@ -165,22 +165,38 @@ def emit_from_processes(fn: Callable, jobs: list[tuple], workers: int, emit: Cal
 
 
 class SideProcessError(Exception):
-    """The side process died, or a job it ran raised something that cannot be sent back."""
+    """The side process or one of its jobs died, or a job raised something that cannot be sent back."""
 
 
-def _side_job(results, key, fn: Callable, args: tuple) -> None:
+class _Results:
+    """Where a side process's jobs send their results: a pipe and a lock shared by every process
+    that writes to it. Sending holds no thread (a queue's feeder thread would make the next fork
+    unsafe) and waits while the pipe is full, until the parent reads."""
+
+    def __init__(self, context):
+        self.reader, self.writer = context.Pipe(duplex=False)
+        self.lock = context.Lock()
+
+    def send(self, key, value, error) -> None:
+        try:
+            data = pickle.dumps((key, value, error))
+        except Exception as exc:  # noqa: BLE001 - an unpicklable result or exception, as text
+            data = pickle.dumps((key, None, SideProcessError("".join(traceback.format_exception(error or exc)))))
+        with self.lock:
+            self.writer.send_bytes(data)
+
+
+def _side_job(results: _Results, key, fn: Callable, args: tuple) -> None:
     """One job of a side process: its result, or the exception it raised, sent back under its key."""
     try:
-        results.put((key, fn(*args), None))
+        value = fn(*args)
     except Exception as exc:  # noqa: BLE001 - raised again in the parent, by `result`
-        try:
-            pickle.dumps(exc)
-        except Exception:  # noqa: BLE001
-            exc = SideProcessError("".join(traceback.format_exception(exc)))
-        results.put((key, None, exc))
+        results.send(key, None, exc)
+    else:
+        results.send(key, value, None)
 
 
-def _side_loop(parent: int, jobs, results, warm: Callable | None) -> None:
+def _side_loop(parent: int, jobs, results: _Results, warm: Callable | None) -> None:
     """A side process: set up as a pool worker, warmed, then each job run until the parent is done
     with it. On Linux each job runs in a fork of this warm process, so jobs handed over together
     run side by side (this process starts no threads, so it forks safely); elsewhere one by one."""
@@ -190,43 +206,52 @@ def _side_loop(parent: int, jobs, results, warm: Callable | None) -> None:
             warm()
         except Exception:  # noqa: BLE001 - the jobs that need it raise the same, and say so
             pass
-    for key, fn, args in iter(jobs.get, None):
+    running: dict[int, object] = {}  # pid of a job's fork: its key
+    while True:
+        try:
+            job = jobs.get(timeout=0.2)
+        except queue.Empty:
+            _reap(running, results)
+            continue
+        if job is None:
+            break
+        key, fn, args = job
         if not sys.platform.startswith("linux"):
             _side_job(results, key, fn, args)
             continue
-        if os.fork() == 0:
+        pid = os.fork()
+        if pid == 0:
             _worker_init(os.getppid())  # the death signal is not inherited: it dies with this process
             _side_job(results, key, fn, args)
-            results.close()
-            results.join_thread()  # the result is in the pipe before this fork exits
             os._exit(0)
-        _reap()
-    while True:  # the parent is done: wait for the jobs still running (their CPU counts as this process's)
-        try:
-            os.wait()
-        except ChildProcessError:
-            break
+        running[pid] = key
+        _reap(running, results)
+    while running:  # the parent is done: wait for the jobs still running (their CPU counts as this process's)
+        _reap(running, results, block=True)
 
 
-def _reap() -> None:
-    """Collect the side process's jobs that ended (none waits)."""
-    try:
-        while os.waitpid(-1, os.WNOHANG)[0]:
-            pass
-    except ChildProcessError:  # no job left at all
-        pass
+def _reap(running: dict, results: _Results, block: bool = False) -> None:
+    """Collect the jobs that ended; one that died without its result gets an error instead."""
+    while running:
+        pid, status = os.waitpid(-1, 0 if block else os.WNOHANG)
+        if pid == 0:
+            return
+        key = running.pop(pid, None)
+        if key is not None and os.waitstatus_to_exitcode(status) != 0:
+            results.send(key, None, SideProcessError(f"the side process's job {key!r} died "
+                                                     f"(exit code {os.waitstatus_to_exitcode(status)})"))
 
 
 class SideProcess:
     """One worker process beside a study's pool, running jobs as they are handed over:
     `submit(key, fn, *args)` returns at once, `result(key)` waits for that job. `warm` runs in it
-    first (an import the jobs need, paid while this process is still busy elsewhere). Start it
-    before the pool, while this process has no threads yet; like the pool's workers it dies with
-    the study and leaves Ctrl-C to it."""
+    first (an import the jobs need, paid while the pool starts). Start it before the pool, while
+    this process has no threads yet; like the pool's workers it dies with the study and leaves
+    Ctrl-C to it."""
 
     def __init__(self, warm: Callable | None = None):
         context = _context() or multiprocessing.get_context()
-        self._jobs, self._results = context.Queue(), context.Queue()
+        self._jobs, self._results = context.Queue(), _Results(context)
         self._process = context.Process(target=_side_loop, args=(os.getpid(), self._jobs, self._results, warm),
                                         name="side-process", daemon=True)
         self._done: dict = {}
@@ -241,16 +266,13 @@ class SideProcess:
         self._jobs.put((key, fn, args))
 
     def result(self, key):
+        reader = self._results.reader
         while key not in self._done:
-            try:
-                got, value, error = self._results.get(timeout=0.2)
-            except queue.Empty:
-                if self._process.is_alive():
-                    continue
-                try:  # what it sent just before it ended
-                    got, value, error = self._results.get(timeout=0.5)
-                except queue.Empty:
-                    raise SideProcessError(f"the side process ended (exit code {self._process.exitcode})") from None
+            if not reader.poll(0.2):
+                if not self._process.is_alive() and not reader.poll(0):
+                    raise SideProcessError(f"the side process ended (exit code {self._process.exitcode})")
+                continue
+            got, value, error = pickle.loads(reader.recv_bytes())
             self._done[got] = (value, error)
         value, error = self._done[key]
         if error is not None:
@@ -268,7 +290,8 @@ class SideProcess:
             self._process.join()
         self._jobs.cancel_join_thread()  # jobs it never took need not reach it
         self._jobs.close()
-        self._results.close()
+        self._results.reader.close()
+        self._results.writer.close()
 
 
 # ---------------------------------------------------------------- executors

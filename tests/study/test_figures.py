@@ -8,7 +8,7 @@ import pytest
 
 from proactive_hri.runtime.study import figures
 from proactive_hri.runtime.study.config import load_study_config
-from proactive_hri.runtime.study.executors import SideProcess
+from proactive_hri.runtime.study.executors import SideProcess, SideProcessError
 from proactive_hri.runtime.study.figures import ReportFigures, example_name, expected_examples, pick_examples
 from proactive_hri.runtime.study.log import seal
 from proactive_hri.runtime.study.report import plain
@@ -58,6 +58,19 @@ def test_a_side_process_runs_jobs_away_from_here_and_returns_their_results_by_ke
     finally:
         side.close()
     assert not side._process.is_alive()
+
+
+def test_a_job_that_dies_without_its_result_is_an_error_not_a_wait():
+    side = SideProcess()
+    side.start()
+    try:
+        side.submit("dies", os._exit, 3)
+        side.submit("lives", _pid)
+        with pytest.raises(SideProcessError, match="died"):
+            side.result("dies")
+        assert side.result("lives") != os.getpid()
+    finally:
+        side.close()
 
 
 def test_a_side_process_with_jobs_running_is_stopped_by_close():
