@@ -1,19 +1,32 @@
 """The study's figures: outcomes per role (beside the study's reference, where it declares one),
 time in tagged states, and the paper's example-trial figure (projected power, F_act, F_str,
-active state over time)."""
+active state over time). Each is saved as PNG to `out`, a path or a binary file."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure  # not pyplot: files only, no GUI state, a lighter import
+
+DPI = 110
+
+
+def save_png(fig: Figure, out: Path | BinaryIO) -> Path | BinaryIO:
+    """The figure as PNG, through the Agg canvas itself: `savefig` would first draw it once more,
+    unseen, for the placeholder layout engine `tight_layout` leaves behind."""
+    fig.set_dpi(DPI)
+    FigureCanvasAgg(fig).print_png(out)
+    return out
+
 
 KINDS = {"success": "tab:green", "failure": "tab:red", "abort": "tab:orange", "stalemate": "tab:purple",
          "not_judged": "tab:gray", "errors": "black"}
 
 
-def outcomes_plot(summary: dict, path: Path, reference: dict | None = None) -> Path:
+def outcomes_plot(summary: dict, out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
     """One bar per role, split by class; a pale bar beside it for the role's reference numbers."""
     refs = (reference or {}).get("roles") or {}
     label = (reference or {}).get("label", "reference")
@@ -38,11 +51,10 @@ def outcomes_plot(summary: dict, path: Path, reference: dict | None = None) -> P
     ax.set_title("Outcomes per robot role" + (f" (solid: this study, pale: the {label})" if refs else ""))
     ax.legend(loc="lower right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_png(fig, out)
 
 
-def dwell_plot(rows: list[dict], path: Path, reference: dict | None = None) -> Path:
+def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
     """Per role with tagged states: the distribution of time per trial in each tag (dashed: the reference's means)."""
     refs = (reference or {}).get("roles") or {}
     roles = list(dict.fromkeys(r["robot_role"] for r in rows if not r.get("error") and r.get("dwell_s")))
@@ -56,7 +68,9 @@ def dwell_plot(rows: list[dict], path: Path, reference: dict | None = None) -> P
         ref = (refs.get(role) or {}).get("dwell_s") or {}
         for k, tag in enumerate(tags):
             color = f"C{k}"
-            ax.hist([r["dwell_s"].get(tag, 0.0) for r in mine], bins, alpha=0.6, label=tag, color=color)
+            counts, _ = np.histogram([r["dwell_s"].get(tag, 0.0) for r in mine], bins)
+            # hist's bars as one filled outline: the same picture, drawn a third faster than a patch per bin
+            ax.stairs(counts, bins, fill=True, lw=0, alpha=0.6, label=tag, color=color)
             if tag in ref:
                 ax.axvline(ref[tag], color=color, ls="--", lw=1)
         ax.set_title(f"{role}: time per trial" + (" (dashed: reference means)" if ref else ""), fontsize=9)
@@ -64,8 +78,7 @@ def dwell_plot(rows: list[dict], path: Path, reference: dict | None = None) -> P
         ax.legend(fontsize=8)
     axes[0].set_ylabel("trials")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_png(fig, out)
 
 
 def projected_power(rec, layout, force_cols) -> np.ndarray:
@@ -83,7 +96,7 @@ def projected_power(rec, layout, force_cols) -> np.ndarray:
     return np.array(out)
 
 
-def example_plot(result, row: dict, path: Path) -> Path:
+def example_plot(result, row: dict, out: Path | BinaryIO) -> Path | BinaryIO:
     rec, layout = result.recorder, result.layout
     t = rec.column("t") - (result.end.grasp_t or 0.0)
     human = projected_power(rec, layout, (rec.column("FH_x"), rec.column("FH_y")))
@@ -117,5 +130,4 @@ def example_plot(result, row: dict, path: Path) -> Path:
         ax.axvline(0.0, color="tab:blue", lw=1)  # the grasp (second beep)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_png(fig, out)
