@@ -5,17 +5,18 @@ every running trial whose partner is a plain `HumanPartner`. What `act` does eve
 hand's point on the tray, the minimum-jerk target (`MinJerk.at`), the impedance about it or the
 follower's drag, the comfortable limit, the tray's lag behind the plan, the escalated push and
 its ceiling, the grasp's internal force, the gait's ripple, the wrist -- is numpy arrays over the
-trials, operation for operation in `act`'s order. What runs at `perception_rate` (perception and
-decisions, `HumanPartner._look`) and the grasp stay each partner's own Python: before a look the
-partner gets what the last steps computed (`lagging`, `saturated`, `behind`, `aside`,
-`arm_force`), after it the arrays take what the decision changed (plan, push). So a partner
-ends in the state it ends in alone, events and all.
+trials, operation for operation in `act`'s order. The looks at `perception_rate` (perception and
+decisions, `HumanPartner._look`) are arrays too (looks.py), but for a look that decides
+something, and the grasp, which stay each partner's own Python: before it the partner gets what
+the last steps computed (`lagging`, `saturated`, `behind`, `aside`, `arm_force`) and its
+look-state, after it the arrays take what the decision changed (plan, push, mode...). So a
+partner ends in the state it ends in alone, events and all.
 
-Only + - * / and comparisons are done on arrays (exact per element, whatever the batch); the
-norms are `math.hypot` and the ripple's sine `math.sin`, element by element, as `act` has them
-(numpy's hypot and sin need not give the same bits). Python's `min`/`max` are `where`s (they
-differ from numpy's on NaN). The yaw's cos and sin come from the caller, computed by `math.cos`
-and `math.sin` of the same yaw.
+Only + - * / sqrt and comparisons are done on arrays (exact per element, whatever the batch); the
+norms are square roots of sums of squares, as `act` has them, and the ripple's sine is
+`math.sin`, element by element (numpy's sin need not give libm's bits). Python's `min`/`max` are
+`where`s (they differ from numpy's on NaN). The yaw's cos and sin come from the caller, computed
+by `math.cos` and `math.sin` of the same yaw.
 """
 
 from __future__ import annotations
