@@ -7,9 +7,11 @@ written in bulk (`pymunk.batch`); the arithmetic around the step is TrayWorld's,
 operation, elementwise over the trial axis, so every trial gives the bits it gives alone.
 
 Simulated humans (`HumanPartner`) act together, as `plant.humans.batch.HumanBatch`: their 500 Hz
-force as arrays, their perception and decisions per trial. Other partners stay per trial, called
-through the `Partner` protocol with what TrayWorld passes them. Arrays are over the *active* trials, in the order of `lanes` (indices into the worlds given);
-`retire` takes finished trials out of the space and the arrays.
+force and their looks as arrays, a look that decides something as each human's own Python. Other
+partners stay per trial, called through the `Partner` protocol with what TrayWorld passes them.
+Arrays are over the *active* trials, in the order of `lanes` (indices into the worlds given);
+`retire` takes finished trials out of the space and the arrays, `hand_back` gives the last ones
+their own TrayWorlds again.
 """
 
 from __future__ import annotations
