@@ -41,7 +41,7 @@ from proactive_hri.plant.protocol import Twist
 from .loop import ControlLoop, LoopEnd, Resume
 
 
-JOIN = 8  # trials join at least this many at once (or all that are left): each joining costs its concatenations
+JOIN = 8  # trials join at least this many at once (an eighth of a narrower batch, or all that are left): each joining costs its concatenations
 TAIL = 12  # with nothing left to join, fewer trials than this go on alone: the arrays' fixed cost per period is more than they save
 
 
@@ -198,7 +198,7 @@ class LockStep:
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop
             while True:
                 if (self._next < len(self.loops) and k % align == 0
-                        and len(self._lanes) <= self.width - min(JOIN, self.width, len(self.loops) - self._next)):
+                        and len(self._lanes) <= self.width - min(JOIN, max(1, self.width // 8), len(self.loops) - self._next)):
                     self._admit(k)
                 if not self._lanes:
                     if self._next >= len(self.loops):
