@@ -109,9 +109,9 @@ class HumanBatch:
         self.w[row] = path.wx, path.wy
         self.end[row] = path.end
 
-    def _give(self, rows) -> None:
-        """Partners `rows` take what the steps computed (as `act` leaves it on the partner) and
-        their look schedule."""
+    def _give(self, rows, noise: bool = False) -> None:
+        """Partners `rows` take what the steps computed (as `act` leaves it on the partner), their
+        look schedule and their look-state (with their noise streams if `noise`: they leave)."""
         lagging, saturated = self.lagging[rows].tolist(), self.saturated[rows].tolist()
         behind, aside, arm = self.behind[rows].tolist(), self.aside[rows].tolist(), self.arm_force[rows].tolist()
         next_look, n_looks = self.next_look[rows].tolist(), self.n_looks[rows].tolist()
@@ -120,6 +120,7 @@ class HumanBatch:
             h = partners[row]
             h.lagging, h.saturated, h.behind, h.aside, h.arm_force = lagging[k], saturated[k], behind[k], aside[k], arm[k]
             h.next_look, h.n_looks = next_look[k], n_looks[k]
+        self.looking.store(rows, noise)
 
     def extend(self, other: "HumanBatch") -> None:
         """`other`'s partners join as the last rows."""
@@ -131,16 +132,13 @@ class HumanBatch:
 
     def sync(self) -> None:
         """Every partner takes its state (done before partners leave the batch)."""
-        every = list(range(len(self.partners)))
-        self._give(every)
-        self.looking.store(every, noise=True)
+        self._give(list(range(len(self.partners))), noise=True)
 
     def keep(self, keep: np.ndarray) -> None:
         """Only the partners where `keep` is True stay; the others take their state and leave."""
         gone = np.flatnonzero(~keep).tolist()
         if gone:
-            self._give(gone)
-            self.looking.store(gone, noise=True)
+            self._give(gone, noise=True)
         for name in _FIELDS:
             setattr(self, name, getattr(self, name)[keep])
         self.looking.keep(keep)
@@ -170,7 +168,6 @@ class HumanBatch:
         if not deciding:
             return
         self._give(deciding)
-        looking.store(deciding)
         partners, paths = self.partners, self.paths
         for row in deciding:
             h = partners[row]

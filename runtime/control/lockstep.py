@@ -36,8 +36,6 @@ import numpy as np
 
 from proactive_hri.plant.trays import TrayBatch
 
-from proactive_hri.plant.protocol import Twist
-
 from .loop import ControlLoop, LoopEnd, Resume
 
 
@@ -62,14 +60,13 @@ class LockStep:
     periods where every rate's phase is the same for all (multiples of the recogniser's, the HLC's
     and the recording periods), so `k % every` is every trial's own."""
 
-    def __init__(self, loops: list[ControlLoop], width: int | None = None, tail: int | None = None):
+    def __init__(self, loops: list[ControlLoop], width: int | None = None):
         keys = {batch_key(loop) for loop in loops}
         if len(keys) != 1:
             raise ValueError("a lock-step batch needs trials with the same rates, goals and filter order")
         self.loops = list(loops)
         self.width = len(self.loops) if width is None else max(1, int(width))
         self.rates = loops[0].rates
-        self.tail = TAIL if tail is None else tail
         self.plant = TrayBatch([loop.plant for loop in loops[:self.width]])
         self.a = self._arrays(self.loops[:self.width], 0)
         n = len(self.loops)
@@ -210,7 +207,7 @@ class LockStep:
                 self.periods += 1
                 self._step(k, local, local * dt, dt, intent_every, hlc_every)
                 k += 1
-                if self._next >= len(self.loops) and 0 < len(self._lanes) < self.tail:
+                if self._next >= len(self.loops) and 0 < len(self._lanes) < TAIL:
                     self._go_alone(k)
                     break
 
@@ -355,8 +352,7 @@ class LockStep:
             loop.admittance.velocity = tuple(velocity)
             force = loop.interface.force
             (force.fx, force.fy), (force.ref_x, force.ref_y) = f_act, f_ref
-            resume = Resume(local, tuple(filtered), last_t, None if intent < 0 else intent, active, peak2,
-                            Twist(*commanded))
+            resume = Resume(local, tuple(filtered), last_t, None if intent < 0 else intent, active, peak2, commanded)
             try:
                 end = loop.run(self._durations[lane], resume)
                 last = tuple(world.read().pose)
