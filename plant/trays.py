@@ -247,14 +247,14 @@ class TrayBatch:
         twist = state[:, 3:6]
 
         due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
-        if due.any():
+        if np.count_nonzero(due):
             # Newton-Euler on each tray, as TrayWorld: what its grip applied (force at the grip, torque about it).
             fr = self.mass[:, None] * (twist[:, 0:2] - self.twist[:, 0:2]) / dt - human[:, 0:2]
             frx, fry = fr[:, 0], fr[:, 1]
             rgx, rgy = c * self.grip_offset, s * self.grip_offset
             trz = self.moment * (twist[:, 2] - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
             applied = np.concatenate([fr, trz[:, None]], axis=1)
-            every = due.all()
+            every = np.count_nonzero(due) == len(due)
             noisy = slice(None) if every and self._all_noisy else np.flatnonzero(due & self.noisy)
             if self._all_noisy and every:
                 n = self._next_noise(noisy)
@@ -319,7 +319,7 @@ class TrayBatch:
         row), drawn in blocks per trial as TrayWorld draws them."""
         i = self.noise_i[rows]
         used_up = i >= NOISE_BLOCK
-        if used_up.any():
+        if np.count_nonzero(used_up):
             for row in np.arange(len(self.lanes))[rows][used_up].tolist():
                 world = self.worlds[self.lanes[row]]
                 self.noise.blocks[self.noise_slot[row]] = noise_block(world.noise_rng, world.noise_scale)

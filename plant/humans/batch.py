@@ -186,7 +186,7 @@ class HumanBatch:
         n = len(self.partners)
         failed = []
         active = None  # None: every partner has grasped
-        if self.waiting.any():
+        if np.count_nonzero(self.waiting):
             grasping = self.waiting & (t >= self.grasp_t)
             for row in np.flatnonzero(grasping).tolist():
                 h = self.partners[row]
@@ -198,7 +198,7 @@ class HumanBatch:
                 self.next_look[row], self.n_looks[row] = h.next_look, h.n_looks
                 self.looking.load(row)
             self.waiting = self.waiting & ~grasping
-            if self.waiting.any():
+            if np.count_nonzero(self.waiting):
                 active = ~self.waiting
         L = self.L
         C = handle + cs * L  # the hand's point on the tray: cx = x + c L, cy = y + s L
@@ -210,13 +210,13 @@ class HumanBatch:
             due &= active
         if failed:
             due[failed] = False
-        if due.any():
+        if np.count_nonzero(due):
             self._look(t, np.flatnonzero(due), C, V, failed, on_error)
 
         # The arm: the impedance about the plan (MinJerk.at), or the light drag without one.
         has = self.has_path
         F = self.neg_follow_damping * V
-        planned = bool(has.any())
+        planned = bool(np.count_nonzero(has))
         if planned:
             T = self.T
             tau = (t - self.t0) / T
@@ -234,14 +234,14 @@ class HumanBatch:
             target = p0 + span * sp[:, None] + w * r[:, None]
             target_v = (span * ds[:, None] + w * dr[:, None]) / T[:, None]
             before, after = tau <= 0.0, tau >= 1.0
-            if before.any():
+            if np.count_nonzero(before):
                 b = before[:, None]
                 target, target_v = np.where(b, p0, target), np.where(b, w / T[:, None], target_v)
-            if after.any():
+            if np.count_nonzero(after):
                 a = after[:, None]
                 target, target_v = np.where(a, end, target), np.where(a, 0.0, target_v)
             spring = self.stiffness[:, None] * (target - C) + self.damping[:, None] * (target_v - V)
-            F = np.where(has[:, None], spring, F) if not has.all() else spring
+            F = np.where(has[:, None], spring, F) if np.count_nonzero(has) < n else spring
         magnitude = np.sqrt(F[:, 0] * F[:, 0] + F[:, 1] * F[:, 1])
         limit = self.limit
         saturated = magnitude > limit
@@ -251,7 +251,7 @@ class HumanBatch:
             lagging = saturated & has & (FG[:, 0] + FG[:, 1] > 0.0)
         else:
             lagging = np.zeros(n, dtype=bool)
-        if saturated.any():
+        if np.count_nonzero(saturated):
             sat = saturated[:, None]
             F = np.where(sat, F * (limit / magnitude)[:, None], F)
             magnitude = np.where(saturated, limit, magnitude)
@@ -265,12 +265,12 @@ class HumanBatch:
             along = np.where(far, (EG[:, 0] + EG[:, 1]) / d, 0.0)
             across = np.where(far, np.abs(EGx[:, 0] - EGx[:, 1]) / d, 0.0)
             update = has if active is None else has & active
-            if update.all():
+            if np.count_nonzero(update) == n:
                 behind, aside = along, across
             else:
                 behind, aside = np.where(update, along, behind), np.where(update, across, aside)
         pushing = (self.looking.push > 0.0) & has
-        if pushing.any():  # resisted: push harder toward one's goal, never past the ceiling
+        if np.count_nonzero(pushing):  # resisted: push harder toward one's goal, never past the ceiling
             F, magnitude = self._pushed(pushing, C, F, magnitude, behind, aside)
         if active is None:
             self.lagging, self.saturated, self.arm_force = lagging, saturated, magnitude
@@ -285,7 +285,7 @@ class HumanBatch:
         out[:, 0:2] = F + self.grasp_along * cs
         speed = np.sqrt(V[:, 0] * V[:, 0] + V[:, 1] * V[:, 1])
         walking = (speed > self.walking_speed) & (speed > 1e-9)
-        if walking.any():
+        if np.count_nonzero(walking):
             rows = np.flatnonzero(walking)
             phase = (self.gait_omega[rows] * t[rows] + self.gait_phase[rows]).tolist()
             ripple = self.gait_amplitude[rows] * np.fromiter(map(math.sin, phase), float, len(phase)) / speed[rows]

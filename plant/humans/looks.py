@@ -182,11 +182,11 @@ class BatchLooks:
             return planned_due & (saturated | ((reading == goal) & ahead))
 
         leading = idle & (mode == _LEAD)
-        if leading.any():
+        if np.count_nonzero(leading):
             python |= self._lead(rows, sel, t, dt, reading, leading, rt, retimes, lagging, arm_force)
         following = idle & (mode == _FOLLOW)
         helping = idle & (mode == _HELP)
-        if following.any() or helping.any():
+        if np.count_nonzero(following) or np.count_nonzero(helping):
             evidence = self.evidence[sel]
             reached = evidence >= self.perceive_time[sel][:, None]
             perceived = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)  # Perception.perceived
@@ -232,20 +232,26 @@ class BatchLooks:
         own Generator when used up."""
         i = self.noise_i[sel]
         slot = self.slot[sel]
-        if not (i >= _NOISE_BLOCK - 1).any():
-            blocks = self.pool.blocks
+        blocks = self.pool.blocks
+        ending = i >= _NOISE_BLOCK - 1
+        if not np.count_nonzero(ending):
             n0, n1 = blocks[slot, i], blocks[slot, i + 1]
             self.noise_i[sel] = i + 2  # (after the reads: `i` may be a view of noise_i)
             return n0, n1
-        draws = np.empty((len(rows), 2))
-        for k, row in enumerate(rows.tolist()):
-            for j in range(2):
-                if self.noise_i[row] >= _NOISE_BLOCK:
-                    self.pool.blocks[self.slot[row]] = self.partners[row].rng.standard_normal(_NOISE_BLOCK)
-                    self.noise_i[row] = 0
-                draws[k, j] = self.pool.blocks[self.slot[row], self.noise_i[row]]
-                self.noise_i[row] += 1
-        return draws[:, 0], draws[:, 1]
+        # Some blocks end within these two draws: those partners draw one at a time, the others as above.
+        n0, n1 = blocks[slot, np.where(ending, 0, i)], blocks[slot, np.where(ending, 0, i + 1)]
+        for k in np.flatnonzero(ending).tolist():
+            row = int(rows[k])
+            s, j = int(slot[k]), int(i[k])
+            for draws in (n0, n1):
+                if j >= _NOISE_BLOCK:
+                    blocks[s] = self.partners[row].rng.standard_normal(_NOISE_BLOCK)
+                    j = 0
+                draws[k] = blocks[s, j]
+                j += 1
+            i[k] = j - 2  # (+ 2 below)
+        self.noise_i[sel] = i + 2
+        return n0, n1
 
     def _perceive(self, rows, sel, dt, C, V, felt) -> np.ndarray:
         """Perception.update of partners `rows`: their readings (-1: none)."""
@@ -272,7 +278,7 @@ class BatchLooks:
         # the evidence: the goal read gains dt, the others lose it (not below 0); no reading: quiet
         quiet = self.quiet_time[sel]
         self.quiet_time[sel] = np.where(read, 0.0, quiet + dt)
-        if read.any():
+        if np.count_nonzero(read):
             hit = rows[read]
             e = self.evidence[hit]
             ddt = dt[read][:, None]

@@ -150,7 +150,7 @@ class LockStep:
         self._lanes = a["lane"].tolist()
         empty = a["n_steps"] <= 0
         empty[:len(a["lane"]) - n] = False
-        if empty.any():
+        if np.count_nonzero(empty):
             for row in np.flatnonzero(empty).tolist():
                 lane = self._lanes[row]
                 self.ends[lane] = LoopEnd("no-grasp", 0.0, 0, None, None, 0.0)
@@ -230,7 +230,7 @@ class LockStep:
         else:
             ok = None  # every lane's sample is fine
         stale = t - force_t > a["stale_after"]
-        if ok is not None or stale.any():
+        if ok is not None or np.count_nonzero(stale):
             ok = np.ones(n, dtype=bool) if ok is None else ok
             for row in np.flatnonzero(~ok | stale).tolist():
                 safety = loops[lanes[row]].safety
@@ -243,9 +243,9 @@ class LockStep:
             use = ok & new_reading
         else:
             use = new_reading
-        if use.all():
+        if np.count_nonzero(use) == n:
             self._filter(slice(None), r, h, force_t)
-        elif use.any():
+        elif np.count_nonzero(use):
             self._filter(np.flatnonzero(use), r, h, force_t)
         filtered = a["filtered"]
         frx, fry, frt = filtered[:, 0], filtered[:, 1], filtered[:, 2]
@@ -284,7 +284,7 @@ class LockStep:
         any_tripped = bool(np.count_nonzero(a["tripped_at"] == a["tripped_at"]))  # NaN where not tripped
         tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
         aimed = (goal >= 0) & ~tripped if any_tripped else goal >= 0
-        if aimed.any():  # GoalLayout.direction: x and y side by side
+        if np.count_nonzero(aimed):  # GoalLayout.direction: x and y side by side
             D = a["goals"][np.arange(n), np.where(aimed, goal, 0)] - pose[:, 0:2]
             norm = np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1])
             toward = aimed & (norm >= 1e-9)
@@ -414,7 +414,7 @@ class LockStep:
         scores = a["rec_b"][rows] + np.add.accumulate(terms, axis=2)[:, :, -1]
         check = np.add.accumulate(scores, axis=1)[:, -1]
         finite = np.isfinite(check)
-        if not finite.all():
+        if np.count_nonzero(finite) < len(finite):
             for row in np.arange(len(self._lanes))[rows][~finite].tolist():
                 recognizer = self.loops[self._lanes[row]].recognizer
                 recognizer.safety_flag = True
