@@ -31,18 +31,14 @@ from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
 
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
-_SIGNS = np.array([-1.0, 1.0])
 HUMANS_NARROWEST = 40  # fewer simulated humans than this act one by one: the arrays' fixed cost per period is more than they save
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
 
-def _cos_sin(yaws: np.ndarray) -> np.ndarray:
-    """(n, 2): cos and sin of every yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
+def _cos_sin(yaws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """cos and sin of every yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
     values = yaws.tolist()
-    out = np.empty((len(values), 2))
-    out[:, 0] = np.fromiter(map(math.cos, values), float, len(values))
-    out[:, 1] = np.fromiter(map(math.sin, values), float, len(values))
-    return out
+    return np.fromiter(map(math.cos, values), float, len(values)), np.fromiter(map(math.sin, values), float, len(values))
 
 
 class TrayBatch:
@@ -69,7 +65,7 @@ class TrayBatch:
         self.noise = BlockPool((NOISE_BLOCK, 6))  # each trial's block of sensor noise, by slot
         self.noise_slot = np.zeros(0, dtype=np.int64)
         self.felt, self.partners = [], []
-        self.cs = np.zeros((0, 2))  # cos and sin of each yaw, side by side
+        self.cos, self.sin = np.zeros(0), np.zeros(0)  # of each yaw
         self._humans = HumanBatch([])
         self._acting, self._felt = [], []
         self._state = bulk.Buffer()  # read into, reused
@@ -128,7 +124,9 @@ class TrayBatch:
         self._humans.extend(HumanBatch([p for p, b in zip(partners, joining) if b]))
         self._acting, self._felt = [], []
         self._index_partners()
-        grow("cs", _cos_sin(start_pose[:, 2]))
+        cos, sin = _cos_sin(start_pose[:, 2])
+        grow("cos", cos)
+        grow("sin", sin)
 
     def _order(self) -> None:
         """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
@@ -161,19 +159,11 @@ class TrayBatch:
         self._body_ids = self._body_ids[keep]
         self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
         self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
-        self.cs = self.cs[keep]
+        self.cos, self.sin = self.cos[keep], self.sin[keep]
         self._all_noisy = bool(self.noisy.all())
         self._index_partners()
         if len(self.lanes):
             self._order()
-
-    @property
-    def cos(self) -> np.ndarray:
-        return self.cs[:, 0]
-
-    @property
-    def sin(self) -> np.ndarray:
-        return self.cs[:, 1]
 
     def _store_felt(self) -> None:
         for row, felt in zip(self._acting, self._felt):  # back into the per-trial list
@@ -191,7 +181,7 @@ class TrayBatch:
 
     def _angles(self) -> None:
         """cos and sin of every tray's yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
-        self.cs = _cos_sin(self.pose[:, 2])
+        self.cos, self.sin = _cos_sin(self.pose[:, 2])
 
     def step(self, dt: float, commanded: np.ndarray, on_error, lap=None) -> None:
         """One physics period for every active trial under its commanded grip twist (n, 3).
@@ -200,13 +190,17 @@ class TrayBatch:
         x, y, yaw = self.pose[:, 0], self.pose[:, 1], self.pose[:, 2]
         vx, vy, wz = self.twist[:, 0], self.twist[:, 1], self.twist[:, 2]
         c, s = self.cos, self.sin
-        rh = -self.cs * self.handle_offset[:, None]  # centre -> handle
-        rhx, rhy = rh[:, 0], rh[:, 1]
-        human = np.zeros((len(self.partners), 3))
+        h = self.handle_offset
+        rhx, rhy = -c * h, -s * h  # centre -> handle
         if 0 < len(self._hrows) < HUMANS_NARROWEST:
             self._dissolve()
-        if len(self._hrows):
-            self._act_humans(human, wz, rh, on_error)
+        if len(self._hrows) == len(self.partners):  # every partner in the human batch: its rows are the pushes
+            pushes = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
+        else:
+            pushes = np.zeros((3, len(self.partners)))
+            if len(self._hrows):
+                pushes[:, self._hrows] = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
+        human = pushes.T  # (n, 3): F_x, F_y, T_z of each trial
         if self._acting:
             rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
             handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
@@ -279,16 +273,16 @@ class TrayBatch:
         """The humans still in the batch act on their own from now on, each from where the batch left it."""
         self._store_felt()
         humans = self._humans
-        for row, felt in zip(self._hrows.tolist(), humans.felt.tolist()):
+        felts = zip(humans.felt_x.tolist(), humans.felt_y.tolist(), humans.felt_t.tolist())
+        for row, felt in zip(self._hrows.tolist(), felts):
             self.felt[row] = new(Wrench, felt)
         humans.keep(np.zeros(len(humans), dtype=bool))  # each partner takes its state
         self._batched[:] = False
         self._index_partners()
 
-    def _act_humans(self, human, wz, rh, on_error) -> None:
-        """The human batch's pushes into `human`, from the handle poses and twists TrayWorld passes."""
+    def _act_humans(self, x, y, yaw, vx, vy, wz, rhx, rhy, on_error) -> np.ndarray:
+        """The human batch's pushes, (3, rows of the batch), from the handle poses and twists TrayWorld passes."""
         hrows = self._hrows
-        rows = slice(None) if len(hrows) == len(self.partners) else hrows
         quit = []
 
         def failed(local, exc):
@@ -296,13 +290,12 @@ class TrayBatch:
             on_error(row, exc)
             quit.append(local)
 
-        pose, twist = self.pose[rows], self.twist[rows]
-        w = wz[rows]
-        cs, rh = self.cs[rows], rh[rows]
-        handle = pose[:, 0:2] + rh  # x + rhx, y + rhy
-        # vx - wz rhy, vy + wz rhx: the same bits as adding wz (-rhy) and wz rhx
-        handle_v = twist[:, 0:2] + w[:, None] * rh[:, ::-1] * _SIGNS
-        human[rows] = self._humans.act(self.t[rows], handle, pose[:, 2], cs, handle_v, w, failed)
+        if len(hrows) < len(self.partners):
+            x, y, yaw, vx, vy, wz, rhx, rhy = (v[hrows] for v in (x, y, yaw, vx, vy, wz, rhx, rhy))
+            c, s, t = self.cos[hrows], self.sin[hrows], self.t[hrows]
+        else:
+            c, s, t = self.cos, self.sin, self.t
+        pushes = self._humans.act(t, x + rhx, y + rhy, yaw, c, s, vx - wz * rhy, vy + wz * rhx, wz, failed)
         if quit:  # a partner that raised pushes nothing from then on
             keep = np.ones(len(hrows), dtype=bool)
             keep[quit] = False
@@ -313,6 +306,7 @@ class TrayBatch:
                 self._batched[row] = False
             self._store_felt()
             self._index_partners()
+        return pushes
 
     def _next_noise(self, rows) -> np.ndarray:
         """The six noise values of the next reading of each trial in `rows` (an index array, or every

@@ -17,6 +17,10 @@ norms are square roots of sums of squares, as `act` has them, and the ripple's s
 `math.sin`, element by element (numpy's sin need not give libm's bits). Python's `min`/`max` are
 `where`s (they differ from numpy's on NaN). The yaw's cos and sin come from the caller, computed
 by `math.cos` and `math.sin` of the same yaw.
+
+Every array is one number per partner, x and y apart: a numpy operation on two contiguous rows of
+a few hundred numbers costs a third of one that broadcasts an (n, 1) column or walks a strided
+column of an (n, 2) array, and such fixed costs per call are most of this module's time.
 """
 
 from __future__ import annotations
@@ -38,11 +42,12 @@ def batchable(partner) -> bool:
     return type(partner) is HumanPartner and HumanPartner.act is _ACT and "act" not in vars(partner)
 
 
-# Arrays over the partners, filtered together by `keep`; pairs (x, y) are (n, 2).
+# Arrays over the partners, filtered together by `keep`.
 _FIELDS = ("L", "stiffness", "damping", "neg_follow_damping", "walking_speed", "gait_amplitude", "gait_omega",
            "gait_phase", "neg_wrist_stiffness", "wrist_damping", "limit", "limit_max", "grasp_along", "grasp_t",
-           "lead", "look_dt", "waiting", "next_look", "n_looks", "has_path", "t0", "T", "p0", "span", "w", "end",
-           "lagging", "saturated", "behind", "aside", "arm_force", "felt")
+           "lead_x", "lead_y", "look_dt", "waiting", "next_look", "n_looks", "has_path", "t0", "T", "x0", "y0",
+           "dx", "dy", "wx", "wy", "end_x", "end_y", "start_vx", "start_vy", "lagging", "saturated", "behind", "aside",
+           "arm_force", "felt_x", "felt_y", "felt_t")
 
 
 def _col(values, dtype=float) -> np.ndarray:
@@ -57,10 +62,10 @@ class HumanBatch:
         ps = self.partners
         par = [h.params for h in ps]
         n = len(ps)
-        self.L = _col(h.handle_offset for h in ps)[:, None]
+        self.L = _col(h.handle_offset for h in ps)
         self.stiffness = _col(p.stiffness for p in par)
         self.damping = _col(p.damping for p in par)
-        self.neg_follow_damping = _col(-p.follow_damping for p in par)[:, None]  # act's `-b * v` is (-b) v
+        self.neg_follow_damping = _col(-p.follow_damping for p in par)  # act's `-b * v` is (-b) v
         self.walking_speed = _col(p.walking_speed for p in par)
         self.gait_amplitude = _col(p.gait_amplitude for p in par)
         self.gait_omega = _col(_TWO_PI * p.gait_frequency for p in par)  # act's `_TWO_PI * f * t` is (2 pi f) t
@@ -69,24 +74,26 @@ class HumanBatch:
         self.wrist_damping = _col(p.wrist_damping for p in par)
         self.limit = _col(h.limit for h in ps)
         self.limit_max = _col(h.limit_max for h in ps)
-        self.grasp_along = _col(h.grasp_along for h in ps)[:, None]
+        self.grasp_along = _col(h.grasp_along for h in ps)
         self.grasp_t = _col(h.grasp_t for h in ps)
-        self.lead = np.array([h.goals[h.lead_goal] if h.lead_goal is not None else (math.nan, math.nan) for h in ps],
-                             dtype=float).reshape(n, 2)
+        lead = [h.goals[h.lead_goal] if h.lead_goal is not None else (math.nan, math.nan) for h in ps]
+        self.lead_x, self.lead_y = _col(g[0] for g in lead), _col(g[1] for g in lead)
         self.look_dt = _col(h.look_dt for h in ps)
         self.waiting = _col((h.mode == "wait" for h in ps), bool)
         self.next_look = _col(h.next_look for h in ps)
         self.n_looks = _col((h.n_looks for h in ps), np.int64)
         self.has_path = np.zeros(n, dtype=bool)
+        # the plan (MinJerk's fields), its end and its start velocity w / T
         self.t0, self.T = np.zeros(n), np.ones(n)
-        self.p0, self.span, self.w, self.end = (np.zeros((n, 2)) for _ in range(4))
+        self.x0, self.y0, self.dx, self.dy, self.wx, self.wy = (np.zeros(n) for _ in range(6))
+        self.end_x, self.end_y, self.start_vx, self.start_vy = (np.zeros(n) for _ in range(4))
         self.paths = [None] * n  # the plan each row's arrays hold
         self.lagging = _col((h.lagging for h in ps), bool)
         self.saturated = _col((h.saturated for h in ps), bool)
         self.behind = _col(h.behind for h in ps)
         self.aside = _col(h.aside for h in ps)
         self.arm_force = _col(h.arm_force for h in ps)
-        self.felt = np.zeros((n, 3))  # what each hand feels: the reaction to its last push
+        self.felt_x, self.felt_y, self.felt_t = np.zeros(n), np.zeros(n), np.zeros(n)  # each hand's reaction to its last push
         self.looking = BatchLooks(ps)  # perception, decisions and the escalated push
         for row in range(n):
             self._take_plan(row)
@@ -103,11 +110,12 @@ class HumanBatch:
             self.has_path[row] = False
             return
         self.has_path[row] = True
-        self.t0[row], self.T[row] = path.t0, path.duration
-        self.p0[row] = path.x0, path.y0
-        self.span[row] = path.dx, path.dy
-        self.w[row] = path.wx, path.wy
-        self.end[row] = path.end
+        T = path.duration
+        self.t0[row], self.T[row] = path.t0, T
+        self.x0[row], self.y0[row], self.dx[row], self.dy[row] = path.x0, path.y0, path.dx, path.dy
+        self.wx[row], self.wy[row] = path.wx, path.wy
+        self.end_x[row], self.end_y[row] = path.end
+        self.start_vx[row], self.start_vy[row] = path.wx / T, path.wy / T  # MinJerk.at before the start
 
     def _give(self, rows, noise: bool = False) -> None:
         """Partners `rows` take what the steps computed (as `act` leaves it on the partner), their
@@ -147,15 +155,16 @@ class HumanBatch:
         self.paths = [p for p, k in zip(self.paths, kept) if k]
 
     # ---- the 500 Hz step ----
-    def act(self, t: float, handle, yaw, cs, handle_v, wz, on_error) -> np.ndarray:
-        """`HumanPartner.act` of every partner, as (n, 3) wrenches: handle position (n, 2), yaw and
-        velocity (n, 2), wz, as the plant passes them; cs the yaw's `math.cos` and `math.sin` (n, 2).
+    def act(self, t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error) -> np.ndarray:
+        """`HumanPartner.act` of every partner, as a (3, n) array of wrenches (F_x, F_y, T_z rows):
+        each partner's clock `t`, its handle's pose (hx, hy, yaw) and velocity (hvx, hvy, wz), as the
+        plant passes them, and c, s the yaw's `math.cos` and `math.sin`, one array each.
         A partner that raises is reported as `on_error(row, exc)` and pushes nothing this step."""
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar act
-            t = np.broadcast_to(np.asarray(t, dtype=float), (len(self.partners),))  # each partner's own clock
-            return self._act(t, handle, yaw, cs, handle_v, wz, on_error)
+            t = np.full(len(self.partners), t, dtype=float) if np.ndim(t) == 0 else np.asarray(t, dtype=float)
+            return self._act(t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error)
 
-    def _look(self, t, rows, C, V, failed, on_error) -> None:
+    def _look(self, t, rows, hand_at, failed, on_error) -> None:
         """The due partners' looks (`HumanPartner._look`): as arrays (looks.py), but for the looks
         that decide something, which each partner's own `_react` finishes from the state the
         arrays hand it; the arrays then take back its plan and look-state."""
@@ -164,16 +173,17 @@ class HumanBatch:
         self.next_look[sel] = n_looks * self.look_dt[sel] - LOOK_SLACK  # each partner's `n_looks * look_dt - LOOK_SLACK`
         looking = self.looking
         hand = (self.look_dt[sel], self.behind[sel], self.saturated[sel], self.lagging[sel], self.arm_force[sel])
-        deciding = looking.look(t[sel], rows, C[sel], V[sel], self.felt[sel, 0:2], hand).tolist()
+        cx, cy, vx, vy = hand_at
+        deciding = looking.look(t[sel], rows, cx[sel], cy[sel], vx[sel], vy[sel], self.felt_x[sel], self.felt_y[sel],
+                                hand).tolist()
         if not deciding:
             return
         self._give(deciding)
         partners, paths = self.partners, self.paths
         for row in deciding:
             h = partners[row]
-            (cx, cy), (vx, vy) = C[row].tolist(), V[row].tolist()
             try:
-                h._react(float(t[row]), h.perception.reading, cx, cy, vx, vy)
+                h._react(float(t[row]), h.perception.reading, *(float(v[row]) for v in hand_at))
             except Exception as exc:  # noqa: BLE001 - this partner fails, the others go on
                 on_error(row, exc)
                 failed.append(row)
@@ -182,7 +192,7 @@ class HumanBatch:
             if h.path is not paths[row]:
                 self._take_plan(row)
 
-    def _act(self, t, handle, yaw, cs, handle_v, wz, on_error) -> np.ndarray:
+    def _act(self, t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error) -> np.ndarray:
         n = len(self.partners)
         failed = []
         active = None  # None: every partner has grasped
@@ -191,7 +201,7 @@ class HumanBatch:
             for row in np.flatnonzero(grasping).tolist():
                 h = self.partners[row]
                 try:
-                    h._grasp(float(t[row]), Pose(float(handle[row, 0]), float(handle[row, 1]), float(yaw[row])))
+                    h._grasp(float(t[row]), Pose(float(hx[row]), float(hy[row]), float(yaw[row])))
                 except Exception as exc:  # noqa: BLE001
                     on_error(row, exc)
                     failed.append(row)
@@ -201,9 +211,8 @@ class HumanBatch:
             if np.count_nonzero(self.waiting):
                 active = ~self.waiting
         L = self.L
-        C = handle + cs * L  # the hand's point on the tray: cx = x + c L, cy = y + s L
-        # vx - wz s L, vy + wz c L: the same bits as adding wz (-s) L and wz c L
-        V = handle_v + wz[:, None] * cs[:, ::-1] * _SIGNS * L
+        cx, cy = hx + c * L, hy + s * L  # the hand's point on the tray
+        vx, vy = hvx - wz * s * L, hvy + wz * c * L
 
         due = t >= self.next_look
         if active is not None:
@@ -211,59 +220,57 @@ class HumanBatch:
         if failed:
             due[failed] = False
         if np.count_nonzero(due):
-            self._look(t, np.flatnonzero(due), C, V, failed, on_error)
+            self._look(t, np.flatnonzero(due), (cx, cy, vx, vy), failed, on_error)
 
         # The arm: the impedance about the plan (MinJerk.at), or the light drag without one.
         has = self.has_path
-        F = self.neg_follow_damping * V
-        planned = bool(np.count_nonzero(has))
+        planned = np.count_nonzero(has)
+        if planned < n:
+            fx, fy = self.neg_follow_damping * vx, self.neg_follow_damping * vy
         if planned:
             T = self.T
             tau = (t - self.t0) / T
-            # MinJerk.at's four polynomials side by side, (n, 2, 2): [[s, ds], [r, dr]] before the
-            # leading t^3 or t^2; `8 - 3 tau` is 8 + (-3) tau, the same bits.
-            tau4 = tau[:, None, None]
-            inner = _POLY[2] + tau4 * (_POLY[1] + _POLY[0] * tau4)
-            powers = np.empty((n, 1, 2))
-            t2 = powers[:, 0, 1] = tau * tau
-            powers[:, 0, 0] = t2 * tau
-            terms = inner * powers
-            sp, ds = terms[:, 0, 0], terms[:, 0, 1]
-            r, dr = tau + terms[:, 1, 0], 1.0 + terms[:, 1, 1]
-            p0, span, w, end = self.p0, self.span, self.w, self.end
-            target = p0 + span * sp[:, None] + w * r[:, None]
-            target_v = (span * ds[:, None] + w * dr[:, None]) / T[:, None]
+            t2 = tau * tau
+            t3 = t2 * tau
+            sp = t3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+            ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
+            r = tau + t3 * (-6.0 + tau * (8.0 - 3.0 * tau))
+            dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
+            dx, dy, wx, wy = self.dx, self.dy, self.wx, self.wy
+            tx, ty = self.x0 + dx * sp + wx * r, self.y0 + dy * sp + wy * r
+            tvx, tvy = (dx * ds + wx * dr) / T, (dy * ds + wy * dr) / T
             before, after = tau <= 0.0, tau >= 1.0
             if np.count_nonzero(before):
-                b = before[:, None]
-                target, target_v = np.where(b, p0, target), np.where(b, w / T[:, None], target_v)
+                tx, ty = np.where(before, self.x0, tx), np.where(before, self.y0, ty)
+                tvx, tvy = np.where(before, self.start_vx, tvx), np.where(before, self.start_vy, tvy)
             if np.count_nonzero(after):
-                a = after[:, None]
-                target, target_v = np.where(a, end, target), np.where(a, 0.0, target_v)
-            spring = self.stiffness[:, None] * (target - C) + self.damping[:, None] * (target_v - V)
-            F = np.where(has[:, None], spring, F) if np.count_nonzero(has) < n else spring
-        magnitude = np.sqrt(F[:, 0] * F[:, 0] + F[:, 1] * F[:, 1])
+                tx, ty = np.where(after, self.end_x, tx), np.where(after, self.end_y, ty)
+                tvx, tvy = np.where(after, 0.0, tvx), np.where(after, 0.0, tvy)
+            lx, ly = tx - cx, ty - cy  # the target's lead on the hand
+            k, b = self.stiffness, self.damping
+            spring_x, spring_y = k * lx + b * (tvx - vx), k * ly + b * (tvy - vy)
+            if planned == n:
+                fx, fy = spring_x, spring_y
+            else:
+                fx, fy = np.where(has, spring_x, fx), np.where(has, spring_y, fy)
+        magnitude = np.sqrt(fx * fx + fy * fy)
         limit = self.limit
         saturated = magnitude > limit
+        lagging = np.zeros(n, dtype=bool)
         if planned:
-            G = end - C  # toward the plan's end
-            FG = F * G
-            lagging = saturated & has & (FG[:, 0] + FG[:, 1] > 0.0)
-        else:
-            lagging = np.zeros(n, dtype=bool)
+            gx, gy = self.end_x - cx, self.end_y - cy  # toward the plan's end
         if np.count_nonzero(saturated):
-            sat = saturated[:, None]
-            F = np.where(sat, F * (limit / magnitude)[:, None], F)
+            if planned:
+                lagging = saturated & has & (fx * gx + fy * gy > 0.0)
+            scale = limit / magnitude
+            fx, fy = np.where(saturated, fx * scale, fx), np.where(saturated, fy * scale, fy)
             magnitude = np.where(saturated, limit, magnitude)
         behind, aside = self.behind, self.aside
         if planned:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
-            d = np.sqrt(G[:, 0] * G[:, 0] + G[:, 1] * G[:, 1])
-            E = target - C
-            EG = E * G
-            EGx = E * G[:, ::-1]
+            d = np.sqrt(gx * gx + gy * gy)
             far = d > 1e-9
-            along = np.where(far, (EG[:, 0] + EG[:, 1]) / d, 0.0)
-            across = np.where(far, np.abs(EGx[:, 0] - EGx[:, 1]) / d, 0.0)
+            along = np.where(far, (lx * gx + ly * gy) / d, 0.0)
+            across = np.where(far, np.abs(lx * gy - ly * gx) / d, 0.0)
             update = has if active is None else has & active
             if np.count_nonzero(update) == n:
                 behind, aside = along, across
@@ -271,7 +278,7 @@ class HumanBatch:
                 behind, aside = np.where(update, along, behind), np.where(update, across, aside)
         pushing = (self.looking.push > 0.0) & has
         if np.count_nonzero(pushing):  # resisted: push harder toward one's goal, never past the ceiling
-            F, magnitude = self._pushed(pushing, C, F, magnitude, behind, aside)
+            fx, fy, magnitude = self._pushed(pushing, cx, cy, fx, fy, magnitude, behind, aside)
         if active is None:
             self.lagging, self.saturated, self.arm_force = lagging, saturated, magnitude
         else:
@@ -281,43 +288,44 @@ class HumanBatch:
         self.behind, self.aside = behind, aside
 
         # What bodies add: the grasp's internal force along the tray, the gait's ripple along the motion.
-        out = np.empty((n, 3))
-        out[:, 0:2] = F + self.grasp_along * cs
-        speed = np.sqrt(V[:, 0] * V[:, 0] + V[:, 1] * V[:, 1])
+        out = np.empty((3, n))
+        grasp = self.grasp_along
+        np.add(fx, grasp * c, out=out[0])
+        np.add(fy, grasp * s, out=out[1])
+        speed = np.sqrt(vx * vx + vy * vy)
         walking = (speed > self.walking_speed) & (speed > 1e-9)
-        if np.count_nonzero(walking):
-            rows = np.flatnonzero(walking)
+        n_walking = np.count_nonzero(walking)
+        if n_walking:
+            rows = slice(None) if n_walking == n else np.flatnonzero(walking)
             phase = (self.gait_omega[rows] * t[rows] + self.gait_phase[rows]).tolist()
             ripple = self.gait_amplitude[rows] * np.fromiter(map(math.sin, phase), float, len(phase)) / speed[rows]
-            out[rows, 0:2] += ripple[:, None] * V[rows]
-        out[:, 2] = self.neg_wrist_stiffness * yaw - self.wrist_damping * wz
+            out[0, rows] += ripple * vx[rows]
+            out[1, rows] += ripple * vy[rows]
+        np.subtract(self.neg_wrist_stiffness * yaw, self.wrist_damping * wz, out=out[2])
         if active is not None:
-            out[~active] = 0.0
+            out[:, ~active] = 0.0
         if failed:
-            out[failed] = 0.0
-        self.felt = -out
+            out[:, failed] = 0.0
+        self.felt_x, self.felt_y, self.felt_t = -out
         return out
 
-    def _pushed(self, pushing, C, F, magnitude, behind, aside):
+    def _pushed(self, pushing, cx, cy, fx, fy, magnitude, behind, aside):
         """The escalated push of the partners where `pushing` added (as `act`): toward its own goal,
         no more than the stiffness asks for the lag behind and off the plan, the whole under
         `limit_max`. Computed for every row (cheaper than gathering the few), taken where pushing."""
-        D = self.lead - C
-        d = np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1])
+        dx, dy = self.lead_x - cx, self.lead_y - cy
+        d = np.sqrt(dx * dx + dy * dy)
         lag = np.where(0.0 > behind, 0.0, behind)  # max(behind, 0.0)
         cap = self.stiffness * np.sqrt(lag * lag + aside * aside)
         own = self.looking.push
         push = np.where(cap < own, cap, own)  # min(self.push, cap)
         on = pushing & (push > 0.0)
-        Fp = F + push[:, None] * D / d[:, None]
-        mp = np.sqrt(Fp[:, 0] * Fp[:, 0] + Fp[:, 1] * Fp[:, 1])
+        px, py = fx + push * dx / d, fy + push * dy / d
+        mp = np.sqrt(px * px + py * py)
         ceiling = self.limit_max
         over = on & (mp > ceiling)
-        Fp = np.where(over[:, None], Fp * (ceiling / mp)[:, None], Fp)
-        return np.where(on[:, None], Fp, F), np.where(on, np.where(over, ceiling, mp), magnitude)
-
-
-_SIGNS = np.array([-1.0, 1.0])
-# s = t^3 (10 + t (-15 + 6 t)), ds = t^2 (30 + t (-60 + 30 t)), r = t + t^3 (-6 + t (8 - 3 t)),
-# dr = 1 + t^2 (-18 + t (32 - 15 t)): the coefficients of t^2, t and 1 inside, as [[s, ds], [r, dr]]
-_POLY = np.array([[[6.0, 30.0], [-3.0, -15.0]], [[-15.0, -60.0], [8.0, 32.0]], [[10.0, 30.0], [-6.0, -18.0]]])
+        if np.count_nonzero(over):
+            scale = ceiling / mp
+            px, py = np.where(over, px * scale, px), np.where(over, py * scale, py)
+            mp = np.where(over, ceiling, mp)
+        return np.where(on, px, fx), np.where(on, py, fy), np.where(on, mp, magnitude)

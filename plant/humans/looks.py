@@ -160,13 +160,14 @@ class BatchLooks:
         self.partners = [h for h, k in zip(self.partners, keep.tolist()) if k]
 
     # ---- a look ----
-    def look(self, t, rows, C, V, felt, hand) -> np.ndarray:
-        """The looks of partners `rows` (an index array; t, C, V, felt and `hand` theirs): perception,
+    def look(self, t, rows, cx, cy, vx, vy, felt_x, felt_y, hand) -> np.ndarray:
+        """The looks of partners `rows` (an index array; t, the hands' points (cx, cy) and velocities
+        (vx, vy), what they feel (felt_x, felt_y) and `hand` theirs): perception,
         and whatever needs no Python. `hand` is what the last steps left: (look_dt, behind, saturated,
         lagging, arm_force). Returns the rows whose look the partner's own `_react` must finish."""
         dt, behind, saturated, lagging, arm_force = hand
         sel = slice(None) if len(rows) == len(self.mode) else rows  # every partner (they look together): views, not copies
-        reading = self._perceive(rows, sel, dt, C, V, felt)
+        reading = self._perceive(rows, sel, dt, cx, cy, vx, vy, felt_x, felt_y)
         mode = self.mode[sel]
         pending = self.pending_t[sel] < np.inf
         python = pending & (t >= self.pending_t[sel])
@@ -253,12 +254,12 @@ class BatchLooks:
         self.noise_i[sel] = i + 2
         return n0, n1
 
-    def _perceive(self, rows, sel, dt, C, V, felt) -> np.ndarray:
+    def _perceive(self, rows, sel, dt, cx, cy, vx, vy, felt_x, felt_y) -> np.ndarray:
         """Perception.update of partners `rows`: their readings (-1: none)."""
         n0, n1 = self._draws(rows, sel)
         sigma, damping, gain = self.sigma[sel], self.damping[sel], self.gain[sel]
-        raw_x = damping * V[:, 0] + felt[:, 0] + sigma * n0
-        raw_y = damping * V[:, 1] + felt[:, 1] + sigma * n1
+        raw_x = damping * vx + felt_x + sigma * n0
+        raw_y = damping * vy + felt_y + sigma * n1
         px, py = self.px[sel], self.py[sel]
         px = px + (raw_x - px) * gain
         py = py + (raw_y - py) * gain
@@ -266,7 +267,7 @@ class BatchLooks:
         # Perception.read: the goal the force points at best, within the reading cone, if decisive
         magnitude = np.sqrt(px * px + py * py)
         goals = self.goals[sel]
-        dx, dy = goals[:, :, 0] - C[:, 0:1], goals[:, :, 1] - C[:, 1:2]
+        dx, dy = goals[:, :, 0] - cx[:, None], goals[:, :, 1] - cy[:, None]
         d = np.sqrt(dx * dx + dy * dy)
         cos = (px[:, None] * dx + py[:, None] * dy) / (magnitude[:, None] * d)
         within = ~(d < 1e-6) & (cos > _COS_READ)

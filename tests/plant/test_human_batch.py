@@ -85,8 +85,7 @@ def test_a_batch_of_humans_pushes_as_each_alone():
         hvx, hvy = vx - wz * rhy, vy + wz * rhx
         pushes = np.array([hm.act(t, Pose(hx[i], hy[i], yaw[i]), Twist(hvx[i], hvy[i], wz[i]), felt[i])
                            for i, hm in enumerate(alone)])
-        together = batch.act(t, np.column_stack([hx, hy]), yaw, np.column_stack([c, s]),
-                             np.column_stack([hvx, hvy]), wz, on_error=lambda row, exc: pytest_fail(exc))
+        together = batch.act(t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error=lambda row, exc: pytest_fail(exc)).T
         assert _bits(together) == _bits(pushes), f"t = {t}"
         seen.update(hm.mode for hm in alone)
         seen.update("escalating" for hm in alone if hm.escalating)
