@@ -60,7 +60,8 @@ class TrayBatch:
         for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "force_t", "next_sensor_t",
                      "t", "noise_i"):
             setattr(self, name, np.zeros(0, dtype=np.int64 if name == "noise_i" else float))
-        self.pose, self.twist, self.robot_wrench, self.human_wrench = (np.zeros((0, 3)) for _ in range(4))
+        # (3, n): x, y, yaw; vx, vy, wz; F_x, F_y, T_z of each (one contiguous row per quantity)
+        self.pose, self.twist, self.robot_wrench, self.human_wrench = (np.zeros((3, 0)) for _ in range(4))
         self.noisy, self._batched = np.zeros(0, dtype=bool), np.zeros(0, dtype=bool)
         self.noise = BlockPool((NOISE_BLOCK, 6))  # each trial's block of sensor noise, by slot
         self.noise_slot = np.zeros(0, dtype=np.int64)
@@ -88,10 +89,12 @@ class TrayBatch:
             self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
             self._space = self.space._space
 
-        def grow(name, values):
-            setattr(self, name, np.concatenate([getattr(self, name), np.asarray(values, dtype=getattr(self, name).dtype)]))
+        def grow(name, values):  # along the trial axis, the last
+            have = getattr(self, name)
+            setattr(self, name, np.concatenate([have, np.asarray(values, dtype=have.dtype)], axis=-1))
 
-        grow("_body_ids", [(body.id, grip.id) for body, grip in bodies])
+        self._body_ids = np.concatenate([self._body_ids, np.array([(body.id, grip.id) for body, grip in bodies],
+                                                                  dtype=np.uintp).reshape(n, 2)])
         grow("mass", [t.mass for t in trays])
         grow("grip_offset", [t.grip_offset for t in trays])
         grow("handle_offset", [t.handle_offset for t in trays])
@@ -99,11 +102,11 @@ class TrayBatch:
         grow("sensor_period", periods)
         grow("moment", [body.moment for body, _ in bodies])
         grow("t", np.zeros(n))  # each trial's own clock
-        start_pose = np.tile(np.array([start.x, start.y, start.yaw], dtype=float), (n, 1))
-        grow("pose", start_pose.reshape(n, 3))
-        grow("twist", np.zeros((n, 3)))
-        grow("robot_wrench", np.zeros((n, 3)))
-        grow("human_wrench", np.zeros((n, 3)))
+        start_pose = np.tile(np.array([[start.x], [start.y], [start.yaw]], dtype=float), (1, n))
+        grow("pose", start_pose)
+        grow("twist", np.zeros((3, n)))
+        grow("robot_wrench", np.zeros((3, n)))
+        grow("human_wrench", np.zeros((3, n)))
         grow("force_t", np.zeros(n))
         grow("next_sensor_t", periods)
         self._store_felt()
@@ -124,7 +127,7 @@ class TrayBatch:
         self._humans.extend(HumanBatch([p for p, b in zip(partners, joining) if b]))
         self._acting, self._felt = [], []
         self._index_partners()
-        cos, sin = _cos_sin(start_pose[:, 2])
+        cos, sin = _cos_sin(start_pose[2])
         grow("cos", cos)
         grow("sin", sin)
 
@@ -155,7 +158,7 @@ class TrayBatch:
         self.noise.give(self.noise_slot[~keep])
         for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "pose", "twist",
                      "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise_slot", "noise_i", "t"):
-            setattr(self, name, getattr(self, name)[keep])
+            setattr(self, name, getattr(self, name)[..., keep])
         self._body_ids = self._body_ids[keep]
         self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
         self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
@@ -181,26 +184,25 @@ class TrayBatch:
 
     def _angles(self) -> None:
         """cos and sin of every tray's yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
-        self.cos, self.sin = _cos_sin(self.pose[:, 2])
+        self.cos, self.sin = _cos_sin(self.pose[2])
 
     def step(self, dt: float, commanded: np.ndarray, on_error, lap=None) -> None:
-        """One physics period for every active trial under its commanded grip twist (n, 3).
+        """One physics period for every active trial under its commanded grip twist (3, n).
         A partner that raises is reported as `on_error(row, exc)` and pushes nothing from then on.
         `lap(part)`, if given, is called after the partners ("partner") and at the end ("plant")."""
-        x, y, yaw = self.pose[:, 0], self.pose[:, 1], self.pose[:, 2]
-        vx, vy, wz = self.twist[:, 0], self.twist[:, 1], self.twist[:, 2]
+        x, y, yaw = self.pose
+        vx, vy, wz = self.twist
         c, s = self.cos, self.sin
         h = self.handle_offset
         rhx, rhy = -c * h, -s * h  # centre -> handle
         if 0 < len(self._hrows) < HUMANS_NARROWEST:
             self._dissolve()
         if len(self._hrows) == len(self.partners):  # every partner in the human batch: its rows are the pushes
-            pushes = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
+            human = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
         else:
-            pushes = np.zeros((3, len(self.partners)))
+            human = np.zeros((3, len(self.partners)))  # F_x, F_y, T_z of each trial
             if len(self._hrows):
-                pushes[:, self._hrows] = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
-        human = pushes.T  # (n, 3): F_x, F_y, T_z of each trial
+                human[:, self._hrows] = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
         if self._acting:
             rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
             handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
@@ -215,8 +217,9 @@ class TrayBatch:
                     on_error(row, exc)
                     self._quit.append(row)
                     push(ZERO_WRENCH)
-            human[rows] = np.fromiter(chain.from_iterable(pushes), float, 3 * len(pushes)).reshape(-1, 3)
-            self._felt = list(map(new, repeat(Wrench), (-human[rows]).tolist()))  # what each hand feels next
+            acted = np.fromiter(chain.from_iterable(pushes), float, 3 * len(pushes)).reshape(-1, 3)
+            human[:, rows] = acted.T
+            self._felt = list(map(new, repeat(Wrench), (-acted).tolist()))  # what each hand feels next
             if self._quit:
                 self._store_felt()
                 for row in self._quit:
@@ -224,44 +227,44 @@ class TrayBatch:
                 self._index_partners()
         if lap:
             lap("partner")
-        fhx, fhy, thz = human[:, 0], human[:, 1], human[:, 2]
+        fhx, fhy, thz = human
 
         inputs = self._inputs
         torque = thz + rhx * fhy - rhy * fhx
-        inputs[self._trays] = np.concatenate([self.twist, human[:, 0:2], torque[:, None]], axis=1)  # its velocity unchanged
-        inputs[self._grips, 0:3] = commanded
+        inputs[self._trays] = np.concatenate([self.twist, human[0:2], torque[None]]).T  # its velocity unchanged
+        inputs[self._grips, 0:3] = commanded.T
         bulk.set_space_bodies(self.space, _INPUT, self._input)
         _cp.cpSpaceStep(self._space, dt)
         self.t += dt
 
         self._state.clear()
         bulk.get_space_bodies(self.space, _STATE, self._state)
-        state = np.frombuffer(self._state.float_buf()).reshape(-1, 6)[self._trays]  # angle, x, y, vx, vy, w
-        pose = state[:, _POSE]
-        twist = state[:, 3:6]
+        state = np.frombuffer(self._state.float_buf()).reshape(-1, 6).T[:, self._trays]  # angle, x, y, vx, vy, w rows
+        pose = state[_POSE]
+        twist = state[3:6]
 
         due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
         if np.count_nonzero(due):
             # Newton-Euler on each tray, as TrayWorld: what its grip applied (force at the grip, torque about it).
-            fr = self.mass[:, None] * (twist[:, 0:2] - self.twist[:, 0:2]) / dt - human[:, 0:2]
-            frx, fry = fr[:, 0], fr[:, 1]
+            fr = self.mass * (twist[0:2] - self.twist[0:2]) / dt - human[0:2]
+            frx, fry = fr
             rgx, rgy = c * self.grip_offset, s * self.grip_offset
-            trz = self.moment * (twist[:, 2] - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
-            applied = np.concatenate([fr, trz[:, None]], axis=1)
+            trz = self.moment * (twist[2] - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
+            applied = np.concatenate([fr, trz[None]])
             every = np.count_nonzero(due) == len(due)
             noisy = slice(None) if every and self._all_noisy else np.flatnonzero(due & self.noisy)
             if self._all_noisy and every:
-                n = self._next_noise(noisy)
-                robot, sensed_human = n[:, 0:3] - applied, human + n[:, 3:6]
+                n = self._next_noise(noisy).T
+                robot, sensed_human = n[0:3] - applied, human + n[3:6]
             else:
                 robot, sensed_human = -applied, human.copy()
                 if len(noisy):
-                    n = self._next_noise(noisy)
-                    robot[noisy] = n[:, 0:3] - applied[noisy]
-                    sensed_human[noisy] = human[noisy] + n[:, 3:6]
+                    n = self._next_noise(noisy).T
+                    robot[:, noisy] = n[0:3] - applied[:, noisy]
+                    sensed_human[:, noisy] = human[:, noisy] + n[3:6]
             rows = slice(None) if every else np.flatnonzero(due)
-            self.robot_wrench[rows] = robot[rows]
-            self.human_wrench[rows] = sensed_human[rows]
+            self.robot_wrench[:, rows] = robot[:, rows]
+            self.human_wrench[:, rows] = sensed_human[:, rows]
             self.force_t[rows] = self.t[rows]
             self.next_sensor_t[rows] += self.sensor_period[rows]
         self.pose, self.twist = pose, twist
@@ -332,8 +335,8 @@ class TrayBatch:
             self._dissolve()
         self._store_felt()
         worlds = []
-        rows = zip(self.lanes.tolist(), self.t.tolist(), self.pose.tolist(), self.twist.tolist(),
-                   self.robot_wrench.tolist(), self.human_wrench.tolist(), self.force_t.tolist(),
+        rows = zip(self.lanes.tolist(), self.t.tolist(), self.pose.T.tolist(), self.twist.T.tolist(),
+                   self.robot_wrench.T.tolist(), self.human_wrench.T.tolist(), self.force_t.tolist(),
                    self.next_sensor_t.tolist(), self.noise_i.tolist(), self.noise_slot.tolist(), self.felt)
         for lane, t, pose, twist, robot, human, force_t, next_sensor_t, noise_i, slot, felt in rows:
             world = self.worlds[lane]

@@ -11,7 +11,9 @@ from 0, so it runs as it runs alone. It joins only at a period where every rate'
 same for all (a multiple of the recogniser's, the HLC's and the recording periods: every 20 ms
 at the defaults), so one shared period index gives each trial's phases.
 
-Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
+Every array has the trial axis last, (..., n): a quantity's values over the trials are one
+contiguous row, and a per-trial number multiplies a row without broadcasting a column (either
+costs several times a plain operation on arrays this size). Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
 element, so a trial's bits do not depend on which trials share its batch (norms are square roots
 of sums of squares on both sides; the yaws' cos and sin, where numpy may take a SIMD path, are
 libm's one at a time, plant/trays.py). The LDA decision is the generated scorer's sum, term by
@@ -49,6 +51,11 @@ def batch_key(loop: ControlLoop) -> tuple:
             len(loop.recognizer.goals))
 
 
+def _last(values: np.ndarray) -> np.ndarray:
+    """`values` (n, ...) with the trial axis moved last, contiguous."""
+    return np.ascontiguousarray(np.moveaxis(values, 0, -1))
+
+
 def _clip(v, low, high):
     """`high if v > high else (low if v < low else v)`, elementwise: the same bits (NaN stays NaN)."""
     return np.minimum(np.maximum(v, low), high)
@@ -78,26 +85,28 @@ class LockStep:
 
     @staticmethod
     def _arrays(loops: list[ControlLoop], first: int) -> dict:
-        """The parameters and starting state of `loops` (lanes first, first + 1, ...), by name."""
+        """The parameters and starting state of `loops` (lanes first, first + 1, ...), by name, the
+        trial axis last."""
         n = len(loops)
-        axes = np.array([loop.admittance.axes for loop in loops]).reshape(n, 3, 4)  # (n, 3 axes, (B, inv, a_max, v_max))
+        axes = _last(np.array([loop.admittance.axes for loop in loops]).reshape(n, 3, 4))  # (3 axes, (B, inv, a_max, v_max), n)
         forces = [loop.interface.force for loop in loops]
         layouts = [loop.interface.layout for loop in loops]
-        sections = np.array([loop.robot_filter.sections for loop in loops]).reshape(n, -1, 5)  # (n, S, 5)
+        sections = _last(np.array([loop.robot_filter.sections for loop in loops]).reshape(n, -1, 5))  # (S, 5, n)
         rec = [loop.recognizer for loop in loops]
         G = len(loops[0].interface.layout.positions) if loops else 0
-        return dict(  # every trial's parameters and state, by name, one row per running trial
-            B=axes[:, :, 0], inv=axes[:, :, 1], a_max=axes[:, :, 2], v_max=axes[:, :, 3],
-            neg_a_max=-axes[:, :, 2], neg_v_max=-axes[:, :, 3],
+        return dict(  # every trial's parameters and state, by name, one column per running trial
+            B=axes[:, 0], inv=axes[:, 1], a_max=axes[:, 2], v_max=axes[:, 3],
+            neg_a_max=-axes[:, 2], neg_v_max=-axes[:, 3],
             force_gain=np.array([f.gain for f in forces], dtype=float),
-            goals=np.array([lay.positions for lay in layouts], dtype=float).reshape(n, G, 2),  # (n, G, 2)
+            goals=_last(np.array([lay.positions for lay in layouts], dtype=float).reshape(n, G, 2).transpose(0, 2, 1)),  # (2, G, n)
             site2=np.array([lay.site_radius * lay.site_radius for lay in layouts], dtype=float),
             near2=np.array([lay.ring2[0] for lay in layouts], dtype=float),
             far2=np.array([lay.ring2[1] for lay in layouts], dtype=float),
-            sos=sections,
-            rec_goals=np.array([r.goals for r in rec], dtype=float).reshape(n, -1, 2),
-            rec_W=np.array([r.model.coef for r in rec], dtype=float).reshape(n, len(rec[0].goals) if rec else 0, -1),
-            rec_b=np.array([r.model.intercept for r in rec], dtype=float).reshape(n, -1),
+            sos=np.ascontiguousarray(np.broadcast_to(sections[:, :, None], (*sections.shape[:2], 6, n))),  # (S, 5, 6 channels, n)
+            rec_goals=_last(np.array([r.goals for r in rec], dtype=float).reshape(n, -1, 2).transpose(0, 2, 1)),  # (2, G, n)
+            rec_W=_last(np.array([r.model.coef for r in rec], dtype=float).reshape(n, len(rec[0].goals) if rec else 0, -1)
+                        .transpose(0, 2, 1)),  # (F, G, n)
+            rec_b=_last(np.array([r.model.intercept for r in rec], dtype=float).reshape(n, -1)),  # (G, n)
             rec_idle2=np.array([r.idle_force * r.idle_force for r in rec], dtype=float),
             idle2=np.array([loop.idle_force * loop.idle_force for loop in loops], dtype=float),
             stop_time=np.array([loop.safety.stop_time for loop in loops], dtype=float),
@@ -107,11 +116,12 @@ class LockStep:
             lane=np.arange(first, first + n),
             k0=np.zeros(n, dtype=np.int64),  # the shared period each trial joined at
             # state
-            velocity=np.zeros((n, 3)), commanded=np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3),
-            force=np.zeros((n, 2)), ref=np.zeros((n, 2)),  # the action force F_act and its F_ref
+            velocity=np.zeros((3, n)), commanded=_last(np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3)),
+            force=np.zeros((2, n)), ref=np.zeros((2, n)),  # the action force F_act and its F_ref
             aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces], dtype=float),
             goal=np.array([-1 if f.goal is None else f.goal for f in forces], dtype=np.int64),
-            z=np.zeros((n, sections.shape[1], 2, 6)), filtered=np.zeros((n, 6)), last_force_t=np.full(n, np.nan),
+            # the filters' state (sections, (z0, z1), 6 channels: the robot's F_x, F_y, T_z, then the human's, n)
+            z=np.zeros((sections.shape[0], 2, 6, n)), filtered=np.zeros((6, n)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
         )
@@ -154,7 +164,7 @@ class LockStep:
             for row in np.flatnonzero(empty).tolist():
                 lane = self._lanes[row]
                 self.ends[lane] = LoopEnd("no-grasp", 0.0, 0, None, None, 0.0)
-                self.last_pose[lane] = tuple(self.plant.pose[row].tolist())
+                self.last_pose[lane] = tuple(self.plant.pose[:, row].tolist())
                 self._ended(lane)
             self._retire(~empty)
 
@@ -168,7 +178,7 @@ class LockStep:
         new = self._arrays(self.loops[first:last], first)
         a = self.a
         for name, value in a.items():
-            a[name] = np.concatenate([value, new[name]])
+            a[name] = np.concatenate([value, new[name]], axis=-1)
         self.plant.admit([loop.plant for loop in self.loops[first:last]])
         self._begin(first, last, k)
 
@@ -216,16 +226,16 @@ class LockStep:
         a, plant, loops = self.a, self.plant, self.loops
         lanes = self._lanes
         n = len(lanes)
-        pose, twist, force_t = plant.pose, plant.twist, plant.force_t
-        x, y = pose[:, 0], pose[:, 1]
+        pose, twist, force_t = plant.pose, plant.twist, plant.force_t  # (3, n), (3, n), (n,)
+        x, y = pose[0], pose[1]
 
         # The safety supervisor's check of the sample (SafetySupervisor.sample_ok), then the 200 Hz filter.
         new_reading = force_t != a["last_force_t"]
         r, h = plant.robot_wrench, plant.human_wrench
-        largest = np.abs(np.concatenate([pose, twist, r, h], axis=1)).max()  # NaN if any is NaN
+        largest = np.abs(np.concatenate([pose, twist, r, h])).max()  # NaN if any is NaN
         if not largest < 1e300:  # some sum of a sample's twelve numbers may not be finite: the supervisor's own sums
-            total = pose[:, 0] + pose[:, 1] + pose[:, 2] + twist[:, 0] + twist[:, 1] + twist[:, 2]
-            wrenches = r[:, 0] + r[:, 1] + r[:, 2] + h[:, 0] + h[:, 1] + h[:, 2]
+            total = pose[0] + pose[1] + pose[2] + twist[0] + twist[1] + twist[2]
+            wrenches = r[0] + r[1] + r[2] + h[0] + h[1] + h[2]
             ok = np.isfinite(np.where(new_reading, total + wrenches, total))
         else:
             ok = None  # every lane's sample is fine
@@ -248,8 +258,7 @@ class LockStep:
         elif np.count_nonzero(use):
             self._filter(np.flatnonzero(use), r, h, force_t)
         filtered = a["filtered"]
-        frx, fry, frt = filtered[:, 0], filtered[:, 1], filtered[:, 2]
-        fhx, fhy, fht = filtered[:, 3], filtered[:, 4], filtered[:, 5]
+        frx, fry, frt, fhx, fhy, fht = filtered
         c, s = plant.cos, plant.sin
         swx, swy = fhx + frx, fhy + fry
         str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
@@ -269,7 +278,7 @@ class LockStep:
             else:  # nothing reads this reading but the last row of a trial coming to rest after an abort
                 rows = np.flatnonzero(a["tripped_at"] == a["tripped_at"])  # NaN where not tripped
                 if len(rows):
-                    a["intent"][rows] = self._recognise(rows, fhx[rows], fhy[rows], x[rows], y[rows], twist[rows],
+                    a["intent"][rows] = self._recognise(rows, fhx[rows], fhy[rows], x[rows], y[rows], twist[:, rows],
                                                         str_x[rows], str_y[rows], str_t[rows])
             if lap:
                 lap("recogniser")
@@ -285,32 +294,32 @@ class LockStep:
         tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
         aimed = (goal >= 0) & ~tripped if any_tripped else goal >= 0
         if np.count_nonzero(aimed):  # GoalLayout.direction: x and y side by side
-            D = a["goals"][np.arange(n), np.where(aimed, goal, 0)] - pose[:, 0:2]
-            norm = np.sqrt(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1])
+            D = a["goals"][:, np.where(aimed, goal, 0), np.arange(n)] - pose[0:2]
+            norm = np.sqrt(D[0] * D[0] + D[1] * D[1])
             toward = aimed & (norm >= 1e-9)
-            U = np.where(toward[:, None], D / norm[:, None], 0.0)
+            U = np.where(toward, D / norm, 0.0)
         else:
-            U = np.zeros((n, 2))
+            U = np.zeros((2, n))
         # ActionForce.step
-        ref = a["aimed_magnitude"][:, None] * U  # |F_ref| (0 without a goal) along the direction
-        force = a["force"] + (ref - a["force"]) * a["force_gain"][:, None]
+        ref = a["aimed_magnitude"] * U  # |F_ref| (0 without a goal) along the direction
+        force = a["force"] + (ref - a["force"]) * a["force_gain"]
         placed = on_goal >= 0
         if np.count_nonzero(placed):  # on a goal site: no action force
-            force, ref = np.where(placed[:, None], 0.0, force), np.where(placed[:, None], 0.0, ref)
+            force, ref = np.where(placed, 0.0, force), np.where(placed, 0.0, ref)
         a["ref"], a["force"] = ref, force
         # Admittance.step, per axis
-        wrench = filtered[:, 0:3].copy()
-        wrench[:, 0:2] += force
+        wrench = filtered[0:3].copy()
+        wrench[0:2] += force
         acc = (wrench - a["B"] * a["velocity"]) * a["inv"]
         velocity = _clip(a["velocity"] + dt * _clip(acc, a["neg_a_max"], a["a_max"]), a["neg_v_max"], a["v_max"])
         a["velocity"] = command = velocity
         if any_tripped:  # the abort ramp (SafetySupervisor.scale, Admittance.toward)
             ramp = 1.0 - (t - a["tripped_at"]) / a["stop_time"]
-            scale = np.where(ramp > 0.0, ramp, 0.0)[:, None]
+            scale = np.where(ramp > 0.0, ramp, 0.0)
             previous = a["commanded"]
             step = a["a_max"] * dt
             toward = previous + _clip(velocity * scale - previous, -step, step)
-            command = np.where(tripped[:, None], toward, velocity)
+            command = np.where(tripped, toward, velocity)
         a["commanded"] = command
         if lap:
             lap("laws")
@@ -338,12 +347,13 @@ class LockStep:
         a = self.a
         worlds = self.plant.hand_back(self.rates.dt)
         # the filters' state per section, as WrenchFilter holds it: z0 and z1 of each channel in turn,
-        # the robot's F_x, F_y, T_z, then the human's (the engine's z: (n, sections, (z0, z1), 6 channels))
+        # the robot's F_x, F_y, T_z, then the human's (the engine's z: (sections, (z0, z1), 6 channels, n))
         z = a["z"]
-        columns = zip(self._lanes, worlds, (k - a["k0"]).tolist(), a["filtered"].tolist(), a["last_force_t"].tolist(),
-                      a["intent"].tolist(), a["human_active"].tolist(), a["peak2"].tolist(), a["commanded"].tolist(),
-                      a["velocity"].tolist(), a["force"].tolist(), a["ref"].tolist(),
-                      z.transpose(0, 1, 3, 2).reshape(len(z), z.shape[1], 12).tolist())
+        n, sections = z.shape[-1], z.shape[0]
+        columns = zip(self._lanes, worlds, (k - a["k0"]).tolist(), a["filtered"].T.tolist(), a["last_force_t"].tolist(),
+                      a["intent"].tolist(), a["human_active"].tolist(), a["peak2"].tolist(), a["commanded"].T.tolist(),
+                      a["velocity"].T.tolist(), a["force"].T.tolist(), a["ref"].T.tolist(),
+                      z.transpose(3, 0, 2, 1).reshape(n, sections, 12).tolist())
         for lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, f_act, f_ref, zs in columns:
             loop = self.loops[lane]
             last_t = None if last_t != last_t else last_t  # NaN: nothing filtered yet
@@ -369,16 +379,16 @@ class LockStep:
         direct form II, section by section, on the six channels at once."""
         a = self.a
         a["last_force_t"][rows] = force_t[rows]
-        value = np.concatenate([r[rows], h[rows]], axis=1)  # robot F_x, F_y, T_z, human F_x, F_y, T_z
-        z, sos = a["z"][rows], a["sos"][rows]
-        for j in range(sos.shape[1]):
-            b0, b1, b2, a1, a2 = (sos[:, j, i:i + 1] for i in range(5))
-            out = b0 * value + z[:, j, 0]
-            z[:, j, 0] = b1 * value - a1 * out + z[:, j, 1]
-            z[:, j, 1] = b2 * value - a2 * out
+        value = np.concatenate([r[:, rows], h[:, rows]])  # robot F_x, F_y, T_z, human F_x, F_y, T_z
+        z, sos = a["z"][..., rows], a["sos"][..., rows]  # (views when `rows` is every lane)
+        for j, (b0, b1, b2, a1, a2) in enumerate(sos):
+            out = b0 * value + z[j, 0]
+            z[j, 0] = b1 * value - a1 * out + z[j, 1]
+            z[j, 1] = b2 * value - a2 * out
             value = out
-        a["z"][rows] = z
-        a["filtered"][rows] = value
+        if not isinstance(rows, slice):
+            a["z"][..., rows] = z
+        a["filtered"][:, rows] = value
 
     def _at_goal(self, x, y) -> np.ndarray:
         """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1."""
@@ -388,31 +398,36 @@ class LockStep:
         ring = np.flatnonzero(~((d2 < a["near2"]) | (d2 > a["far2"])))
         if not len(ring):  # nobody near any goal site
             return site
-        goals = a["goals"][ring]
-        dx, dy = x[ring, None] - goals[:, :, 0], y[ring, None] - goals[:, :, 1]
-        hit = dx * dx + dy * dy <= a["site2"][ring, None]
-        site[ring] = np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)  # the first site hit, as the scalar loop
+        goals = a["goals"][..., ring]  # (2, G, ring)
+        dx, dy = x[ring] - goals[0], y[ring] - goals[1]
+        hit = dx * dx + dy * dy <= a["site2"][ring]
+        site[ring] = np.where(hit.any(axis=0), np.argmax(hit, axis=0), -1)  # the first site hit, as the scalar loop
         return site
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
         """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order, of the
         lanes `rows` (fx ... str_t theirs)."""
         a = self.a
-        goals, W = a["rec_goals"][rows], a["rec_W"][rows]  # (n, G, 2), (n, G, F)
-        dx, dy = goals[:, :, 0] - x[:, None], goals[:, :, 1] - y[:, None]
+        goals, W = a["rec_goals"][..., rows], a["rec_W"][..., rows]  # (2, G, n), (F, G, n)
+        dx, dy = goals[0] - x, goals[1] - y
         norm = np.sqrt(dx * dx + dy * dy)
         near = norm < 1e-9
-        f = (fx[:, None] * dx + fy[:, None] * dy) / norm
-        v = (twist[:, 0:1] * dx + twist[:, 1:2] * dy) / norm
+        f = (fx * dx + fy * dy) / norm
+        v = (twist[0] * dx + twist[1] * dy) / norm
         p = f * v
         if np.count_nonzero(near):  # within 1e-9 m of a goal: that goal's features are 0
             f, v, p = np.where(near, 0.0, f), np.where(near, 0.0, v), np.where(near, 0.0, p)
-        features = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[:, 2]], axis=1)], axis=1)
-        # b_j + (w_j0 x_0 + w_j1 x_1 + ...): the products, then their running sum along the features,
-        # left to right as the generated scorer adds them (`accumulate` never pairs or reorders).
-        terms = W * features[:, None, :]
-        scores = a["rec_b"][rows] + np.add.accumulate(terms, axis=2)[:, :, -1]
-        check = np.add.accumulate(scores, axis=1)[:, -1]
+        features = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[2]])])  # (F, n)
+        # b_j + (w_j0 x_0 + w_j1 x_1 + ...): the products, then their sum feature by feature, left to
+        # right as the generated scorer adds them (never a reduction, which may pair them).
+        terms = W * features[:, None]
+        total = terms[0]
+        for term in terms[1:]:
+            total = total + term
+        scores = a["rec_b"][:, rows] + total  # (G, n)
+        check = scores[0]
+        for score in scores[1:]:
+            check = check + score
         finite = np.isfinite(check)
         if np.count_nonzero(finite) < len(finite):
             for row in np.arange(len(self._lanes))[rows][~finite].tolist():
@@ -420,7 +435,7 @@ class LockStep:
                 recognizer.safety_flag = True
                 recognizer.nonfinite_samples += 1
         idle = fx * fx + fy * fy < a["rec_idle2"][rows]
-        return np.where(finite & ~idle, np.argmax(scores, axis=1), -1)
+        return np.where(finite & ~idle, np.argmax(scores, axis=0), -1)
 
     def _hlc(self, k, t, x, y, twist, human2, stretch2, on_goal, lanes, ended) -> None:
         """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed,
@@ -430,7 +445,7 @@ class LockStep:
         failed = self._failed.tolist() if np.count_nonzero(self._failed) else None
         magnitudes, goals, grasped = a["aimed_magnitude"].tolist(), a["goal"].tolist(), a["grasped"].tolist()
         tripped = None  # the rows whose supervisor tripped, with the time it did
-        columns = zip(t.tolist(), k.tolist(), x.tolist(), y.tolist(), twist[:, 0].tolist(), twist[:, 1].tolist(),
+        columns = zip(t.tolist(), k.tolist(), x.tolist(), y.tolist(), twist[0].tolist(), twist[1].tolist(),
                       human2.tolist(), a["intent"].tolist(), a["human_active"].tolist(), stretch2.tolist(),
                       on_goal.tolist(), a["peak2"].tolist())
         for row, ((lane, tick, force, loop, safety), (ti, ki, xi, yi, vxi, vyi, h2, intent, active, s2, goal, peak2)) \
@@ -478,8 +493,8 @@ class LockStep:
     def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, record, lanes) -> None:
         a = self.a
         rows = np.flatnonzero(record)
-        values = np.column_stack([pose[rows], twist[rows], command[rows], filtered[rows], str_x[rows], str_y[rows],
-                                  str_t[rows], a["ref"][rows], a["force"][rows]]).tolist()
+        values = np.concatenate([pose[:, rows], twist[:, rows], command[:, rows], filtered[:, rows], str_x[None, rows],
+                                 str_y[None, rows], str_t[None, rows], a["ref"][:, rows], a["force"][:, rows]]).T.tolist()
         for row, ti, v, intent in zip(rows.tolist(), t[rows].tolist(), values, a["intent"][rows].tolist()):
             loop = self.loops[lanes[row]]
             loop.recorder.rows.append((ti, *v, intent, loop.state))
@@ -490,8 +505,8 @@ class LockStep:
         for row in np.flatnonzero(done).tolist():
             lane = lanes[row]
             loop = self.loops[lane]
-            self.last_pose[lane] = tuple(self.plant.pose[row].tolist())
-            loop.commanded = tuple(a["commanded"][row].tolist())
+            self.last_pose[lane] = tuple(self.plant.pose[:, row].tolist())
+            loop.commanded = tuple(a["commanded"][:, row].tolist())
             peak = math.sqrt(float(a["peak2"][row]))
             kr, tr = int(k[row]), float(t[row])
             loop.k = kr + 1
@@ -514,7 +529,7 @@ class LockStep:
     def _retire(self, keep: np.ndarray) -> None:
         a = self.a
         for name, value in a.items():
-            a[name] = value[keep]
+            a[name] = value[..., keep]
         self._failed = self._failed[keep]
         self.plant.retire(keep)
         self._lanes = a["lane"].tolist()
