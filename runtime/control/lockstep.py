@@ -56,6 +56,11 @@ def _last(values: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.moveaxis(values, 0, -1))
 
 
+def _aimed_at(goals: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """(2, n): the position of each trial's aimed goal (of goal 0 where none is aimed)."""
+    return goals[:, np.where(goal >= 0, goal, 0), np.arange(len(goal))]
+
+
 def _clip(v, low, high):
     """`high if v > high else (low if v < low else v)`, elementwise: the same bits (NaN stays NaN)."""
     return np.minimum(np.maximum(v, low), high)
@@ -94,11 +99,13 @@ class LockStep:
         sections = _last(np.array([loop.robot_filter.sections for loop in loops]).reshape(n, -1, 5))  # (S, 5, n)
         rec = [loop.recognizer for loop in loops]
         G = len(loops[0].interface.layout.positions) if loops else 0
+        goal = np.array([-1 if f.goal is None else f.goal for f in forces], dtype=np.int64)
+        goals = _last(np.array([lay.positions for lay in layouts], dtype=float).reshape(n, G, 2).transpose(0, 2, 1))
         return dict(  # every trial's parameters and state, by name, one column per running trial
             B=axes[:, 0], inv=axes[:, 1], a_max=axes[:, 2], v_max=axes[:, 3],
             neg_a_max=-axes[:, 2], neg_v_max=-axes[:, 3],
             force_gain=np.array([f.gain for f in forces], dtype=float),
-            goals=_last(np.array([lay.positions for lay in layouts], dtype=float).reshape(n, G, 2).transpose(0, 2, 1)),  # (2, G, n)
+            goals=goals,  # (2, G, n)
             site2=np.array([lay.site_radius * lay.site_radius for lay in layouts], dtype=float),
             near2=np.array([lay.ring2[0] for lay in layouts], dtype=float),
             far2=np.array([lay.ring2[1] for lay in layouts], dtype=float),
@@ -119,7 +126,7 @@ class LockStep:
             velocity=np.zeros((3, n)), commanded=_last(np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3)),
             force=np.zeros((2, n)), ref=np.zeros((2, n)),  # the action force F_act and its F_ref
             aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces], dtype=float),
-            goal=np.array([-1 if f.goal is None else f.goal for f in forces], dtype=np.int64),
+            goal=goal, aim=_aimed_at(goals, goal),
             # the filters' state (sections, (z0, z1), 6 channels: the robot's F_x, F_y, T_z, then the human's, n)
             z=np.zeros((sections.shape[0], 2, 6, n)), filtered=np.zeros((6, n)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
@@ -294,10 +301,10 @@ class LockStep:
         tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
         aimed = (goal >= 0) & ~tripped if any_tripped else goal >= 0
         if np.count_nonzero(aimed):  # GoalLayout.direction: x and y side by side
-            D = a["goals"][:, np.where(aimed, goal, 0), np.arange(n)] - pose[0:2]
+            D = a["aim"] - pose[0:2]
             norm = np.sqrt(D[0] * D[0] + D[1] * D[1])
             toward = aimed & (norm >= 1e-9)
-            U = np.where(toward, D / norm, 0.0)
+            U = D / norm if np.count_nonzero(toward) == n else np.where(toward, D / norm, 0.0)
         else:
             U = np.zeros((2, n))
         # ActionForce.step
@@ -331,9 +338,9 @@ class LockStep:
         every = self._every
         if every is None:  # trials recording at different rates
             record = (a["record_every"] > 0) & ((local % np.maximum(a["record_every"], 1) == 0) | stop)
-        else:
-            record = stop if every == 0 or k % every else np.ones(n, dtype=bool)
-        if np.count_nonzero(record):
+        else:  # all at one rate (0: none records)
+            record = None if not every else stop if k % every else np.ones(n, dtype=bool)
+        if record is not None and np.count_nonzero(record):
             self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, record, lanes)
         done = stop | timeout
         if np.count_nonzero(done):
@@ -395,7 +402,7 @@ class LockStep:
         a = self.a
         d2 = x * x + y * y
         site = np.full(len(x), -1)
-        ring = np.flatnonzero(~((d2 < a["near2"]) | (d2 > a["far2"])))
+        ring = np.flatnonzero((d2 >= a["near2"]) & (d2 <= a["far2"]))  # (NaN is on no site either way)
         if not len(ring):  # nobody near any goal site
             return site
         goals = a["goals"][..., ring]  # (2, G, ring)
@@ -473,6 +480,7 @@ class LockStep:
                 tripped.append((row, safety.tripped_at))
         a["aimed_magnitude"][:] = magnitudes
         a["goal"][:] = goals
+        a["aim"] = _aimed_at(a["goals"], a["goal"])
         a["grasped"][:] = grasped
         if tripped:
             rows, times = zip(*tripped)

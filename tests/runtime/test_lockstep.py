@@ -70,6 +70,15 @@ def test_batch_size_changes_no_bit(record_every, tail, monkeypatch):
             assert a == b, f"trial {i} differs at batch size {size}"
 
 
+def test_unrecorded_trials_end_as_alone():
+    """Nothing recorded (as `proactive verify` and the benches run trials): the same ends."""
+    configs = _configs()
+    alone = [repr((r.summary(), r.end)) for r in run_trials(configs, record=False, batch=1)]
+    together = run_trials(configs, record=False, batch=len(configs), narrowest=2)
+    assert all(r.recorder is None for r in together)
+    assert [repr((r.summary(), r.end)) for r in together] == alone
+
+
 def test_a_failing_trial_leaves_its_batch_alone():
     configs = _configs()[:6]
     bad = replace(configs[2], overrides={**configs[2].overrides, "filter_cutoff": 1e6})  # above Nyquist: no build
