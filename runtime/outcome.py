@@ -242,7 +242,7 @@ def summarise(result) -> TrialOutcome:
 
     start, end = (result.end.grasp_t or 0.0), result.end.t
     recorder = result.recorder
-    if recorder is not None and len(recorder.rows) >= 2:
+    if recorder is not None and len(recorder) >= 2:
         dwell = dwell_from_states(recorder.column("t"), recorder.state_names(), start, chart.tags)
     else:
         dwell = dwell_from_trace(result.trace, start, end, chart.initial_leaf, chart.landing, chart.tags)

@@ -69,7 +69,7 @@ def _run(args) -> int:
             + (f", safety: {summary['safety']}" if summary["safety"] else "")
         )
         if args.record:
-            print(f"recorded {len(result.recorder.rows)} samples to {args.record}")
+            print(f"recorded {len(result.recorder)} samples to {args.record}")
         if args.plot:
             print(f"plot written to {args.plot}")
     return 0

@@ -38,6 +38,7 @@ import numpy as np
 
 from proactive_hri.plant.trays import TrayBatch
 
+from .lane_rows import LaneRows
 from .loop import ControlLoop, LoopEnd, Resume
 
 
@@ -130,6 +131,8 @@ class LockStep:
             # the filters' state (sections, (z0, z1), 6 channels: the robot's F_x, F_y, T_z, then the human's, n)
             z=np.zeros((sections.shape[0], 2, 6, n)), filtered=np.zeros((6, n)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
+            state=np.zeros(n, dtype=np.int64),  # the recorded state's index (ControlLoop.state)
+            rec_slot=np.zeros(n, dtype=np.int64), rec_fill=np.zeros(n, dtype=np.int64),  # its block of rows (lane_rows.py)
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
         )
 
@@ -163,6 +166,8 @@ class LockStep:
         a["k0"][rows] = k
         for loop in self.loops[first:last]:
             loop.begin()
+        a["state"][rows] = [loop.state for loop in self.loops[first:last]]
+        a["rec_slot"][rows] = self._rows.join(n)
         self._failed = np.concatenate([self._failed, np.zeros(n, dtype=bool)])
         self._lanes = a["lane"].tolist()
         empty = a["n_steps"] <= 0
@@ -172,6 +177,7 @@ class LockStep:
                 lane = self._lanes[row]
                 self.ends[lane] = LoopEnd("no-grasp", 0.0, 0, None, None, 0.0)
                 self.last_pose[lane] = tuple(self.plant.pose[:, row].tolist())
+                self._hand_rows(row, lane)
                 self._ended(lane)
             self._retire(~empty)
 
@@ -203,6 +209,7 @@ class LockStep:
                                                                       and k % self._every == 0)]
         self._read = [self._every is None or any(j <= k < j + intent_every for k in read_by) for j in range(align)]
         self.plant.reset()
+        self._rows = LaneRows()
         self._failed = np.zeros(0, dtype=bool)
         self._lanes = []
         n0 = len(a["lane"])
@@ -341,7 +348,7 @@ class LockStep:
         else:  # all at one rate (0: none records)
             record = None if not every else stop if k % every else np.ones(n, dtype=bool)
         if record is not None and np.count_nonzero(record):
-            self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, record, lanes)
+            self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, record)
         done = stop | timeout
         if np.count_nonzero(done):
             self._finish(local, t, dt, done, at_rest, timeout, pose, lanes)
@@ -361,8 +368,10 @@ class LockStep:
                       a["intent"].tolist(), a["human_active"].tolist(), a["peak2"].tolist(), a["commanded"].T.tolist(),
                       a["velocity"].T.tolist(), a["force"].T.tolist(), a["ref"].T.tolist(),
                       z.transpose(3, 0, 2, 1).reshape(n, sections, 12).tolist())
-        for lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, f_act, f_ref, zs in columns:
+        for row, (lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, f_act, f_ref, zs) \
+                in enumerate(columns):
             loop = self.loops[lane]
+            self._hand_rows(row, lane)
             last_t = None if last_t != last_t else last_t  # NaN: nothing filtered yet
             loop.robot_filter.restore([section[:6] for section in zs], last_t, filtered[:3])
             loop.human_filter.restore([section[6:] for section in zs], last_t, filtered[3:])
@@ -450,7 +459,7 @@ class LockStep:
         a = self.a
         parts = self._hlc_parts(lanes)
         failed = self._failed.tolist() if np.count_nonzero(self._failed) else None
-        magnitudes, goals, grasped = a["aimed_magnitude"].tolist(), a["goal"].tolist(), a["grasped"].tolist()
+        magnitudes, goals, grasped, states = (a[name].tolist() for name in ("aimed_magnitude", "goal", "grasped", "state"))
         tripped = None  # the rows whose supervisor tripped, with the time it did
         columns = zip(t.tolist(), k.tolist(), x.tolist(), y.tolist(), twist[0].tolist(), twist[1].tolist(),
                       human2.tolist(), a["intent"].tolist(), a["human_active"].tolist(), stretch2.tolist(),
@@ -474,6 +483,7 @@ class LockStep:
             else:
                 magnitudes[row], goals[row] = force.magnitude, aimed
             grasped[row] = loop.grasp_t is not None
+            states[row] = loop.state
             if safety.tripped_at is not None:
                 if tripped is None:
                     tripped = []
@@ -482,6 +492,7 @@ class LockStep:
         a["goal"][:] = goals
         a["aim"] = _aimed_at(a["goals"], a["goal"])
         a["grasped"][:] = grasped
+        a["state"][:] = states
         if tripped:
             rows, times = zip(*tripped)
             a["tripped_at"][list(rows)] = times
@@ -498,14 +509,23 @@ class LockStep:
         self._hlc_cached = (lanes, parts)
         return parts
 
-    def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, record, lanes) -> None:
+    def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, record) -> None:
+        """The recorded row (recorder.COLUMNS) of every trial where `record`, into its block."""
         a = self.a
-        rows = np.flatnonzero(record)
-        values = np.concatenate([pose[:, rows], twist[:, rows], command[:, rows], filtered[:, rows], str_x[None, rows],
-                                 str_y[None, rows], str_t[None, rows], a["ref"][:, rows], a["force"][:, rows]]).T.tolist()
-        for row, ti, v, intent in zip(rows.tolist(), t[rows].tolist(), values, a["intent"][rows].tolist()):
-            loop = self.loops[lanes[row]]
-            loop.recorder.rows.append((ti, *v, intent, loop.state))
+        rows = slice(None) if np.count_nonzero(record) == len(record) else np.flatnonzero(record)
+        values = np.concatenate([t[None, rows], pose[:, rows], twist[:, rows], command[:, rows], filtered[:, rows],
+                                 str_x[None, rows], str_y[None, rows], str_t[None, rows], a["ref"][:, rows],
+                                 a["force"][:, rows], a["intent"][None, rows], a["state"][None, rows]])
+        lanes = a["lane"][rows].tolist()
+        a["rec_fill"][rows] = self._rows.write(lanes, a["rec_slot"][rows], a["rec_fill"][rows], values.T)
+
+    def _hand_rows(self, row: int, lane: int) -> None:
+        """A trial leaving the batch: its recorder takes the rows recorded here."""
+        a = self.a
+        rows = self._rows.take(lane, int(a["rec_slot"][row]), int(a["rec_fill"][row]))
+        recorder = self.loops[lane].recorder
+        if recorder is not None:
+            recorder.add_block(rows)
 
     def _finish(self, k, t, dt, done, at_rest, timeout, pose, lanes) -> None:
         """The trials that ended this period leave the batch, each with its LoopEnd (as ControlLoop.run)."""
@@ -518,6 +538,7 @@ class LockStep:
             peak = math.sqrt(float(a["peak2"][row]))
             kr, tr = int(k[row]), float(t[row])
             loop.k = kr + 1
+            self._hand_rows(row, lane)
             if self.ends[lane] is not None:  # the HLC's end, or the trial's exception
                 self._ended(lane)
                 continue

@@ -1,7 +1,8 @@
 """Records every signal of a trial, one row per 500 Hz period, and writes it as CSV.
 
-Rows are appended as tuples in the hot loop (one append per period) and turned into a numpy
-array once, at the end.
+The scalar loop appends rows as tuples (one append per period), turned into a numpy array once,
+at the end; the lock-step engine hands its rows over as one array (`add_block`), which stays an
+array until someone asks for the tuples.
 """
 
 from __future__ import annotations
@@ -34,7 +35,8 @@ class Recorder:
         if every < 1:
             raise ValueError(f"record every must be >= 1 period, got {every}")
         self.every = every
-        self.rows: list[tuple] = []
+        self._rows: list[tuple] = []
+        self._block: np.ndarray | None = None  # rows handed over as an array, before `_rows`
         self.states: list[str] = []
         self._state_index: dict[str, int] = {}
         self._data: np.ndarray | None = None
@@ -46,10 +48,33 @@ class Recorder:
             self.states.append(name)
         return index
 
+    def add_block(self, block: np.ndarray) -> None:
+        """Rows recorded elsewhere, as an array (rows, len(COLUMNS)), after those already here."""
+        if self._rows:
+            self._rows.extend(_tuples(block))
+        elif len(block):
+            self._block = block if self._block is None else np.concatenate([self._block, block])
+        self._data = None
+
+    @property
+    def rows(self) -> list[tuple]:
+        """Every row as a tuple, (t, ..., intent, state) with the last two ints; the list the
+        scalar loop appends to."""
+        if self._block is not None:
+            self._rows[:0] = _tuples(self._block)
+            self._block = None
+        return self._rows
+
+    def __len__(self) -> int:
+        return len(self._rows) + (0 if self._block is None else len(self._block))
+
     @property
     def data(self) -> np.ndarray:
-        if self._data is None or len(self._data) != len(self.rows):
-            self._data = np.array(self.rows, dtype=float).reshape(-1, len(COLUMNS))
+        if self._block is not None and not self._rows:
+            return self._block
+        rows = self.rows
+        if self._data is None or len(self._data) != len(rows):
+            self._data = np.array(rows, dtype=float).reshape(-1, len(COLUMNS))
         return self._data
 
     def column(self, name: str) -> np.ndarray:
@@ -69,3 +94,9 @@ class Recorder:
                 out = [repr(v) for v in row]
                 out[state_col] = self.states[int(row[state_col])]
                 writer.writerow(out)
+
+
+def _tuples(block: np.ndarray) -> list[tuple]:
+    """The rows of `block` as the scalar loop records them: floats, then the intent and the state as ints."""
+    marks = block[:, -2:].astype(np.int64).tolist()
+    return [(*values, intent, state) for values, (intent, state) in zip(block[:, :-2].tolist(), marks)]

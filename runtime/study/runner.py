@@ -65,7 +65,7 @@ def intent_accuracy(result, robot_goal: int | None = None) -> dict[str, int]:
     """
     score = {"intent_correct": 0, "intent_judged": 0, "conflict_correct": 0, "conflict_judged": 0}
     rec = result.recorder
-    if rec is None or not rec.rows:
+    if rec is None or len(rec) == 0:
         return score
     heading_changes = []  # (t, goal index or None)
     for t, name, detail in result.partner_events:

@@ -152,7 +152,7 @@ class Trace:
 
     def __init__(self, result, shape: ChartShape, human: dict | None = None):
         rec = result.recorder
-        if rec is None or len(rec.rows) == 0:
+        if rec is None or len(rec) == 0:
             raise ValueError("a trace needs a recorded trial (run_trial(config, record=True))")
         self.result, self.shape = result, shape
         p = result.parameters
