@@ -34,7 +34,7 @@ def _hlc_tick_us(config, n: int = 2000) -> float:
     spec, layout, robot_goal, plant, loop = build(config)
     iface = loop.interface
     machine = loop.chart.start(iface.bindings())
-    iface.refresh(0.0, 0.0, 0.0, 0.0, 0.0, None, False, 0.0)
+    iface.refresh(0.0, 0.0, None, False, 0.0)
     times = []
     for _ in range(n):
         t0 = time.perf_counter()

@@ -95,7 +95,17 @@ class RobotInterface:
         return Bindings(inputs=self.inputs, actions=actions, functions=functions, clock=self.clock)
 
     # ---- inputs ----
-    def refresh(self, t: float, x: float, y: float, vx: float, vy: float, intent, human_active: bool, stretch: float):
+    def speed_to_goal(self, x: float, y: float, vx: float, vy: float) -> float:
+        """The tray's speed toward the aimed goal, m/s (0 without one)."""
+        goal = self.force.goal
+        if goal is None:
+            return 0.0
+        ux, uy = self.layout.direction(goal, x, y)
+        return vx * ux + vy * uy
+
+    def refresh(self, t: float, speed_to_goal: float, intent, human_active: bool, stretch: float):
+        """The inputs of the tick about to run: `speed_to_goal` as `speed_to_goal()` gives it (the
+        lock-step engine computes it for all its trials at once)."""
         inputs, force = self.inputs, self.force
         if intent is not None:
             self.last_human_goal = intent
@@ -105,11 +115,7 @@ class RobotInterface:
         inputs["idle_for"] = 0.0 if human_active else inputs["idle_for"] + self.hlc_period
         update_conflict(inputs, goal, self._conflict_timer, True)
         inputs["stretch"] = stretch
-        if goal is not None:
-            ux, uy = self.layout.direction(goal, x, y)
-            inputs["speed_to_goal"] = vx * ux + vy * uy
-        else:
-            inputs["speed_to_goal"] = 0.0
+        inputs["speed_to_goal"] = speed_to_goal
         inputs["aimed_goal"] = goal
         inputs["f_ref"] = force.magnitude
         inputs["time_in_trial"] = t

@@ -275,7 +275,7 @@ class LockStep:
         frx, fry, frt, fhx, fhy, fht = filtered
         c, s = plant.cos, plant.sin
         swx, swy = fhx + frx, fhy + fry
-        str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
+        str_x, str_y, str_t = c * swx + s * swy, c * swy - s * swx, fht + frt  # (-s) a + c b is c b - s a, exactly
         stretch2 = str_x * str_x + str_y * str_y
         higher = (stretch2 > a["peak2"]) & a["grasped"]
         if np.count_nonzero(higher):
@@ -299,21 +299,17 @@ class LockStep:
 
         ended = np.zeros(n, dtype=bool)
         if k % hlc_every == 0:
-            self._hlc(local, t, x, y, twist, fhx * fhx + fhy * fhy, stretch2, on_goal, lanes, ended)
+            aimed = a["goal"] >= 0
+            U = self._toward(aimed, pose)  # RobotInterface.speed_to_goal, of the goal aimed before the tick
+            speed_to_goal = np.where(aimed, twist[0] * U[0] + twist[1] * U[1], 0.0)
+            self._hlc(local, t, speed_to_goal, fhx * fhx + fhy * fhy, np.sqrt(stretch2), on_goal, lanes, ended)
             if lap:
                 lap("HLC")
 
         goal = a["goal"]
         any_tripped = bool(np.count_nonzero(a["tripped_at"] == a["tripped_at"]))  # NaN where not tripped
         tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
-        aimed = (goal >= 0) & ~tripped if any_tripped else goal >= 0
-        if np.count_nonzero(aimed):  # GoalLayout.direction: x and y side by side
-            D = a["aim"] - pose[0:2]
-            norm = np.sqrt(D[0] * D[0] + D[1] * D[1])
-            toward = aimed & (norm >= 1e-9)
-            U = D / norm if np.count_nonzero(toward) == n else np.where(toward, D / norm, 0.0)
-        else:
-            U = np.zeros((2, n))
+        U = self._toward((goal >= 0) & ~tripped if any_tripped else goal >= 0, pose)
         # ActionForce.step
         ref = a["aimed_magnitude"] * U  # |F_ref| (0 without a goal) along the direction
         force = a["force"] + (ref - a["force"]) * a["force_gain"]
@@ -390,6 +386,17 @@ class LockStep:
             self._ended(lane)
         self._lanes = []
 
+    def _toward(self, aimed: np.ndarray, pose: np.ndarray) -> np.ndarray:
+        """GoalLayout.direction, x and y rows: the unit vector toward each trial's aimed goal where
+        `aimed`, (0, 0) elsewhere and on the goal itself."""
+        n = len(aimed)
+        if not np.count_nonzero(aimed):
+            return np.zeros((2, n))
+        D = self.a["aim"] - pose[0:2]
+        norm = np.sqrt(D[0] * D[0] + D[1] * D[1])
+        toward = aimed & (norm >= 1e-9)
+        return D / norm if np.count_nonzero(toward) == n else np.where(toward, D / norm, 0.0)
+
     def _filter(self, rows, r, h, force_t) -> None:
         """WrenchFilter.update of both sensors' new readings, in the lanes `rows`: the transposed
         direct form II, section by section, on the six channels at once."""
@@ -410,14 +417,19 @@ class LockStep:
         """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1."""
         a = self.a
         d2 = x * x + y * y
-        site = np.full(len(x), -1)
-        ring = np.flatnonzero((d2 >= a["near2"]) & (d2 <= a["far2"]))  # (NaN is on no site either way)
-        if not len(ring):  # nobody near any goal site
+        near = (d2 >= a["near2"]) & (d2 <= a["far2"])  # (NaN is on no site either way)
+        site = np.empty(len(x), dtype=np.int64)
+        site.fill(-1)
+        if not np.count_nonzero(near):  # nobody near any goal site
             return site
+        ring = np.flatnonzero(near)
         goals = a["goals"][..., ring]  # (2, G, ring)
         dx, dy = x[ring] - goals[0], y[ring] - goals[1]
         hit = dx * dx + dy * dy <= a["site2"][ring]
-        site[ring] = np.where(hit.any(axis=0), np.argmax(hit, axis=0), -1)  # the first site hit, as the scalar loop
+        first = np.full(len(ring), -1)
+        for g in range(len(hit) - 1, -1, -1):  # the first site hit, as the scalar loop
+            first = np.where(hit[g], g, first)
+        site[ring] = first
         return site
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
@@ -453,7 +465,7 @@ class LockStep:
         idle = fx * fx + fy * fy < a["rec_idle2"][rows]
         return np.where(finite & ~idle, np.argmax(scores, axis=0), -1)
 
-    def _hlc(self, k, t, x, y, twist, human2, stretch2, on_goal, lanes, ended) -> None:
+    def _hlc(self, k, t, speed_to_goal, human2, stretch, on_goal, lanes, ended) -> None:
         """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed,
         each column in one assignment (a failed trial's row keeps its values)."""
         a = self.a
@@ -461,16 +473,15 @@ class LockStep:
         failed = self._failed.tolist() if np.count_nonzero(self._failed) else None
         magnitudes, goals, grasped, states = (a[name].tolist() for name in ("aimed_magnitude", "goal", "grasped", "state"))
         tripped = None  # the rows whose supervisor tripped, with the time it did
-        columns = zip(t.tolist(), k.tolist(), x.tolist(), y.tolist(), twist[0].tolist(), twist[1].tolist(),
-                      human2.tolist(), a["intent"].tolist(), a["human_active"].tolist(), stretch2.tolist(),
-                      on_goal.tolist(), a["peak2"].tolist())
-        for row, ((lane, tick, force, loop, safety), (ti, ki, xi, yi, vxi, vyi, h2, intent, active, s2, goal, peak2)) \
+        columns = zip(t.tolist(), k.tolist(), speed_to_goal.tolist(), human2.tolist(), a["intent"].tolist(),
+                      a["human_active"].tolist(), stretch.tolist(), on_goal.tolist(), a["peak2"].tolist())
+        for row, ((lane, tick, force, loop, safety), (ti, ki, speed, h2, intent, active, st, goal, peak2)) \
                 in enumerate(zip(parts, columns)):
             if failed is not None and failed[row]:
                 continue
             try:
-                end = tick(ti, ki, xi, yi, vxi, vyi, h2, None if intent < 0 else intent, active, s2,
-                           None if goal < 0 else goal, peak2)
+                end = tick(ti, ki, speed, h2, None if intent < 0 else intent, active, st, None if goal < 0 else goal,
+                           peak2)
             except Exception as exc:  # noqa: BLE001 - this trial fails, the batch goes on
                 self._fail(row, exc)
                 continue

@@ -138,10 +138,11 @@ class ControlLoop:
         self.state = self.recorder.state_id("waiting for grasp") if self.recorder is not None else 0
         self._recorded_leaf = None  # the machine's leaf `state` was last taken from
 
-    def hlc_tick(self, t: float, k: int, x: float, y: float, vx: float, vy: float, human2: float, intent,
-                 human_active: bool, stretch2: float, on_goal: int | None, peak2: float) -> LoopEnd | None:
+    def hlc_tick(self, t: float, k: int, speed_to_goal: float, human2: float, intent, human_active: bool,
+                 stretch: float, on_goal: int | None, peak2: float) -> LoopEnd | None:
         """The 50 Hz part of one trial, shared by this loop and the lock-step engine: grasp
-        detection (|F_H|^2 = `human2`), the machine's start or tick, and the end it decides."""
+        detection (|F_H|^2 = `human2`), the machine's start or tick, and the end it decides;
+        `speed_to_goal` as `RobotInterface.speed_to_goal` gives it, `stretch` the stretch force's magnitude."""
         iface = self.interface
         iface.on_goal = on_goal
         self.clock.t = t  # what the machine's timers and the interface read
@@ -152,10 +153,10 @@ class ControlLoop:
                     return None
                 self.grasp_t = t
                 iface.events.append((t, "grasp detected", "beep 2: the trial starts"))
-            iface.refresh(t, x, y, vx, vy, intent, human_active, math.sqrt(stretch2))
+            iface.refresh(t, speed_to_goal, intent, human_active, stretch)
             machine = self.machine = self.chart.start(iface.bindings())  # the HLC starts at the grasp
         elif not machine.done:
-            iface.refresh(t, x, y, vx, vy, intent, human_active, math.sqrt(stretch2))
+            iface.refresh(t, speed_to_goal, intent, human_active, stretch)
             machine.tick()
         safety = self.safety
         if iface.aborted:
@@ -220,6 +221,7 @@ class ControlLoop:
         # Bound methods and functions looked up once: the loop below runs 500 times per simulated second.
         read, command, advance = plant.read, plant.command, plant.step
         sample_ok, at_goal, direction = safety.sample_ok, layout.at_goal, layout.direction
+        speed_to_goal = self.interface.speed_to_goal
         force_step, admittance_step = force.step, adm.step
         robot_update, human_update = rf.update, hf.update
         cos, sin = math.cos, math.sin
@@ -250,8 +252,8 @@ class ControlLoop:
                     intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))
 
             if k % hlc_every == 0 and end is None:
-                end = self.hlc_tick(t, k, x, y, twist[0], twist[1], fhx * fhx + fhy * fhy, intent,
-                                    human_active, stretch2, on_goal, peak2)
+                end = self.hlc_tick(t, k, speed_to_goal(x, y, twist[0], twist[1]), fhx * fhx + fhy * fhy, intent,
+                                    human_active, math.sqrt(stretch2), on_goal, peak2)
                 grasp_t = self.grasp_t
 
             goal = force.goal

@@ -19,7 +19,7 @@ def robot() -> RobotInterface:
 
 def tick(r: RobotInterface, intent, active: bool = True, n: int = 1):
     for _ in range(n):
-        r.refresh(0.0, 0.0, 0.0, 0.0, 0.0, intent, active, 0.0)
+        r.refresh(0.0, 0.0, intent, active, 0.0)
 
 
 def test_the_vote_is_declared_and_bound():
