@@ -294,13 +294,11 @@ class HumanBatch:
         np.add(fy, grasp * s, out=out[1])
         speed = np.sqrt(vx * vx + vy * vy)
         walking = (speed > self.walking_speed) & (speed > 1e-9)
-        n_walking = np.count_nonzero(walking)
-        if n_walking:
-            rows = slice(None) if n_walking == n else np.flatnonzero(walking)
-            phase = (self.gait_omega[rows] * t[rows] + self.gait_phase[rows]).tolist()
-            ripple = self.gait_amplitude[rows] * np.fromiter(map(math.sin, phase), float, len(phase)) / speed[rows]
-            out[0, rows] += ripple * vx[rows]
-            out[1, rows] += ripple * vy[rows]
+        if np.count_nonzero(walking):  # for every row (cheaper than gathering the walkers), taken where walking
+            phase = (self.gait_omega * t + self.gait_phase).tolist()
+            ripple = self.gait_amplitude * np.fromiter(map(math.sin, phase), float, n) / speed
+            out[0] = np.where(walking, out[0] + ripple * vx, out[0])
+            out[1] = np.where(walking, out[1] + ripple * vy, out[1])
         np.subtract(self.neg_wrist_stiffness * yaw, self.wrist_damping * wz, out=out[2])
         if active is not None:
             out[:, ~active] = 0.0
@@ -315,7 +313,7 @@ class HumanBatch:
         `limit_max`. Computed for every row (cheaper than gathering the few), taken where pushing."""
         dx, dy = self.lead_x - cx, self.lead_y - cy
         d = np.sqrt(dx * dx + dy * dy)
-        lag = np.where(0.0 > behind, 0.0, behind)  # max(behind, 0.0)
+        lag = np.maximum(behind, 0.0)  # max(behind, 0.0), NaN kept (of a zero, only its square is used)
         cap = self.stiffness * np.sqrt(lag * lag + aside * aside)
         own = self.looking.push
         push = np.where(cap < own, cap, own)  # min(self.push, cap)

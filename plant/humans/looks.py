@@ -27,11 +27,11 @@ from .perception import _COS_READ, _NOISE_BLOCK
 MODES = ("wait", "hold", "lead", "follow", "help")
 _HOLD, _LEAD, _FOLLOW, _HELP = 1, 2, 3, 4
 
-# Per partner, filtered together by `keep`; evidence and goals are (n, G) and (n, G, 2).
+# Per partner, filtered together by `keep` along the last axis; evidence is (G, n), the goals' x and y (G, n) each.
 _FIELDS = ("mode", "soft", "lead_goal", "adopted", "pending_t", "onset_t", "escalating", "release_rate",
            "planned_t", "last_conflict", "last_resisted", "push", "resisted_time", "reaction_time",
            "escalation_rate", "limit_max", "patience_time", "patience_force", "initiative_after",
-           "damping", "sigma", "gain", "decisive", "perceive_time", "goals", "px", "py", "evidence",
+           "damping", "sigma", "gain", "decisive", "perceive_time", "goal_x", "goal_y", "px", "py", "evidence",
            "quiet_time", "reading", "slot", "noise_i")
 
 
@@ -71,14 +71,15 @@ class BatchLooks:
         self.gain = np.where(a > 1.0, 1.0, a)
         self.decisive = np.array([q.decisive_force for q in perceptions], dtype=float)
         self.perceive_time = np.array([q.perceive_time for q in perceptions], dtype=float)
-        self.goals = np.array([q.goals for q in perceptions], dtype=float).reshape(n, self.G, 2)
+        goals = np.array([q.goals for q in perceptions], dtype=float).reshape(n, self.G, 2)
+        self.goal_x, self.goal_y = goals[:, :, 0].T.copy(), goals[:, :, 1].T.copy()
         for name in ("adopted", "reading"):
             setattr(self, name, np.full(n, -1, dtype=np.int64))
         for name in ("pending_t", "onset_t", "release_rate", "planned_t", "last_conflict", "last_resisted", "push",
                      "resisted_time", "px", "py", "quiet_time"):
             setattr(self, name, np.zeros(n))
         self.escalating = np.zeros(n, dtype=bool)
-        self.evidence = np.zeros((n, self.G))
+        self.evidence = np.zeros((self.G, n))
         self.pool = BlockPool((_NOISE_BLOCK,))  # each partner's block of noise, by slot
         self.slot = self.pool.take(n)
         self.noise_i = np.zeros(n, dtype=np.int64)
@@ -112,7 +113,7 @@ class BatchLooks:
         self.push[row] = h.push
         self.resisted_time[row] = h.resisted_time
         self.px[row], self.py[row] = q.px, q.py
-        self.evidence[row] = q.evidence
+        self.evidence[:, row] = q.evidence
         self.quiet_time[row] = q.quiet_time
         self.reading[row] = -1 if q.reading is None else q.reading
 
@@ -124,7 +125,7 @@ class BatchLooks:
         idx = np.array(rows, dtype=np.int64)
         columns = zip(self.last_conflict[idx].tolist(), self.last_resisted[idx].tolist(), self.push[idx].tolist(),
                       self.resisted_time[idx].tolist(), self.px[idx].tolist(), self.py[idx].tolist(),
-                      self.evidence[idx].tolist(), self.quiet_time[idx].tolist(), self.reading[idx].tolist())
+                      self.evidence[:, idx].T.tolist(), self.quiet_time[idx].tolist(), self.reading[idx].tolist())
         for row, (lc, lr, push, rt, px, py, evidence, quiet, reading) in zip(rows, columns):
             h = self.partners[row]
             h.last_conflict, h.last_resisted, h.push, h.resisted_time = lc, lr, push, rt
@@ -142,21 +143,21 @@ class BatchLooks:
         """`other`'s partners join as the last rows (their noise blocks into free pool rows)."""
         if not self.partners:  # an empty batch takes the joiners' number of goals
             self.G = other.G
-            self.evidence, self.goals = np.zeros((0, self.G)), np.zeros((0, self.G, 2))
+            self.evidence, self.goal_x, self.goal_y = (np.zeros((self.G, 0)) for _ in range(3))
         elif other.partners and other.G != self.G:
             raise ValueError("a human batch needs partners with the same number of goals")
         slots = self.pool.take(len(other.partners))
         self.pool.blocks[slots] = other.pool.blocks[other.slot]
         other.slot = slots
         for name in _FIELDS:
-            setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)]))
+            setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)], axis=-1))
         self.partners.extend(other.partners)
 
     def keep(self, keep: np.ndarray) -> None:
         """Only the partners where `keep` is True stay (call `store` for the others first)."""
         self.pool.give(self.slot[~keep])
         for name in _FIELDS:
-            setattr(self, name, getattr(self, name)[keep])
+            setattr(self, name, getattr(self, name)[..., keep])
         self.partners = [h for h, k in zip(self.partners, keep.tolist()) if k]
 
     # ---- a look ----
@@ -188,9 +189,8 @@ class BatchLooks:
         following = idle & (mode == _FOLLOW)
         helping = idle & (mode == _HELP)
         if np.count_nonzero(following) or np.count_nonzero(helping):
-            evidence = self.evidence[sel]
-            reached = evidence >= self.perceive_time[sel][:, None]
-            perceived = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)  # Perception.perceived
+            reached = self.evidence[:, sel] >= self.perceive_time[sel]
+            perceived = np.where(reached.any(axis=0), np.argmax(reached, axis=0), -1)  # Perception.perceived
             python |= following & ((perceived >= 0) | (self.quiet_time[sel] >= self.initiative_after[sel]))
             adopted = self.adopted[sel]
             other = (perceived >= 0) & (perceived != adopted)
@@ -266,14 +266,13 @@ class BatchLooks:
         self.px[sel], self.py[sel] = px, py
         # Perception.read: the goal the force points at best, within the reading cone, if decisive
         magnitude = np.sqrt(px * px + py * py)
-        goals = self.goals[sel]
-        dx, dy = goals[:, :, 0] - cx[:, None], goals[:, :, 1] - cy[:, None]
+        dx, dy = self.goal_x[:, sel] - cx, self.goal_y[:, sel] - cy  # (G, rows)
         d = np.sqrt(dx * dx + dy * dy)
-        cos = (px[:, None] * dx + py[:, None] * dy) / (magnitude[:, None] * d)
+        cos = (px * dx + py * dy) / (magnitude * d)
         within = ~(d < 1e-6) & (cos > _COS_READ)
         cos = np.where(within, cos, -np.inf)
-        best = np.argmax(cos, axis=1)  # the first of equals, as the scalar loop's strict `>`
-        read = ~(magnitude < self.decisive[sel]) & within.any(axis=1)
+        best = np.argmax(cos, axis=0)  # the first of equals, as the scalar loop's strict `>`
+        read = ~(magnitude < self.decisive[sel]) & within.any(axis=0)
         reading = np.where(read, best, -1)
         self.reading[sel] = reading
         # the evidence: the goal read gains dt, the others lose it (not below 0); no reading: quiet
@@ -281,8 +280,8 @@ class BatchLooks:
         self.quiet_time[sel] = np.where(read, 0.0, quiet + dt)
         if np.count_nonzero(read):
             hit = rows[read]
-            e = self.evidence[hit]
-            ddt = dt[read][:, None]
-            on = np.arange(self.G)[None, :] == reading[read][:, None]
-            self.evidence[hit] = np.where(on, e + ddt, np.where(e > 0.0, _positive(e - ddt), e))
+            e = self.evidence[:, hit]
+            ddt = dt[read]
+            on = np.arange(self.G)[:, None] == reading[read]
+            self.evidence[:, hit] = np.where(on, e + ddt, np.where(e > 0.0, _positive(e - ddt), e))
         return reading
