@@ -97,7 +97,8 @@ def _compiled_scores(source: str):
     return namespace["scores"]
 
 
-def scores_source(goals, rows) -> str:
+@functools.lru_cache(maxsize=16)
+def scores_source(goals: tuple, rows: tuple) -> str:
     """Python source of `scores(human_force, pose, twist, stretch) -> [score per goal]`.
 
     Goal i's features, as `features()` computes them: d = goal - tray centre, |d| = sqrt(d.d),
