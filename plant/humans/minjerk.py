@@ -18,7 +18,7 @@ from __future__ import annotations
 
 
 class MinJerk:
-    __slots__ = ("t0", "duration", "x0", "y0", "dx", "dy", "wx", "wy")
+    __slots__ = ("t0", "duration", "x0", "y0", "dx", "dy", "wx", "wy", "end")
 
     def __init__(self, t0: float, duration: float, start: tuple[float, float], end: tuple[float, float],
                  velocity: tuple[float, float] = (0.0, 0.0)):
@@ -31,10 +31,7 @@ class MinJerk:
         self.dy = end[1] - start[1]
         self.wx = velocity[0] * duration  # v0 T: the start velocity's share of the path, m
         self.wy = velocity[1] * duration
-
-    @property
-    def end(self) -> tuple[float, float]:
-        return self.x0 + self.dx, self.y0 + self.dy
+        self.end = (self.x0 + self.dx, self.y0 + self.dy)  # (x0 + dx, as `at` ends: not always the `end` given)
 
     def at(self, t: float) -> tuple[float, float, float, float]:
         """(x, y, vx, vy) of the target at time t."""
@@ -42,7 +39,7 @@ class MinJerk:
         if tau <= 0.0:
             return self.x0, self.y0, self.wx / self.duration, self.wy / self.duration
         if tau >= 1.0:
-            return self.x0 + self.dx, self.y0 + self.dy, 0.0, 0.0
+            return (*self.end, 0.0, 0.0)
         t2 = tau * tau
         s = t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
         ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
