@@ -133,7 +133,8 @@ class LockStep:
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
             state=np.zeros(n, dtype=np.int64),  # the recorded state's index (ControlLoop.state)
             rec_slot=np.zeros(n, dtype=np.int64), rec_fill=np.zeros(n, dtype=np.int64),  # its block of rows (lane_rows.py)
-            grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan), n_steps=np.zeros(n, dtype=np.int64),
+            grasped=np.zeros(n, dtype=bool), tripped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan),
+            n_steps=np.zeros(n, dtype=np.int64), last_k=np.zeros(n, dtype=np.int64),  # its last period (shared index)
         )
 
     def run(self, durations: list[float], on_end=None) -> list[LoopEnd | BaseException]:
@@ -164,6 +165,7 @@ class LockStep:
         rows = slice(len(a["lane"]) - n, None)
         a["n_steps"][rows] = [int(round(d / self.rates.dt)) for d in self._durations[first:last]]
         a["k0"][rows] = k
+        a["last_k"][rows] = k + a["n_steps"][rows] - 1
         for loop in self.loops[first:last]:
             loop.begin()
         a["state"][rows] = [loop.state for loop in self.loops[first:last]]
@@ -263,7 +265,7 @@ class LockStep:
                     safety.trip(tr, "non-finite sensor data")
                 else:
                     safety.trip(tr, f"stale force data ({tr - float(force_t[row]):.3f} s old)")
-                a["tripped_at"][row] = safety.tripped_at
+                a["tripped_at"][row], a["tripped"][row] = safety.tripped_at, True
             use = ok & new_reading
         else:
             use = new_reading
@@ -290,7 +292,7 @@ class LockStep:
             if self._read[k % len(self._read)]:
                 a["intent"] = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
             else:  # nothing reads this reading but the last row of a trial coming to rest after an abort
-                rows = np.flatnonzero(a["tripped_at"] == a["tripped_at"])  # NaN where not tripped
+                rows = np.flatnonzero(a["tripped"])
                 if len(rows):
                     a["intent"][rows] = self._recognise(rows, fhx[rows], fhy[rows], x[rows], y[rows], twist[:, rows],
                                                         str_x[rows], str_y[rows], str_t[rows])
@@ -307,8 +309,8 @@ class LockStep:
                 lap("HLC")
 
         goal = a["goal"]
-        any_tripped = bool(np.count_nonzero(a["tripped_at"] == a["tripped_at"]))  # NaN where not tripped
-        tripped = ~np.isnan(a["tripped_at"]) if any_tripped else None
+        tripped = a["tripped"]
+        any_tripped = bool(np.count_nonzero(tripped))
         U = self._toward((goal >= 0) & ~tripped if any_tripped else goal >= 0, pose)
         # ActionForce.step
         ref = a["aimed_magnitude"] * U  # |F_ref| (0 without a goal) along the direction
@@ -335,9 +337,12 @@ class LockStep:
             lap("laws")
         plant.step(dt, command, self._fail, lap)
 
-        at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"]) if any_tripped else np.zeros(n, dtype=bool)
-        stop = ended | at_rest | self._failed
-        timeout = local + 1 >= a["n_steps"]
+        # the trials that end this period: the HLC's ends, aborts come to rest, failures; and at their time
+        at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"]) if any_tripped else None
+        stop = ended if at_rest is None else ended | at_rest
+        if np.count_nonzero(self._failed):
+            stop = stop | self._failed
+        timeout = a["last_k"] <= k
         every = self._every
         if every is None:  # trials recording at different rates
             record = (a["record_every"] > 0) & ((local % np.maximum(a["record_every"], 1) == 0) | stop)
@@ -507,6 +512,7 @@ class LockStep:
         if tripped:
             rows, times = zip(*tripped)
             a["tripped_at"][list(rows)] = times
+            a["tripped"][list(rows)] = True
 
     def _hlc_parts(self, lanes: list[int]) -> list[tuple]:
         """(lane, its bound `hlc_tick`, its action force, its loop, its safety supervisor) of each
@@ -553,7 +559,7 @@ class LockStep:
             if self.ends[lane] is not None:  # the HLC's end, or the trial's exception
                 self._ended(lane)
                 continue
-            if at_rest[row]:
+            if at_rest is not None and at_rest[row]:
                 self.ends[lane] = LoopEnd("abort", tr, kr + 1, loop.grasp_t, loop.safety.reason, peak)
             else:
                 steps = int(a["n_steps"][row])
