@@ -88,10 +88,18 @@ class TrayWorld:
         self.partner = partner
         self.rng = rng
         self._sensor_period = 1.0 / tray.sensor_rate
-        self.reset(Pose())
+        # Started as `reset(Pose())` starts it, but its pymunk space is built when first commanded:
+        # the lock-step engine moves the tray into a space of its own and never steps this one.
+        self.space, self._parts, self._grip = None, (), None
+        self._start(Pose())
 
     # ---- Plant protocol ----
     def reset(self, start: Pose) -> Sample:
+        self._build(start)
+        return self._start(start)
+
+    def _build(self, start: Pose) -> None:
+        """The tray and the robot's grip at `start`, in a space of their own."""
         self._clear()
         self.space = pymunk.Space()
         self.body, self.grip, self._parts = add_tray(self.space, self.tray, start)
@@ -101,6 +109,9 @@ class TrayWorld:
         self.space.step(1e-9)
         self._space = self.space._space
         self.moment = self.body.moment
+
+    def _start(self, start: Pose) -> Sample:
+        """The clock, the state at `start`, the latched readings and the random streams, as a trial starts."""
         # Read every step: plain attributes, not the frozen dataclass's.
         self._mass, self._grip_offset, self._handle_offset = self.tray.mass, self.tray.grip_offset, self.tray.handle_offset
         self.t = 0.0
@@ -148,9 +159,14 @@ class TrayWorld:
 
     def command(self, twist: Twist) -> None:
         grip = self._grip
+        if grip is None:  # used without a reset: the space is built at the start pose
+            self._build(self._pose)
+            grip = self._grip
         grip[V_X], grip[V_Y], grip[W] = twist
 
     def step(self, dt: float) -> None:
+        if self._grip is None:  # used without a reset: the space is built at the start pose
+            self._build(self._pose)
         x, y, yaw = self._pose
         vx, vy, wz = self._twist
         c, s = cos(yaw), sin(yaw)
