@@ -13,12 +13,16 @@ at the defaults), so one shared period index gives each trial's phases.
 
 Every array has the trial axis last, (..., n): a quantity's values over the trials are one
 contiguous row, and a per-trial number multiplies a row without broadcasting a column (either
-costs several times a plain operation on arrays this size). Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
+costs several times a plain operation on arrays this size; at a few hundred trials the fixed
+cost of each numpy call is most of the engine's time).
+
+Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
 element, so a trial's bits do not depend on which trials share its batch (norms are square roots
 of sums of squares on both sides; the yaws' cos and sin, where numpy may take a SIMD path, are
 libm's one at a time, plant/trays.py). The LDA decision is the generated scorer's sum, term by
-term left to right (a running sum, `np.add.accumulate`), never a matrix product or a reduction
-(BLAS blocks its sums by size, `np.sum` pairs them).
+term left to right, one feature at a time, never a matrix product or a reduction (BLAS blocks
+its sums by size, `np.sum` pairs them). Recorded rows stay arrays (lane_rows.py) until each
+trial's recorder takes them.
 
 With nothing left to join, the last few running trials (fewer than `TAIL`) leave the batch and
 finish alone, each in its own ControlLoop from the state the arrays hold (`Resume`), their trays

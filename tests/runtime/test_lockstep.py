@@ -71,7 +71,7 @@ def test_batch_size_changes_no_bit(record_every, tail, monkeypatch):
 
 
 def test_unrecorded_trials_end_as_alone():
-    """Nothing recorded (as `proactive verify` and the benches run trials): the same ends."""
+    """Nothing recorded (`run_trials(record=False)`): the same ends, and no trial fails for want of a recorder."""
     configs = _configs()
     alone = [repr((r.summary(), r.end)) for r in run_trials(configs, record=False, batch=1)]
     together = run_trials(configs, record=False, batch=len(configs), narrowest=2)
