@@ -4,7 +4,8 @@
   240 in the engine (a batch narrower than `runtime.trial.NARROWEST` runs the scalar loop unless
   forced, as here), all trials recorded as a study records them (1 period in 10); and with 240
   lanes kept full, the trials of a 4-point sweep joining as others end (the paper study's own 240
-  thin out as their shorter trials end: about 80 run per period);
+  thin out as their shorter trials end: 123 run per period on average, fewer than 40 in a third
+  of the periods);
 - where it goes, per part (plant, partner, laws, recogniser, HLC, recording): the scalar loop's
   parts are timed by wrapping their methods (the wrapper's own cost, measured, is taken off; what
   no wrapper covers -- the loop's own arithmetic and the rows it records -- is "loop and
