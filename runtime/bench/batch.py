@@ -10,7 +10,8 @@
   parts are timed by wrapping their methods (the wrapper's own cost, measured, is taken off; what
   no wrapper covers -- the loop's own arithmetic and the rows it records -- is "loop and
   recording"), the engine's by the laps it takes between its parts (`LockStep.lap`); HLC is the machines' starts
-  and ticks and the interface's refresh in the first, the whole 50 Hz block in the second;
+  and ticks and the interface's refresh in the first, the whole 50 Hz block in the second; and
+  the engine's thin end: its periods with fewer trials running than act as one human batch;
 - one `proactive run` trial's real-time factor on one core (loop only, as `proactive bench`, and
   the whole `run_trial` with building).
 
@@ -143,12 +144,17 @@ def scalar_parts(configs: list) -> dict[str, float]:
     return {part: parts[part] / steps * 1e6 for part in PARTS}
 
 
-def lockstep_parts(configs: list) -> dict[str, float]:
-    """us per trial-step of each part in the lock-step engine (all `configs` in one batch)."""
+def lockstep_parts(configs: list) -> tuple[dict[str, float], dict[str, float]]:
+    """us per trial-step of each part in the lock-step engine (all `configs` in one batch); and
+    the thin end of the batch: its periods with fewer trials running than act as one human batch
+    (`plant.trays.HUMANS_NARROWEST`), how many, and their share of the periods' time."""
+    from proactive_hri.plant.trays import HUMANS_NARROWEST
+
     from ..control import lockstep
 
     spent = defaultdict(float)
     last = [0.0]
+    thin = defaultdict(float)
 
     def lap(part: str) -> None:
         now = time.perf_counter()
@@ -159,8 +165,14 @@ def lockstep_parts(configs: list) -> dict[str, float]:
 
     def timed_step(self, *args):
         self.lap = lap
-        last[0] = time.perf_counter()
+        last[0] = started = time.perf_counter()
         step(self, *args)
+        elapsed = time.perf_counter() - started
+        narrow = len(self._lanes) < HUMANS_NARROWEST
+        thin["periods"] += 1
+        thin["time"] += elapsed
+        thin["thin periods"] += narrow
+        thin["thin time"] += elapsed if narrow else 0.0
 
     lockstep.LockStep._step = timed_step
     try:
@@ -168,7 +180,10 @@ def lockstep_parts(configs: list) -> dict[str, float]:
     finally:
         lockstep.LockStep._step = step
     steps = sum(r.end.steps for r in results)
-    return {part: spent[part] / steps * 1e6 for part in PARTS}
+    ends = {f"periods with fewer than {HUMANS_NARROWEST} trials running": thin["thin periods"],
+            "periods in all": thin["periods"],
+            "their share of the periods' time, %": round(100 * thin["thin time"] / thin["time"], 1)}
+    return {part: spent[part] / steps * 1e6 for part in PARTS}, ends
 
 
 def real_time_factor(name: str, repeat: int) -> tuple[float, float]:
@@ -197,9 +212,12 @@ def batch_figures(repeat: int = 3) -> dict:
     us, steps = us_per_trial_step(swept, len(every), repeat)
     figures[f"CPU us per trial-step, batch {len(every)} kept full ({len(swept)} trials of a {KEPT_FULL_POINTS}-point "
             f"sweep, {steps} trial-steps)"] = round(us, 2)
-    for label, parts in (("scalar loop (batch 1)", scalar_parts(every)), (f"lock-step (batch {len(every)})", lockstep_parts(every))):
+    engine, thin = lockstep_parts(every)
+    for label, parts in (("scalar loop (batch 1)", scalar_parts(every)), (f"lock-step (batch {len(every)})", engine)):
         for part in PARTS:
             figures[f"{label}: {part}, us per trial-step"] = round(parts[part], 2)
+    for name, value in thin.items():
+        figures[f"lock-step (batch {len(every)}) thinning: {name}"] = int(value) if name.startswith("periods") else value
     for name in ("soft_vs_soft_diff", "kcg"):
         loop_only, whole = real_time_factor(name, max(repeat, 5))
         figures[f"proactive run {name}: real-time factor, loop (1 core)"] = round(loop_only, 1)
