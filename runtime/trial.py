@@ -7,9 +7,7 @@
 
 from __future__ import annotations
 
-import gc
 import json
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,7 +28,7 @@ from .control.filters import WrenchFilter, design_lowpass
 from .control.force_levels import ForceLevels
 from .control.interface import RobotInterface
 from .control.lockstep import LockStep, batch_key
-from .control.loop import Clock, ControlLoop, LoopEnd, Rates
+from .control.loop import Clock, ControlLoop, LoopEnd, Rates, uncollected
 from .control.recorder import Recorder
 from .control.safety import SafetySupervisor
 from .control.vocabulary import ROBOT_VOCABULARY
@@ -232,22 +230,8 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
     it raised (the others still run); `on_result(i, entry)` hears of each as soon as it is known."""
     if batch < 1:
         raise ValueError(f"batch must be >= 1, got {batch}")
-    with _uncollected():
+    with uncollected():  # a collection would walk the pooled machine engines and the results again and again
         return _run_trials(configs, record, record_every, batch, narrowest, on_result)
-
-
-@contextmanager
-def _uncollected():
-    """No garbage collection while trials are built and run: they make no cyclic garbage, and a
-    collection would walk every object alive (most of them the pooled machine engines) again and
-    again; the objects made here are looked at once, by the first collection after."""
-    collecting = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if collecting:
-            gc.enable()
 
 
 def _run_trials(configs, record, record_every, batch, narrowest, on_result) -> list:

@@ -35,7 +35,6 @@ Trials in one batch share their rates and their numbers of goals and filter sect
 
 from __future__ import annotations
 
-import gc
 import math
 
 import numpy as np
@@ -43,7 +42,7 @@ import numpy as np
 from proactive_hri.plant.trays import TrayBatch
 
 from .lane_rows import LaneRows
-from .loop import ControlLoop, LoopEnd, Resume
+from .loop import ControlLoop, LoopEnd, Resume, uncollected
 
 
 JOIN = 8  # trials join at least this many at once (an eighth of a narrower batch, or all that are left): each joining costs its concatenations
@@ -145,14 +144,11 @@ class LockStep:
         """Run every trial until it ends (as `ControlLoop.run`); a trial that raises gets its exception.
         `on_end(i, end, last_pose)` hears of each trial as it ends (its loop is then final)."""
         self.on_end = on_end
-        collecting = gc.isenabled()
-        gc.disable()
-        try:
-            self._run(durations)
-        finally:
-            self.plant.close()
-            if collecting:
-                gc.enable()
+        with uncollected():
+            try:
+                self._run(durations)
+            finally:
+                self.plant.close()
         return self.ends
 
     def _fail(self, row: int, exc: BaseException) -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import gc
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from proactive_hri.plant.protocol import Twist, new
@@ -93,6 +94,21 @@ class Resume:
     human_active: bool
     peak2: float
     commanded: tuple  # the last twist commanded
+
+
+@contextmanager
+def uncollected():
+    """No garbage collection inside: for code that makes no cyclic garbage and must not pause (the
+    loops), or that would have a collection walk every object alive again and again (building and
+    running many trials); what is made inside is looked at once, by the first collection after.
+    Nested uses leave collection off until the outermost ends."""
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if collecting:
+            gc.enable()
 
 
 class ControlLoop:
@@ -181,13 +197,8 @@ class ControlLoop:
         from the start, or from where `resume` says a run stands."""
         # No garbage collection inside the loop: a collection of a large heap pauses for tens of
         # ms, longer than a 500 Hz period and than the UR watchdog's 20 ms. The loop makes no cycles.
-        collecting = gc.isenabled()
-        gc.disable()
-        try:
+        with uncollected():
             return self._run(duration, resume)
-        finally:
-            if collecting:
-                gc.enable()
 
     def _run(self, duration: float, resume: Resume | None) -> LoopEnd:
         plant, force, layout = self.plant, self.interface.force, self.interface.layout
