@@ -136,7 +136,7 @@ class LockStep:
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
             state=np.zeros(n, dtype=np.int64),  # the recorded state's index (ControlLoop.state)
             rec_slot=np.zeros(n, dtype=np.int64), rec_fill=np.zeros(n, dtype=np.int64),  # its block of rows (lane_rows.py)
-            grasped=np.zeros(n, dtype=bool), tripped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan),
+            grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan),
             n_steps=np.zeros(n, dtype=np.int64), last_k=np.zeros(n, dtype=np.int64),  # its last period (shared index)
         )
 
@@ -265,7 +265,7 @@ class LockStep:
                     safety.trip(tr, "non-finite sensor data")
                 else:
                     safety.trip(tr, f"stale force data ({tr - float(force_t[row]):.3f} s old)")
-                a["tripped_at"][row], a["tripped"][row] = safety.tripped_at, True
+                a["tripped_at"][row] = safety.tripped_at
             use = ok & new_reading
         else:
             use = new_reading
@@ -292,7 +292,7 @@ class LockStep:
             if self._read[k % len(self._read)]:
                 a["intent"] = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
             else:  # nothing reads this reading but the last row of a trial coming to rest after an abort
-                rows = np.flatnonzero(a["tripped"])
+                rows = np.flatnonzero(a["tripped_at"] == a["tripped_at"])  # NaN where not tripped
                 if len(rows):
                     a["intent"][rows] = self._recognise(rows, fhx[rows], fhy[rows], x[rows], y[rows], twist[:, rows],
                                                         str_x[rows], str_y[rows], str_t[rows])
@@ -309,7 +309,7 @@ class LockStep:
                 lap("HLC")
 
         goal = a["goal"]
-        tripped = a["tripped"]
+        tripped = a["tripped_at"] == a["tripped_at"]  # NaN where not tripped
         any_tripped = bool(np.count_nonzero(tripped))
         U = self._toward((goal >= 0) & ~tripped if any_tripped else goal >= 0, pose)
         # ActionForce.step
@@ -423,18 +423,14 @@ class LockStep:
         a = self.a
         d2 = x * x + y * y
         near = (d2 >= a["near2"]) & (d2 <= a["far2"])  # (NaN is on no site either way)
-        site = np.empty(len(x), dtype=np.int64)
-        site.fill(-1)
+        site = np.full(len(x), -1)
         if not np.count_nonzero(near):  # nobody near any goal site
             return site
         ring = np.flatnonzero(near)
         goals = a["goals"][..., ring]  # (2, G, ring)
         dx, dy = x[ring] - goals[0], y[ring] - goals[1]
         hit = dx * dx + dy * dy <= a["site2"][ring]
-        first = np.full(len(ring), -1)
-        for g in range(len(hit) - 1, -1, -1):  # the first site hit, as the scalar loop
-            first = np.where(hit[g], g, first)
-        site[ring] = first
+        site[ring] = np.where(hit.any(axis=0), np.argmax(hit, axis=0), -1)  # the first site hit, as the scalar loop
         return site
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
@@ -512,7 +508,6 @@ class LockStep:
         if tripped:
             rows, times = zip(*tripped)
             a["tripped_at"][list(rows)] = times
-            a["tripped"][list(rows)] = True
 
     def _hlc_parts(self, lanes: list[int]) -> list[tuple]:
         """(lane, its bound `hlc_tick`, its action force, its loop, its safety supervisor) of each
