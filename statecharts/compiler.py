@@ -178,9 +178,8 @@ class Chart:
 # qualname and argument names, so generated closures must all look alike. Only the states that
 # need a callback get one (each engine callback costs microseconds): an enter callback where there
 # are enter actions, `with` bindings or `after` timers to start; an exit callback where there are
-# exit actions. The trace, the active leaf and `done` are kept by the guard callback: with one
-# active atomic state (the language has no parallel regions), the engine takes exactly the first
-# transition whose guard answers True, so that is the transition being taken.
+# exit actions. Transitions have no `cond`: each is its own event, sent only once its guard
+# answered True (`Machine.tick`), which then records it (the trace, the active leaf, `done`).
 
 
 def _enter_cb(i: int):
@@ -195,17 +194,6 @@ def _exit_cb(i: int):
         model.machine._on_exit(i)
 
     return exit_
-
-
-def _cond_cb(k: int):
-    def cond(model):
-        machine = model.machine
-        if machine._guards[k]():
-            machine._on_select(k)
-            return True
-        return False
-
-    return cond
 
 
 _ENGINE_CLASSES: dict = {}  # shape -> engine class, this process's
@@ -245,7 +233,7 @@ def _build_engine_class(name: str, roots: tuple):
         if children:
             d["states"] = {c[1]: definition(c) for c in children}
         if transitions:
-            d["transitions"] = [{"target": target, "event": event_of(k), "cond": [_cond_cb(k)]} for k, target in transitions]
+            d["transitions"] = [{"target": target, "event": event_of(k)} for k, target in transitions]
         return d
 
     states = {r[1]: definition(r) for r in roots}  # a fresh dict each time

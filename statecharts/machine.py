@@ -5,17 +5,17 @@ active configuration (the leaf's and its ancestors', innermost first, in documen
 order the engine selects in). Only when one is true does it enter python-statemachine: every
 transition k is compiled as its own event `t<k>` plus its guard, and sending the event of the
 first true guard makes the engine run one microstep with its own SCXML semantics (it selects
-the transitions the event names from the active configuration, checks the guard again, runs
-exit, transition and entry callbacks); the engine never evaluates the guards of the transitions
-the fast path already found false. While a guard of the new configuration is true the machine
+the one transition the event names from the active configuration, runs exit, transition and
+entry callbacks); the engine evaluates no guard: the fast path found this one true, the others
+false, and nothing has changed since. While a guard of the new configuration is true the machine
 sends again, in the same tick and at the same clock time, so a tick is one macrostep:
 transitions chain until the configuration is stable, as eventless transitions do in SCXML.
 Afterwards the `during` actions of the states now active run, outermost first. A tick that fires
 nothing never touches the engine.
 
-The machine is the engine's model: the engine's callbacks call `_on_enter`, `_on_exit` and the
-guards by index (see compiler.py); a guard that answers True records the transition
-(`_on_select`). Nothing fires while the engine enters the initial configuration: only `tick()`
+The machine is the engine's model: the engine's callbacks call `_on_enter` and `_on_exit` by
+index (see compiler.py); the transition is recorded (`_on_select`) as its event is sent, before
+the engine exits and enters states. Nothing fires while the engine enters the initial configuration: only `tick()`
 sends events.
 """
 
@@ -121,6 +121,7 @@ class Machine:
         first transition whose guard is true, in the engine's order (innermost state first)."""
         engine, events = self._engine, self._events
         for _ in range(MAX_MICROSTEPS):
+            self._on_select(k)
             getattr(engine, events[k])()  # the event, bound to the engine, sent (`send` would bind it twice)
             if self.done:
                 return
