@@ -14,26 +14,28 @@ from .force_levels import ForceLevels
 
 
 class ConflictTimer:
-    """How long `conflict` has kept its value, in HLC ticks: the timer thresholds that keep one
-    misread sample from switching the negotiation (`conflict_for`, `no_conflict_for`)."""
+    """How long `conflict` has kept its value (`held`, s, counted in HLC ticks of `period`): the
+    timer thresholds that keep one misread sample from switching the negotiation (`conflict_for`,
+    `no_conflict_for`); `update_conflict` keeps it."""
+
+    __slots__ = ("period", "held")
 
     def __init__(self, period: float):
         self.period = period
         self.held = 0.0
 
-    def update(self, previous: bool, conflict: bool, tick: bool) -> float:
-        if conflict != previous:
-            self.held = 0.0
-        elif tick:
-            self.held += self.period
-        return self.held
-
 
 def update_conflict(inputs: dict, goal, timer: ConflictTimer, tick: bool) -> None:
-    """Set `conflict` (the human is active and its recognised goal is not the aimed one) and its timers."""
+    """Set `conflict` (the human is active and its recognised goal is not the aimed one) and its
+    timers: a change starts the count at 0; a tick (`tick`) without one adds a period."""
     intent = inputs["intent"]
     conflict = bool(inputs["human_active"] and intent is not None and goal is not None and intent != goal)
-    held = timer.update(inputs["conflict"], conflict, tick)
+    if conflict != inputs["conflict"]:
+        held = timer.held = 0.0
+    elif tick:
+        held = timer.held = timer.held + timer.period
+    else:
+        held = timer.held
     inputs["conflict"] = conflict
     inputs["conflict_for"] = held if conflict else 0.0
     inputs["no_conflict_for"] = 0.0 if conflict else held

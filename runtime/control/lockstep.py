@@ -212,6 +212,7 @@ class LockStep:
         self._read = [self._every is None or any(j <= k < j + intent_every for k in read_by) for j in range(align)]
         self.plant.reset()
         self._rows = LaneRows()
+        self._unread = None  # the last reading's inputs while it is not recognised (_catch_up)
         self._failed = np.zeros(0, dtype=bool)
         self._lanes = []
         n0 = len(a["lane"])
@@ -291,11 +292,9 @@ class LockStep:
             a["human_active"] = fhx * fhx + fhy * fhy >= a["idle2"]
             if self._read[k % len(self._read)]:
                 a["intent"] = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
-            else:  # nothing reads this reading but the last row of a trial coming to rest after an abort
-                rows = np.flatnonzero(a["tripped_at"] == a["tripped_at"])  # NaN where not tripped
-                if len(rows):
-                    a["intent"][rows] = self._recognise(rows, fhx[rows], fhy[rows], x[rows], y[rows], twist[:, rows],
-                                                        str_x[rows], str_y[rows], str_t[rows])
+                self._unread = None
+            else:  # nothing reads it but the last row of a trial coming to rest, or one going alone, before the next
+                self._unread = (a["lane"], fhx, fhy, x, y, twist, str_x, str_y, str_t)  # (_catch_up)
             if lap:
                 lap("recogniser")
 
@@ -349,6 +348,8 @@ class LockStep:
         else:  # all at one rate (0: none records)
             record = None if not every else stop if k % every else np.ones(n, dtype=bool)
         if record is not None and np.count_nonzero(record):
+            if self._unread is not None:  # rows recorded as they stop, their intent not yet recognised
+                self._catch_up(np.flatnonzero(record))
             self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, record)
         done = stop | timeout
         if np.count_nonzero(done):
@@ -360,6 +361,8 @@ class LockStep:
         """The running trials leave the batch and each finishes in its own ControlLoop, from the
         state the arrays hold (its parts take theirs, its plant its tray), as it would have here."""
         a = self.a
+        if self._unread is not None:  # each goes on with the last reading's intent, as it would have here
+            self._catch_up(np.arange(len(self._lanes)))
         worlds = self.plant.hand_back(self.rates.dt)
         # the filters' state per section, as WrenchFilter holds it: z0 and z1 of each channel in turn,
         # the robot's F_x, F_y, T_z, then the human's (the engine's z: (sections, (z0, z1), 6 channels, n))
@@ -390,6 +393,14 @@ class LockStep:
             self.ends[lane], self.last_pose[lane] = end, last
             self._ended(lane)
         self._lanes = []
+
+    def _catch_up(self, rows: np.ndarray) -> None:
+        """The intent of running `rows` from the last reading, which was left unrecognised (`_unread`:
+        its inputs and the lanes running then, in order; trials may have left since, none joined)."""
+        lanes, fhx, fhy, x, y, twist, str_x, str_y, str_t = self._unread
+        at = rows if lanes is self.a["lane"] else np.searchsorted(lanes, self.a["lane"][rows])
+        self.a["intent"][rows] = self._recognise(rows, fhx[at], fhy[at], x[at], y[at], twist[:, at], str_x[at],
+                                                 str_y[at], str_t[at])
 
     def _toward(self, aimed: np.ndarray, pose: np.ndarray) -> np.ndarray:
         """GoalLayout.direction, x and y rows: the unit vector toward each trial's aimed goal where

@@ -182,6 +182,8 @@ class ControlLoop:
             if leaf is not self._recorded_leaf:  # the state's index changes only with the leaf
                 self._recorded_leaf = leaf
                 self.state = self.recorder.state_id(leaf)
+        if on_goal is None and not machine.done:  # (most ticks) nothing ends the trial
+            return None
         end = None
         if machine.done and not iface.aborted:
             end = LoopEnd("final", t, k, self.grasp_t, safety.reason, math.sqrt(peak2))

@@ -3,9 +3,11 @@
 import functools
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from proactive_hri.runtime.control import lockstep
+from proactive_hri.runtime.intent.recognizer import LdaRecognizer
 from proactive_hri.runtime.config import copy_located, load_trial_config, trial_config_from
 from proactive_hri.runtime.paths import specs_dir
 from proactive_hri.runtime.study.config import parse_study_config
@@ -57,7 +59,7 @@ def _alone(record_every: int):
 @pytest.mark.parametrize("tail", [0, lockstep.TAIL, 10_000])
 def test_batch_size_changes_no_bit(record_every, tail, monkeypatch):
     """Every row recorded, and 1 in 10 as a study records (the engine then computes only the
-    readings the HLC and the rows read, and every reading of a trial coming to rest); the last
+    readings the HLC and the rows read, and the last of a trial coming to rest); the last
     trials in the engine to their end (tail 0), handed over to the scalar loop as the engine
     does, or handed over right after their first period."""
     monkeypatch.setattr(lockstep, "TAIL", tail)
@@ -68,6 +70,44 @@ def test_batch_size_changes_no_bit(record_every, tail, monkeypatch):
         together = [_fingerprint(r) for r in run_trials(configs, batch=size, narrowest=2, record_every=record_every)]
         for i, (a, b) in enumerate(zip(alone, together)):
             assert a == b, f"trial {i} differs at batch size {size}"
+
+
+def _flickering(fx):
+    """A stand-in decision that changes with every reading: a goal from the human's filtered
+    (noisy) F_x, to 0.1 mN."""
+    return np.floor(np.abs(fx) * 1e4) % 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("hand_over", [False, True])
+def test_a_trial_coming_to_rest_after_an_unread_reading_records_its_intent(hand_over, monkeypatch):
+    """A trial aborted in the engine comes to rest in a period without a reading, after one that
+    neither an HLC tick nor a recorded row reads: the row it records carries that reading's
+    intent, recognised then, in the engine or for the hand-over to the scalar loop in that very
+    period (`hand_over`). The decision is a stand-in that changes with every reading, in both
+    loops alike."""
+    monkeypatch.setattr(LdaRecognizer, "__call__", lambda self, force, pose, twist, stretch: int(_flickering(force[0])))
+    monkeypatch.setattr(lockstep.LockStep, "_recognise",
+                        lambda self, rows, fx, *rest: _flickering(fx).astype(np.int64))
+    configs = [replace(c, overrides=_with(c.overrides, abort_stop_time=0.513)) for c in _configs()]
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1, record_every=10)]
+    rates = build(configs[0])[4].rates
+    rests = [int(a[5].split("steps=")[1].split(",")[0]) - 1 for a in alone if "reason='abort'" in a[5]]
+    # rest in a period without a reading, after a reading neither an HLC tick nor a recorded row reads
+    unread = [r for r in rests if r % rates.intent_every and (r - r % rates.intent_every) % rates.hlc_every]
+    assert unread, "no abort comes to rest after an unread reading"
+    step = lockstep.LockStep._step
+
+    def step_then_go_alone(self, k, *args):  # the hand-over follows the period before that rest
+        step(self, k, *args)
+        if hand_over and k == unread[0] - 1:
+            monkeypatch.setattr(lockstep, "TAIL", 10_000)
+
+    monkeypatch.setattr(lockstep.LockStep, "_step", step_then_go_alone)
+    monkeypatch.setattr(lockstep, "TAIL", 0)
+    together = [_fingerprint(r) for r in run_trials(configs, batch=len(configs), narrowest=2, record_every=10)]
+    for i, (a, b) in enumerate(zip(alone, together)):
+        assert a == b, f"trial {i} differs"
 
 
 def test_unrecorded_trials_end_as_alone():
