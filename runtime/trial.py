@@ -87,17 +87,24 @@ def _layout(config: TrialConfig) -> GoalLayout:
 
 
 _COMPILED: dict = {}
-_READ: dict | None = None  # folder -> its YAML files, read once while `run_trials` builds its trials
+_READ: dict | None = None  # what the files hold, found once while `run_trials` builds its trials (`_once`)
+
+
+def _once(key: tuple, find):
+    """`find()`, found once per `run_trials` call for the same `key` (every call outside one)."""
+    if _READ is None:
+        return find()
+    if key not in _READ:
+        _READ[key] = find()
+    return _READ[key]
 
 
 def _yaml_files(folder) -> tuple:
-    """(name, content) of every YAML file in `folder`, sorted; read once per `run_trials` call."""
-    if _READ is not None and str(folder) in _READ:
-        return _READ[str(folder)]
-    files = tuple(sorted((str(p), p.read_bytes()) for p in Path(folder).glob("*.yaml")))
-    if _READ is not None:
-        _READ[str(folder)] = files
-    return files
+    """(name, content) of every YAML file in `folder`, sorted."""
+    def read():
+        return tuple(sorted((str(p), p.read_bytes()) for p in Path(folder).glob("*.yaml")))
+
+    return _once(("yaml", str(folder)), read)
 
 
 def compiled_behaviour(path: Path, overrides, search=()):
@@ -108,7 +115,8 @@ def compiled_behaviour(path: Path, overrides, search=()):
     """
     path = Path(path)
     files = tuple(_yaml_files(folder) for folder in (path.parent, *search))
-    key = (str(path.resolve()), hash(files), json.dumps(overrides, sort_keys=True, default=repr))
+    resolved = _once(("resolved", str(path)), lambda: str(path.resolve()))
+    key = (resolved, hash(files), json.dumps(overrides, sort_keys=True, default=repr))
     cached = _COMPILED.get(key)
     if cached is None:
         spec = statecharts.load(path, overrides=overrides, search=search)

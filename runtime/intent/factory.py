@@ -9,6 +9,7 @@ replaces the default model; `idle_force` (N) is the idle threshold.
 
 from __future__ import annotations
 
+import os
 from functools import lru_cache
 from pathlib import Path
 
@@ -26,7 +27,7 @@ def _cached(path: str, mtime_ns: int, size: int) -> IntentModel:
 
 def load_cached(path: str | Path) -> IntentModel:
     """`load_model`, parsed once per file version (a study builds many trials)."""
-    path = Path(path).resolve()
+    path = Path(os.path.abspath(path))  # (not resolve(): a study asks for the same file per trial)
     try:
         stat = path.stat()
     except OSError:
