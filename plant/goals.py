@@ -38,11 +38,6 @@ class GoalLayout:
         object.__setattr__(self, "_far2", (self.distance + self.site_radius) ** 2 * (1 + 1e-12))
 
     @property
-    def ring2(self) -> tuple[float, float]:
-        """Squared radii of the ring around the start outside which no goal site lies (inner, outer)."""
-        return self._near2, self._far2
-
-    @property
     def names(self) -> tuple[str, ...]:
         return tuple(f"g{i + 1}" for i in range(len(self.angles_deg)))
 

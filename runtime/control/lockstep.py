@@ -111,8 +111,6 @@ class LockStep:
             force_gain=np.array([f.gain for f in forces], dtype=float),
             goals=goals,  # (2, G, n)
             site2=np.array([lay.site_radius * lay.site_radius for lay in layouts], dtype=float),
-            near2=np.array([lay.ring2[0] for lay in layouts], dtype=float),
-            far2=np.array([lay.ring2[1] for lay in layouts], dtype=float),
             sos=np.ascontiguousarray(np.broadcast_to(sections[:, :, None], (*sections.shape[:2], 6, n))),  # (S, 5, 6 channels, n)
             rec_goals=_last(np.array([r.goals for r in rec], dtype=float).reshape(n, -1, 2).transpose(0, 2, 1)),  # (2, G, n)
             rec_W=_last(np.array([r.model.coef for r in rec], dtype=float).reshape(n, len(rec[0].goals) if rec else 0, -1)
@@ -430,19 +428,15 @@ class LockStep:
         a["filtered"][:, rows] = value
 
     def _at_goal(self, x, y) -> np.ndarray:
-        """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1."""
+        """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1. (Without its
+        ring test: that only skips the sites of a point outside the ring that holds them all.)"""
         a = self.a
-        d2 = x * x + y * y
-        near = (d2 >= a["near2"]) & (d2 <= a["far2"])  # (NaN is on no site either way)
-        site = np.full(len(x), -1)
-        if not np.count_nonzero(near):  # nobody near any goal site
-            return site
-        ring = np.flatnonzero(near)
-        goals = a["goals"][..., ring]  # (2, G, ring)
-        dx, dy = x[ring] - goals[0], y[ring] - goals[1]
-        hit = dx * dx + dy * dy <= a["site2"][ring]
-        site[ring] = np.where(hit.any(axis=0), np.argmax(hit, axis=0), -1)  # the first site hit, as the scalar loop
-        return site
+        goals = a["goals"]  # (2, G, n)
+        dx, dy = x - goals[0], y - goals[1]
+        hit = dx * dx + dy * dy <= a["site2"]  # (NaN is on no site)
+        if not np.count_nonzero(hit):
+            return np.full(len(x), -1)
+        return np.where(hit.any(axis=0), np.argmax(hit, axis=0), -1)  # the first site hit, as the scalar loop
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
         """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order, of the

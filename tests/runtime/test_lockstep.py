@@ -1,11 +1,16 @@
 """The lock-step engine gives every trial the bits it gets alone, whatever shares its batch."""
 
 import functools
+import math
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
+from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.runtime.control import lockstep
 from proactive_hri.runtime.intent.recognizer import LdaRecognizer
 from proactive_hri.runtime.config import copy_located, load_trial_config, trial_config_from
@@ -108,6 +113,22 @@ def test_a_trial_coming_to_rest_after_an_unread_reading_records_its_intent(hand_
     together = [_fingerprint(r) for r in run_trials(configs, batch=len(configs), narrowest=2, record_every=10)]
     for i, (a, b) in enumerate(zip(alone, together)):
         assert a == b, f"trial {i} differs"
+
+
+@given(st.lists(st.tuples(st.floats(-1, 1) | st.just(math.nan), st.floats(-1, 1)), min_size=1, max_size=20),
+       st.floats(0.1, 2.0), st.floats(0.001, 0.3))
+def test_the_engines_goal_site_is_the_layouts(points, distance, radius):
+    """Points anywhere, near the sites' edges and NaN: the engine's site test (without the layout's
+    ring test) names the site `GoalLayout.at_goal` names."""
+    layout = GoalLayout(distance=distance, site_radius=radius)
+    g = layout.positions[1]
+    points = [*points, g, (g[0] + radius, g[1]), (g[0] + radius * (1 + 1e-15), g[1])]
+    n = len(points)
+    goals = np.array(layout.positions).T[:, :, None] * np.ones(n)  # (2, G, n)
+    engine = SimpleNamespace(a={"goals": goals, "site2": np.full(n, radius * radius)})
+    x, y = np.array(points).T
+    site = lockstep.LockStep._at_goal(engine, x, y).tolist()
+    assert site == [-1 if (s := layout.at_goal(px, py)) is None else s for px, py in points]
 
 
 def test_unrecorded_trials_end_as_alone():
