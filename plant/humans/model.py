@@ -45,7 +45,7 @@ of sums of squares (exactly rounded, in Python and in numpy alike: `batch.py` co
 from __future__ import annotations
 
 import math
-from math import sqrt
+from math import cos, sin, sqrt
 
 from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH, new
 from .minjerk import MinJerk
@@ -131,18 +131,19 @@ class HumanPartner:
                 return ZERO_WRENCH
             self._grasp(t, handle)
         p = self.params
-        c, s = math.cos(handle.yaw), math.sin(handle.yaw)
+        hx, hy, yaw = handle  # (unpacked: cheaper than the fields by name, every period)
+        hvx, hvy, wz = handle_velocity
+        c, s = cos(yaw), sin(yaw)
         L = self.handle_offset
-        cx = handle.x + c * L
-        cy = handle.y + s * L
-        wz = handle_velocity.wz
-        vx = handle_velocity.vx - wz * s * L
-        vy = handle_velocity.vy + wz * c * L
+        cx = hx + c * L
+        cy = hy + s * L
+        vx = hvx - wz * s * L
+        vy = hvy + wz * c * L
 
         if t >= self.next_look:
             self.n_looks += 1
             self.next_look = self.n_looks * self.look_dt - LOOK_SLACK
-            self._look(t, cx, cy, vx, vy, felt.fx, felt.fy)
+            self._look(t, cx, cy, vx, vy, felt[0], felt[1])
 
         # The arm: spring-damper toward the virtual target, or a light drag when following or
         # holding (a relaxed arm waiting to go lets the partner move the tray).
@@ -154,19 +155,22 @@ class HumanPartner:
             tx, ty, tvx, tvy = path.at(t)
             # An impedance about the planned path, both ways: carried ahead of plan, the hand
             # brakes (people's own and jointly carried point-to-point moves end at rest).
-            fx = p.stiffness * (tx - cx) + p.damping * (tvx - vx)
-            fy = p.stiffness * (ty - cy) + p.damping * (tvy - vy)
+            k, b = p.stiffness, p.damping
+            fx = k * (tx - cx) + b * (tvx - vx)
+            fy = k * (ty - cy) + b * (tvy - vy)
         magnitude = sqrt(fx * fx + fy * fy)
-        self.lagging = False
-        self.saturated = magnitude > self.limit
-        if self.saturated:
+        limit = self.limit
+        lagging = False
+        saturated = self.saturated = magnitude > limit
+        if saturated:
             if path is not None:  # at its limit pulling forward (behind plan), not braking
                 ex, ey = path.end
-                self.lagging = fx * (ex - cx) + fy * (ey - cy) > 0.0
-            k = self.limit / magnitude
+                lagging = fx * (ex - cx) + fy * (ey - cy) > 0.0
+            k = limit / magnitude
             fx *= k
             fy *= k
-            magnitude = self.limit
+            magnitude = limit
+        self.lagging = lagging
         if path is not None:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
             gx, gy = path.end
             dx, dy = gx - cx, gy - cy
@@ -198,10 +202,10 @@ class HumanPartner:
         fy += self.grasp_along * s
         speed = sqrt(vx * vx + vy * vy)
         if speed > p.walking_speed and speed > 1e-9:
-            ripple = p.gait_amplitude * math.sin(_TWO_PI * p.gait_frequency * t + self.gait_phase) / speed
+            ripple = p.gait_amplitude * sin(_TWO_PI * p.gait_frequency * t + self.gait_phase) / speed
             fx += ripple * vx
             fy += ripple * vy
-        tz = -p.wrist_stiffness * handle.yaw - p.wrist_damping * wz
+        tz = -p.wrist_stiffness * yaw - p.wrist_damping * wz
         return new(Wrench, (fx, fy, tz))
 
     # ---- decisions, at perception_rate ----

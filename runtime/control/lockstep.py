@@ -65,6 +65,12 @@ def _aimed_at(goals: np.ndarray, goal: np.ndarray) -> np.ndarray:
     return goals[:, np.where(goal >= 0, goal, 0), np.arange(len(goal))]
 
 
+def _rows(m: int, values: list) -> np.ndarray:
+    """(m, n): `values` in each of m rows. A per-trial number that multiplies an (m, n) quantity is
+    kept so: a row broadcast over rows costs twice and a half what an operation on equal shapes does."""
+    return np.tile(np.array(values, dtype=float), (m, 1))
+
+
 def _clip(v, low, high):
     """`high if v > high else (low if v < low else v)`, elementwise: the same bits (NaN stays NaN)."""
     return np.minimum(np.maximum(v, low), high)
@@ -108,7 +114,7 @@ class LockStep:
         return dict(  # every trial's parameters and state, by name, one column per running trial
             B=axes[:, 0], inv=axes[:, 1], a_max=axes[:, 2], v_max=axes[:, 3],
             neg_a_max=-axes[:, 2], neg_v_max=-axes[:, 3],
-            force_gain=np.array([f.gain for f in forces], dtype=float),
+            force_gain=_rows(2, [f.gain for f in forces]),  # (2, n), as the action force it multiplies
             goals=goals,  # (2, G, n)
             site2=np.array([lay.site_radius * lay.site_radius for lay in layouts], dtype=float),
             sos=np.ascontiguousarray(np.broadcast_to(sections[:, :, None], (*sections.shape[:2], 6, n))),  # (S, 5, 6 channels, n)
@@ -127,7 +133,7 @@ class LockStep:
             # state
             velocity=np.zeros((3, n)), commanded=_last(np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3)),
             force=np.zeros((2, n)), ref=np.zeros((2, n)),  # the action force F_act and its F_ref
-            aimed_magnitude=np.array([0.0 if f.goal is None else f.magnitude for f in forces], dtype=float),
+            aimed_magnitude=_rows(2, [0.0 if f.goal is None else f.magnitude for f in forces]),  # (2, n), as F_ref
             goal=goal, aim=_aimed_at(goals, goal),
             # the filters' state (sections, (z0, z1), 6 channels: the robot's F_x, F_y, T_z, then the human's, n)
             z=np.zeros((sections.shape[0], 2, 6, n)), filtered=np.zeros((6, n)), last_force_t=np.full(n, np.nan),
@@ -477,7 +483,8 @@ class LockStep:
         a = self.a
         parts = self._hlc_parts(lanes)
         failed = self._failed.tolist() if np.count_nonzero(self._failed) else None
-        magnitudes, goals, grasped, states = (a[name].tolist() for name in ("aimed_magnitude", "goal", "grasped", "state"))
+        magnitudes = a["aimed_magnitude"][0].tolist()
+        goals, grasped, states = (a[name].tolist() for name in ("goal", "grasped", "state"))
         tripped = None  # the rows whose supervisor tripped, with the time it did
         columns = zip(t.tolist(), k.tolist(), speed_to_goal.tolist(), human2.tolist(), a["intent"].tolist(),
                       a["human_active"].tolist(), stretch.tolist(), on_goal.tolist(), a["peak2"].tolist())
