@@ -57,7 +57,7 @@ class TrayBatch:
         self.worlds, self._parts = [], []
         self._body_ids = np.zeros((0, 2), dtype=np.uintp)  # each active trial's tray and grip, as Chipmunk names them
         self.lanes = np.arange(0)
-        for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "force_t", "next_sensor_t",
+        for name in ("mass", "grip_offset", "neg_handle_offset", "sensor_period", "moment", "force_t", "next_sensor_t",
                      "t", "noise_i"):
             setattr(self, name, np.zeros(0, dtype=np.int64 if name == "noise_i" else float))
         # (3, n): x, y, yaw; vx, vy, wz; F_x, F_y, T_z of each (one contiguous row per quantity)
@@ -97,7 +97,7 @@ class TrayBatch:
                                                                   dtype=np.uintp).reshape(n, 2)])
         grow("mass", [t.mass for t in trays])
         grow("grip_offset", [t.grip_offset for t in trays])
-        grow("handle_offset", [t.handle_offset for t in trays])
+        grow("neg_handle_offset", [-t.handle_offset for t in trays])  # TrayWorld's `-c * h` is c (-h), exactly
         periods = [1.0 / t.sensor_rate for t in trays]
         grow("sensor_period", periods)
         grow("moment", [body.moment for body, _ in bodies])
@@ -156,7 +156,7 @@ class TrayBatch:
             self._parts[i] = ()
         self.lanes = self.lanes[keep]
         self.noise.give(self.noise_slot[~keep])
-        for name in ("mass", "grip_offset", "handle_offset", "sensor_period", "moment", "pose", "twist",
+        for name in ("mass", "grip_offset", "neg_handle_offset", "sensor_period", "moment", "pose", "twist",
                      "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise_slot", "noise_i", "t"):
             setattr(self, name, getattr(self, name)[..., keep])
         self._body_ids = self._body_ids[keep]
@@ -193,8 +193,8 @@ class TrayBatch:
         x, y, yaw = self.pose
         vx, vy, wz = self.twist
         c, s = self.cos, self.sin
-        h = self.handle_offset
-        rhx, rhy = -c * h, -s * h  # centre -> handle
+        neg_h = self.neg_handle_offset
+        rhx, rhy = c * neg_h, s * neg_h  # centre -> handle
         if 0 < len(self._hrows) < HUMANS_NARROWEST:
             self._dissolve()
         if len(self._hrows) == len(self.partners):  # every partner in the human batch: its rows are the pushes

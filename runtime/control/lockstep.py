@@ -281,7 +281,7 @@ class LockStep:
         filtered = a["filtered"]
         frx, fry, frt, fhx, fhy, fht = filtered
         c, s = plant.cos, plant.sin
-        swx, swy = fhx + frx, fhy + fry
+        swx, swy = filtered[3:5] + filtered[0:2]  # F_H + F_R, x and y
         str_x, str_y, str_t = c * swx + s * swy, c * swy - s * swx, fht + frt  # (-s) a + c b is c b - s a, exactly
         stretch2 = str_x * str_x + str_y * str_y
         higher = (stretch2 > a["peak2"]) & a["grasped"]
@@ -413,7 +413,8 @@ class LockStep:
         if not np.count_nonzero(aimed):
             return np.zeros((2, n))
         D = self.a["aim"] - pose[0:2]
-        norm = np.sqrt(D[0] * D[0] + D[1] * D[1])
+        DD = D * D
+        norm = np.sqrt(DD[0] + DD[1])
         toward = aimed & (norm >= 1e-9)
         return D / norm if np.count_nonzero(toward) == n else np.where(toward, D / norm, 0.0)
 
