@@ -34,6 +34,9 @@ from .looks import BatchLooks
 from .model import _TWO_PI, LOOK_SLACK, HumanPartner
 
 _ACT = HumanPartner.act  # the scalar act these arrays reproduce
+# `np.where(mask, x, y)` as `_put(y, mask, x)`, in place, where y is a fresh array of the step's own
+# (a third of the cost at a few hundred partners: no new array, no broadcasting)
+_put = np.putmask
 
 
 def batchable(partner) -> bool:
@@ -240,19 +243,19 @@ class HumanBatch:
             tx, ty = self.x0 + dx * sp + wx * r, self.y0 + dy * sp + wy * r
             tvx, tvy = (dx * ds + wx * dr) / T, (dy * ds + wy * dr) / T
             before, after = tau <= 0.0, tau >= 1.0
-            if np.count_nonzero(before):
-                tx, ty = np.where(before, self.x0, tx), np.where(before, self.y0, ty)
-                tvx, tvy = np.where(before, self.start_vx, tvx), np.where(before, self.start_vy, tvy)
+            if np.count_nonzero(before):  # (`putmask` on this step's own arrays: `where` without its copy)
+                _put(tx, before, self.x0), _put(ty, before, self.y0)
+                _put(tvx, before, self.start_vx), _put(tvy, before, self.start_vy)
             if np.count_nonzero(after):
-                tx, ty = np.where(after, self.end_x, tx), np.where(after, self.end_y, ty)
-                tvx, tvy = np.where(after, 0.0, tvx), np.where(after, 0.0, tvy)
+                _put(tx, after, self.end_x), _put(ty, after, self.end_y)
+                _put(tvx, after, 0.0), _put(tvy, after, 0.0)
             lx, ly = tx - cx, ty - cy  # the target's lead on the hand
             k, b = self.stiffness, self.damping
             spring_x, spring_y = k * lx + b * (tvx - vx), k * ly + b * (tvy - vy)
             if planned == n:
                 fx, fy = spring_x, spring_y
             else:
-                fx, fy = np.where(has, spring_x, fx), np.where(has, spring_y, fy)
+                _put(fx, has, spring_x), _put(fy, has, spring_y)
         magnitude = np.sqrt(fx * fx + fy * fy)
         limit = self.limit
         saturated = magnitude > limit
@@ -263,19 +266,22 @@ class HumanBatch:
             if planned:
                 lagging = saturated & has & (fx * gx + fy * gy > 0.0)
             scale = limit / magnitude
-            fx, fy = np.where(saturated, fx * scale, fx), np.where(saturated, fy * scale, fy)
-            magnitude = np.where(saturated, limit, magnitude)
+            _put(fx, saturated, fx * scale), _put(fy, saturated, fy * scale)
+            _put(magnitude, saturated, limit)
         behind, aside = self.behind, self.aside
         if planned:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
             d = np.sqrt(gx * gx + gy * gy)
             far = d > 1e-9
-            along = np.where(far, (lx * gx + ly * gy) / d, 0.0)
-            across = np.where(far, np.abs(lx * gy - ly * gx) / d, 0.0)
+            near = ~far
+            along, across = (lx * gx + ly * gy) / d, np.abs(lx * gy - ly * gx) / d
+            _put(along, near, 0.0), _put(across, near, 0.0)
             update = has if active is None else has & active
             if np.count_nonzero(update) == n:
                 behind, aside = along, across
             else:
-                behind, aside = np.where(update, along, behind), np.where(update, across, aside)
+                kept = ~update
+                _put(along, kept, behind), _put(across, kept, aside)
+                behind, aside = along, across
         pushing = (self.looking.push > 0.0) & has
         if np.count_nonzero(pushing):  # resisted: push harder toward one's goal, never past the ceiling
             fx, fy, magnitude = self._pushed(pushing, cx, cy, fx, fy, magnitude, behind, aside)
@@ -297,8 +303,7 @@ class HumanBatch:
         if np.count_nonzero(walking):  # for every row (cheaper than gathering the walkers), taken where walking
             phase = (self.gait_omega * t + self.gait_phase).tolist()
             ripple = self.gait_amplitude * np.fromiter(map(math.sin, phase), float, n) / speed
-            out[0] = np.where(walking, out[0] + ripple * vx, out[0])
-            out[1] = np.where(walking, out[1] + ripple * vy, out[1])
+            _put(out[0], walking, out[0] + ripple * vx), _put(out[1], walking, out[1] + ripple * vy)
         np.subtract(self.neg_wrist_stiffness * yaw, self.wrist_damping * wz, out=out[2])
         if active is not None:
             out[:, ~active] = 0.0
@@ -316,7 +321,8 @@ class HumanBatch:
         lag = np.maximum(behind, 0.0)  # max(behind, 0.0), NaN kept (of a zero, only its square is used)
         cap = self.stiffness * np.sqrt(lag * lag + aside * aside)
         own = self.looking.push
-        push = np.where(cap < own, cap, own)  # min(self.push, cap)
+        push = cap
+        _put(push, ~(cap < own), own)  # min(self.push, cap)
         on = pushing & (push > 0.0)
         px, py = fx + push * dx / d, fy + push * dy / d
         mp = np.sqrt(px * px + py * py)
@@ -324,6 +330,7 @@ class HumanBatch:
         over = on & (mp > ceiling)
         if np.count_nonzero(over):
             scale = ceiling / mp
-            px, py = np.where(over, px * scale, px), np.where(over, py * scale, py)
-            mp = np.where(over, ceiling, mp)
-        return np.where(on, px, fx), np.where(on, py, fy), np.where(on, mp, magnitude)
+            _put(px, over, px * scale), _put(py, over, py * scale)
+            _put(mp, over, ceiling)
+        _put(fx, on, px), _put(fy, on, py), _put(magnitude, on, mp)  # (the caller's arrays of this step)
+        return fx, fy, magnitude

@@ -14,7 +14,9 @@ at the defaults), so one shared period index gives each trial's phases.
 Every array has the trial axis last, (..., n): a quantity's values over the trials are one
 contiguous row, and a per-trial number multiplies a row without broadcasting a column (either
 costs several times a plain operation on arrays this size; at a few hundred trials the fixed
-cost of each numpy call is most of the engine's time).
+cost of each numpy call is most of the engine's time). For the same reason a choice between two
+values made every period is made in place, on an array the period has just computed
+(`np.putmask`, `np.copyto` with `where=`): `np.where` costs three times as much.
 
 Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
 element, so a trial's bits do not depend on which trials share its batch (norms are square roots
@@ -286,7 +288,7 @@ class LockStep:
         stretch2 = str_x * str_x + str_y * str_y
         higher = (stretch2 > a["peak2"]) & a["grasped"]
         if np.count_nonzero(higher):
-            a["peak2"] = np.where(higher, stretch2, a["peak2"])
+            np.putmask(a["peak2"], higher, stretch2)
         on_goal = self._at_goal(x, y)
         lap = self.lap
         if lap:
@@ -306,7 +308,8 @@ class LockStep:
         if k % hlc_every == 0:
             aimed = a["goal"] >= 0
             U = self._toward(aimed, pose)  # RobotInterface.speed_to_goal, of the goal aimed before the tick
-            speed_to_goal = np.where(aimed, twist[0] * U[0] + twist[1] * U[1], 0.0)
+            speed_to_goal = twist[0] * U[0] + twist[1] * U[1]
+            np.putmask(speed_to_goal, ~aimed, 0.0)
             self._hlc(local, t, speed_to_goal, fhx * fhx + fhy * fhy, np.sqrt(stretch2), on_goal, lanes, ended)
             if lap:
                 lap("HLC")
@@ -320,7 +323,7 @@ class LockStep:
         force = a["force"] + (ref - a["force"]) * a["force_gain"]
         placed = on_goal >= 0
         if np.count_nonzero(placed):  # on a goal site: no action force
-            force, ref = np.where(placed, 0.0, force), np.where(placed, 0.0, ref)
+            np.copyto(force, 0.0, where=placed), np.copyto(ref, 0.0, where=placed)
         a["ref"], a["force"] = ref, force
         # Admittance.step, per axis
         wrench = filtered[0:3].copy()
@@ -330,11 +333,13 @@ class LockStep:
         a["velocity"] = command = velocity
         if any_tripped:  # the abort ramp (SafetySupervisor.scale, Admittance.toward)
             ramp = 1.0 - (t - a["tripped_at"]) / a["stop_time"]
-            scale = np.where(ramp > 0.0, ramp, 0.0)
+            scale = ramp
+            np.putmask(scale, ~(ramp > 0.0), 0.0)  # (NaN: 0)
             previous = a["commanded"]
             step = a["a_max"] * dt
             toward = previous + _clip(velocity * scale - previous, -step, step)
-            command = np.where(tripped, toward, velocity)
+            np.copyto(toward, velocity, where=~tripped)
+            command = toward
         a["commanded"] = command
         if lap:
             lap("laws")
@@ -416,7 +421,10 @@ class LockStep:
         DD = D * D
         norm = np.sqrt(DD[0] + DD[1])
         toward = aimed & (norm >= 1e-9)
-        return D / norm if np.count_nonzero(toward) == n else np.where(toward, D / norm, 0.0)
+        U = D / norm
+        if np.count_nonzero(toward) < n:
+            np.copyto(U, 0.0, where=~toward)
+        return U
 
     def _filter(self, rows, r, h, force_t) -> None:
         """WrenchFilter.update of both sensors' new readings, in the lanes `rows`: the transposed
@@ -443,7 +451,9 @@ class LockStep:
         hit = dx * dx + dy * dy <= a["site2"]  # (NaN is on no site)
         if not np.count_nonzero(hit):
             return np.full(len(x), -1)
-        return np.where(hit.any(axis=0), np.argmax(hit, axis=0), -1)  # the first site hit, as the scalar loop
+        site = np.argmax(hit, axis=0)  # the first site hit, as the scalar loop
+        np.putmask(site, ~hit.any(axis=0), -1)
+        return site
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
         """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order, of the
@@ -476,7 +486,9 @@ class LockStep:
                 recognizer.safety_flag = True
                 recognizer.nonfinite_samples += 1
         idle = fx * fx + fy * fy < a["rec_idle2"][rows]
-        return np.where(finite & ~idle, np.argmax(scores, axis=0), -1)
+        intent = np.argmax(scores, axis=0)
+        np.putmask(intent, ~finite | idle, -1)
+        return intent
 
     def _hlc(self, k, t, speed_to_goal, human2, stretch, on_goal, lanes, ended) -> None:
         """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed,
