@@ -16,7 +16,6 @@ their own TrayWorlds again.
 
 from __future__ import annotations
 
-import math
 from itertools import chain, repeat
 
 import numpy as np
@@ -24,6 +23,7 @@ import pymunk
 import pymunk.batch as bulk
 from pymunk._chipmunk import lib as _cp
 
+from . import trig
 from .humans.batch import HumanBatch, batchable
 from .pool import BlockPool
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
@@ -33,12 +33,6 @@ _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELO
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
 HUMANS_NARROWEST = 40  # fewer simulated humans than this act one by one: the arrays' fixed cost per period is more than they save
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
-
-
-def _cos_sin(yaws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """cos and sin of every yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
-    values = yaws.tolist()
-    return np.fromiter(map(math.cos, values), float, len(values)), np.fromiter(map(math.sin, values), float, len(values))
 
 
 class TrayBatch:
@@ -127,7 +121,7 @@ class TrayBatch:
         self._humans.extend(HumanBatch([p for p, b in zip(partners, joining) if b]))
         self._acting, self._felt = [], []
         self._index_partners()
-        cos, sin = _cos_sin(start_pose[2])
+        cos, sin = trig.cos_sin(start_pose[2])
         grow("cos", cos)
         grow("sin", sin)
 
@@ -182,9 +176,14 @@ class TrayBatch:
         self._felt = [self.felt[row] for row in self._acting]
         self._quit: list[int] = []
 
-    def _angles(self) -> None:
-        """cos and sin of every tray's yaw, by libm one at a time, as TrayWorld (numpy may vectorise differently)."""
-        self.cos, self.sin = _cos_sin(self.pose[2])
+    def _angles(self, on_error) -> None:
+        """cos and sin of every tray's yaw, with libm's bits as TrayWorld's (plant/trig.py). An infinite
+        yaw fails its trial: libm's cos raises `ValueError` on it, failing the trial alone."""
+        yaw = self.pose[2]
+        self.cos, self.sin = c, _ = trig.cos_sin(yaw)
+        if np.count_nonzero(c != c):  # NaN: of a NaN yaw (it runs on, as alone) or of an infinite one
+            for row in np.isinf(yaw).nonzero()[0].tolist():
+                on_error(row, ValueError("math domain error"))
 
     def step(self, dt: float, commanded: np.ndarray, on_error, lap=None) -> None:
         """One physics period for every active trial under its commanded grip twist (3, n).
@@ -268,7 +267,7 @@ class TrayBatch:
             self.force_t[rows] = self.t[rows]
             self.next_sensor_t[rows] += self.sensor_period[rows]
         self.pose, self.twist = pose, twist
-        self._angles()
+        self._angles(on_error)
         if lap:
             lap("plant")
 

@@ -13,10 +13,9 @@ look-state, after it the arrays take what the decision changed (plan, push, mode
 partner ends in the state it ends in alone, events and all.
 
 Only + - * / sqrt and comparisons are done on arrays (exact per element, whatever the batch); the
-norms are square roots of sums of squares, as `act` has them, and the ripple's sine is
-`math.sin`, element by element (numpy's sin need not give libm's bits). Python's `min`/`max` are
-`where`s (they differ from numpy's on NaN). The yaw's cos and sin come from the caller, computed
-by `math.cos` and `math.sin` of the same yaw.
+norms are square roots of sums of squares, as `act` has them, and the ripple's sine has libm's
+bits (`plant.trig`). Python's `min`/`max` are `where`s (they differ from numpy's on NaN). The
+yaw's cos and sin come from the caller, with libm's bits too.
 
 Every array is one number per partner, x and y apart: a numpy operation on two contiguous rows of
 a few hundred numbers costs a third of one that broadcasts an (n, 1) column or walks a strided
@@ -29,6 +28,7 @@ import math
 
 import numpy as np
 
+from .. import trig
 from ..protocol import Pose
 from .looks import BatchLooks
 from .model import _TWO_PI, LOOK_SLACK, HumanPartner
@@ -161,7 +161,7 @@ class HumanBatch:
     def act(self, t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error) -> np.ndarray:
         """`HumanPartner.act` of every partner, as a (3, n) array of wrenches (F_x, F_y, T_z rows):
         each partner's clock `t`, its handle's pose (hx, hy, yaw) and velocity (hvx, hvy, wz), as the
-        plant passes them, and c, s the yaw's `math.cos` and `math.sin`, one array each.
+        plant passes them, and c, s the yaw's cos and sin (libm's bits), one array each.
         A partner that raises is reported as `on_error(row, exc)` and pushes nothing this step."""
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar act
             t = np.full(len(self.partners), t, dtype=float) if np.ndim(t) == 0 else np.asarray(t, dtype=float)
@@ -301,8 +301,7 @@ class HumanBatch:
         speed = np.sqrt(vx * vx + vy * vy)
         walking = (speed > self.walking_speed) & (speed > 1e-9)
         if np.count_nonzero(walking):  # for every row (cheaper than gathering the walkers), taken where walking
-            phase = (self.gait_omega * t + self.gait_phase).tolist()
-            ripple = self.gait_amplitude * np.fromiter(map(math.sin, phase), float, n) / speed
+            ripple = self.gait_amplitude * trig.sin(self.gait_omega * t + self.gait_phase) / speed
             _put(out[0], walking, out[0] + ripple * vx), _put(out[1], walking, out[1] + ripple * vy)
         np.subtract(self.neg_wrist_stiffness * yaw, self.wrist_damping * wz, out=out[2])
         if active is not None:

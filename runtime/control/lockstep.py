@@ -20,8 +20,7 @@ values made every period is made in place, on an array the period has just compu
 
 Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
 element, so a trial's bits do not depend on which trials share its batch (norms are square roots
-of sums of squares on both sides; the yaws' cos and sin, where numpy may take a SIMD path, are
-libm's one at a time, plant/trays.py). The LDA decision is the generated scorer's sum, term by
+of sums of squares on both sides; the yaws' cos and sin have libm's bits, plant/trig.py). The LDA decision is the generated scorer's sum, term by
 term left to right, one feature at a time, never a matrix product or a reduction (BLAS blocks
 its sums by size, `np.sum` pairs them). Recorded rows stay arrays (lane_rows.py) until each
 trial's recorder takes them.
