@@ -67,7 +67,7 @@ def _aimed_at(goals: np.ndarray, goal: np.ndarray) -> np.ndarray:
 
 
 def _rows(m: int, values: list) -> np.ndarray:
-    """(m, n): `values` in each of m rows. A per-trial number that multiplies an (m, n) quantity is
+    """(m, n): `values` in each of m rows. A per-trial number that meets an (m, n) quantity is
     kept so: a row broadcast over rows costs twice and a half what an operation on equal shapes does."""
     return np.tile(np.array(values, dtype=float), (m, 1))
 
@@ -117,7 +117,7 @@ class LockStep:
             neg_a_max=-axes[:, 2], neg_v_max=-axes[:, 3],
             force_gain=_rows(2, [f.gain for f in forces]),  # (2, n), as the action force it multiplies
             goals=goals,  # (2, G, n)
-            site2=np.array([lay.site_radius * lay.site_radius for lay in layouts], dtype=float),
+            site2=_rows(G, [lay.site_radius * lay.site_radius for lay in layouts]),  # (G, n), as the goals' distances
             sos=np.ascontiguousarray(np.broadcast_to(sections[:, :, None], (*sections.shape[:2], 6, n))),  # (S, 5, 6 channels, n)
             rec_goals=_last(np.array([r.goals for r in rec], dtype=float).reshape(n, -1, 2).transpose(0, 2, 1)),  # (2, G, n)
             rec_W=_last(np.array([r.model.coef for r in rec], dtype=float).reshape(n, len(rec[0].goals) if rec else 0, -1)
@@ -448,10 +448,10 @@ class LockStep:
         goals = a["goals"]  # (2, G, n)
         dx, dy = x - goals[0], y - goals[1]
         hit = dx * dx + dy * dy <= a["site2"]  # (NaN is on no site)
-        if not np.count_nonzero(hit):
-            return np.full(len(x), -1)
-        site = np.argmax(hit, axis=0)  # the first site hit, as the scalar loop
-        np.putmask(site, ~hit.any(axis=0), -1)
+        site = np.full(len(x), -1)
+        if np.count_nonzero(hit):
+            for g in range(len(hit) - 1, -1, -1):  # the first site hit, as the scalar loop: the last put wins
+                np.putmask(site, hit[g], g)
         return site
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
