@@ -20,9 +20,9 @@ values made every period is made in place, on an array the period has just compu
 
 Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
 element, so a trial's bits do not depend on which trials share its batch (norms are square roots
-of sums of squares on both sides; the yaws' cos and sin have libm's bits, plant/trig.py). The LDA decision is the generated scorer's sum, term by
-term left to right, one feature at a time, never a matrix product or a reduction (BLAS blocks
-its sums by size, `np.sum` pairs them). Recorded rows stay arrays (lane_rows.py) until each
+of sums of squares on both sides; the yaws' cos and sin have libm's bits, plant/trig.py). The
+LDA decision is the generated scorer's sum, term by term left to right, one feature at a time,
+never a matrix product or a reduction (BLAS blocks its sums by size, `np.sum` pairs them). Recorded rows stay arrays (lane_rows.py) until each
 trial's recorder takes them.
 
 With nothing left to join, the last few running trials (fewer than `TAIL`) leave the batch and
@@ -299,7 +299,8 @@ class LockStep:
                 a["intent"] = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
                 self._unread = None
             else:  # nothing reads it but the last row of a trial coming to rest, or one going alone, before the next
-                self._unread = (a["lane"], fhx, fhy, x, y, twist, str_x, str_y, str_t)  # (_catch_up)
+                # (_catch_up; the filtered forces copied: the next reading is filtered in place)
+                self._unread = (a["lane"], fhx.copy(), fhy.copy(), x, y, twist, str_x, str_y, str_t)
             if lap:
                 lap("recogniser")
 
@@ -404,7 +405,9 @@ class LockStep:
 
     def _catch_up(self, rows: np.ndarray) -> None:
         """The intent of running `rows` from the last reading, which was left unrecognised (`_unread`:
-        its inputs and the lanes running then, in order; trials may have left since, none joined)."""
+        its inputs and the lanes running then, in order; trials may have left since, none joined).
+        Every input kept must be that period's own: the pose, twist and stretch are new arrays each
+        period, the filtered forces a copy."""
         lanes, fhx, fhy, x, y, twist, str_x, str_y, str_t = self._unread
         at = rows if lanes is self.a["lane"] else np.searchsorted(lanes, self.a["lane"][rows])
         self.a["intent"][rows] = self._recognise(rows, fhx[at], fhy[at], x[at], y[at], twist[:, at], str_x[at],

@@ -85,7 +85,8 @@ def _flickering(fx):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("hand_over", [False, True])
-def test_a_trial_coming_to_rest_after_an_unread_reading_records_its_intent(hand_over, monkeypatch):
+@pytest.mark.parametrize("stop_time", [0.505, 0.513])  # at rest 253 and 257 periods after an HLC tick
+def test_a_trial_coming_to_rest_after_an_unread_reading_records_its_intent(hand_over, stop_time, monkeypatch):
     """A trial aborted in the engine comes to rest in a period without a reading, after one that
     neither an HLC tick nor a recorded row reads: the row it records carries that reading's
     intent, recognised then, in the engine or for the hand-over to the scalar loop in that very
@@ -94,7 +95,7 @@ def test_a_trial_coming_to_rest_after_an_unread_reading_records_its_intent(hand_
     monkeypatch.setattr(LdaRecognizer, "__call__", lambda self, force, pose, twist, stretch: int(_flickering(force[0])))
     monkeypatch.setattr(lockstep.LockStep, "_recognise",
                         lambda self, rows, fx, *rest: _flickering(fx).astype(np.int64))
-    configs = [replace(c, overrides=_with(c.overrides, abort_stop_time=0.513)) for c in _configs()]
+    configs = [replace(c, overrides=_with(c.overrides, abort_stop_time=stop_time)) for c in _configs()]
     alone = [_fingerprint(r) for r in run_trials(configs, batch=1, record_every=10)]
     rates = build(configs[0])[4].rates
     rests = [int(a[5].split("steps=")[1].split(",")[0]) - 1 for a in alone if "reason='abort'" in a[5]]
