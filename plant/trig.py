@@ -19,8 +19,10 @@ from functools import cache
 import numpy as np
 
 
+@cache
 def _probe() -> np.ndarray:
-    """Angles to compare on: a dense grid over the yaws a tray can take, wide random ones, edges."""
+    """Angles to compare on: a dense grid over the yaws a tray can take, wide random ones, edges
+    (made once: cos and sin are both checked on them)."""
     rng = np.random.default_rng(20260101)
     edges = [0.0, -0.0, 5e-324, -5e-324, 1e-300, 1e-8, math.pi / 4, math.pi / 2, math.pi, 2 * math.pi,
              1e5, 1e10, 1e22, 1e300, -1e300]

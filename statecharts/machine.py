@@ -3,7 +3,7 @@
 `tick()` evaluates, in plain Python, the guards of every transition that could fire from the
 active configuration (the leaf's and its ancestors', innermost first, in document order: the
 order the engine selects in). Only when one is true does it enter python-statemachine: every
-transition k is compiled as its own event `t<k>` plus its guard, and sending the event of the
+transition k is compiled as its own event `t<k>`, without a guard, and sending the event of the
 first true guard makes the engine run one microstep with its own SCXML semantics (it selects
 the one transition the event names from the active configuration, runs exit, transition and
 entry callbacks); the engine evaluates no guard: the fast path found this one true, the others
@@ -15,8 +15,8 @@ nothing never touches the engine.
 
 The machine is the engine's model: the engine's callbacks call `_on_enter` and `_on_exit` by
 index (see compiler.py); the transition is recorded (`_on_select`) as its event is sent, before
-the engine exits and enters states. Nothing fires while the engine enters the initial configuration: only `tick()`
-sends events.
+the engine exits and enters states. Nothing fires while the engine enters the initial
+configuration: only `tick()` sends events.
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ MAX_MICROSTEPS = 1000  # transitions in one tick before the machine declares a r
 
 
 def event_of(k: int) -> str:
-    """The engine event of transition k: every transition is its own event + its guard, and
-    `Machine.tick()` is the only sender."""
+    """The engine event of transition k: every transition is its own event, and `Machine.tick()`
+    is the only sender (once k's guard is true)."""
     return f"t{k}"
 
 
