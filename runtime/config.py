@@ -15,9 +15,9 @@ from pathlib import Path
 
 from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.search import ChartNotFound, find_chart
 from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
 
+from .charts import resolve as resolve_chart
 from .charts import search_path
 from .schemas import TRIAL
 
@@ -78,12 +78,8 @@ def _located(mapping: dict, parent: LocDict) -> LocDict:
 
 
 def resolve_behaviour(name: str, relative_to: Path, search=None) -> Path:
-    """A behaviour's chart: `kcg` in the config's folder `relative_to`, then along `search` (default: no
-    `charts:`, PROACTIVE_CHARTS, the shipped behaviours); a path (with / or .yaml), relative to the config."""
-    try:
-        return find_chart(name, [relative_to, *(search_path() if search is None else search)])
-    except ChartNotFound as exc:
-        raise LookupError(f"unknown behaviour {name!r} ({exc.looked}" + (f"; {exc.hint})" if exc.hint else ")")) from None
+    """A behaviour's chart, found by the one chart resolver (`charts.resolve`)."""
+    return resolve_chart(name, relative_to, search)
 
 
 def chart_search(raw: LocDict, path: Path) -> tuple[Path, ...]:

@@ -28,7 +28,7 @@ from proactive_hri.statecharts.fields import SourceErrors
 from proactive_hri.statecharts.language import did_you_mean
 from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
 
-from ..config import resolve_behaviour
+from .. import charts
 from .scenario import ScenarioSpace, chart_spec
 from ..schemas import PROPERTIES
 from ..property_schema import FORMS
@@ -151,11 +151,11 @@ def default_properties(chart: Path) -> Path:
 
 
 def _chart_of(tree: LocDict, path: Path, chart) -> Path:
-    if chart is not None:
-        return Path(chart)
+    if chart is not None:  # a name or a path, as a command line gives it
+        return charts.resolve(str(chart), Path.cwd())
     if "behaviour" in tree:
         try:
-            return resolve_behaviour(tree["behaviour"], path.parent)
+            return charts.resolve(tree["behaviour"], path.parent)
         except LookupError as exc:
             raise SourceError(str(exc.args[0]), tree.at("behaviour")) from None
     if path.name.endswith(".props.yaml"):

@@ -35,7 +35,7 @@ from hypothesis.database import DirectoryBasedExampleDatabase
 from proactive_hri.statecharts.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace, default_properties, load_properties
-from .scenario import Scenario, chart_path, chart_spec, human_values, run_text, trial_text
+from .scenario import Scenario, chart_path, forget_charts, human_values, run_text, trial_text
 from .signals import Trace
 
 DATABASE = Path(".proactive") / "hypothesis"
@@ -198,7 +198,7 @@ def verify(chart: str | Path, properties: str | Path | None = None, examples: in
     """Every property of a file against a chart (a shipped name or a path). Bad input raises `SourceError`."""
     chart_file = chart_path(chart)
     props = Path(properties) if properties is not None else default_properties(chart_file)
-    _FILES.clear(), _CACHE.clear(), chart_spec.cache_clear()  # the chart or its properties may have changed
+    _FILES.clear(), _CACHE.clear(), forget_charts()  # the chart or its properties may have changed
     pf = load_properties(props, chart_file)  # every problem, before any trial
     n = examples if examples is not None else pf.examples
     db = str(Path(database).resolve()) if database else None

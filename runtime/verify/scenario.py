@@ -18,12 +18,12 @@ from pathlib import Path
 import yaml
 from hypothesis import strategies as st
 
-from proactive_hri import statecharts
 from proactive_hri.plant.humans.params import DECLARED
 from proactive_hri.statecharts import fields
 from proactive_hri.statecharts.source import LocDict, SourceError, Where, is_number, parse_yaml
 
-from ..config import ConfigError, resolve_behaviour, trial_config_from
+from .. import charts
+from ..config import ConfigError, trial_config_from
 from ..partner_files import load_population
 from ..paths import specs_dir
 from ..schemas import PROPERTIES, TRIAL
@@ -89,16 +89,25 @@ def run_text(text: str, path: Path, record: bool = True):
     return run_trial(trial_config_from(raw, path), record=record)
 
 
-@lru_cache(maxsize=16)
 def chart_spec(path: str):
-    """A chart loaded once, its top-level parameters left unbound (the trial binds them)."""
-    return statecharts.load(Path(path), require_bound=False)
+    """A chart loaded once per search path, its top-level parameters left unbound (the trial binds them);
+    its `uses`/`include` found as every command finds them (`runtime/charts.py`)."""
+    return _chart_spec(str(path), charts.search_path())
+
+
+@lru_cache(maxsize=16)
+def _chart_spec(path: str, search: tuple):
+    return charts.load(path, require_bound=False, search=search)
+
+
+def forget_charts() -> None:
+    """Drop the loaded charts (a chart or one it uses may have been edited since)."""
+    _chart_spec.cache_clear()
 
 
 def chart_path(chart: str | Path) -> Path:
-    """A shipped behaviour by name (`hard`) or a path to a chart file."""
-    chart = str(chart)
-    return resolve_behaviour(chart, Path.cwd()).resolve()
+    """A chart by name (`hard`: the current folder, PROACTIVE_CHARTS, the shipped behaviours) or a path to one."""
+    return charts.resolve(str(chart), Path.cwd()).resolve()
 
 
 def human_values(partner: dict | None, relative_to: Path) -> dict:
