@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .kinds import expect_kind
 from .outputs import writable_folder
 
 DEFAULT_CONFIG = "baseline/hh.yaml"  # under the shipped specs/
@@ -20,6 +21,8 @@ def run(args) -> int:
     from ..baseline import load_baseline_config, markdown, plot, run_baseline, table
     from ..paths import specs_dir
 
+    if args.config:
+        expect_kind(args.config, "baseline", "baseline")
     out = writable_folder(args.out, "--out")
     config = load_baseline_config(args.config or specs_dir() / DEFAULT_CONFIG)
     rows = run_baseline(config)

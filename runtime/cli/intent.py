@@ -12,6 +12,7 @@ import argparse
 import json
 from pathlib import Path
 
+from .kinds import expect_kind
 from .outputs import image_formats, writable_file, writable_folder
 
 DATA = Path("out/intent/dataset")
@@ -52,6 +53,8 @@ def _progress(quiet: bool):
 def _collect(args) -> int:
     from ..study.collect import collect
 
+    if args.protocol:
+        expect_kind(args.protocol, "protocol", "intent collect")
     writable_folder(args.out, "--out")
     dataset = collect(args.protocol or default_protocol(), args.out, _progress(args.quiet))
     counts = {s: len(dataset.trial_index(s)) for s in ("train", "test", "active")}
@@ -83,6 +86,8 @@ def _evaluate(args) -> int:
     from ..intent.factory import DEFAULT_MODEL
     from ..intent.model import load_model
 
+    if args.model != "default":
+        expect_kind(args.model, "intent model", "intent evaluate --model", "--model")
     model = load_model(DEFAULT_MODEL if args.model == "default" else args.model)
     if args.plot:
         writable_file(args.plot, "--plot", image_formats(), made_parents=True)

@@ -21,6 +21,7 @@ from . import ur as ur_cli
 from . import verify as verify_cli
 from ..study.executors import cpu_count
 from .errors import EXIT_USER_ERROR, UserError
+from .kinds import expect_kind
 from .outputs import image_formats, writable_file
 
 
@@ -39,6 +40,9 @@ def _run(args) -> int:
     from ..config import load_trial_config
     from ..trial import run_trial
 
+    expect_kind(args.config, "trial", "run")
+    if args.hardware:
+        expect_kind(args.hardware, "hardware", "run --hardware", "--hardware")
     if args.record:
         writable_file(args.record, "--record")
     if args.plot:
@@ -134,6 +138,7 @@ def _bench(args) -> int:
     from ..paths import specs_dir
 
     config = Path(args.study) if args.study else specs_dir() / "studies" / "paper.yaml"
+    expect_kind(config, "study", "bench --study", "--study")
     if not config.is_file():
         raise UserError(f"{config}: no such study config")
     if args.workers < 1:
@@ -183,6 +188,7 @@ def _run_study(args) -> int:
     from ..study.log import LogError
     from ..study.runner import StudyError, StudyRun
 
+    expect_kind(args.config, "study", "study")
     config = load_study_config(args.config)
     out = Path(args.out) if args.out else Path("out") / f"{config.name}-{inputs_of(config).digest[:8]}"
     with StudyRun(config, out, args.workers, args.executor, args.scheduler, args.resume, not args.quiet) as run:
@@ -236,6 +242,7 @@ def _diagram(args) -> int:
     from ..charts import search_path
     from ..control.vocabulary import ROBOT_VOCABULARY
 
+    expect_kind(args.file, "chart", "diagram")
     if args.output not in (None, "-"):
         writable_file(args.output, "-o")
     return statecharts.cli_diagram(args.file, args.format, args.output, ROBOT_VOCABULARY, search=search_path())

@@ -50,7 +50,11 @@ def run(args) -> int:
     from ..verify.properties import default_properties
     from ..verify.runner import verify
     from ..verify.scenario import chart_path
+    from .kinds import expect_kind
 
+    expect_kind(args.chart, "chart", "verify")  # a file of another kind: one line naming it
+    if args.properties:
+        expect_kind(args.properties, "properties", "verify --properties", "--properties")
     if args.examples is not None and not 1 <= args.examples <= MAX_EXAMPLES:
         raise UserError(f"--examples must be in [1, {MAX_EXAMPLES}], got {args.examples}")
     if args.workers < 1:

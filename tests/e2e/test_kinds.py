@@ -1,0 +1,98 @@
+"""Every command that takes a file names a file of the wrong kind in one line: what it got, what it
+wanted and which commands take what it got (as `proactive check` tells kinds apart)."""
+
+import itertools
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from proactive_hri.runtime.cli.kinds import NAMES
+from proactive_hri.runtime.cli.main import main
+from proactive_hri.runtime.intent.factory import DEFAULT_MODEL
+from proactive_hri.runtime.paths import behaviours_dir, specs_dir
+
+SPECS = specs_dir()
+UR_TRIAL = SPECS / "trials" / "ur10e_kcg.yaml"
+
+# one shipped file of every kind `check` knows
+SAMPLES = {
+    "chart": behaviours_dir() / "kcg.yaml",
+    "trial": SPECS / "trials" / "kcg.yaml",
+    "study": SPECS / "studies" / "paper.yaml",
+    "properties": behaviours_dir() / "kcg.props.yaml",
+    "population": SPECS / "humans" / "population.yaml",
+    "hardware": SPECS / "hardware" / "ur10e.yaml",
+    "protocol": SPECS / "intent" / "train.yaml",
+    "intent model": DEFAULT_MODEL,
+    "baseline": SPECS / "baseline" / "hh.yaml",
+    "JSON schema": SPECS / "schemas" / "trial.json",
+}
+
+# how each command is called with a file where it wants one kind: (called as, wanted kind, argv)
+COMMANDS = [
+    ("run", "trial", lambda f, out: ["run", f]),
+    ("run --hardware", "hardware", lambda f, out: ["run", UR_TRIAL, "--hardware", f, "--dry-run"]),
+    ("study", "study", lambda f, out: ["study", f, "--out", out]),
+    ("bench --study", "study", lambda f, out: ["bench", "--study", f]),
+    ("verify", "chart", lambda f, out: ["verify", f, "--out", out]),
+    ("verify --properties", "properties", lambda f, out: ["verify", "kcg", "--properties", f, "--out", out]),
+    ("diagram", "chart", lambda f, out: ["diagram", f]),
+    ("baseline", "baseline", lambda f, out: ["baseline", f, "--out", out]),
+    ("intent collect", "protocol", lambda f, out: ["intent", "collect", f, "--out", out]),
+    ("intent evaluate --model", "intent model", lambda f, out: ["intent", "evaluate", "--model", f, "--plot", ""]),
+]
+
+PAIRS = [(c, k) for c, k in itertools.product(COMMANDS, SAMPLES) if k != c[1]]
+
+
+def _a(noun):
+    return ("an " if noun[0] in "aeiou" else "a ") + noun
+
+
+def one_line(argv, capsys) -> str:
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    assert code == 2, err
+    assert out == "" and len(err.splitlines()) == 1, err
+    return err
+
+
+def test_every_kind_has_a_sample():
+    assert set(SAMPLES) == set(NAMES)
+
+
+@pytest.mark.parametrize("command, kind", PAIRS, ids=[f"{c[0]}-{k}" for c, k in PAIRS])
+def test_a_file_of_the_wrong_kind_is_one_line_naming_both(command, kind, capsys, tmp_path):
+    called, wanted, argv = command
+    err = one_line(argv(SAMPLES[kind], tmp_path / "out"), capsys)
+    assert f"this is {_a(NAMES[kind])}, not {_a(NAMES[wanted])} ({called} takes {_a(NAMES[wanted])}" in err, err
+    if kind != "JSON schema":
+        assert "take" in err.split(";")[-1] and _a(NAMES[kind]) in err.split(";")[-1], err  # who takes it instead
+    assert not (tmp_path / "out").exists()  # nothing written
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=[c[0] for c in COMMANDS])
+def test_a_folder_is_one_line(command, capsys, tmp_path):
+    called, wanted, argv = command
+    folder = tmp_path / "thing.yaml"
+    folder.mkdir()
+    err = one_line(argv(folder, tmp_path / "out"), capsys)
+    assert "is a folder" in err and NAMES[wanted] in err, err
+
+
+NOT_A_MAPPING = st.one_of(
+    st.none(), st.lists(st.integers() | st.text(max_size=5), max_size=3), st.integers(), st.text(max_size=8),
+)
+
+
+@settings(suppress_health_check=[HealthCheck.function_scoped_fixture])  # capsys is read out after each example
+@given(top=NOT_A_MAPPING, command=st.sampled_from(COMMANDS))
+def test_a_file_that_is_not_a_mapping_is_one_line(top, command, capsys, tmp_path_factory):
+    called, wanted, argv = command
+    folder = tmp_path_factory.mktemp("top")
+    path = folder / "file.yaml"
+    path.write_text("" if top is None else yaml.safe_dump(top), encoding="utf-8")
+    err = one_line(argv(path, folder / "out"), capsys)
+    assert f"not {_a(NAMES[wanted])}" in err, err
