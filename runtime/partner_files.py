@@ -32,6 +32,8 @@ _POPULATIONS: dict = {}
 def load_population(name: str, relative_to: Path, where, key: str = "partner.population") -> Population:
     """The checked population; errors name `key`, the config key that gave `name`."""
     path = population_path(name, relative_to)
+    if path.exists() and not path.is_file():
+        raise ConfigError(f"{key}: {str(path)!r} is not a regular file; only regular files are read", where, key=key)
     if not path.is_file():
         known = sorted(p.stem for p in (specs_dir() / "humans").glob("*.yaml"))
         raise ConfigError(f"{key}: no population file {str(path)!r} (shipped: {', '.join(known)})", where, key=key)

@@ -102,7 +102,8 @@ def _once(key: tuple, find):
 def _yaml_files(folder) -> tuple:
     """(name, content) of every YAML file in `folder`, sorted."""
     def read():
-        return tuple(sorted((str(p), p.read_bytes()) for p in Path(folder).glob("*.yaml")))
+        return tuple(sorted((str(p), p.read_bytes()) for p in Path(folder).glob("*.yaml")
+                            if p.is_file()))  # a FIFO beside a chart would block the read forever
 
     return _once(("yaml", str(folder)), read)
 

@@ -24,7 +24,9 @@ with `finite_number` (one value) or `statecharts.fields` (a whole tree, every pr
 from __future__ import annotations
 
 import math
+import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -327,16 +329,36 @@ def _offset_where(text: str, name: str, offset: int) -> Where:
     return Where(name, before.count("\n") + 1, offset - (before.rfind("\n") + 1) + 1)
 
 
-def read_source(path: str | Path) -> str:
-    """A source file's text (at most `MAX_BYTES`); a missing, unreadable or huge file is a `SourceError`."""
+def read_regular(path: str | Path, limit: int = MAX_BYTES) -> bytes:
+    """At most `limit` + 1 bytes of a regular file. A FIFO, a device or a socket is refused: reading
+    one blocks forever or never ends. Opened without blocking (a FIFO with no writer would block the
+    open itself), then the open file is checked, so a file swapped after a stat cannot slip in."""
     path = Path(path)
     try:
-        with path.open("rb") as f:
-            data = f.read(MAX_BYTES + 1)
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
     except FileNotFoundError:
         raise SourceError(f"{path}: no such file") from None
     except OSError as exc:
-        raise SourceError(f"{path}: cannot read ({exc})") from None
+        raise SourceError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            what = "a folder" if stat.S_ISDIR(os.fstat(fd).st_mode) else "not a regular file (a pipe, device or socket)"
+            raise SourceError(f"{path}: is {what}; only regular files are read")
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb", closefd=True) as f:
+            fd = -1
+            return f.read(limit + 1)
+    except OSError as exc:
+        raise SourceError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    finally:
+        if fd >= 0:
+            os.close(fd)
+
+
+def read_source(path: str | Path) -> str:
+    """A source file's text (at most `MAX_BYTES`); a missing, unreadable, huge or non-regular file is a `SourceError`."""
+    path = Path(path)
+    data = read_regular(path)
     if len(data) > MAX_BYTES:
         raise SourceError(f"file larger than {MAX_BYTES} bytes", Where(str(path), 1, 1))
     try:

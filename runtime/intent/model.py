@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.statecharts.source import MAX_BYTES, SourceError, read_regular
 
 from .features import FEATURE_VERSION, feature_spec
 
@@ -113,12 +113,19 @@ def _reject_constant(name):
 def load_model(path: str | Path) -> IntentModel:
     """Read and check a model file; `IntentModelError` says what is wrong and where."""
     path = Path(path)
+    if not path.exists():
+        raise IntentModelError(f"{path}: no such intent model file (train one: proactive intent train)")
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise IntentModelError(f"{path}: no such intent model file (train one: proactive intent train)") from None
-    except (OSError, UnicodeDecodeError) as exc:
+        data = read_regular(path, MAX_BYTES)
+        if len(data) > MAX_BYTES:
+            raise IntentModelError(f"{path}: larger than {MAX_BYTES} bytes: not an intent model")
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise IntentModelError(f"{path}: cannot read the intent model ({exc})") from None
+    except IntentModelError:
+        raise
+    except SourceError as exc:  # missing, unreadable, or a pipe or device (which would block forever)
+        raise IntentModelError(f"{exc.message} (an intent model is a regular JSON file)") from None
     try:
         data = json.loads(text, parse_constant=_reject_constant)
     except RecursionError:
