@@ -16,7 +16,7 @@ import math
 import re
 from dataclasses import KW_ONLY, dataclass, field
 
-from .source import SourceError, Where, is_number
+from .source import SourceError, Where, is_number, shown
 
 GOAL_PATTERN = r"^g[1-9][0-9]{0,2}$"  # g1 ... g999: goals are named as in the paper
 _GOAL = re.compile(GOAL_PATTERN)
@@ -64,7 +64,16 @@ class Field:
         return {}
 
 
+def bound_text(bound) -> str:
+    """A bound as a message shows it: 3600 for 3600.0, every digit otherwise (repr)."""
+    if isinstance(bound, float) and bound.is_integer() and abs(bound) < 1e16:
+        return str(int(bound))
+    return shown(bound)
+
+
 def _problem(path: str, message: str, at: Where, hint: str | None = None) -> SourceError:
+    if len(path) > 200:  # a key as long as a file is quoted, not echoed
+        path = path[:200] + "..."
     return SourceError(f"{path}: {message}" if path else message, at, key=path or None, hint=hint)
 
 
@@ -76,22 +85,20 @@ class Num(Field):
     maximum: float | None = None  # value <= maximum
 
     def expected(self) -> str:
-        def shown(bound) -> str:
-            return str(bound) if isinstance(bound, int) else f"{bound:g}"
-
         bounds = []
         if self.above is not None:
-            bounds.append(f"> {shown(self.above)}")
+            bounds.append(f"> {bound_text(self.above)}")
         if self.minimum is not None:
-            bounds.append(f">= {shown(self.minimum)}")
+            bounds.append(f">= {bound_text(self.minimum)}")
         if self.maximum is not None:
-            bounds.append(f"<= {shown(self.maximum)}")
+            bounds.append(f"<= {bound_text(self.maximum)}")
         unit = f" {self.unit}" if self.unit not in ("", "1") else ""  # "1": dimensionless
         return f"a finite number{' ' + ' and '.join(bounds) if bounds else ''}{unit}"
 
     def _check(self, value, at, path, problems):
-        if not is_number(value) or not math.isfinite(value) or not self._within(value):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+        # an int is finite however long (math.isfinite would overflow converting it to a float)
+        if not is_number(value) or (isinstance(value, float) and not math.isfinite(value)) or not self._within(value):
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
 
     def _within(self, value) -> bool:
         return ((self.minimum is None or value >= self.minimum) and (self.above is None or value > self.above)
@@ -115,7 +122,7 @@ class Int(Num):
 
     def _check(self, value, at, path, problems):
         if not isinstance(value, int) or isinstance(value, bool) or not self._within(value):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
 
     def _schema(self):
         return {**super()._schema(), "type": "integer"}
@@ -128,7 +135,7 @@ class Bool(Field):
 
     def _check(self, value, at, path, problems):
         if not isinstance(value, bool):
-            problems.append(_problem(path, f"needs true or false, got {value!r}", at))
+            problems.append(_problem(path, f"needs true or false, got {shown(value)}", at))
 
     def _schema(self):
         return {"type": "boolean"}
@@ -147,13 +154,13 @@ class Str(Field):
 
     def _check(self, value, at, path, problems):
         if not isinstance(value, str):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
         elif self.enum and value not in self.enum:
-            close = difflib.get_close_matches(value, self.enum, n=1)
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at,
+            close = difflib.get_close_matches(value[:200], self.enum, n=1)
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at,
                                      f"did you mean {close[0]!r}?" if close else None))
         elif self.pattern and not re.fullmatch(self.pattern, value):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
         elif len(value) > self.max_length:
             problems.append(_problem(path, f"is {len(value)} characters long, at most {self.max_length} allowed", at))
 
@@ -175,7 +182,7 @@ class Goal(Field):
 
     def _check(self, value, at, path, problems):
         if not isinstance(value, str) or not _GOAL.match(value):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
 
     def _schema(self):
         return {"type": "string", "pattern": GOAL_PATTERN}
@@ -192,7 +199,7 @@ class ListOf(Field):
 
     def _check(self, value, at, path, problems):
         if not isinstance(value, list):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
             return
         if not self.min_items <= len(value) <= self.max_items:
             problems.append(_problem(path, f"needs {self.min_items} to {self.max_items} items, got {len(value)}", at))
@@ -220,7 +227,7 @@ class Map(Field):
 
     def _check(self, value, at, path, problems):
         if not isinstance(value, dict):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
             return
         if len(value) > self.max_keys:
             problems.append(_problem(path, f"has {len(value)} keys, at most {self.max_keys} allowed", at))
@@ -244,9 +251,9 @@ class Map(Field):
 
     def unknown(self, key, path: str, where: Where) -> SourceError:
         names = sorted(self.fields)
-        close = difflib.get_close_matches(str(key), names, n=1)
+        close = difflib.get_close_matches(str(key)[:200], names, n=1)
         hint = f"did you mean {close[0]!r}?" if close else f"expected one of: {', '.join(names)}"
-        return SourceError(f"unknown key {key!r}" + (f" in {path}" if path else ""), where,
+        return SourceError(f"unknown key {shown(key)}" + (f" in {path}" if path else ""), where,
                            key=f"{path}.{key}" if path else str(key), hint=hint)
 
     def _schema(self):
@@ -276,7 +283,7 @@ class Tagged(Field):
 
     def _check(self, value, at, path, problems):
         if not isinstance(value, dict):
-            problems.append(_problem(path, f"needs {self.expected()}, got {value!r}", at))
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
             return
         kind = value.get(self.tag, self.default or None)
         key_at = getattr(value, "at", None)
@@ -284,7 +291,7 @@ class Tagged(Field):
         sub = f"{path}.{self.tag}" if path else self.tag
         if not isinstance(kind, str) or kind not in self.kinds:
             close = difflib.get_close_matches(str(kind), list(self.kinds), n=1)
-            got = "nothing" if kind is None else repr(kind)
+            got = "nothing" if kind is None else shown(kind)
             problems.append(_problem(sub, f"needs one of {', '.join(self.kinds)}, got {got}", where,
                                      f"did you mean {close[0]!r}?" if close else None))
             return
@@ -344,7 +351,7 @@ class Free(Field):
                 key_at = getattr(item, "at", None)
                 for key, child in item.items():
                     if not isinstance(key, str):
-                        problems.append(_problem(sub, f"keys must be names, got {key!r}", key_at(key) if key_at else where))
+                        problems.append(_problem(sub, f"keys must be names, got {shown(key)}", key_at(key) if key_at else where))
                     stack.append((child, key_at(key) if key_at else where, f"{sub}.{key}"))
             elif isinstance(item, list):
                 item_at = getattr(item, "at", None)

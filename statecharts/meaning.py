@@ -156,7 +156,9 @@ def check_constraints(spec: Spec, scope: Scope, fail, seen: set) -> None:
 
 
 def _shown(value) -> str:
-    return f"{value:g}" if isinstance(value, float) else repr(value) if isinstance(value, str) else str(value)
+    if isinstance(value, float):  # every digit (repr), so a value just past a bound never looks equal to it
+        return str(int(value)) if value.is_integer() and abs(value) < 1e16 else repr(value)
+    return repr(value) if isinstance(value, str) else str(value)
 
 
 def _once(fail, seen: set, error: SpecError) -> None:

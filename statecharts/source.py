@@ -372,6 +372,41 @@ def load_yaml(path: str | Path):
     return parse_yaml(read_source(path), str(path))
 
 
+# ---------------------------------------------------------------- values quoted in messages
+
+SHOWN_CHARACTERS = 80  # what a message quotes of a value: enough to recognise it, never a whole file
+
+
+def shown(value, limit: int = SHOWN_CHARACTERS) -> str:
+    """A value as a message quotes it: its repr, bounded to about `limit` characters. A float keeps
+    every digit that tells it apart from its neighbours (repr: 0.5000001 is never shown as 0.5); an
+    integer too long to print (Python refuses past 4300 digits) is shown by its number of digits."""
+    if isinstance(value, bool) or value is None or isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int):
+        if value.bit_length() > 3 * limit:  # over ~70 digits: nobody reads it, and repr may raise
+            return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+        return repr(value)
+    if isinstance(value, str):
+        if len(value) <= limit:
+            return repr(value)
+        return repr(value[:limit])[:-1] + f"... ({len(value)} characters)"
+    if isinstance(value, (dict, list, tuple)):
+        opening, closing = ("{", "}") if isinstance(value, dict) else ("[", "]")
+        items = value.items() if isinstance(value, dict) else value
+        parts, length = [], 0
+        for item in items:
+            if length > limit:
+                parts.append(f"... ({len(value)} items)")
+                break
+            text = (f"{shown(item[0], limit // 2)}: {shown(item[1], limit // 2)}" if isinstance(value, dict)
+                    else shown(item, limit // 2))
+            parts.append(text)
+            length += len(text) + 2
+        return opening + ", ".join(parts) + closing
+    return shown(str(value), limit)
+
+
 # ---------------------------------------------------------------- numbers for schema code
 
 
@@ -384,10 +419,10 @@ def finite_number(value, where: Where | None, what: str = "value", limit: float 
     """`value` when it is a finite number (int or float, not bool) with |value| <= `limit`;
     else a `SourceError` at `where` naming `what`."""
     if not is_number(value):
-        raise SourceError(f"{what} must be a number, got {value!r}", where)
+        raise SourceError(f"{what} must be a number, got {shown(value)}", where)
     if isinstance(value, float) and not math.isfinite(value):
         raise SourceError(f"{what} must be a finite number, got {value!r}", where,
                           hint="YAML reads .nan, .inf and overflowing literals such as 1e999 as non-finite")
     if limit is not None and abs(value) > limit:
-        raise SourceError(f"{what} is {value!r}, beyond the limit of {limit:g}", where)
+        raise SourceError(f"{what} is {shown(value)}, beyond the limit of {shown(limit)}", where)
     return value

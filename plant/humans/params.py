@@ -151,7 +151,7 @@ class HumanParams:
                 raise error(name, f"must be {what} within {decl.range_text()}, got {value!r}")
             checked[name] = float(value)
         if checked["force_limit_max"] < checked["force_limit"]:
-            raise error("force_limit_max", f"must be >= force_limit ({checked['force_limit']:g} N), got {checked['force_limit_max']:g}")
+            raise error("force_limit_max", f"must be >= force_limit ({checked['force_limit']!r} N), got {checked['force_limit_max']!r}")
         return cls(**checked)
 
     def as_dict(self) -> dict[str, float]:
