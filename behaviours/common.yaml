@@ -6,6 +6,12 @@ doc: Rates, admittance gains, action-force limits and the safety thresholds shar
 constraints:
   - check: action_gap > 0
     doc: with no idle spell at all every reading would be dropped as it comes, and no perception step could ever decide
+  - check: F_abort > 0
+    doc: "paper (High-Level Reasoning): the stretch force is monitored for safety and aborts when a human applies an excessive amount of force; at 0 or below, a trial aborts the moment the tray is held"
+  - check: F_abort > F_max
+    doc: "paper: the abort is for a human who overpowers the robot; at or below the robot's own strongest push F_max, the robot pushing against a holding hand would abort the trial itself"
+  - check: control_rate <= 1000
+    doc: "paper: the UR's twist controller runs at 500 Hz (the e-Series' RTDE rate); up to twice that, an hour-long trial (the longest limits.duration) is 3.6 M periods, about a minute of CPU, and past it a trial never ends in reasonable time"
 parameters:
   # ---- rates ----
   control_rate: 500        # Hz, admittance + action force (paper: 500 Hz twist controller)

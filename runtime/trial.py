@@ -200,6 +200,11 @@ def build(config: TrialConfig):
     if not sensor_rate:
         raise ConfigError(f"plant {config.plant.get('kind', 'sim')!r} does not declare its force sensor rate",
                           config.where("plant"), key="plant")
+    if (config.plant.get("tray") or {}).get("sensor_rate") and not float(p["filter_cutoff"]) < sensor_rate / 2:
+        # the plant's sensor is the odd value here, not the chart's cutoff: say so where the trial sets it
+        raise ConfigError(f"plant.tray.sensor_rate: {sensor_rate!r} Hz cannot carry the force filter's "
+                          f"{p['filter_cutoff']!r} Hz cutoff (filter_cutoff): a sensor rate must be more than twice it "
+                          "(Nyquist)", config.where("plant", "tray", "sensor_rate"), key="plant.tray.sensor_rate")
     sos = checked(lambda: design_lowpass(float(p["filter_cutoff"]), sensor_rate, int(p["filter_order"])),
                   "filter_cutoff", "filter_order")
     try:

@@ -1,24 +1,45 @@
 """Fixtures for a user's own property tests: `pytest_plugins = ["proactive_hri.runtime.verify.pytest_plugin"]` in a conftest.
 
+    from pathlib import Path
+
     from hypothesis import given
     from proactive_hri.runtime.verify import load_properties, scenarios
 
-    HARD = load_properties("behaviours/hard.props.yaml")
+    HARD = load_properties(Path(__file__).with_name("hard.props.yaml"))
 
-    @given(scenarios(HARD))
-    def test_hard(scenario, trial_of):
+    @given(scenario=scenarios(HARD))         # by keyword: a positional strategy would fill the last argument
+    def test_hard(scenario, trial_of, properties_hold):
         trace = trial_of(HARD, scenario)
         assert trace.stretch.max() < 200
-        assert_properties(HARD, trace)   # every property of the file, as `proactive verify` checks them
+        properties_hold(HARD, trace)         # every property of the file, as `proactive verify` checks them
+
+`trial_of(props_or_chart, scenario)` runs the scenario as `proactive verify` runs it and returns its
+`Trace`; `properties_hold(props, trace)` fails with every violated property, one line each.
+
+A trial takes 20-300 ms (more on a busy machine), so hypothesis's default deadline of 200 ms
+fails good properties at random, and each such failure makes hypothesis re-run and shrink (what
+made this route several times slower than the command). Unless a hypothesis profile was chosen
+(`--hypothesis-profile`, or `settings.load_profile` before this plugin loads), the plugin loads
+the `proactive` profile: hypothesis's defaults without a deadline or the too-slow health check.
 """
 
 from __future__ import annotations
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 from .properties import PropertyFile, Violation, check_trace
 from .scenario import Scenario, run_scenario
 from .signals import Trace
+
+PROFILE = "proactive"
+settings.register_profile(PROFILE, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def pytest_configure(config):
+    chosen = config.getoption("hypothesis_profile", None) or settings.get_current_profile_name() != "default"
+    if not chosen:
+        settings.load_profile(PROFILE)
 
 
 def assert_properties(props: PropertyFile, trace: Trace) -> None:
