@@ -380,6 +380,8 @@ class _Compiler:
         by_path = {n.path: n for n in self.nodes}
         tags = meaning.resolve_tags(self.nodes, by_path, self.tag_scopes, self.fail)
         outcomes = meaning.resolve_outcomes(spec, self.nodes, by_path, self.fail)
+        meaning.stopped_finals_judged(self.nodes, outcomes, {a for a, d in self.vocab.actions.items() if d.stops},
+                                      self.fail)
         warnings = []
         if not self.errors:  # the graph checks would only echo unresolved names
             problems = analysis.check(self.nodes, self.edges, roots, initial)

@@ -5,8 +5,9 @@ function or parameter; wrong argument type or count; expressions that do not par
 whitelist; missing initial; duplicate states; unreachable states; non-final states with no way
 out; transitions out of a final state; eventless cycles that can loop within a tick;
 non-positive timers; `uses`/`include` cycles; overrides of undeclared parameters; unknown states,
-classes, goals or commitments in `outcomes:`, unknown states in `tags:`, constraints that are
-not boolean, name inputs or do not hold.
+classes, goals or commitments in `outcomes:`, rules that class a trial success or failure where it
+ended in a final state entered with a stopping action (it was stopped, not carried: an abort or a
+stalemate), unknown states in `tags:`, constraints that are not boolean, name inputs or do not hold.
 Warnings: states that can never reach a final state; a chart without a reachable final state;
 parameters a chart declares but never uses; final states some trial would match no outcome rule in.
 """

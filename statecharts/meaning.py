@@ -114,6 +114,64 @@ def unjudged(spec: Spec, nodes, judgements: list[Judgement] | None) -> list[Diag
     return out
 
 
+STOPPED_CLASSES = ("abort", "stalemate")  # what a stopped trial may be: nobody carried the tray anywhere
+
+# Every case a rule's `goal:` and `human:` tell apart: the robot's goal (g1 or none), the human's
+# (the same, another, or any: a partner that never chose), the tray's site (either goal, a third
+# one, none) and the partner's commitment.
+_HUMAN_ANY = "any"
+_CASES = [(robot, human, tray, c) for robot in (0, None) for human in (0, 1, _HUMAN_ANY)
+          for tray in (0, 1, 2, None) for c in COMMITMENTS]
+
+
+def _goal_holds(word: str, robot, human, tray) -> bool:
+    if word == "none":
+        return tray is None
+    if tray is None:
+        return False
+    if word == "robot":
+        return tray == robot
+    if word == "human":
+        return human == _HUMAN_ANY or tray == human
+    return True  # any
+
+
+def _first_rule(judgements: list[Judgement], final: str, robot, human, tray, commitment) -> int | None:
+    for i, j in enumerate(judgements):
+        rule = j.rule
+        if (j.covers(final) and (not rule.humans or commitment in rule.humans)
+                and (not rule.goals or any(_goal_holds(w, robot, human, tray) for w in rule.goals))):
+            return i
+    return None
+
+
+def stopped_finals_judged(nodes, judgements: list[Judgement] | None, stops: set[str], fail) -> None:
+    """An error at each rule that classes some trial success or failure although it ended in a final
+    state entered with a stopping action (`stops`: the vocabulary's actions declared `stops`, e.g. a
+    safety abort's ramp). Such a trial was stopped, not carried: the tray lies wherever the stop left
+    it, so its goal says nothing of who prevailed, and the trial is an abort or a stalemate."""
+    if judgements is None or not stops:
+        return
+    hits: dict[int, list[tuple[str, str]]] = {}  # rule index -> (final path, stopping action)
+    for n in nodes:
+        action = next((c.name for c in n.state.enter if c.name in stops), None) if n.final else None
+        if action is None:
+            continue
+        rules = {_first_rule(judgements, n.path, *case) for case in _CASES} - {None}
+        for i in sorted(rules):
+            if judgements[i].rule.cls not in STOPPED_CLASSES:
+                hits.setdefault(i, []).append((n.path, action))
+    for i, found in hits.items():
+        rule = judgements[i].rule
+        paths = [p for p, _ in found]
+        actions = " and ".join(dict.fromkeys(a for _, a in found))
+        fail(SpecError(f"outcomes: this rule classes a trial ending in {' or '.join(map(repr, paths))} as "
+                       f"{rule.cls}, but {'that state is' if len(paths) == 1 else 'those states are'} entered with "
+                       f"{actions}, which stops the robot: such a trial was stopped, not carried to a goal, so it is "
+                       f"an abort or a stalemate wherever the tray lies", rule.where, key="class",
+                       hint=f"put a rule `{{final: [{', '.join(paths)}], class: abort, reason: ...}}` before this one"))
+
+
 def _prefixes(path: str):
     parts = path.split(".")
     for i in range(1, len(parts) + 1):

@@ -33,11 +33,13 @@ class Arg:
 
 @dataclass(frozen=True)
 class ActionDecl:
-    """Something a state does on `enter`, `exit` or every tick (`during`)."""
+    """Something a state does on `enter`, `exit` or every tick (`during`). `stops`: it stops the
+    application (brings it to rest); a final state entered with it ends a trial that was stopped."""
 
     name: str
     args: tuple[Arg, ...] = ()
     doc: str = ""
+    stops: bool = False
 
 
 @dataclass(frozen=True)

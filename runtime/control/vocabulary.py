@@ -72,5 +72,5 @@ ROBOT_VOCABULARY = Vocabulary.of(
         "earlier action, e.g. a holding hand's load before the move).",
     ),
     ActionDecl("reset_intent", (), "Perception block: forget the accumulated evidence."),
-    ActionDecl("abort_ramp", (), "Safety abort: release F_ref and bring the robot gradually to rest."),
+    ActionDecl("abort_ramp", (), "Safety abort: release F_ref and bring the robot gradually to rest.", stops=True),
 )

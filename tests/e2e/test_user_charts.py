@@ -16,8 +16,9 @@ HERE = Path(__file__).parent
 SMALL = HERE.parent / "study" / "small.yaml"
 
 CAUTIOUS_OUTCOMES = """outcomes:    # cautious: only the robot's own goal counts, whoever the human is
-  - {final: abort, class: abort, reason: overpowered}
-  - {final: [stalemate, commit, commit_human, follow], goal: none, class: stalemate, reason: stopped on no goal}
+  - {final: [abort, commit.abort, commit_human.abort, follow.commit.abort], class: abort, reason: overpowered}
+  - {final: [stalemate, commit.stalemate, commit_human.stalemate, follow.stalemate, follow.commit.stalemate],
+     class: stalemate, reason: stopped}
   - {goal: robot, class: success, reason: the cautious robot reached its own goal}
   - {class: failure, reason: the cautious robot ended elsewhere}
 """
