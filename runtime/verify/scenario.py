@@ -33,7 +33,9 @@ from .signals import Trace, chart_shape
 TRIALS = specs_dir() / "trials"
 DEFAULT_SEEDS = (0, 2**16 - 1)
 DEFAULT_DURATION = 30.0  # s, as a trial config's default
-HEADER = "# yaml-language-server: $schema={schema}\n# {doc}\n"
+# No `$schema` path: the shipped schema lies wherever the package was installed (site-packages),
+# so a path to it breaks once the file moves or proactive is reinstalled; the command is stable.
+HEADER = "# a proactive trial config; its JSON Schema: proactive schema --kind trial\n# {doc}\n"
 
 
 @dataclass
@@ -76,9 +78,8 @@ class Scenario:
 
 
 def trial_text(scenario: Scenario, behaviour: str, name: str, doc: str = "", at: Path | None = None) -> str:
-    """The scenario as a trial config file proactive run reads (`at`: the file, for the schema's relative path)."""
-    folder = Path(at).parent if at is not None else Path.cwd()
-    header = HEADER.format(schema=os.path.relpath(specs_dir() / "schemas" / "trial.json", folder), doc=doc or name)
+    """The scenario as a trial config file proactive run reads (`at`: where it will be written)."""
+    header = HEADER.format(doc=doc or name)
     return header + yaml.safe_dump(scenario.trial(behaviour, name), sort_keys=False, default_flow_style=None, width=120)
 
 
