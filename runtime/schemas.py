@@ -35,6 +35,7 @@ MAX_STUDY_TRIALS = 1_000_000
 
 TEXT = Str("free text", max_length=20_000)
 LABEL = Str("a name", max_length=200)
+STUDY_NAME = r"^[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}$"  # a folder's name under out/, never a path
 PATH = Str("a name or a path", max_length=4096)
 SEED = Int("an integer: every random draw derives from it", minimum=0, maximum=MAX_SEED)
 CHARTS = ListOf("folders where a chart given by name is looked for, after this file's own and before "
@@ -147,7 +148,8 @@ REFERENCE = Map("published numbers shown beside the study's (e.g. a paper's tabl
 }, nullable=True)
 
 STUDY = Map("a study: a population, role assignments, repeats and sweeps, expanded into trials", {
-    "study": LABEL,
+    "study": Str("the study's name, which names its output folder: letters, digits, _ . -, not first a dot or "
+                 "a dash, at most 64", pattern=STUDY_NAME, max_length=64),
     "doc": TEXT,
     "population": PATH,
     "subjects": Int("how many subjects take part", minimum=1, maximum=100_000),

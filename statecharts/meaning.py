@@ -209,6 +209,12 @@ def check_constraints(spec: Spec, scope: Scope, fail, seen: set) -> None:
             values = ", ".join(f"{n} = {_shown(scope.symbols[n].value)}" + (
                 " (overridden)" if n in spec.params and spec.params[n].bound_by == "override" else "")
                 for n in names if n in scope.symbols)
+            overridden = [spec.params[n].override_where for n in names
+                          if n in spec.params and spec.params[n].override_where is not None]
+            if overridden:  # the user's override line broke it: point there, and at the constraint in the message
+                _once(fail, seen, SpecError(f"constraint `{expr.text}` ({expr.where}) does not hold: {values}",
+                                            overridden[0], hint=constraint.doc or None))
+                continue
             _once(fail, seen, SpecError(f"constraint `{expr.text}` does not hold: {values}", expr.where,
                                         hint=constraint.doc or None))
 

@@ -79,6 +79,7 @@ class Param:
     comment: str = ""  # the trailing YAML comment (unit and source), if any
     required: bool = False
     bound_by: str = ""  # "override" or "with" once bound from outside
+    override_where: Where | None = None  # the override line that set it (errors about its value point there)
 
 
 @dataclass

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from pathlib import Path
 
 from .errors import UserError
@@ -28,22 +29,36 @@ def add_arguments(p) -> None:
     p.add_argument("--json", action="store_true", help="print the report as one JSON object")
 
 
-def _progress(stream):
-    live = stream.isatty()
+class Progress:
+    """Progress on stderr: per example, without flooding. On a terminal one line rewritten in place
+    after every trial; elsewhere (a log, CI) a line every `every` seconds of a property's search;
+    and a line as each property ends."""
 
-    def report(name, done, total_or_result):
-        if done is not None:
-            if live:
-                stream.write(f"\r  {name}: {done}/{total_or_result} examples")
-                stream.flush()
+    def __init__(self, stream, every: float = 5.0, clock=time.monotonic):
+        self.stream, self.every, self.clock = stream, every, clock
+        self.live = stream.isatty()
+        self.name, self.last = None, 0.0
+
+    def __call__(self, name, counts, total_or_result) -> None:
+        if counts is not None:
+            if name != self.name:  # a new property: its first line after `every` seconds
+                self.name, self.last = name, self.clock()
+            text = (f"{name}: {counts['examples']}/{total_or_result} examples, {counts['trials']} trials"
+                    + (", shrinking a failure" if counts["shrinking"] else ""))
+            if self.live:
+                self.stream.write(f"\r\x1b[K  {text}")
+            elif self.clock() - self.last >= self.every:
+                self.last = self.clock()
+                self.stream.write(f"  {text}\n")
+            else:
+                return
+            self.stream.flush()
             return
-        if live:
-            stream.write("\r\x1b[K")
         r = total_or_result
-        stream.write(f"  {r.name}: {r.status} ({r.examples} examples, {r.trials} trials, {r.seconds:.1f} s)\n")
-        stream.flush()
-
-    return report
+        self.name = None
+        self.stream.write(("\r\x1b[K" if self.live else "")
+                          + f"  {r.name}: {r.status} ({r.examples} examples, {r.trials} trials, {r.seconds:.1f} s)\n")
+        self.stream.flush()
 
 
 def run(args) -> int:
@@ -75,7 +90,7 @@ def run(args) -> int:
         raise UserError(f"--out {out}: not a folder")
     print(f"verify {args.chart} against {props}", file=sys.stderr)
     report = verify(chart, props, args.examples, args.workers, args.seed, args.database or None, out,
-                    not args.no_plot, _progress(sys.stderr))
+                    not args.no_plot, Progress(sys.stderr))
     if args.json:
         print(json.dumps(report.to_dict()))
     else:

@@ -126,7 +126,10 @@ def _outcomes(pf: PropertyFile, scenario: Scenario, out: Path) -> dict:
 
 def check_property(props: str, chart: str, name: str, examples: int, seed: int, database: str | None,
                    out: str, plot: bool = True, progress=None) -> PropertyResult:
-    """Let hypothesis try to break one property; shrink and write a failure."""
+    """Let hypothesis try to break one property; shrink and write a failure.
+
+    `progress(name, counts, examples)` after every trial: `counts` has the property's `examples` so
+    far, its `trials` (shrinking included) and whether it is `shrinking` a failure."""
     pf = _properties(props, chart)
     prop = pf.property(name)
     out_dir = Path(out).resolve()
@@ -143,12 +146,12 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
     def search(scenario):
         counts["trials"] += 1
         result = _outcomes(pf, scenario, out_dir)[name]
+        if result != "n/a" and not failure:
+            counts["examples"] += 1
+        if progress:
+            progress(name, {**counts, "shrinking": bool(failure)}, examples)
         if result == "n/a":
             return
-        if not failure:
-            counts["examples"] += 1
-            if progress:
-                progress(name, counts["examples"], examples)
         if isinstance(result, Violation):
             failure["scenario"], failure["violation"] = scenario, result  # the last one is the shrunk one
             raise PropertyFailed(result.line())
@@ -195,7 +198,10 @@ def _write_counterexample(pf, name, scenario, violation, out_dir: Path, plot: bo
 def verify(chart: str | Path, properties: str | Path | None = None, examples: int | None = None, workers: int = 1,
            seed: int = 0, database: str | Path | None = DATABASE, out: str | Path = OUT, plot: bool = True,
            progress=None) -> Report:
-    """Every property of a file against a chart (a shipped name or a path). Bad input raises `SourceError`."""
+    """Every property of a file against a chart (a shipped name or a path). Bad input raises `SourceError`.
+
+    `progress`: called after each trial (see `check_property`; with one worker only) and, as
+    `progress(name, None, result)`, as each property ends."""
     chart_file = chart_path(chart)
     props = Path(properties) if properties is not None else default_properties(chart_file)
     _FILES.clear(), _CACHE.clear(), forget_charts()  # the chart or its properties may have changed
