@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,7 +28,7 @@ from proactive_hri.statecharts.language import COMMITMENTS
 
 from ..config import ConfigError, chart_search, copy_located, resolve_behaviour, unknown_key_error
 from ..partner_files import load_population
-from ..schemas import MAX_STUDY_TRIALS, STUDY
+from ..schemas import MAX_STUDY_TRIALS, STUDY, STUDY_NAME
 
 @dataclass(frozen=True)
 class Task:
@@ -74,6 +75,7 @@ class StudyConfig:
     success_goals: dict[str, dict] = field(default_factory=dict)  # robot role -> commitment -> where a success may end
     reference: dict = field(default_factory=dict)  # published numbers to show beside the study's (`reference:`)
     search: tuple = ()  # where charts given by name are looked for after the study's folder (runtime/charts.py)
+    _tasks: list | None = field(default=None, init=False, repr=False, compare=False)  # `tasks`, once planned
 
     def overrides_for(self, role: str, point: tuple = ()) -> LocDict:
         """The overrides that apply to one role's behaviour: unprefixed keys, and keys prefixed by
@@ -134,13 +136,25 @@ class StudyConfig:
         return [tuple(zip(keys, values)) for values in itertools.product(*(v for _, v in self.sweep))]
 
     def tasks(self) -> list[Task]:
-        """Every trial of the study, in a fixed order."""
+        """Every trial of the study, in a fixed order; planned once per config (a million trials
+        take seconds), the same list after."""
+        if self._tasks is None:
+            self._tasks = self._plan()
+        return self._tasks
+
+    def task_ids(self) -> list[str]:
+        """The ids `tasks` gives, in its order, without planning the trials."""
+        total = sum(r["trials"] for r in self.roles)
+        return [f"{g:02d}-{index:03d}" for g in range(len(self.grid())) for index in range(total)]
+
+    def _plan(self) -> list[Task]:
         rng = np.random.default_rng(np.random.SeedSequence([self.seed, 0]))
         slots = [(r["robot"], r["human"], r["different_goals"]) for r in self.roles for _ in range(r["trials"])]
         order = rng.permutation(len(slots))
         goals = self.goal_names()
+        seeds = trial_seeds(self.seed, len(slots)).tolist()
         planned = []
-        for index, slot_index in enumerate(order):
+        for index, slot_index in enumerate(order.tolist()):
             robot, human, p_diff = slots[slot_index]
             subject = index // self.trials_per_subject
             robot_goal = goals[int(rng.integers(len(goals)))] if self.takes_goal[robot] else None
@@ -157,9 +171,8 @@ class StudyConfig:
         tasks = []
         for g, point in enumerate(self.grid()):
             for index, subject, robot, human, robot_goal, human_goal in planned:
-                seed = int(np.random.SeedSequence([self.seed, 1, index]).generate_state(1)[0])
                 tasks.append(Task(f"{g:02d}-{index:03d}", g, index, subject, robot, human, robot_goal, human_goal,
-                                  seed, point))
+                                  seeds[index], point))
         return tasks
 
     def goal_names(self) -> list[str]:
@@ -183,6 +196,56 @@ class StudyConfig:
         raw["seed"] = task.seed
         raw["overrides"] = self.overrides_for(task.robot_role, task.overrides)
         return raw
+
+
+# numpy's SeedSequence (numpy/random/bit_generator.pyx), its constants and its uint32 arithmetic
+_INIT_A, _MULT_A, _INIT_B, _MULT_B = 0x43B0D7E5, 0x931E8875, 0x8B51F9DD, 0x58F38DED
+_MIX_MULT_L, _MIX_MULT_R, _XSHIFT, _POOL = 0xCA01F9DD, 0x4973F715, 16, 4
+
+
+def _words(n: int) -> list[int]:
+    """An int >= 0 as SeedSequence reads it: 32-bit words, least significant first ([0] for 0)."""
+    out = [n & 0xFFFFFFFF]
+    while n >> 32:
+        n >>= 32
+        out.append(n & 0xFFFFFFFF)
+    return out
+
+
+def trial_seeds(seed: int, count: int) -> np.ndarray:
+    """`SeedSequence([seed, 1, i]).generate_state(1)[0]` for i in range(count), all at once: the same
+    bits (a test compares them) at a thousandth of the cost, which is what planning a million trials
+    spent most of its time on. The hash constant runs the same course for every i, so each step is
+    one operation on the array of i."""
+    if count - 1 > 0xFFFFFFFF:
+        raise ValueError("a trial index beyond 32 bits has more than one word")
+    u32 = np.uint32
+    with np.errstate(over="ignore"):
+        entropy = [u32(w) for w in (*_words(seed), 1)] + [np.arange(count, dtype=np.uint32)]
+        const = [u32(_INIT_A)]
+
+        def hashmix(value):
+            value = value ^ const[0]
+            const[0] = u32(const[0] * u32(_MULT_A))
+            value = value * const[0]
+            return value ^ (value >> u32(_XSHIFT))
+
+        def mix(x, y):
+            result = u32(_MIX_MULT_L) * x - u32(_MIX_MULT_R) * y
+            return result ^ (result >> u32(_XSHIFT))
+
+        mixer = [hashmix(entropy[i] if i < len(entropy) else u32(0)) for i in range(_POOL)]
+        for src in range(_POOL):
+            for dst in range(_POOL):
+                if src != dst:
+                    mixer[dst] = mix(mixer[dst], hashmix(mixer[src]))
+        for src in range(_POOL, len(entropy)):
+            for dst in range(_POOL):
+                mixer[dst] = mix(mixer[dst], hashmix(entropy[src]))
+        value = mixer[0] ^ u32(_INIT_B)
+        value = value * u32(u32(_INIT_B) * u32(_MULT_B))
+        value = value ^ (value >> u32(_XSHIFT))
+    return np.broadcast_to(value, (count,)).astype(np.uint32)
 
 
 def _fail(message: str, where: Where, key: str, hint: str | None = None):
@@ -242,8 +305,12 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         _fail(f"{total} trials x {points} sweep points is more than {MAX_STUDY_TRIALS:,} trials",
               raw.at("sweep") if sweep else raw.at("roles"), "sweep" if sweep else "roles")
 
+    name = str(raw.get("study", path.stem))
+    if "study" not in raw and not re.fullmatch(STUDY_NAME, name):
+        _fail(f"the file's name {name!r} is not a study name (letters, digits, _ . -, not first a dot or a dash, "
+              "at most 64): it would name the output folder", raw.where, "study", "name the study with `study: NAME`")
     config = StudyConfig(
-        path=path, text=text, raw=raw, name=str(raw.get("study", path.stem)), population=population,
+        path=path, text=text, raw=raw, name=name, population=population,
         subjects=subjects, trials_per_subject=per_subject, seed=seed, roles=parsed_roles,
         different_goals=default_diff, behaviours=behaviours, overrides=dict(raw.get("overrides") or {}), trial=trial,
         sweep=sweep, examples=list(raw.get("examples") or []), reference=_reference(raw, behaviours),
@@ -254,7 +321,7 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         if role["trials"] and role["human"] == "none" and not config.takes_goal[role["robot"]]:
             _fail(f"robot role {role['robot']!r} has no robot_goal and the human has no goal: nobody has a goal to lead to",
                   roles.at(i), f"roles[{i}]")
-    planned = {task.id for task in config.tasks()}
+    planned = set(config.task_ids())
     examples = raw.get("examples") or []
     for i, example in enumerate(examples):
         if example not in planned:

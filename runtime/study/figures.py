@@ -27,8 +27,8 @@ def pick_examples(config: StudyConfig, rows: list[dict]) -> list[dict]:
     """Rows to draw the paper's example figure for: the config's, else for each role with a
     robot goal the first trial where the human's goal differs from it (grid point 0)."""
     by_id = {r["id"]: r for r in rows}
-    if config.examples:  # ids checked by `parse_study_config`
-        return [by_id[i] for i in config.examples]
+    if config.examples:  # ids checked by `parse_study_config`; a trial that raised has nothing to draw
+        return [by_id[i] for i in config.examples if not by_id[i].get("error")]
     picks = []
     for role in config.behaviours:
         for r in rows:
@@ -65,8 +65,8 @@ def draw_figure(kind: str, *args) -> bytes:
         summary, reference = args
         plots.outcomes_plot(summary, png, reference)
     elif kind == "dwell":
-        rows, reference = args
-        plots.dwell_plot(rows, png, reference)
+        rows, reference, roles = args
+        plots.dwell_plot(rows, png, reference, roles)
     else:
         study_text, study_path, row = args  # an example trial, re-run with every period recorded
         config = _study(study_text, study_path)
@@ -122,8 +122,9 @@ class ReportFigures:
         """Start every figure not drawn yet, from the verified `rows` (beside, `write` waits for them)."""
         reference = plain(self.config.reference or {})
         first = [r for r in rows if r["grid"] == 0]
-        self._jobs = {"outcomes.png": ("outcomes", summarise_rows(first, list(self.config.behaviours)), reference),
-                      "dwell.png": ("dwell", first, reference)}
+        summary = summarise_rows(first, list(self.config.behaviours))
+        self._jobs = {"outcomes.png": ("outcomes", summary, reference),
+                      "dwell.png": ("dwell", first, reference, list(summary["roles"]))}  # the report's order
         self._jobs.update((example_name(row), self._example_job(row)) for row in pick_examples(self.config, rows))
         if self._side is None:
             return

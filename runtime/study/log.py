@@ -6,13 +6,17 @@ The protocol, which is what makes a crash or a second process unable to lose or 
   else in DIR and holds it until it exits; the kernel releases it when the process dies, however
   it dies. A second study on DIR is refused (naming the holder's pid, which the owner writes
   into the lock file). The lock file is never deleted: deleting it would let two processes lock
-  two different files of the same name.
+  two different files of the same name. It is opened without following a symlink and must be a
+  regular file of one link, so a lock path planted to point at a file of the user's (a symlink, a
+  hard link) is refused, never truncated; a FIFO or a folder there is refused without blocking.
 - **Append-only while running.** Each finished trial is one line, `json.dumps(row)`, written
   with one `os.write` on an `O_APPEND` descriptor and `fsync`ed before the next; a line is whole
   on disk or, if a crash cuts it, the torn last line.
 - **Verifiable rows.** Each row carries `checksum`: the sha256 of its canonical JSON (sorted keys,
   no spaces) without that field. A line is accepted only if it is UTF-8 JSON, an object, names a
-  planned trial, matches its checksum, and is the first line for that trial.
+  planned trial, matches its checksum, holds what the plan fixed for that trial (its seed, roles,
+  goals, subject, sweep point: a row of another study or seed under the same id is not this
+  trial's), and is the first such line for that trial.
 - **Repair only by the owner, before appending.** When a study (re)starts, under the lock, it
   verifies the log. Rejected lines (torn, damaged, unknown, duplicated) are appended to
   `DIR/results.rejected.jsonl` with their line number and reason, then the accepted lines are
@@ -27,7 +31,9 @@ import fcntl
 import hashlib
 import json
 import os
+import stat
 from dataclasses import dataclass, field
+from collections.abc import Collection, Mapping
 from pathlib import Path
 
 RESULTS = "results.jsonl"
@@ -50,14 +56,24 @@ class FolderLock:
         self.fd: int | None = None
 
     def acquire(self) -> None:
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        refuse_special(self.path)
+        try:  # O_NONBLOCK: a FIFO swapped in after the check must not block the open
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise LogError(f"{self.path}: cannot open the study's lock: {exc.strerror}") from None
         try:
+            info = os.fstat(fd)
+            if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
+                raise LogError(_not_ours(self.path, info))
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = os.read(fd, 32).decode(errors="replace").strip() or "unknown"
             os.close(fd)
             raise LogError(f"{self.path.parent} is in use by another study (pid {holder}); "
                            "wait for it to finish or choose another --out") from None
+        except BaseException:
+            os.close(fd)
+            raise
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()}\n".encode())
         self.fd = fd
@@ -66,6 +82,24 @@ class FolderLock:
         if self.fd is not None:
             os.close(self.fd)  # closing the last descriptor releases the flock
             self.fd = None
+
+
+def _not_ours(path: Path, info: os.stat_result) -> str:
+    mode = info.st_mode
+    what = ("a symlink" if stat.S_ISLNK(mode) else "a folder" if stat.S_ISDIR(mode) else
+            "a FIFO" if stat.S_ISFIFO(mode) else "a regular file with other names (a hard link)"
+            if stat.S_ISREG(mode) else "not a regular file")
+    return f"{path} is {what}, not a file of this study's; remove it or choose another --out"
+
+
+def refuse_special(path: Path) -> None:
+    """A LogError unless `path` is missing or a regular file of one link (never followed if a symlink)."""
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
+        raise LogError(_not_ours(path, info))
 
 
 # ---------------------------------------------------------------- rows
@@ -100,6 +134,18 @@ class LogCheck:
 
 def _judge(line: bytes, number: int, last: bool, planned, accepted: dict[str, int]) -> tuple[dict | None, str]:
     """(row, "") if the line is accepted, else (None, why not)."""
+    row, why = _judge_line(line, last, planned, accepted)
+    if row is not None and isinstance(planned, Mapping):
+        for key, value in planned[row["id"]].items():
+            if key not in row:
+                return None, f"trial {row['id']}: no {key} (the plan's is {value!r})"
+            if row[key] != value:
+                return None, f"trial {row['id']}: {key} is {row[key]!r}, the plan's is {value!r}"
+    return row, why
+
+
+def _judge_line(line: bytes, last: bool, planned, accepted: dict[str, int]) -> tuple[dict | None, str]:
+    """`_judge` without the plan's fields: the line is whole, sealed, planned and the first."""
     try:
         text = line.decode("utf-8")
     except UnicodeDecodeError:
@@ -122,9 +168,11 @@ def _judge(line: bytes, number: int, last: bool, planned, accepted: dict[str, in
     return row, ""
 
 
-def check_log(path: Path, planned: set[str] | None = None) -> LogCheck:
-    """Verify a results file line by line; `planned`: the trial ids a row may name (None: any)."""
+def check_log(path: Path, planned: Collection[str] | Mapping[str, dict] | None = None) -> LogCheck:
+    """Verify a results file line by line; `planned`: the trial ids a row may name (None: any), or
+    a mapping from each to the fields its row must hold, as JSON gives them back."""
     check = LogCheck()
+    refuse_special(path)
     if not path.exists():
         return check
     data = path.read_bytes()
@@ -158,13 +206,17 @@ def repair(folder: Path, check: LogCheck) -> None:
     if check.tidy:
         return
     if check.rejected:
-        with (folder / REJECTED).open("a", encoding="utf-8") as out:
+        refuse_special(folder / REJECTED)
+        fd = os.open(folder / REJECTED, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        with os.fdopen(fd, "a", encoding="utf-8") as out:
             for r in check.rejected:
                 out.write(json.dumps({"line": r.line, "reason": r.reason, "text": r.text}) + "\n")
             out.flush()
             os.fsync(out.fileno())
     tmp = folder / (RESULTS + ".tmp")
-    with tmp.open("wb") as out:
+    tmp.unlink(missing_ok=True)  # a leftover (or a planted symlink) goes; the new file is made afresh
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    with os.fdopen(fd, "wb") as out:
         out.write(b"".join(line + b"\n" for line in check.raw))
         out.flush()
         os.fsync(out.fileno())
@@ -184,7 +236,8 @@ class Appender:
     """Appends sealed rows to results.jsonl, each whole and synced before the next."""
 
     def __init__(self, path: Path):
-        self.fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        refuse_special(path)
+        self.fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
 
     def append(self, row: dict) -> None:
         data = memoryview((json.dumps(seal(row)) + "\n").encode())

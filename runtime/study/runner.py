@@ -15,6 +15,8 @@ import importlib.util
 import json
 import os
 import sys
+from collections.abc import Mapping
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -27,7 +29,7 @@ from ..config import trial_config_from
 from ..outcome import summarise
 from ..trial import BATCH, build, run_trials
 from .config import StudyConfig, Task, parse_study_config
-from .executors import Executor, cpu_count, make_executor
+from .executors import Executor, SideProcessError, cpu_count, make_executor
 from .figures import ReportFigures, pick_examples
 from .inputs import Inputs, inputs_of
 from .log import LOCK, REJECTED, RESULTS, Appender, FolderLock, check_log, repair
@@ -40,6 +42,10 @@ MANIFEST = "manifest.json"
 
 class StudyError(Exception):
     """A study that cannot start or continue as asked (printed as one line, exit 2)."""
+
+
+class _Unwritten(Exception):
+    """A row could not be appended (args[0]: the OSError); raised through the executor, which stops."""
 
 
 _STUDIES: dict[tuple[str, str], StudyConfig] = {}  # parsed study configs of this process, by (text, path)
@@ -143,6 +149,27 @@ def batches(tasks: list, workers: int, largest: int = SHARE) -> list[list]:
     return [tasks[i:i + size] for i in range(0, len(tasks), size)]
 
 
+class Planned(Mapping):
+    """Trial id -> what the plan fixed for it (its task's fields, as JSON gives them back): what
+    `check_log` holds each row to, so a row of another seed under the same id is refused. Made
+    per row asked for, not for every trial at once."""
+
+    def __init__(self, tasks: list[Task]):
+        self._tasks = {task.id: task for task in tasks}
+
+    def __getitem__(self, trial: str) -> dict:
+        return json.loads(json.dumps(self._tasks[trial].to_dict()))
+
+    def __contains__(self, trial) -> bool:
+        return trial in self._tasks
+
+    def __iter__(self):
+        return iter(self._tasks)
+
+    def __len__(self) -> int:
+        return len(self._tasks)
+
+
 def _say(line: str) -> None:
     print(f"proactive study: {line}", file=sys.stderr)
 
@@ -190,6 +217,8 @@ class StudyRun:
         count, the output folder, matplotlib (which every figure needs; the example ids were
         checked by `parse_study_config`), every robot role and grid point built, and last (it may
         wait) the Dask scheduler. Starts the figures' side process before any other worker."""
+        if self.scheduler and self.executor_kind != "dask":
+            raise StudyError(f"--scheduler is for --executor dask; the {self.executor_kind} executor has none")
         tasks = self.config.tasks()
         executor = make_executor(self.executor_kind, self.workers, self.scheduler, len(tasks))
         if self.executor_kind == "process" and executor.workers > cpu_count():
@@ -213,6 +242,9 @@ class StudyRun:
             self._figures.start()
 
     def check_out(self) -> None:
+        """`out` can become this study's folder without losing a file of the user's: it is new, or
+        empty, or a study folder (a manifest, results); any other folder is refused, never written
+        into, since the report's names (report.md, outcomes.png, ...) are ones a user might keep."""
         out = self.out
         if out.exists() and not out.is_dir():
             raise StudyError(f"--out {out} is not a directory")
@@ -220,10 +252,32 @@ class StudyRun:
         if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
             raise StudyError(f"--out {out}: cannot create or write to {existing}")
         for name in (RESULTS, MANIFEST, REJECTED, LOCK):
-            if (out / name).exists() and not (out / name).is_file():
-                raise StudyError(f"--out {out}: {name} is not a file")
+            if (out / name).is_symlink() or (out / name).exists() and not (out / name).is_file():
+                raise StudyError(f"--out {out}: {name} is not a file of this study's "
+                                 "(a symlink, a folder or a device); remove it or choose another --out")
+        if not out.is_dir():
+            return
+        theirs = sorted(p.name for p in out.iterdir() if p.name not in (LOCK, RESULTS + ".tmp"))
+        if theirs and not (out / MANIFEST).exists() and not (out / RESULTS).exists():
+            shown = ", ".join(theirs[:3]) + (f" and {len(theirs) - 3} more" if len(theirs) > 3 else "")
+            raise StudyError(f"--out {out} holds files that are not a study's ({shown}); "
+                             "choose a new or empty folder for the study")
         if not self.resume and ((out / MANIFEST).exists() or (out / RESULTS).exists()):
             raise StudyError(f"{out} already holds a study; pass --resume to continue it, or choose another --out")
+        if self.resume and (out / MANIFEST).exists():
+            self._check_inputs(self.inputs, "since this study started")
+        self._check_inputs_outside(out)
+
+    def _check_inputs_outside(self, out: Path) -> None:
+        """No file the study reads is one it writes (a population saved as out/report.md, say)."""
+        folder = out.resolve()
+        written = {folder / name for name in (RESULTS, MANIFEST, REJECTED, LOCK, RESULTS + ".tmp", "report.md",
+                                              "report.json", "outcomes.png", "dwell.png")}
+        for path in (self.config.path, *self.config.dependency_files()):
+            path = Path(path).resolve()
+            if path in written or path.parent == folder and path.name.startswith("example_"):
+                raise StudyError(f"--out {out}: {path} is an input of the study and one of the files it writes; "
+                                 "choose another --out")
 
     def prepare(self) -> list[Task]:
         """Validate (if not done yet), take the directory, check and repair its results, write the
@@ -248,10 +302,13 @@ class StudyRun:
             if not self.resume:
                 raise StudyError(f"{self.out} already holds a study; pass --resume to continue it, or choose another --out")
             self._check_inputs(self.inputs, "since this study started")
-        check = check_log(results, {task.id for task in tasks})
+        check = check_log(results, Planned(tasks))
         self._tell_rejected(check)
-        repair(self.out, check)
-        write_atomic(manifest_path, json.dumps(manifest, indent=2) + "\n")  # a torn manifest would end the study
+        try:
+            repair(self.out, check)
+            write_atomic(manifest_path, json.dumps(manifest, indent=2) + "\n")  # a torn manifest would end the study
+        except OSError as exc:  # the log is as it was, or wholly repaired (replaced by rename)
+            raise StudyError(f"{exc.filename or self.out}: cannot write: {exc.strerror}") from None
         return [task for task in tasks if task.id not in check.rows]
 
     def _check_inputs(self, inputs: Inputs, when: str) -> None:
@@ -262,6 +319,8 @@ class StudyRun:
             raise StudyError(f"{self.out} holds results but no {MANIFEST}; start a new --out") from None
         except ValueError:
             raise StudyError(f"{self.out / MANIFEST} is damaged; start a new --out") from None
+        if isinstance(old, dict) and old.get("study") not in (None, self.config.name):
+            raise StudyError(f"{self.out} holds the study {old['study']!r}, not {self.config.name!r}; choose another --out")
         change = inputs.changed_since(old.get("inputs") if isinstance(old, dict) else None, when)
         if change:
             raise StudyError(f"{change}; start a new --out")
@@ -272,7 +331,7 @@ class StudyRun:
             self.say(f"{results}:{r.line}: {r.reason}")
         if check.rejected:
             more = f" ({len(check.rejected) - shown} more not shown)" if len(check.rejected) > shown else ""
-            self.say(f"{len(check.rejected)} damaged or duplicated lines{more} moved to {self.out / REJECTED}; "
+            self.say(f"{len(check.rejected)} damaged, duplicated or off-plan lines{more} moved to {self.out / REJECTED}; "
                      "trials without a verified row run again")
 
     def check_trials(self) -> None:
@@ -303,10 +362,16 @@ class StudyRun:
         unfinished = [len(share) for share in shares]
         bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
         bar.done = len(self.config.tasks()) - len(pending)
-        results = Appender(self.out / RESULTS)
+        try:
+            results = Appender(self.out / RESULTS)
+        except OSError as exc:
+            raise StudyError(f"{self.out / RESULTS}: cannot open it to append: {exc.strerror}") from None
         try:
             def written(row: dict) -> None:  # each row the moment its trial ends
-                results.append(row)
+                try:
+                    results.append(row)
+                except OSError as exc:  # a full disk, a quota: the rows before this one are whole and synced
+                    raise _Unwritten(exc) from None
                 self._figures.written(row)
                 share = share_of[row["id"]]
                 unfinished[share] -= 1
@@ -315,9 +380,18 @@ class StudyRun:
                 bar.advance(failed=row.get("error") is not None)
 
             self._executor.run_emitting(run_tasks, jobs, written)
+        except _Unwritten as exc:
+            raise StudyError(f"{self.out / RESULTS}: cannot write a finished trial's row: {exc.args[0].strerror}; "
+                             f"{self._kept()}; make room and continue with --resume") from None
+        except BrokenProcessPool:  # a worker was killed (the OOM killer, kill -9): its trials run again on resume
+            raise StudyError(f"a worker process died before its trials ended; {self._kept()}; "
+                             "continue with --resume") from None
         finally:
             results.close()
             bar.close()
+
+    def _kept(self) -> str:
+        return f"{len(self.rows())} of {len(self.config.tasks())} trials are in {self.out / RESULTS}"
 
     def rows(self) -> list[dict]:
         """The verified rows of planned trials, one per trial, in the study's own order (not the
@@ -330,11 +404,11 @@ class StudyRun:
         """Every planned trial's row, exactly one each, or a StudyError: the report is built from
         nothing else."""
         tasks = self.config.tasks()
-        check = check_log(self.out / RESULTS, {task.id for task in tasks})
+        check = check_log(self.out / RESULTS, Planned(tasks))
         missing = [task.id for task in tasks if task.id not in check.rows]
         if check.rejected or missing:
             raise StudyError(f"{self.out / RESULTS}: {len(check.rows)} of {len(tasks)} trials have a verified row"
-                             + (f", {len(check.rejected)} lines are damaged or duplicated" if check.rejected else "")
+                             + (f", {len(check.rejected)} lines are damaged, duplicated or off-plan" if check.rejected else "")
                              + "; no report written; continue with --resume")
         return [check.rows[task.id] for task in tasks]
 
@@ -351,4 +425,11 @@ class StudyRun:
         self._start_figures()
         self._figures.draw(rows)  # beside, while the inputs are checked; written only if they pass
         self._check_inputs(inputs_of(self.config), "while this study ran")  # every trial read them again
-        return write_report(self.config, rows, self.out, self._figures.write(), self.inputs.digest)
+        try:
+            return write_report(self.config, rows, self.out, self._figures.write(), self.inputs.digest)
+        except OSError as exc:
+            raise StudyError(f"{exc.filename or self.out}: cannot write the report: {exc.strerror}; every trial's row "
+                             f"is in {self.out / RESULTS}; make room and run again with --resume") from None
+        except SideProcessError as exc:  # its text may be a traceback: its last line says what
+            raise StudyError(f"the report's figures were not drawn: {str(exc).strip().splitlines()[-1]}; "
+                             f"every trial's row is in {self.out / RESULTS}; run again with --resume") from None

@@ -133,7 +133,7 @@ def test_resume_rejects_damaged_lines_reruns_their_trials_and_ends_as_a_clean_ru
     assert "Traceback" not in err
     for line in bad:
         assert f"{RESULTS}:{line}: " in err
-    assert f"{len(bad)} damaged or duplicated lines moved to" in err
+    assert f"{len(bad)} damaged, duplicated or off-plan lines moved to" in err
     rejected = [json.loads(line) for line in (target / REJECTED).read_text().splitlines()]
     assert [r["line"] for r in rejected] == bad
     assert (target / RESULTS).read_bytes().count(b"\n") == 6
