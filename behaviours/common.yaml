@@ -6,6 +6,10 @@ doc: Rates, admittance gains, action-force limits and the safety thresholds shar
 constraints:
   - check: action_gap > 0
     doc: with no idle spell at all every reading would be dropped as it comes, and no perception step could ever decide
+  - check: abort_stop_time <= 1.0
+    doc: the abort ramp brings the robot to rest within 1 s, which the UR adapter's speedL acceleration is checked to follow (plant/ur/config.py ABORT_RAMP); a longer ramp is an abort that keeps moving
+  - check: sensor_timeout <= 0.3
+    doc: force data may be at most 0.3 s old, the adapter's bound on every silence (plant/ur/config.py PROMPT, a person's reaction time); a longer timeout switches the stale-data stop off
   - check: F_abort > 0
     doc: "paper (High-Level Reasoning): the stretch force is monitored for safety and aborts when a human applies an excessive amount of force; at 0 or below, a trial aborts the moment the tray is held"
   - check: F_abort > F_max

@@ -52,7 +52,8 @@ def run_ur_bench(seconds: float = 10.0, mass: float = 10.0, damping: float = 50.
     sensor_port = _free_udp_port()
     options = EmulatorOptions(host=host, sensor_target=("127.0.0.1", sensor_port))
     config = load_hardware_config(hardware_path(EMULATOR_CONFIG),
-                                  {"robot.host": host, "sensor_stream.port": sensor_port})
+                                  {"robot.host": host, "sensor_stream.port": sensor_port,
+                                   "sensor_stream.source.host": host})
     dt = config.period
     with EmulatorProcess(options) as emulator:
         with UrPlant(config, beeper=Beeper(enabled=False)) as plant:
@@ -97,7 +98,8 @@ def _link_drop_client(spec: dict) -> int:
     from .plant import UrFault, UrPlant
 
     config = load_hardware_config(hardware_path(EMULATOR_CONFIG),
-                                  {"robot.host": spec["host"], "sensor_stream.port": spec["sensor_port"]})
+                                  {"robot.host": spec["host"], "sensor_stream.port": spec["sensor_port"],
+                                   "sensor_stream.source.host": spec["host"]})
     out = {"fault": None}
     plant = UrPlant(config, beeper=Beeper(enabled=False))
     try:

@@ -7,13 +7,15 @@ the file, the line and the dotted key, raised before anything connects or moves.
 
 from __future__ import annotations
 
+import ipaddress
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 from proactive_hri.statecharts.source import SourceError, load_yaml
 
 from ..errors import PlantConfigError
+from .sensor_packet import read_key_file
 
 
 class HardwareError(PlantConfigError):
@@ -24,16 +26,46 @@ class HardwareError(PlantConfigError):
     `PlantConfigError.key` stays None, as it names no key of the trial's `plant` section.
     """
 
-    def __init__(self, message: str, path: str | None = None, key: str | None = None, line: int | None = None):
-        self.path, self.hardware_key, self.line, self.reason = path, key, line, message
+    def __init__(self, message: str, path: str | None = None, key: str | None = None, line: int | None = None,
+                 col: int | None = None):
+        self.path, self.hardware_key, self.line, self.col, self.reason = path, key, line, col, message
         where = ""
         if path:
-            where = f"{path}:{line}: " if line else f"{path}: "
+            where = f"{path}: "
+            if line:
+                where = f"{path}:{line}:{col}: " if col else f"{path}:{line}: "
         super().__init__(f"{where}{key + ': ' if key else ''}{message}", None)
 
 
 class HardwareConfigError(HardwareError):
     """The hardware config file is wrong."""
+
+
+# ---- bounds on every value that decides how, and how soon, the arm stops ----
+# Past one is an error, never a warning: no value in a config can switch a stop off.
+#
+# PROMPT: no silence check may wait longer than this before it stops the arm (the UR watchdog,
+# the robot's time stamp, the tray's sensor readings), and a fault stop (speedStop) must bring the
+# arm to rest from limits.speed within it. A person's reaction time is 0.2-0.3 s (Murchison 1934,
+# as behaviours/common.yaml cites it for action_gap): a stop later than a person could react has
+# not protected them. At the shipped limits.speed (0.3 m/s) the arm travels 90 mm in that time.
+PROMPT = 0.3  # s
+# ABORT_RAMP: the abort ramp's longest time to rest (behaviours/common.yaml bounds abort_stop_time
+# by it). The ramp commands ever smaller twists through speedL, which reaches each at
+# limits.acceleration: that must let the arm follow the ramp from limits.speed.
+ABORT_RAMP = 1.0  # s
+# The RTDE rates (UR RTDE guide): an e-Series controller serves RTDE at up to 500 Hz (the paper's
+# 500 Hz twist controller), a CB3 at 125 Hz; the checks count cycles of this period.
+MIN_FREQUENCY, MAX_FREQUENCY = 125.0, 500.0  # Hz
+# The UR watchdog (URScript rtde_set_watchdog(variable, min_frequency)): the controller stops the
+# program when the command register is not written for 1 / min_frequency s. ur_rtde's default is
+# 10 Hz; below 1 / PROMPT a dead client would leave the arm moving for longer than PROMPT.
+MIN_WATCHDOG = 1.0 / PROMPT  # Hz
+# speedStop(a) / URScript stopl(a): `a` is the tool deceleration in m/s^2 (ur_rtde's default 10).
+# At least limits.speed / PROMPT (rest within PROMPT), and never gentler than limits.acceleration.
+MIN_STOP_DECELERATION = 1.0  # m/s^2, also an absolute floor (the shipped limits.speed 0.3 m/s / PROMPT)
+# The UR10e's reach (UR10e datasheet: 1300 mm): a workspace radius past it bounds nothing.
+MAX_WORKSPACE_RADIUS = 1.3  # m
 
 
 @dataclass(frozen=True)
@@ -109,12 +141,17 @@ class SensorSpec:
 class SensorStream:
     bind: str
     port: int
+    source: tuple[str, int]  # the Pi's (address, port): readings from anywhere else are refused
     rate: float
     stale_after: float
     bias_samples: int
     bias_timeout: float
     bias_request: bool
     sensors: dict  # name -> SensorSpec
+    max_force: float  # N, per component: a reading past it is refused
+    max_torque: float  # N m
+    key_file: str | None = None
+    key: bytes | None = field(default=None, repr=False)  # HMAC-SHA256 key read from key_file; never printed
 
 
 @dataclass(frozen=True)
@@ -151,21 +188,22 @@ class HardwareConfig:
         return 1.0 / self.robot.frequency
 
     def error(self, key: str, message: str, kind: type = HardwareError) -> HardwareError:
-        return kind(message, self.path, key, self.lines.get(key))
+        return kind(message, self.path, key, *self.lines.get(key, (None, None)))
 
     def with_host(self, host: str) -> "HardwareConfig":
         return replace(self, robot=replace(self.robot, host=host))
 
 
 def _lines(node, prefix: str = "", out: dict | None = None) -> dict:
-    """Dotted key -> 1-based line of each mapping key in a tree the located reader built."""
+    """Dotted key -> 1-based (line, column) of each mapping key in a tree the located reader built."""
     out = {} if out is None else out
     if isinstance(node, dict):
         for key, value in node.items():
             dotted = f"{prefix}.{key}" if prefix else str(key)
             at = getattr(node, "at", None)
             if at is not None:
-                out[dotted] = at(key).line
+                where = at(key)
+                out[dotted] = (where.line, where.col)
             _lines(value, dotted, out)
     return out
 
@@ -181,7 +219,8 @@ class _Reader:
         self.used: set[str] = set()
 
     def error(self, key: str, message: str) -> HardwareConfigError:
-        return HardwareConfigError(message, self.path, key, self.lines.get(key) or self.lines.get(self.key))
+        return HardwareConfigError(message, self.path, key, *(self.lines.get(key) or self.lines.get(self.key)
+                                                               or (None, None)))
 
     def _full(self, name: str) -> str:
         return f"{self.key}.{name}" if self.key else name
@@ -254,7 +293,8 @@ def load_hardware_config(path: str | Path, overrides: dict | None = None) -> Har
     except SourceError as exc:
         where = exc.where  # no position: the file itself is missing or unreadable (its message names it)
         message = exc.message if where else exc.message.removeprefix(f"{path}: ")
-        raise HardwareConfigError(message, path, line=where.line if where else None) from None
+        raise HardwareConfigError(message, path, line=where.line if where else None,
+                                  col=where.col if where else None) from None
     lines = _lines(data)
     for dotted, value in (overrides or {}).items():
         node = data
@@ -265,6 +305,32 @@ def load_hardware_config(path: str | Path, overrides: dict | None = None) -> Har
             node = node[part]
         node[last] = value
     return _parse(data if data is not None else {}, path, lines)
+
+
+def _port(reader: "_Reader", name: str) -> int:
+    port = reader.integer(name, minimum=1)
+    if port > 65535:
+        raise reader.error(reader._full(name), f"expected a UDP port (1-65535), got {port}")
+    return port
+
+
+def _ipv4(reader: "_Reader", name: str) -> str:
+    """An IPv4 address as written (never a name: looking one up would send a DNS query)."""
+    value = reader.string(name)
+    try:
+        ipaddress.IPv4Address(value)
+    except ValueError:
+        raise reader.error(reader._full(name), f"expected an IPv4 address like 192.168.1.2, got {value!r}") from None
+    return value
+
+
+def _read_key(reader: "_Reader", name: str, config_path: str) -> bytes:
+    """The HMAC key in the file `name` (relative to the config's folder); see `read_key_file`."""
+    path = Path(name) if Path(name).is_absolute() else Path(config_path).parent / name
+    try:
+        return read_key_file(path)
+    except ValueError as exc:
+        raise reader.error("sensor_stream.key_file", str(exc)) from None
 
 
 def _parse(data, path: str, lines: dict) -> HardwareConfig:
@@ -330,11 +396,26 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
         ids = [spec.id for spec in sensors.values()]
         if len(set(ids)) != len(ids):
             raise ss.error("sensor_stream.sensors", f"sensor ids must differ, got {ids}")
-        port = ss.integer("port", minimum=1)
-        if port > 65535:
-            raise ss.error("sensor_stream.port", f"expected a UDP port (1-65535), got {port}")
-        stream = SensorStream(ss.string("bind"), port, ss.number("rate"), ss.number("stale_after"), ss.integer("bias_samples"),
-                              ss.number("bias_timeout"), ss.boolean("bias_request", False), sensors)
+        port = _port(ss, "port")
+        bind = _ipv4(ss, "bind")
+        allow_any = ss.boolean("allow_any_interface", False)
+        if bind == "0.0.0.0" and not allow_any:
+            raise ss.error("sensor_stream.bind", "0.0.0.0 listens on every interface this computer has (Wi-Fi too): "
+                                                 "give the address on the sensor's network, or set "
+                                                 "sensor_stream.allow_any_interface: true")
+        src = ss.section("source")
+        source = (_ipv4(src, "host"), _port(src, "port"))
+        src.done()
+        if source[0] == "0.0.0.0":
+            raise src.error("sensor_stream.source.host", "expected the sensor computer's own address, got 0.0.0.0")
+        key_file = ss.raw("key_file", None)
+        key = None
+        if key_file is not None:
+            key_file = ss.string("key_file")
+            key = _read_key(ss, key_file, path)
+        stream = SensorStream(bind, port, source, ss.number("rate"), ss.number("stale_after"),
+                              ss.integer("bias_samples"), ss.number("bias_timeout"), ss.boolean("bias_request", False),
+                              sensors, ss.number("max_force"), ss.number("max_torque"), key_file, key)
         ss.done()
 
     fs = top.section("forces")
@@ -377,6 +458,42 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
     return config
 
 
+def check_stop_bounds(config: HardwareConfig) -> None:
+    """Every value that decides how soon the arm stops within its bound (see PROMPT and the rest
+    above): the first one past it is a HardwareConfigError at its line."""
+    lim, frequency = config.limits, config.robot.frequency
+
+    def fail(key: str, message: str):
+        raise config.error(key, message, HardwareConfigError)
+
+    if not MIN_FREQUENCY <= frequency <= MAX_FREQUENCY:
+        fail("robot.frequency", f"{frequency:g} Hz is outside {MIN_FREQUENCY:g}-{MAX_FREQUENCY:g} Hz, the rates "
+                                "a UR controller serves RTDE at (e-Series 500 Hz, CB3 125 Hz)")
+    if config.watchdog_min_frequency < MIN_WATCHDOG - 1e-9:
+        fail("watchdog.min_frequency", f"{config.watchdog_min_frequency:g} Hz is below {MIN_WATCHDOG:.3g} Hz: a dead "
+                                       f"client would leave the arm moving for longer than {PROMPT:g} s")
+    wanted = max(MIN_STOP_DECELERATION, lim.speed / PROMPT, lim.acceleration)
+    if lim.stop_deceleration < wanted - 1e-9:
+        fail("limits.stop_deceleration", f"{lim.stop_deceleration:g} m/s^2 is below {wanted:.3g} m/s^2, the least "
+                                         f"that stops the arm from limits.speed ({lim.speed:g} m/s) within "
+                                         f"{PROMPT:g} s, no gentler than limits.acceleration and at least "
+                                         f"{MIN_STOP_DECELERATION:g}")
+    follow = lim.speed / ABORT_RAMP
+    if lim.acceleration < follow - 1e-9:
+        fail("limits.acceleration", f"{lim.acceleration:g} m/s^2 is below {follow:.3g} m/s^2: the arm could not follow "
+                                    f"the abort ramp from limits.speed ({lim.speed:g} m/s) to rest in {ABORT_RAMP:g} s")
+    if lim.workspace_radius > MAX_WORKSPACE_RADIUS + 1e-12:
+        fail("limits.workspace_radius", f"{lim.workspace_radius:g} m exceeds the UR10e's reach "
+                                        f"({MAX_WORKSPACE_RADIUS:g} m): it would bound nothing")
+    silent = config.checks.stale_cycles / frequency
+    if silent > PROMPT + 1e-9:
+        fail("checks.stale_cycles", f"{config.checks.stale_cycles} cycles at {frequency:g} Hz is {silent:g} s of a "
+                                    f"stalled robot clock, longer than {PROMPT:g} s")
+    stream = config.sensor_stream
+    if stream is not None and stream.stale_after > PROMPT + 1e-12:
+        fail("sensor_stream.stale_after", f"{stream.stale_after:g} s without a reading is longer than {PROMPT:g} s")
+
+
 def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> None:
     """limits <= safety <= capabilities, the watchdog within the control rate, and the runtime's
     own saturation (`runtime_limits`: speed, acceleration, yaw_rate) within the adapter's limits."""
@@ -395,6 +512,7 @@ def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> 
          cap.tool_acceleration, "m/s^2")
     over("limits.yaw_rate", lim.yaw_rate, "robot.capabilities.yaw_rate", cap.yaw_rate, "rad/s")
     over("watchdog.min_frequency", config.watchdog_min_frequency, "robot.frequency", config.robot.frequency, "Hz")
+    check_stop_bounds(config)
     stream = config.sensor_stream
     if stream is not None and stream.stale_after <= 1.0 / stream.rate:
         raise config.error("sensor_stream.stale_after", f"{stream.stale_after:g} s is not longer than one sensor "
@@ -411,4 +529,5 @@ def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> 
 
 
 __all__ = ["HardwareConfig", "HardwareError", "HardwareConfigError", "load_hardware_config", "check_limits",
-           "parse_version"]
+           "check_stop_bounds", "parse_version", "PROMPT", "ABORT_RAMP", "MIN_FREQUENCY", "MAX_FREQUENCY",
+           "MIN_WATCHDOG", "MIN_STOP_DECELERATION", "MAX_WORKSPACE_RADIUS"]

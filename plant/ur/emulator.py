@@ -32,10 +32,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import rtde_wire as wire
-from .sensor_packet import pack_reading
+from .sensor_packet import pack_reading, read_key_file
 from .sim_controller import SimController
 
 RTDE_PORT, DASHBOARD_PORT, SCRIPT_PORT, CONTROL_PORT = 30004, 29999, 30003, 30100
+SENSOR_IDS = (0, 1)  # the tray's robot-side and human-side sensors
 
 # How the emulated controller can fail ur_rtde's constructors, as a real one does.
 FAULTS = {
@@ -59,6 +60,8 @@ class EmulatorOptions:
     stop_deceleration: float = 10.0
     sensor_rate: float = 200.0
     sensor_target: tuple | None = None  # (host, port) for the tray's UDP wrench stream
+    sensor_source_port: int = 5006  # the stream is sent from (host, this port), as a Pi sends from its own
+    sensor_key_file: str | None = None  # sign every reading with the key in this file (HMAC-SHA256)
     quiet: bool = True
     allow_remote: bool = False  # serve (and stream sensors to) a non-loopback address
     faults: tuple = ()  # names from FAULTS
@@ -94,16 +97,24 @@ class _RtdeSession:
             self.sock.sendall(data)
 
     def handle(self, kind: int, payload: bytes) -> None:
+        """Answer one message; BadRequest (the handler drops the connection) for one that is not
+        what ur_rtde sends."""
         em = self.emulator
         if kind != wire.DATA_PACKAGE:
             em.note(f"RTDE request {chr(kind)!r}")
         if kind == wire.REQUEST_PROTOCOL_VERSION:
-            (version,) = struct.unpack(">H", payload[:2])
+            _size(payload, 2, "a protocol version request")
+            (version,) = struct.unpack(">H", payload)
             self.send(wire.message(kind, bytes([1 if version in (1, 2) else 0])))
         elif kind == wire.GET_URCONTROL_VERSION:
+            _size(payload, 0, "a controller version request")
             self.send(wire.message(kind, struct.pack(">IIII", *em.options.version)))
         elif kind == wire.SETUP_OUTPUTS:
+            if len(payload) < 8:
+                raise BadRequest(f"an output setup of {len(payload)} bytes has no frequency")
             (frequency,) = struct.unpack(">d", payload[:8])
+            if not 0.0 < frequency <= em.options.frequency:  # NaN fails too
+                raise BadRequest(f"output frequency {frequency!r} is outside (0, {em.options.frequency:g}] Hz")
             names = wire.split_names(payload[8:])
             types = [wire.output_type(n) or "NOT_FOUND" for n in names]
             if "outputs_not_found" in em.options.faults and "robot_status_bits" in names:
@@ -112,7 +123,7 @@ class _RtdeSession:
             if "NOT_FOUND" not in types:
                 self.output_names, self.output_types = names, types
                 self.output_struct = wire.recipe_struct(types)
-                self.output_every = max(1, round(em.options.frequency / max(frequency, 1e-3)))
+                self.output_every = max(1, round(em.options.frequency / frequency))
             self.send(wire.message(kind, bytes([1]) + ",".join(types).encode()))
         elif kind == wire.SETUP_INPUTS:
             names = wire.split_names(payload)
@@ -120,26 +131,32 @@ class _RtdeSession:
             if "registers_in_use" in em.options.faults:
                 types = ["IN_USE" if "register" in n else t for n, t in zip(names, types)]
             recipe = len(self.inputs) + 1
+            if recipe > 255:
+                raise BadRequest("more than 255 input recipes")
             if "NOT_FOUND" in types or "IN_USE" in types:
                 recipe = 0
             else:
                 self.inputs[recipe] = (names, types, wire.recipe_struct(types))
             self.send(wire.message(kind, bytes([recipe]) + ",".join(types).encode()))
         elif kind == wire.START:
+            _size(payload, 0, "a start request")
             self.started = self.output_struct is not None or bool(self.inputs)
             self.send(wire.message(kind, bytes([1 if self.started else 0])))
         elif kind == wire.PAUSE:
+            _size(payload, 0, "a pause request")
             self.started = False
             self.send(wire.message(kind, bytes([1])))
         elif kind == wire.DATA_PACKAGE:
-            recipe = payload[0]
-            if recipe not in self.inputs:
-                return
-            names, types, st = self.inputs[recipe]
-            values = wire.regroup(types, st.unpack(payload[1:1 + st.size]))
-            em.write_inputs(dict(zip(names, values)))
+            if not payload or payload[0] not in self.inputs:
+                raise BadRequest(f"a data package for recipe {payload[0] if payload else None}, which was not set up")
+            names, types, st = self.inputs[payload[0]]
+            _size(payload, 1 + st.size, f"a data package of recipe {payload[0]}")
+            scalars = st.unpack(payload[1:])
+            if not all(math.isfinite(v) for v in scalars):
+                raise BadRequest(f"a data package of recipe {payload[0]} with a non-finite value")
+            em.write_inputs(dict(zip(names, wire.regroup(types, scalars))))
         else:
-            em.note(f"unknown RTDE message {kind!r}")
+            raise BadRequest(f"unknown RTDE message type {kind}")
 
     def package(self, controller: SimController) -> bytes:
         values = []
@@ -160,13 +177,28 @@ def _recv_exact(sock: socket.socket, n: int) -> bytes:
     return buf
 
 
+class BadRequest(ValueError):
+    """A request the emulator refuses: answered with an error (or, on a binary port, its connection
+    dropped) and logged in one line; the emulator carries on."""
+
+
+def _size(payload: bytes, want: int, what: str) -> None:
+    if len(payload) != want:
+        raise BadRequest(f"{what} of {len(payload)} bytes (expected {want})")
+
+
 class _Server(socketserver.ThreadingTCPServer):
     allow_reuse_address = True
     daemon_threads = True
 
-    def __init__(self, address, handler, emulator):
-        self.emulator = emulator
+    def __init__(self, address, handler, emulator, name: str):
+        self.emulator, self.name = emulator, name
         super().__init__(address, handler)
+
+    def handle_error(self, request, client_address):
+        """Whatever a handler did not expect: one line, not socketserver's traceback."""
+        exc = sys.exc_info()[1]
+        self.emulator.refuse(self.name, f"{type(exc).__name__}: {exc}")
 
 
 class _Handler(socketserver.BaseRequestHandler):
@@ -190,11 +222,18 @@ class _RtdeHandler(_Handler):
         try:
             while True:
                 size, kind = wire.HEADER.unpack(_recv_exact(self.request, wire.HEADER.size))
+                if size < wire.HEADER.size:
+                    raise BadRequest(f"a message whose size {size} is less than its header")
                 session.handle(kind, _recv_exact(self.request, size - wire.HEADER.size))
+        except BadRequest as exc:  # a binary protocol cannot be answered in words: the connection goes
+            self.emulator.refuse("rtde", str(exc))
         except (ConnectionError, OSError):
             pass
         finally:
             self.emulator.remove_session(session)
+
+
+MAX_LINE = 65536  # bytes of one dashboard command or control request
 
 
 class _DashboardHandler(_Handler):
@@ -202,7 +241,14 @@ class _DashboardHandler(_Handler):
         f = self.request.makefile("rwb", buffering=0)
         try:
             f.write(b"Connected: Universal Robots Dashboard Server\n")
-            for line in f:
+            while True:
+                line = f.readline(MAX_LINE)
+                if not line:
+                    break
+                if not line.endswith(b"\n") and len(line) >= MAX_LINE:
+                    self.emulator.refuse("dashboard", f"a command longer than {MAX_LINE} bytes")
+                    f.write(b"could not understand: command too long\n")
+                    break
                 command = line.decode("utf-8", "replace").strip()
                 reply = self.emulator.dashboard(command)
                 f.write((reply + "\n").encode())
@@ -210,6 +256,9 @@ class _DashboardHandler(_Handler):
                     break
         except (ConnectionError, OSError):
             pass
+
+
+MAX_SCRIPT = 1 << 20  # bytes: ur_rtde's control script is some 30 kB
 
 
 class _ScriptHandler(_Handler):
@@ -221,9 +270,15 @@ class _ScriptHandler(_Handler):
                 if not chunk:
                     break
                 buf += chunk
-                text = buf.decode("utf-8", "replace")
-                if text.lstrip().startswith("def ") and "\nend" in text and text.rstrip().endswith("end"):
-                    self.emulator.run_script(text)
+                head = buf.lstrip()[:4]
+                if len(head) == 4 and head not in (b"def ", b"sec "):
+                    self.emulator.refuse("script", f"not a program (it begins {head!r}, not def or sec)")
+                    break
+                if len(buf) > MAX_SCRIPT:
+                    self.emulator.refuse("script", f"a program longer than {MAX_SCRIPT} bytes")
+                    break
+                if b"\nend" in buf and buf.rstrip().endswith(b"end"):
+                    self.emulator.run_script(buf.decode("utf-8", "replace"))
                     buf = b""
         except (ConnectionError, OSError):
             pass
@@ -231,15 +286,89 @@ class _ScriptHandler(_Handler):
 
 class _ControlHandler(socketserver.StreamRequestHandler):
     def handle(self):
-        for line in self.rfile:
-            try:
-                request = json.loads(line)
-                reply = {"ok": True, **(self.server.emulator.control(request) or {})}
-            except Exception as exc:  # a bad request is answered, never fatal
-                reply = {"ok": False, "error": f"{type(exc).__name__}: {exc}"}
-            self.wfile.write((json.dumps(reply) + "\n").encode())
-            if reply.get("shutdown"):
+        emulator = self.server.emulator
+        while True:
+            line = self.rfile.readline(MAX_LINE)
+            if not line:
                 break
+            too_long = not line.endswith(b"\n") and len(line) >= MAX_LINE
+            try:
+                if too_long:
+                    raise BadRequest(f"a request longer than {MAX_LINE} bytes")
+                reply = {"ok": True, **(emulator.control(parse_request(line)) or {})}
+            except BadRequest as exc:  # a bad request is answered, never fatal
+                emulator.refuse("control", str(exc))
+                reply = {"ok": False, "error": str(exc)}
+            self.wfile.write((json.dumps(reply) + "\n").encode())
+            if reply.get("shutdown") or too_long:
+                break
+
+
+def _finite(value, what: str, low: float = -math.inf, high: float = math.inf) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:  # NaN fails
+        raise BadRequest(f"{what} must be a number in [{low:g}, {high:g}], got {value!r}"[:200])
+    return float(value)
+
+
+def _vector6(value, what: str, bound: float) -> list:
+    if not isinstance(value, list) or len(value) != 6:
+        raise BadRequest(f"{what} must be a list of 6 numbers, got {value!r}"[:200])
+    return [_finite(v, what, -bound, bound) for v in value]
+
+
+def _sensor_id(value) -> int:
+    if isinstance(value, bool) or value not in SENSOR_IDS:
+        raise BadRequest(f"sensor must be one of {list(SENSOR_IDS)}, got {value!r}"[:200])
+    return value
+
+
+def _target(value):
+    """None, or (IP address, port) checked for its form; whether it is loopback, Emulator.control."""
+    if value is None:
+        return None
+    if (not isinstance(value, list) or len(value) != 2 or not isinstance(value[0], str)
+            or isinstance(value[1], bool) or not isinstance(value[1], int) or not 1 <= value[1] <= 65535
+            or _address(value[0]) is None):
+        raise BadRequest(f"target must be null or [IP address, port 1-65535], got {value!r}"[:200])
+    return (value[0], value[1])
+
+
+# op -> {argument: checker(value) -> checked value}; arguments not listed are refused.
+OPS = {
+    "state": {}, "protective_stop": {}, "emergency_stop": {}, "clear_stops": {}, "shutdown": {},
+    "set_tcp_force": {"wrench": lambda v: _vector6(v, "wrench", 1e6)},
+    "set_sensor": {"sensor": lambda v: _sensor_id(v), "wrench": lambda v: _vector6(v, "wrench", 1e6)},
+    "sensor_stream": {"target": _target},
+    "pause_sensor": {"seconds": lambda v: _finite(v, "seconds", 0.0, 3600.0)},
+    "drop_link": {"seconds": lambda v: _finite(v, "seconds", 0.0, 60.0)},
+    "set_pose": {"pose": lambda v: _vector6(v, "pose", 100.0)},
+}
+REQUIRED = {"set_tcp_force": ("wrench",), "set_sensor": ("sensor", "wrench"), "sensor_stream": ("target",),
+            "pause_sensor": ("seconds",), "set_pose": ("pose",)}
+
+
+def parse_request(line: bytes) -> dict:
+    """One control request (a JSON object with `op`), every argument checked; BadRequest otherwise."""
+    try:
+        request = json.loads(line)
+    except (ValueError, RecursionError) as exc:  # UnicodeDecodeError and JSONDecodeError are ValueErrors
+        raise BadRequest(f"not a JSON object ({type(exc).__name__})") from None
+    if not isinstance(request, dict) or not isinstance(request.get("op"), str):
+        raise BadRequest("a request is a JSON object with an `op`")
+    op = request["op"]
+    if op not in OPS:
+        raise BadRequest(f"unknown op {op!r} (expected one of: {', '.join(OPS)})"[:300])
+    args = {k: v for k, v in request.items() if k != "op"}
+    unknown = sorted(set(args) - set(OPS[op]))
+    if unknown:
+        raise BadRequest(f"{op}: unknown argument {unknown[0]!r}"[:200])
+    missing = [k for k in REQUIRED.get(op, ()) if k not in args]
+    if missing:
+        raise BadRequest(f"{op}: missing {missing[0]!r}")
+    return {"op": op, **{k: OPS[op][k](v) for k, v in args.items()}}
+
+
+MAX_LOGGED = 100  # refusals printed; the rest are counted in `state`
 
 
 class Emulator:
@@ -257,14 +386,27 @@ class Emulator:
         self.sessions: set[_RtdeSession] = set()
         self.sockets: set[socket.socket] = set()
         self.dropped_until = 0.0
-        self.sensor_wrenches = {0: np.zeros(6), 1: np.zeros(6)}
+        self.sensor_wrenches = {i: np.zeros(6) for i in SENSOR_IDS}
         self.sensor_target = tuple(options.sensor_target) if options.sensor_target else None
+        self.sensor_key = read_key_file(options.sensor_key_file) if options.sensor_key_file else None
+        self.refused: dict[str, int] = {}  # port name -> requests refused
+        self._logged = 0
         self.sensor_paused_until = 0.0
         self._stop = threading.Event()
         self._servers: list[_Server] = []
         self.overruns = 0
 
     # ---- bookkeeping used by the handlers ----
+    def refuse(self, port: str, why: str) -> None:
+        """A refused request: counted, and one line on stderr (the first MAX_LOGGED of them)."""
+        with self.lock:
+            self.refused[port] = self.refused.get(port, 0) + 1
+            self._logged += 1
+            logged = self._logged
+        if logged <= MAX_LOGGED:
+            more = "; further refusals are counted in `state`, not printed" if logged == MAX_LOGGED else ""
+            print(f"ur-emulator: refused a {port} request: {why}{more}", file=sys.stderr, flush=True)
+
     def note(self, text: str) -> None:
         if not self.options.quiet:
             print(f"[ur-emulator t={self.controller.t:.3f}] {text}", flush=True)
@@ -356,17 +498,20 @@ class Emulator:
                     "emergency_stop": c.emergency_stop, "watchdog": c.watchdog,
                     "sessions": len(self.sessions), "commands": {str(k): v for k, v in c.commands_seen.items()},
                     "log": c.log[-50:], "overruns": self.overruns,
-                    "link_dropped": not self.accepting(),
+                    "link_dropped": not self.accepting(), "refused": dict(self.refused),
                 }
             if op == "set_tcp_force":
                 c.external_wrench = np.array(request["wrench"], dtype=float)
             elif op == "set_sensor":
-                self.sensor_wrenches[int(request["sensor"])] = np.array(request["wrench"], dtype=float)
+                self.sensor_wrenches[request["sensor"]] = np.array(request["wrench"], dtype=float)
             elif op == "sensor_stream":
-                target = request.get("target")
-                self.sensor_target = tuple(target) if target else None
+                target = request["target"]
+                if target is not None and not self.options.allow_remote and not _loopback(target[0]):
+                    raise BadRequest(f"sensor_stream: {target[0]} is not a loopback address (the emulator was "
+                                     "not started with --allow-remote)")
+                self.sensor_target = target
             elif op == "pause_sensor":
-                self.sensor_paused_until = time.monotonic() + float(request["seconds"])
+                self.sensor_paused_until = time.monotonic() + request["seconds"]
             elif op == "protective_stop":
                 c.trigger_protective_stop()
             elif op == "emergency_stop":
@@ -374,7 +519,7 @@ class Emulator:
             elif op == "clear_stops":
                 c.clear_stops()
             elif op == "drop_link":
-                self.drop_link(float(request.get("seconds", 1.0)))
+                self.drop_link(request.get("seconds", 1.0))
             elif op == "set_pose":
                 c.pose = np.array(request["pose"], dtype=float)
                 c.speed = np.zeros(6)
@@ -382,7 +527,7 @@ class Emulator:
                 self._stop.set()
                 return {"shutdown": True}
             else:
-                raise ValueError(f"unknown op {op!r}")
+                raise BadRequest(f"unknown op {op!r}")
         return None
 
     def drop_link(self, seconds: float) -> None:
@@ -402,8 +547,9 @@ class Emulator:
         host = self.options.host
         table = [(RTDE_PORT, _RtdeHandler), (DASHBOARD_PORT, _DashboardHandler), (SCRIPT_PORT, _ScriptHandler),
                  (CONTROL_PORT, _ControlHandler)]
+        names = {RTDE_PORT: "rtde", DASHBOARD_PORT: "dashboard", SCRIPT_PORT: "script", CONTROL_PORT: "control"}
         for port, handler in table:
-            server = _Server((host, self.options.port(port)), handler, self)
+            server = _Server((host, self.options.port(port)), handler, self, names[port])
             self._servers.append(server)
             threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True,
                              name=f"ur-emulator-{port}").start()
@@ -420,6 +566,7 @@ class Emulator:
         gc.freeze()
         self.note(f"serving on {self.options.host} (port base {self.options.port_base})")
         udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        udp.bind((self.options.host, self.options.sensor_source_port))  # the source a receiver checks
         period = self.controller.period
         sensor_every = max(1, round(self.options.frequency / self.options.sensor_rate))
         seq, tick = 0, 0
@@ -434,7 +581,8 @@ class Emulator:
                     packages = [(s, s.package(self.controller)) for s in sessions if tick % s.output_every == 0]
                     readings = []
                     if self.sensor_target and tick % sensor_every == 0 and time.monotonic() >= self.sensor_paused_until:
-                        readings = [pack_reading(i, seq, self.controller.t, w) for i, w in self.sensor_wrenches.items()]
+                        readings = [pack_reading(i, seq, self.controller.t, w, self.sensor_key)
+                                    for i, w in self.sensor_wrenches.items()]
                         seq += 1
                 for session, data in packages:
                     try:
@@ -479,11 +627,13 @@ def serve(options: EmulatorOptions) -> None:
 
 
 def _address(host: str):
-    """An IP address or `localhost`, never a name lookup (that would send a DNS query); else None."""
+    """An IPv4 address or `localhost`, never a name lookup (that would send a DNS query); else None."""
     if host == "localhost":
-        return ipaddress.ip_address("127.0.0.1")
+        return ipaddress.IPv4Address("127.0.0.1")
+    if not isinstance(host, str):
+        return None
     try:
-        return ipaddress.ip_address(host)
+        return ipaddress.IPv4Address(host)
     except ValueError:
         return None
 
@@ -509,15 +659,25 @@ def check_options(options: EmulatorOptions) -> None:
     if unknown:
         raise ValueError(f"unknown fault {unknown[0]!r} (expected one of: {', '.join(FAULTS)})")
     if options.sensor_target is not None:
+        if not isinstance(options.sensor_target, (list, tuple)) or len(options.sensor_target) != 2:
+            raise ValueError(f"--sensor-target {options.sensor_target!r} is not HOST:PORT")
         host, port = options.sensor_target
-        if not (isinstance(port, int) and 1 <= port <= 65535):
+        if isinstance(port, bool) or not (isinstance(port, int) and 1 <= port <= 65535):
             raise ValueError(f"--sensor-target port {port!r} is outside 1-65535")
         if _address(str(host)) is None:
             raise ValueError(f"--sensor-target {host!r} is not an IP address (e.g. 127.0.0.1)")
         if not options.allow_remote and not _loopback(str(host)):
             raise ValueError(f"--sensor-target {host}:{port} is not a loopback address: the emulator would send "
                              "its sensor stream to the network; add --allow-remote if that is meant")
-    if not (math.isfinite(options.frequency) and options.frequency > 0):
+    port = options.sensor_source_port
+    if isinstance(port, bool) or not isinstance(port, int) or not 1 <= port <= 65535:
+        raise ValueError(f"--sensor-source-port {port!r} is outside 1-65535")
+    if options.sensor_key_file is not None:
+        try:
+            read_key_file(options.sensor_key_file)
+        except ValueError as exc:
+            raise ValueError(f"--sensor-key-file: {exc}") from None
+    if not (isinstance(options.frequency, (int, float)) and math.isfinite(options.frequency) and options.frequency > 0):
         raise ValueError(f"frequency {options.frequency!r} must be a positive number")
 
 
@@ -537,15 +697,19 @@ def parse_sensor_target(text: str) -> tuple:
     return host, int(port)
 
 
-def ports_free(host: str = "127.0.0.1", port_base: int = 0) -> str | None:
-    """None if the emulator's ports can be bound on `host`, else why not (for test skips)."""
-    for port in (RTDE_PORT, DASHBOARD_PORT, SCRIPT_PORT, CONTROL_PORT):
-        s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+def ports_free(host: str = "127.0.0.1", port_base: int = 0, sensor_source_port: int = 5006) -> str | None:
+    """None if the emulator's ports (and its sensor stream's UDP source port) can be bound on
+    `host`, else why not (for test skips)."""
+    ports = [(port_base + p, socket.SOCK_STREAM) for p in (RTDE_PORT, DASHBOARD_PORT, SCRIPT_PORT, CONTROL_PORT)]
+    for port, kind in [*ports, (sensor_source_port, socket.SOCK_DGRAM)]:
+        s = socket.socket(socket.AF_INET, kind)
+        if kind == socket.SOCK_STREAM:
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
-            s.bind((host, port_base + port))
+            s.bind((host, port))
         except OSError as exc:
-            return f"cannot bind port {port_base + port} on {host} ({exc.strerror})"
+            what = "UDP port" if kind == socket.SOCK_DGRAM else "port"
+            return f"cannot bind {what} {port} on {host} ({exc.strerror})"
         finally:
             s.close()
     return None
@@ -638,6 +802,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--version", default=None, help="controller version to report (default 5.11.1.108318)")
     parser.add_argument("--sensor-target", default=None, metavar="HOST:PORT",
                         help="stream the tray's two sensor readings there over UDP (e.g. 127.0.0.1:5005)")
+    parser.add_argument("--sensor-source-port", default="5006", metavar="N",
+                        help="send the stream from this UDP port of --host (a receiver accepts readings only from its "
+                             "configured source; default 5006)")
+    parser.add_argument("--sensor-key-file", default=None, metavar="FILE",
+                        help="sign every reading with the hex key in FILE (HMAC-SHA256), as sensor_stream.key_file")
     parser.add_argument("--fault", action="append", default=[], metavar="NAME",
                         help="fail like a real controller: " + "; ".join(f"{k}: {v}" for k, v in FAULTS.items()))
     parser.add_argument("--verbose", action="store_true", help="print what the clients do")
@@ -649,8 +818,13 @@ def options_from_args(args) -> EmulatorOptions:
         port_base = int(args.port_base)
     except ValueError:
         raise ValueError(f"--port-base {args.port_base!r} is not an integer") from None
+    try:
+        source_port = int(args.sensor_source_port)
+    except ValueError:
+        raise ValueError(f"--sensor-source-port {args.sensor_source_port!r} is not an integer") from None
     options = EmulatorOptions(host=args.host, port_base=port_base, quiet=not args.verbose,
-                              allow_remote=args.allow_remote, faults=tuple(args.fault))
+                              allow_remote=args.allow_remote, faults=tuple(args.fault),
+                              sensor_source_port=source_port, sensor_key_file=args.sensor_key_file)
     if args.version:
         options.version = parse_version(args.version)
     if args.sensor_target:
@@ -669,7 +843,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.options_json:
-            options = EmulatorOptions(**json.loads(args.options_json))
+            try:
+                options = EmulatorOptions(**json.loads(args.options_json))
+            except TypeError as exc:
+                raise ValueError(f"--options-json: {exc}") from None
             check_options(options)
         else:
             options = options_from_args(args)
@@ -681,7 +858,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def serve_checked(options: EmulatorOptions, announce: bool = True) -> int:
     """Serve checked options; 2 with one line if the ports cannot be bound."""
-    problem = ports_free(options.host, options.port_base)
+    problem = ports_free(options.host, options.port_base, options.sensor_source_port)
     if problem:
         print(f"ur-emulator: {problem}", file=sys.stderr)
         return 2

@@ -9,11 +9,25 @@ needs no object: the plant reads it from RTDE with the pose (see `plant.py`).
 
 from __future__ import annotations
 
+import logging
+import math
 import select
 import socket
 import time
 
-from .sensor_packet import pack_bias_request, unpack_reading
+from .sensor_packet import BAD_MAC, MALFORMED, UNSIGNED, pack_bias_request, parse_reading
+
+log = logging.getLogger(__name__)
+
+# Why a datagram was refused, as counted in `UdpSensors.rejected` and a trial's summary.
+REASONS = {
+    "sender": "not from sensor_stream.source",
+    MALFORMED: "not a reading: wrong size or magic, a non-finite or out-of-range value",
+    UNSIGNED: "unsigned, and sensor_stream.key_file is set",
+    BAD_MAC: "its MAC does not match the key",
+    "sensor": "an unknown sensor id",
+    "sequence": "a sequence number not above the last one (a replay or out of order)",
+}
 
 
 class SensorTimeout(RuntimeError):
@@ -21,7 +35,17 @@ class SensorTimeout(RuntimeError):
 
 
 class UdpSensors:
-    def __init__(self, bind: str, port: int, sensor_ids: dict[str, int], clock=time.monotonic):
+    """The newest accepted reading of each sensor. A datagram is used only if it comes from
+    `source` (address and port), is a well-formed reading (signed with `key` when there is one)
+    of a known sensor, and carries a sequence number above that sensor's last one: a replayed or
+    reordered reading is refused. Every refusal is counted by reason (`rejected`) and logged
+    once per reason; a refused datagram changes nothing."""
+
+    MAX_PER_POLL = 64  # datagrams taken per cycle at most: a flood costs the loop a bounded time
+
+    def __init__(self, bind: str, port: int, sensor_ids: dict[str, int], source: tuple[str, int],
+                 key: bytes | None = None, max_force: float = math.inf, max_torque: float = math.inf,
+                 clock=time.monotonic):
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         self.sock.bind((bind, port))
@@ -29,36 +53,61 @@ class UdpSensors:
         self._poller = select.poll()  # a poll(0) per cycle is cheaper than a BlockingIOError
         self._poller.register(self.sock, select.POLLIN)
         self.clock = clock
+        self.source = (str(source[0]), int(source[1]))
+        self._key = key
+        self.max_force, self.max_torque = max_force, max_torque
         self.by_id = {i: name for name, i in sensor_ids.items()}
         self.ids = dict(sensor_ids)
         self.latest: dict[str, tuple] = {}
         self.arrived: dict[str, float] = {}
         self.seq: dict[str, int] = {}
         self.bias: dict[str, tuple] = {name: (0.0,) * 6 for name in sensor_ids}
-        self.sender: tuple | None = None
         self.dropped = 0  # readings lost on the way (sequence gaps)
+        self.rejected: dict[str, int] = {}  # reason -> datagrams refused
+        self._bias_seq = 0
+
+    def __repr__(self) -> str:  # never the key
+        return f"UdpSensors(source={self.source}, signed={self._key is not None}, rejected={self.rejected})"
+
+    def _refuse(self, reason: str, sender) -> None:
+        count = self.rejected.get(reason, 0)
+        self.rejected[reason] = count + 1
+        if count == 0:
+            log.warning("sensor stream: refused a datagram from %s:%s (%s); further ones are counted, not logged",
+                        sender[0], sender[1], REASONS[reason])
 
     def poll(self) -> int:
-        """Take every datagram waiting; return how many readings arrived."""
+        """Take the datagrams waiting (at most MAX_PER_POLL); return how many readings were accepted."""
         n = 0
         now = None
-        while self._poller.poll(0):
+        for _ in range(self.MAX_PER_POLL):
+            if not self._poller.poll(0):
+                break
             try:
                 data, sender = self.sock.recvfrom(256)
             except (BlockingIOError, InterruptedError):
-                return n
-            reading = unpack_reading(data)
-            if reading is None:
+                break
+            except OSError:  # e.g. an ICMP error queued on the socket: not a reading
+                continue
+            if sender[:2] != self.source:
+                self._refuse("sender", sender)
+                continue
+            reading = parse_reading(data, self._key, self.max_force, self.max_torque)
+            if isinstance(reading, str):
+                self._refuse(reading, sender)
                 continue
             sensor, seq, _t, wrench = reading
             name = self.by_id.get(sensor)
             if name is None:
+                self._refuse("sensor", sender)
                 continue
             last = self.seq.get(name)
+            if last is not None and seq <= last:
+                self._refuse("sequence", sender)
+                continue
             if last is not None and seq > last + 1:
                 self.dropped += seq - last - 1
             self.seq[name] = seq
-            self.sender = sender
             b = self.bias[name]
             self.latest[name] = tuple(w - o for w, o in zip(wrench, b))
             if now is None:
@@ -75,9 +124,14 @@ class UdpSensors:
     def zero(self, samples: int, timeout: float, request: bool, idle=None) -> None:
         """Bias every sensor: ask the Pi to (if `request`), then average `samples` readings.
         `idle()` is called while waiting (the plant kicks the UR watchdog there)."""
-        if request and self.sender is not None:
+        if request:
             for i in self.ids.values():
-                self.sock.sendto(pack_bias_request(i), self.sender)
+                self._bias_seq += 1
+                try:
+                    self.sock.sendto(pack_bias_request(i, self._bias_seq, self._key), self.source)
+                except OSError as exc:
+                    raise SensorTimeout(f"sensor stream: cannot ask {self.source[0]}:{self.source[1]} to bias "
+                                        f"({exc.strerror or exc})") from None
         self.bias = {name: (0.0,) * 6 for name in self.ids}
         self.poll()  # readings queued before this call are not part of the bias
         sums = {name: [0.0] * 6 for name in self.ids}
@@ -87,7 +141,9 @@ class UdpSensors:
         while min(counts.values()) < samples:
             if self.clock() > deadline:
                 short = {n: c for n, c in counts.items() if c < samples}
-                raise SensorTimeout(f"sensor stream: got {short} of {samples} readings in {timeout:g} s")
+                refused = self.rejected and f"; datagrams refused: {self.rejected}"
+                raise SensorTimeout(f"sensor stream: got {short} of {samples} readings in {timeout:g} s from "
+                                    f"{self.source[0]}:{self.source[1]}{refused or ''}")
             self.poll()
             for name, wrench in self.latest.items():
                 if self.seq.get(name) != seen.get(name):

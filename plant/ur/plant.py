@@ -299,7 +299,8 @@ class UrPlant:
             if udp:
                 stream = config.sensor_stream
                 try:
-                    self._sensors = UdpSensors(stream.bind, stream.port, {n: stream.sensors[n].id for n in udp})
+                    self._sensors = UdpSensors(stream.bind, stream.port, {n: stream.sensors[n].id for n in udp},
+                                               stream.source, stream.key, stream.max_force, stream.max_torque)
                 except OSError as exc:
                     raise config.error("sensor_stream.port", f"cannot listen on {stream.bind}:{stream.port} "
                                                              f"({exc.strerror})") from None
@@ -345,6 +346,12 @@ class UrPlant:
 
     def command(self, twist: Twist) -> None:
         self._guard(self._command, twist)
+
+    def report(self) -> dict:
+        """What a trial's summary adds about this plant: the sensor datagrams refused, by reason
+        (sender, malformed, unsigned, mac, sensor, sequence); empty when none were."""
+        rejected = dict(self._sensors.rejected) if self._sensors is not None else {}
+        return {"sensor_rejected": rejected} if rejected else {}
 
     def step(self, dt: float) -> None:
         self._guard(self._step, dt)
@@ -558,8 +565,10 @@ class UrPlant:
         sensors = self._sensors
         age = sensors.age(spec.sensor)
         if age > stale_after:
+            refused = sensors.rejected and f"; datagrams refused: {sensors.rejected}"
             raise UrFault("stale_sensor", f"no reading from the {spec.sensor}-side sensor for "
-                                          f"{age * 1000:.0f} ms (sensor_stream.stale_after = {stale_after * 1000:g} ms)")
+                                          f"{age * 1000:.0f} ms (sensor_stream.stale_after = {stale_after * 1000:g} ms)"
+                                          f"{refused or ''}")
         mount = self.config.sensor_stream.sensors[spec.sensor]
         reading = sensors.latest[spec.sensor]
         return self.frame.sensor_wrench(reading, mount.yaw, mount.sign * spec.sign, tray_yaw), age

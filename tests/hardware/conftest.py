@@ -94,7 +94,8 @@ def ur_config(emu):
     from proactive_hri.plant.ur.config import load_hardware_config
 
     def make(overrides: dict | None = None):
-        values = {"robot.host": HOST, "sensor_stream.port": emu.sensor_port, **FREEZE_TOLERANT}
+        values = {"robot.host": HOST, "sensor_stream.port": emu.sensor_port, "sensor_stream.source.host": HOST,
+                  **FREEZE_TOLERANT}
         values.update(overrides or {})
         return load_hardware_config(EMULATOR_CONFIG, values)
 

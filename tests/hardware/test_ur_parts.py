@@ -75,7 +75,7 @@ def test_a_second_block_further_down_cannot_raise_the_limits(tmp_path):
     text = UR10E.read_text()
     doubled = tmp_path / "doubled.yaml"
     doubled.write_text(text + "\nlimits:\n  speed: 0.5\n")
-    with pytest.raises(HardwareConfigError, match=r"doubled.yaml:\d+: duplicate key 'limits'"):
+    with pytest.raises(HardwareConfigError, match=r"doubled.yaml:\d+:\d+: duplicate key 'limits'"):
         load_hardware_config(doubled)
 
 

@@ -33,7 +33,8 @@ def test_kcg_trial_on_the_emulated_ur10e(emu, monkeypatch):
     # A whole trial through the runtime is the point here, not the silence checks' 20 ms
     # (test_ur_emulator and test_ur_faults time those).
     config.plant = {"kind": "ur", "hardware": str(emu.config_path), "host": emu.host,
-                    "overrides": {"sensor_stream.port": emu.sensor_port, **FREEZE_TOLERANT}}
+                    "overrides": {"sensor_stream.port": emu.sensor_port, "sensor_stream.source.host": emu.host,
+                                  **FREEZE_TOLERANT}}
     config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]  # the runtime's own age check
     config.duration = 10.0
 
