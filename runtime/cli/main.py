@@ -250,6 +250,9 @@ def _diagram(args) -> int:
 
 def _add_vocabulary(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print it as one JSON object")
+    p.add_argument("--properties", metavar="CHART", nargs="?", const="",
+                   help="instead, every signal and function a property may read (type, unit, doc); "
+                        "with a chart, its parameters and states too")
 
 
 def _vocabulary(args) -> int:
@@ -257,6 +260,8 @@ def _vocabulary(args) -> int:
 
     from ..control.vocabulary import ROBOT_VOCABULARY
 
+    if args.properties is not None:
+        return verify_cli.vocabulary(args.properties, args.json)
     if args.json:
         print(json.dumps(reference(ROBOT_VOCABULARY), indent=1))
     else:

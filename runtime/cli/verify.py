@@ -105,3 +105,22 @@ def run(args) -> int:
         passed = sum(r.status == "passed" for r in report.results)
         print(f"{passed} of {len(report.results)} properties held ({report.seconds:.1f} s, seed {report.seed})")
     return 1 if report.failed else 0
+
+
+def vocabulary(chart: str, as_json: bool) -> int:
+    """`proactive vocabulary --properties [CHART]`: what a property may read."""
+    from ..verify.reference import properties_reference, properties_reference_text
+    from ..verify.scenario import chart_path, chart_spec
+
+    spec = None
+    if chart:
+        try:
+            spec = chart_spec(str(chart_path(chart)))
+        except LookupError as exc:
+            raise UserError(f"--properties {chart}: {exc.args[0]}") from None
+    ref = properties_reference(spec)
+    if as_json:
+        print(json.dumps(ref, indent=1))
+    else:
+        sys.stdout.write(properties_reference_text(ref))
+    return 0

@@ -141,7 +141,9 @@ def _error(message: str, where: Where) -> SourceError:
 
 
 def _where(mapping, key) -> Where:
-    return mapping.value_at(key) if isinstance(mapping, LocDict) else Where("<given>", 1, 1)
+    if isinstance(mapping, LocDict) and key in mapping:
+        return mapping.value_at(key)
+    return getattr(mapping, "where", None) or Where("<given>", 1, 1)  # a default: where its mapping is, if anywhere
 
 
 def _values(value, what: str, where: Where, problems: list, numeric: bool = False, integer: bool = False):

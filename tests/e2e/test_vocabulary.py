@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
 from proactive_hri.statecharts.expressions import BUILTINS, LITERALS
 from proactive_hri.statecharts.vocabulary import TYPES
@@ -56,3 +58,60 @@ def test_a_reader_that_leaves_early_gets_no_traceback():
     shell = f"{sys.executable} -m proactive_hri vocabulary --json | head -c 10"
     out = subprocess.run(["bash", "-c", shell], capture_output=True, text=True, timeout=60)
     assert out.stdout.startswith("{") and "Traceback" not in out.stderr, out.stderr
+
+
+# ---------------------------------------------------------------- proactive vocabulary --properties
+
+PROBE_OF_TYPE = {"number": "{n} >= {n}", "bool": "{n} or not {n}", "goal": "{n} == none or {n} != none"}
+
+
+def test_properties_lists_every_signal_and_function_with_its_declaration():
+    from proactive_hri.plant.humans.params import DECLARED
+    from proactive_hri.runtime.verify.signals import FUNCTIONS, ROW_SIGNALS, TRIAL_SIGNALS
+
+    ref = json.loads(vocabulary("--properties", "--json"))
+    for key, decls in (("per_period", ROW_SIGNALS), ("per_trial", TRIAL_SIGNALS)):
+        assert [(d["name"], d["type"], d["unit"], d["doc"]) for d in ref[key]] == \
+            [(d.name, d.type, d.unit, d.doc) for d in decls]
+    assert [(d["name"], d["unit"]) for d in ref["subject"]] == [(f"human_{n}", d.unit) for n, d in DECLARED.items()]
+    assert [(f["name"], f["doc"], [a["type"] for a in f["args"]]) for f in ref["functions"]] == \
+        [(f.name, f.doc, [a.type for a in f.args]) for f in FUNCTIONS]
+    assert "v_max_x" in ref["chart_parameters"]  # without a chart: how they are named
+
+
+def test_properties_of_a_chart_lists_exactly_what_a_properties_file_may_read(tmp_path):
+    """Every listed signal compiles in a property of that chart; what is not listed does not."""
+    from proactive_hri.runtime.verify import load_properties
+    from proactive_hri.runtime.verify.scenario import chart_path, chart_spec
+    from proactive_hri.runtime.verify.signals import vocabulary_for
+
+    ref = json.loads(vocabulary("--properties", "hard", "--json"))
+    listed = [*ref["per_period"], *ref["per_trial"], *ref["subject"], *ref["chart_parameters"]]
+    names = [d["name"] for d in listed]
+    assert len(names) == len(set(names))
+    assert set(names) == set(vocabulary_for(chart_spec(str(chart_path("hard"))).parameters).inputs)
+    assert "commit.carry" in ref["states"] and {"F_abort", "agree_hold", "v_max_x"} <= set(names)
+    lines = [f"  p{i}: {{at_end: '{PROBE_OF_TYPE[d['type']].format(n=d['name'])}'}}" for i, d in enumerate(listed)]
+    scenario = [f"  w{i}: {{where: '{PROBE_OF_TYPE[d['type']].format(n=d['name'])}', always: true}}"
+                for i, d in enumerate(listed) if d["scenario"]]
+    props = tmp_path / "all.props.yaml"
+    props.write_text("behaviour: hard\nproperties:\n" + "\n".join(lines + scenario) + "\n")
+    assert len(load_properties(props).properties) == len(lines) + len(scenario)
+    # a per-period signal is not the scenario: a `where:` may not read it, and the listing says so
+    t = next(d for d in ref["per_period"] if d["name"] == "stretch")
+    assert not t["scenario"]
+    props.write_text("behaviour: hard\nproperties:\n  x: {where: 'stretch > 1', always: true}\n")
+    with pytest.raises(Exception, match="stretch"):
+        load_properties(props)
+
+
+def test_properties_text_names_every_signal_and_a_missing_chart_is_one_line():
+    text = vocabulary("--properties", "hard")
+    ref = json.loads(vocabulary("--properties", "hard", "--json"))
+    for d in [*ref["per_period"], *ref["per_trial"], *ref["subject"], *ref["chart_parameters"], *ref["functions"]]:
+        assert f"  {d['name']}" in text
+    assert "stretch                     number [N]" in text and "partner_is(kind: text) -> bool  (scenario)" in text
+    out = subprocess.run([sys.executable, "-m", "proactive_hri", "vocabulary", "--properties", "no_such_chart"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and out.stdout == "" and len(out.stderr.splitlines()) == 1
+    assert "unknown behaviour 'no_such_chart'" in out.stderr
