@@ -18,7 +18,7 @@ from .language import (CHART_KEYS, COMMITMENTS, CONSTRAINT_KEYS, GOAL_WORD, OUTC
                        OUTCOME_KEYS, RESERVED, STATE_KEYS, TRANSITION_KEYS, did_you_mean, valid_name)
 from .model import Constraint, Include, OutcomeRule, Param, Spec, SpecError, State, Transition
 from .search import ChartNotFound, find_chart, shown
-from .source import LocDict, LocList, SourceError, Where, finite_number, parse_yaml, read_source
+from .source import LocDict, LocList, SourceError, Where, finite_number, parse_yaml, read_source, shown
 
 _COMMENT = re.compile(r"\s#\s?(.*)$")
 
@@ -488,6 +488,8 @@ def apply_overrides(spec: Spec, overrides) -> None:
                         getattr(overrides, "where", None))
     copies = _declarations(spec)
     charts = {declarer for declarer, _ in copies} | {chart.name for chart in _tree(spec)}
+    written: dict = {}  # (declarer, parameter) -> {entry or None: (key, where)}: one value, one line
+    odds: dict = {}  # id(param) -> [param, odds before any override, the last key and line that set it]
     for key, value in overrides.items():
         where = overrides.at(key) if isinstance(overrides, LocDict) else None
         if not isinstance(key, str):
@@ -511,8 +513,23 @@ def apply_overrides(spec: Spec, overrides) -> None:
                             f"the trial's chart {spec.name!r} has no parameter {parts[0]!r}")
         if len(sub) > 1:
             raise SpecError(f"override {key!r}: tables are one level deep", where, key=key)
+        entry = sub[0] if sub else None
+        earlier = written.setdefault((declarer, pname), {})
+        clash = earlier.get(entry) or (earlier.get(None) if entry else next(iter(earlier.values()), None))
+        if clash:  # `F_C` and `common.F_C` are one parameter: which would win is the order of the lines
+            first, first_where = clash
+            raise SpecError(f"override {key!r} sets {declarer}.{pname}{'.' + entry if entry else ''}, which "
+                            f"{first!r} sets too", where, key=key,
+                            hint=f"{first!r} is at {first_where}; keep one of the two" if first_where else "keep one")
+        earlier[entry] = (key, where)
         for param in targets:
+            odds.setdefault(id(param), [param, type_of_value(param.value) == "odds", key, where])[2:] = key, where
             _set(param, sub[0] if sub else None, value, key, where)
+    for param, was_odds, key, where in odds.values():  # once every entry is set: odds stay odds
+        if was_odds and type_of_value(param.value) != "odds":  # else the chart's use of it would take the blame
+            raise SpecError(f"override {key!r}: {param.name!r} is odds (probabilities in [0, 1] summing to 1), "
+                            f"which {shown(param.value)} is not", where, key=key,
+                            hint="give every level's probability, e.g. {weak: 0.6, medium: 0.3, strong: 0.1}")
 
 
 def _wrong_spelling(spec: Spec, copies: dict, key: str, pname: str, where, why: str | None):
@@ -548,6 +565,7 @@ def _set(param: Param, sub, value, key: str, where) -> None:
                             where, key=key)
         param.value = copy.deepcopy(value)
     param.bound_by = "override"
+    param.override_where = where
 
 
 def check_required(spec: Spec, top: bool = True) -> None:

@@ -424,5 +424,6 @@ def finite_number(value, where: Where | None, what: str = "value", limit: float 
         raise SourceError(f"{what} must be a finite number, got {value!r}", where,
                           hint="YAML reads .nan, .inf and overflowing literals such as 1e999 as non-finite")
     if limit is not None and abs(value) > limit:
-        raise SourceError(f"{what} is {shown(value)}, beyond the limit of {shown(limit)}", where)
+        bound = int(limit) if float(limit).is_integer() else limit
+        raise SourceError(f"{what} is {shown(value)}, beyond the limit of {shown(bound)}", where)
     return value

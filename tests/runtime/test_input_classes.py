@@ -1,0 +1,84 @@
+"""Values a trial config accepted though wrong, and problems it located in the shipped charts
+instead of the user's own line: each is now one error at the user's override line."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from proactive_hri.runtime.check import check_file
+
+SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+def _check(tmp_path: Path, overrides: str, behaviour: str = "kcg") -> list[str]:
+    path = tmp_path / "trial.yaml"
+    goal = "robot_goal: g2" if behaviour != "follower" else "doc: the follower has no goal of its own"
+    path.write_text(f"behaviour: {behaviour}\n{goal}\npartner: {{kind: none}}\noverrides:\n{overrides}")
+    return check_file(path)[1]
+
+
+def _at_line(errors: list[str], line: int) -> str:
+    assert len(errors) >= 1, errors
+    assert errors[0].startswith(f"{errors[0].split(':')[0]}:{line}:"), errors
+    assert Path(errors[0].split(":")[0]).name == "trial.yaml", errors
+    return errors[0]
+
+
+@SETTINGS
+@given(f_abort=st.floats(min_value=-1e6, max_value=12.0), behaviour=st.sampled_from(["kcg", "hard", "soft", "follower"]))
+def test_an_abort_threshold_at_or_below_the_robots_push_is_refused_at_the_override(tmp_path, f_abort, behaviour):
+    """F_abort <= F_max (12 N): every trial aborts on the robot's own push (at <= 0, the moment it is held)."""
+    errors = _check(tmp_path, f"  F_C: {min(f_abort - 1, 0)!r}\n  F_abort: {f_abort!r}\n", behaviour)
+    message = _at_line(errors, 6)
+    assert "constraint `F_abort >" in message and "common.yaml" in message
+
+
+def test_F_C_and_F_abort_both_zero_is_refused(tmp_path):
+    errors = _check(tmp_path, "  F_C: 0\n  F_abort: 0\n", "soft")
+    assert errors and all(re.search(r"constraint `(F_abort > 0|F_C < F_abort|F_abort > F_max)`", e) for e in errors), errors
+
+
+@SETTINGS
+@given(rate=st.integers(1001, 10**9))
+def test_a_control_rate_no_trial_can_serve_is_refused(tmp_path, rate):
+    message = _at_line(_check(tmp_path, f"  control_rate: {rate}\n"), 5)
+    assert "control_rate <= 1000" in message
+
+
+spellings = st.sampled_from([("F_C", "common.F_C"), ("common.F_C", "F_C"), ("kcg_odds", "kcg.kcg_odds"),
+                             ("kcg_odds", "kcg_odds.weak"), ("kcg.kcg_odds.weak", "kcg_odds.weak")])
+
+
+@SETTINGS
+@given(pair=spellings)
+def test_one_parameter_set_twice_in_one_overrides_map_names_both_lines(tmp_path, pair):
+    first, second = pair
+    value = lambda key: "{weak: 1.0}" if key.endswith("kcg_odds") else "0.5" if key.endswith("weak") else "20"
+    errors = _check(tmp_path, f"  {first}: {value(first)}\n  {second}: {value(second)}\n")
+    message = _at_line(errors, 6)
+    assert f"override {second!r}" in message and re.search(rf"{re.escape(repr(first))} is at \S*trial.yaml:5:3", message)
+
+
+def test_two_entries_of_one_table_are_not_a_clash(tmp_path):
+    assert _check(tmp_path, "  kcg_odds.weak: 0.5\n  kcg_odds.medium: 0.4\n  kcg_odds.strong: 0.1\n") == []
+
+
+@SETTINGS
+@given(weak=st.floats(min_value=0.0, max_value=10.0).filter(lambda w: abs(w - 0.8) > 1e-3))
+def test_odds_overridden_into_a_table_are_refused_at_the_override_not_in_the_chart(tmp_path, weak):
+    """kcg_odds is {weak: 0.8, medium: 0.15, strong: 0.05}: changing one entry breaks its sum."""
+    message = _at_line(_check(tmp_path, f"  kcg_odds.weak: {weak!r}\n"), 5)
+    assert "is odds" in message
+
+
+def test_a_sensor_rate_below_the_filters_nyquist_is_the_sensors_error(tmp_path):
+    path = tmp_path / "trial.yaml"
+    path.write_text("behaviour: kcg\nrobot_goal: g2\npartner: {kind: none}\nplant:\n  kind: sim\n"
+                    "  tray: {sensor_rate: 0.5}\n")
+    errors = check_file(path)[1]
+    assert len(errors) == 1 and ":6:" in errors[0] and "plant.tray.sensor_rate" in errors[0], errors
