@@ -7,6 +7,7 @@ config or spec, a missing file) print one line and exit 2, with no traceback.
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 import signal
@@ -22,7 +23,7 @@ from . import verify as verify_cli
 from ..study.executors import cpu_count
 from .errors import EXIT_USER_ERROR, UserError
 from .kinds import expect_kind
-from .outputs import image_formats, writable_file
+from .outputs import distinct, image_formats, writable_file
 
 
 def _add_run(p: argparse.ArgumentParser) -> None:
@@ -47,6 +48,7 @@ def _run(args) -> int:
         writable_file(args.record, "--record")
     if args.plot:
         writable_file(args.plot, "--plot", image_formats())
+    distinct({"--record": args.record, "--plot": args.plot}, {"CONFIG": args.config, "--hardware": args.hardware})
     overrides = {"seed": args.seed} if args.seed is not None else None
     config = ur_cli.apply_run_options(args, load_trial_config(args.config, overrides))
     try:
@@ -245,14 +247,12 @@ def _diagram(args) -> int:
     expect_kind(args.file, "chart", "diagram")
     if args.output not in (None, "-"):
         writable_file(args.output, "-o")
+        distinct({"-o": args.output}, {"FILE": args.file})
     return statecharts.cli_diagram(args.file, args.format, args.output, ROBOT_VOCABULARY, search=search_path())
 
 
 def _add_vocabulary(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print it as one JSON object")
-    p.add_argument("--properties", metavar="CHART", nargs="?", const="",
-                   help="instead, every signal and function a property may read (type, unit, doc); "
-                        "with a chart, its parameters and states too")
 
 
 def _vocabulary(args) -> int:
@@ -260,8 +260,6 @@ def _vocabulary(args) -> int:
 
     from ..control.vocabulary import ROBOT_VOCABULARY
 
-    if args.properties is not None:
-        return verify_cli.vocabulary(args.properties, args.json)
     if args.json:
         print(json.dumps(reference(ROBOT_VOCABULARY), indent=1))
     else:
@@ -331,12 +329,20 @@ def parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return top
 
 
+WRITE_ERRORS = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EROFS)  # a full disk, a file size limit, a quota
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    for stream in (sys.stdout, sys.stderr):  # a name the terminal's encoding cannot show is escaped, not fatal
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
     args = parser(argv).parse_args(argv)
     _, run, _ = COMMANDS[args.command]
     try:
-        return run(args)
+        code = run(args)
+    except OSError as exc:
+        return _write_failed(args.command, exc, exc.filename or "an output (a file or standard output)")
     except (SourceError, UserError) as exc:
         for line in str(exc).splitlines() or [""]:  # one line per problem
             print(f"proactive {args.command}: {line}", file=sys.stderr)
@@ -344,9 +350,24 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"proactive {args.command}: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # `proactive vocabulary | head`: the reader left; say nothing more
+    try:
+        sys.stdout.flush()  # stdout on a full disk fails here, where it can be told, not at exit
+    except OSError as exc:
+        return _write_failed(args.command, exc, "standard output")
+    return code
+
+
+def _write_failed(command: str, exc: OSError, where: str) -> int:
+    """A write the disk refused (full, a size limit, a quota, read-only): one line, exit 1; anything
+    else is a fault and keeps its traceback. A reader that left (a closed pipe) is told nothing."""
+    if isinstance(exc, BrokenPipeError):  # `proactive vocabulary | head`
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 128 + 13  # as a shell reports SIGPIPE
+    if exc.errno not in WRITE_ERRORS:
+        raise exc
+    print(f"proactive {command}: cannot write {where}: {exc.strerror}", file=sys.stderr)
+    os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # what stdout still holds goes nowhere
+    return 1
 
 
 if __name__ == "__main__":

@@ -1,12 +1,14 @@
 """Output paths, checked before any work starts: a result is never lost to a typo in `--plot`.
 
 A missing folder, a folder where a file is wanted (or the reverse), a folder that cannot be
-written to, an image format matplotlib cannot write: one line, exit 2, before the trial or study.
+written to, an image format matplotlib cannot write, an output that is one of the command's inputs
+or another of its outputs: one line, exit 2, before the trial or study.
 """
 
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 
 from .errors import UserError
@@ -54,3 +56,39 @@ def image_formats() -> tuple[str, ...]:
     from matplotlib.backend_bases import FigureCanvasBase
 
     return tuple(sorted(FigureCanvasBase.get_supported_filetypes()))
+
+
+def _identity(path: Path) -> tuple[tuple, bool]:
+    """(what makes two paths one file, whether it is a device any number of outputs may share): an
+    existing file by device and inode, so a symlink or a hard link to it is the same file; a file
+    still to be made by its resolved path."""
+    try:
+        info = os.stat(path)
+    except OSError:
+        return ("path", str(path.resolve())), False
+    return ("inode", info.st_dev, info.st_ino), stat.S_ISCHR(info.st_mode)
+
+
+def distinct(outputs: dict[str, object], inputs: dict[str, object] | None = None) -> None:
+    """No output is one of the inputs, and no two outputs are one file. `outputs` and `inputs` map
+    what names each (a flag, an argument) to its path (None or "" or "-": not given); an output to
+    /dev/null (a character device) may be shared. One line naming both, before any work."""
+    seen: dict[tuple, str] = {}
+    for name, path in (inputs or {}).items():
+        if path not in (None, "", "-"):
+            key, device = _identity(Path(str(path)))
+            if not device:
+                seen.setdefault(key, name)
+    read = set(seen)
+    for name, path in outputs.items():
+        if path in (None, "", "-"):
+            continue
+        key, device = _identity(Path(str(path)))
+        if device:
+            continue
+        if key in read:
+            raise UserError(f"{name} {path}: is {seen[key]}, which the command reads; "
+                            "name another file for the output")
+        if key in seen:
+            raise UserError(f"{name} {path}: is also {seen[key]}; one file cannot hold both, name two")
+        seen.setdefault(key, name)
