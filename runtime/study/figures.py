@@ -65,8 +65,8 @@ def draw_figure(kind: str, *args) -> bytes:
         summary, reference = args
         plots.outcomes_plot(summary, png, reference)
     elif kind == "dwell":
-        rows, reference = args
-        plots.dwell_plot(rows, png, reference)
+        rows, reference, roles = args
+        plots.dwell_plot(rows, png, reference, roles)
     else:
         study_text, study_path, row = args  # an example trial, re-run with every period recorded
         config = _study(study_text, study_path)
@@ -122,8 +122,9 @@ class ReportFigures:
         """Start every figure not drawn yet, from the verified `rows` (beside, `write` waits for them)."""
         reference = plain(self.config.reference or {})
         first = [r for r in rows if r["grid"] == 0]
-        self._jobs = {"outcomes.png": ("outcomes", summarise_rows(first, list(self.config.behaviours)), reference),
-                      "dwell.png": ("dwell", first, reference)}
+        summary = summarise_rows(first, list(self.config.behaviours))
+        self._jobs = {"outcomes.png": ("outcomes", summary, reference),
+                      "dwell.png": ("dwell", first, reference, list(summary["roles"]))}  # the report's order
         self._jobs.update((example_name(row), self._example_job(row)) for row in pick_examples(self.config, rows))
         if self._side is None:
             return

@@ -10,6 +10,7 @@ from typing import BinaryIO
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure  # not pyplot: files only, no GUI state, a lighter import
+from matplotlib.ticker import MaxNLocator
 
 DPI = 110
 
@@ -28,6 +29,10 @@ KINDS = {"success": "tab:green", "failure": "tab:red", "abort": "tab:orange", "s
 
 def outcomes_plot(summary: dict, out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
     """One bar per role, split by class; a pale bar beside it for the role's reference numbers."""
+    return save_png(outcomes_figure(summary, reference), out)
+
+
+def outcomes_figure(summary: dict, reference: dict | None = None) -> Figure:
     refs = (reference or {}).get("roles") or {}
     label = (reference or {}).get("label", "reference")
     roles = list(summary["roles"])
@@ -49,25 +54,42 @@ def outcomes_plot(summary: dict, out: Path | BinaryIO, reference: dict | None = 
     ax.set_ylim(0, 1.15)
     ax.set_ylabel("share of trials")
     ax.set_title("Outcomes per robot role" + (f" (solid: this study, pale: the {label})" if refs else ""))
-    ax.legend(loc="lower right", fontsize=8)
+    # beside the axes, not in them: every share up to 1 is a bar's, so no corner inside is free
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
     fig.tight_layout()
-    return save_png(fig, out)
+    return fig
 
 
-def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
-    """Per role with tagged states: the distribution of time per trial in each tag (dashed: the reference's means)."""
+def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = None,
+               roles: list[str] | None = None) -> Path | BinaryIO:
+    """Per role with tagged states: the distribution of time per trial in each tag (dashed: the reference's
+    means); `roles`: the report's order of the roles (others the rows name follow)."""
+    return save_png(dwell_figure(rows, reference, roles), out)
+
+
+def dwell_roles(rows: list[dict], roles: list[str] | None = None) -> list[str]:
+    """The roles with tagged time, one panel each: in `roles`' order (the report's), then any other the rows name."""
+    tagged = {r["robot_role"] for r in rows if not r.get("error") and r.get("dwell_s")}
+    return [role for role in dict.fromkeys([*(roles or ()), *(r["robot_role"] for r in rows)]) if role in tagged]
+
+
+def dwell_figure(rows: list[dict], reference: dict | None = None, roles: list[str] | None = None) -> Figure:
     refs = (reference or {}).get("roles") or {}
-    roles = list(dict.fromkeys(r["robot_role"] for r in rows if not r.get("error") and r.get("dwell_s")))
+    roles = dwell_roles(rows, roles)
+    ok = [r for r in rows if not r.get("error") and r.get("dwell_s")]
+    by_role = {role: [r for r in ok if r["robot_role"] == role] for role in roles}
+    palette = {tag: f"C{k}" for k, tag in enumerate(dict.fromkeys(  # a tag has one colour in every panel
+        tag for role in roles for r in by_role[role] for tag in r["dwell_s"]))}
     fig = Figure(figsize=(4.5 * max(1, len(roles)), 3.6))
     axes = np.atleast_1d(fig.subplots(1, max(1, len(roles)), sharey=True))
     for ax, role in zip(axes, roles):
         mine = [r for r in rows if r["robot_role"] == role and not r.get("error")]
-        tags = list(dict.fromkeys(tag for r in mine for tag in r["dwell_s"]))
+        tags = list(dict.fromkeys(tag for r in by_role[role] for tag in r["dwell_s"]))
         top = max([4.0] + [r["dwell_s"].get(tag, 0.0) for r in mine for tag in tags])
         bins = np.linspace(0, top, 25)
         ref = (refs.get(role) or {}).get("dwell_s") or {}
-        for k, tag in enumerate(tags):
-            color = f"C{k}"
+        for tag in tags:
+            color = palette[tag]
             counts, _ = np.histogram([r["dwell_s"].get(tag, 0.0) for r in mine], bins)
             # hist's bars as one filled outline: the same picture, drawn a third faster than a patch per bin
             ax.stairs(counts, bins, fill=True, lw=0, alpha=0.6, label=tag, color=color)
@@ -75,10 +97,11 @@ def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = 
                 ax.axvline(ref[tag], color=color, ls="--", lw=1)
         ax.set_title(f"{role}: time per trial" + (" (dashed: reference means)" if ref else ""), fontsize=9)
         ax.set_xlabel("s")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # counts of trials
         ax.legend(fontsize=8)
     axes[0].set_ylabel("trials")
     fig.tight_layout()
-    return save_png(fig, out)
+    return fig
 
 
 def projected_power(rec, layout, force_cols) -> np.ndarray:

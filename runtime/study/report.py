@@ -214,11 +214,16 @@ def _pairings(s: dict, reference: dict) -> list[str]:
                          f"trials, whatever the controller does" + (f" ({theirs} in the {reference.get('label', 'reference')}'s)" if theirs is not None else ""))
     if not any(o["pairings"] for o in s["roles"].values()):
         return []
-    lines += ["", "Success at most: a simulated hard human never gives up its goal (plant/humans), so where the chart's "
-              "success needs the tray on the robot's goal and the hard human heads elsewhere, no controller succeeds "
-              "(but through the human's own mistake, a goal swap). The study config decides how many such trials there "
-              "are: the paper gives the human's commitment only for the Follower's trials and for soft vs soft.", ""]
-    return lines + (notes + [""] if notes else [])
+    if notes:  # a ceiling bounds some pairing: say why, and (with a reference) what that means for comparing
+        why = ("Success at most: a simulated hard human never gives up its goal (plant/humans), so where the chart's "
+               "success needs the tray on the robot's goal and the hard human heads elsewhere, no controller succeeds "
+               "(but through the human's own mistake, a goal swap).")
+        if reference.get("roles"):
+            label = reference.get("label", "reference")
+            why += (f" The study config decides how many such trials there are, so a role's success compares with the "
+                    f"{label}'s only as far as its split of human commitments is the {label}'s.")
+        lines += ["", why, "", *notes]
+    return lines + [""]
 
 
 def _recogniser_lines(s: dict, label: str, theirs: float | None, passive_test: float | None) -> list[str]:
@@ -291,14 +296,17 @@ def _tagged(s: dict, reference: dict) -> list[str]:
     return lines + [""]
 
 
+SWEPT = ("success", "failure", "abort", "stalemate")  # a sweep's columns per role: every class a chart gives
+
+
 def _sweep(summaries: list[tuple[dict, dict]]) -> list[str]:
     roles = list(summaries[0][1]["roles"])
-    heads = [f"{role} {kind}" for role in roles for kind in ("success", "abort", "stalemate")]
+    heads = [f"{role} {kind}" for role in roles for kind in SWEPT]
     lines = ["## Sweep", "", "| point | " + " | ".join(heads) + " | errors |", "|---" * (len(heads) + 2) + "|"]
     for point, s in summaries:
         label = ", ".join(f"{k} = {v}" for k, v in point.items())
         cells = [_pct(s["roles"][role][kind], s["roles"][role]["trials"]) if role in s["roles"] else "–"
-                 for role in roles for kind in ("success", "abort", "stalemate")]
+                 for role in roles for kind in SWEPT]
         lines.append(f"| {label} | " + " | ".join(cells) + f" | {s['errors']} |")
     return lines + [""]
 
