@@ -42,6 +42,28 @@ _GOAL = re.compile(r"\bg(\d+)\b")
 ANY = "any"  # the goal a partner with no goal of its own is satisfied by
 
 
+class Outcome(str):
+    """How a trial ended, as `TrialResult.outcome`: the string is where it ended (the final state's
+    name, "nominal", "abort", or the loop's end, "timeout", "no-grasp"); `class_` is what that means
+    by the chart's `outcomes:` (success, failure, abort, stalemate; None: not judged) and `reason`
+    says why in one line."""
+
+    class_: str | None
+    reason: str
+
+    def __new__(cls, end: str, class_: str | None, reason: str):
+        self = super().__new__(cls, end)
+        self.class_, self.reason = class_, reason
+        return self
+
+    def __getnewargs__(self):  # pickled whole (results cross process boundaries)
+        return str(self), self.class_, self.reason
+
+    @property
+    def success(self) -> bool | None:
+        return None if self.class_ is None else self.class_ == "success"
+
+
 @dataclass
 class TrialOutcome:
     trial: str
@@ -65,7 +87,7 @@ class TrialOutcome:
     peak_stretch_N: float | None
     duration_s: float
     human_mistakes: list[str] = field(default_factory=list)
-    human_events: list[list] = field(default_factory=list)
+    human_events: list[list] = field(default_factory=list)  # [t, name, detail], t in s from the grasp, as duration_s
 
     def to_dict(self) -> dict:
         out = asdict(self)
@@ -208,17 +230,35 @@ def count_switches(trace, tags: dict) -> int:
 # ---------------------------------------------------------------- a trial
 
 
-def summarise(result) -> TrialOutcome:
-    """The outcome of a `runtime.trial.TrialResult`."""
+@dataclass
+class _Partner:
+    """The partner of a trial as the rules see it (goals as indices)."""
+
+    kind: str | None
+    commitment: str | None
+    goal: int | None  # assigned
+    chose: int | None  # the goal it last led to, helped toward or swapped to
+    initiative: bool  # a goal-less partner chose a goal itself
+    events: list
+
+    @property
+    def target(self):
+        """The goal the rules call `human`: assigned; else chosen; else any (ANY); None if nobody holds the handle."""
+        if self.goal is not None:
+            return self.goal
+        if self.kind in ("human", "scripted"):
+            return self.chose if self.chose is not None else ANY
+        return None
+
+
+def _partner(result) -> _Partner:
     config = result.config
-    chart = result.chart
     partner = dict(getattr(config, "partner", None) or {})
     kind = partner.get("kind")
     commitment = partner.get("commitment") if kind == "human" else ("hard" if kind == "scripted" else None)
     names = _goal_names(config)
-    human_goal = partner.get("goal")
-    human_goal = names.index(human_goal) if human_goal in names else (human_goal if isinstance(human_goal, int) else None)
-
+    goal = partner.get("goal")
+    goal = names.index(goal) if goal in names else (goal if isinstance(goal, int) else None)
     events = [list(e) for e in result.partner_events]
     chose, initiative = None, False
     for _, name, detail in events:
@@ -226,18 +266,29 @@ def summarise(result) -> TrialOutcome:
             chose = _goal_in(detail)
         if name == "decide_help" and "initiative" in detail:
             initiative = True
-    chosen = human_goal if chose is None else chose
+    return _Partner(kind, commitment, goal, chose, initiative, events)
+
+
+def judgement(result) -> tuple[str | None, str]:
+    """(class or None, reason) of a `runtime.trial.TrialResult` by its chart's rules (cheap: no dwell times)."""
+    chart, partner = result.chart, _partner(result)
+    return judge(chart.outcomes, result.end.reason, result.final_state, result.goal_reached_index,
+                 result.robot_goal_index, partner.target, partner.commitment, result.end.safety_reason, repr(chart.name))
+
+
+def summarise(result) -> TrialOutcome:
+    """The outcome of a `runtime.trial.TrialResult`."""
+    chart = result.chart
+    partner = _partner(result)
+    kind, commitment, human_goal, events = partner.kind, partner.commitment, partner.goal, partner.events
+    chosen = human_goal if partner.chose is None else partner.chose
     mistakes = sorted({name for _, name, _ in events if name in ("goal_swap", "indecisive")})
 
-    reached = result.goal_reached
-    if human_goal is not None:
-        human_target = human_goal
-    elif kind in ("human", "scripted"):
-        human_target = chose if chose is not None else ANY
+    reached = result.goal_reached_index
+    if isinstance(result.outcome, Outcome):  # judged as the result was made
+        cls, reason = result.outcome.class_, result.outcome.reason
     else:
-        human_target = None  # nobody at the handle
-    cls, reason = judge(chart.outcomes, result.end.reason, result.final_state, reached, result.robot_goal,
-                        human_target, commitment, result.end.safety_reason, repr(chart.name))
+        cls, reason = judgement(result)
     stopped = cls in STOPPED or (cls is None and result.end.reason == "abort")
 
     start, end = (result.end.grasp_t or 0.0), result.end.t
@@ -251,18 +302,18 @@ def summarise(result) -> TrialOutcome:
     return TrialOutcome(
         trial=result.name,
         behaviour=result.behaviour,
-        robot_goal=_name(result.robot_goal),
+        robot_goal=_name(result.robot_goal_index),
         human_kind=kind,
         human_commitment=commitment,
         human_goal=_name(human_goal),
         human_heading=_name(chosen),
         tray_goal=_name(reached),
-        led_by=who_led(result.robot_goal, human_goal, chosen, reached, stopped, initiative),
+        led_by=who_led(result.robot_goal_index, human_goal, chosen, reached, stopped, partner.initiative),
         class_=cls,
         reason=reason,
         success=None if cls is None else cls == "success",
         abort=cls == "abort",
-        outcome=result.outcome,
+        outcome=str(result.outcome),
         final_state=result.final_state,
         dwell_s={tag: round(s, 4) for tag, s in dwell.items()},
         visits=count_visits(result.trace, chart.initial_leaf, chart.landing, chart.tags),
@@ -270,7 +321,7 @@ def summarise(result) -> TrialOutcome:
         peak_stretch_N=None if peak is None or not math.isfinite(peak) else round(peak, 3),
         duration_s=round(result.duration_s, 4),
         human_mistakes=mistakes,
-        human_events=[[round(t, 4), name, detail] for t, name, detail in events],
+        human_events=[[round(t - start, 4), name, detail] for t, name, detail in events],
     )
 
 
@@ -285,5 +336,8 @@ _SUMMARY_HAS = {"trial", "behaviour", "outcome", "final_state", "duration_s", "r
 
 
 def summary_fields(result) -> dict:
-    """The outcome's fields that `TrialResult.summary()` does not already have (for `--json`)."""
+    """The outcome's fields that `TrialResult.summary()` does not already have (for `--json`): `class`
+    and `reason`, `success`, `abort`, who led (`led_by`), the human's kind, commitment, goal, heading,
+    mistakes and events, where the tray ended (`tray_goal`), seconds per tag (`dwell_s`), `visits`,
+    `switches` and `peak_stretch_N`. Goals are names (g1, ...); times are seconds from the grasp."""
     return {k: v for k, v in summarise(result).to_dict().items() if k not in _SUMMARY_HAS}

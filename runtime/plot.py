@@ -22,7 +22,7 @@ def plot_trial(result, path: str | Path, marks=()) -> None:
     ax.plot(rec.column("x"), rec.column("y"), color="k", lw=1.5, label="tray centre")
     layout = result.layout
     for i, (gx, gy) in enumerate(layout.positions):
-        style = "tab:red" if i == result.robot_goal else "tab:gray"
+        style = "tab:red" if i == result.robot_goal_index else "tab:gray"
         ax.add_patch(plt.Circle((gx, gy), layout.site_radius, color=style, alpha=0.3))
         ax.annotate(f"g{i + 1}", (gx, gy), ha="center", va="center")
     ax.set_aspect("equal")

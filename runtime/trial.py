@@ -33,19 +33,30 @@ from .control.recorder import Recorder
 from .control.safety import SafetySupervisor
 from .control.vocabulary import ROBOT_VOCABULARY
 from .intent import IntentModelError, make_recognizer
-from .outcome import summary_fields
+from .outcome import Outcome, judgement, summary_fields
 from .partner_files import resolve_partner_files
+
+
+def _goal_name(index: int | None) -> str | None:
+    return None if index is None else f"g{index + 1}"
 
 
 @dataclass
 class TrialResult:
+    """One trial's result. Goals are names (`g1`...; None: no goal) as every file a user writes them;
+    `outcome` is the final state's name or the loop's end, with `outcome.class_` and `outcome.reason`
+    by the chart's `outcomes:` (runtime/outcome.py). `summary()` is the JSON `proactive run --json`
+    prints; `runtime.outcome.summary_fields(result)` its judged part alone (class, reason, who led,
+    time per tag, switches, peak stretch). Times in `trace` and the events are on the loop's clock (the
+    recording's `t`), from its start; the summary's, as `duration_s`, from the grasp (`grasp_s` on that clock)."""
+
     name: str
     behaviour: str
     seed: int
-    robot_goal: int | None
-    outcome: str  # the final state's name ("nominal", "forced", "abort"), or the loop's end ("timeout", "no-grasp", ...)
+    robot_goal_index: int | None  # the robot's goal as the runtime counts it (g1 is 0)
+    outcome: Outcome  # "nominal", "forced", "abort", ... or the loop's end ("timeout", "no-grasp"); .class_, .reason
     final_state: str | None  # dotted path of the final state, None if none was reached
-    goal_reached: int | None  # goal site the tray ended on
+    goal_reached_index: int | None  # goal site the tray ended on (g1 is 0)
     duration_s: float  # from grasp detection to the end
     end: LoopEnd
     recorder: Recorder | None
@@ -57,21 +68,37 @@ class TrialResult:
     layout: GoalLayout | None = None
     chart: statecharts.Chart | None = None  # the compiled behaviour: what its states and ends mean
 
+    @property
+    def robot_goal(self) -> str | None:
+        """The robot's goal, `g1`... (None: the trial gave it none)."""
+        return _goal_name(self.robot_goal_index)
+
+    @property
+    def goal_reached(self) -> str | None:
+        """The goal site the tray ended on, `g1`... (None: none)."""
+        return _goal_name(self.goal_reached_index)
+
+    @property
+    def grasp_s(self) -> float:
+        """When the partner grasped the tray (the trial's start), on the loop's clock (0 if never)."""
+        return self.end.grasp_t or 0.0
+
     def summary(self) -> dict:
-        """The JSON-ready outcome."""
-        goal_name = lambda g: None if g is None else f"g{g + 1}"  # noqa: E731
+        """The JSON-ready outcome; every time in it in seconds from the grasp, as `duration_s`."""
+        start = self.grasp_s
         return {
             "trial": self.name,
             "behaviour": self.behaviour,
             "seed": self.seed,
-            "robot_goal": goal_name(self.robot_goal),
-            "outcome": self.outcome,
+            "robot_goal": self.robot_goal,
+            "outcome": str(self.outcome),
             "final_state": self.final_state,
-            "goal_reached": goal_name(self.goal_reached),
+            "goal_reached": self.goal_reached,
             "duration_s": round(self.duration_s, 4),
+            "grasp_s": round(start, 4),
             "end": self.end.reason,
             "safety": self.end.safety_reason,
-            "transitions": [[round(t, 4), a, b] for t, a, b in self.trace],
+            "transitions": [[round(t - start, 4), a, b] for t, a, b in self.trace],
             **summary_fields(self),  # class and reason, who led, tagged time, switches, peak stretch (runtime/outcome.py)
         }
 
@@ -312,10 +339,10 @@ def _result(config, spec, layout, robot_goal, plant, loop, end: LoopEnd, last_po
         name=config.name,
         behaviour=spec.name,
         seed=config.seed,
-        robot_goal=robot_goal,
-        outcome=outcome,
+        robot_goal_index=robot_goal,
+        outcome=outcome,  # judged below, once the result is whole
         final_state=final,
-        goal_reached=layout.at_goal(last_pose[0], last_pose[1]),
+        goal_reached_index=layout.at_goal(last_pose[0], last_pose[1]),
         duration_s=end.t - (end.grasp_t or 0.0),
         end=end,
         recorder=loop.recorder,
@@ -329,4 +356,5 @@ def _result(config, spec, layout, robot_goal, plant, loop, end: LoopEnd, last_po
     )
     if machine is not None:
         machine.release()  # its engine instance serves the next trial of the same chart shape
+    result.outcome = Outcome(outcome, *judgement(result))
     return result

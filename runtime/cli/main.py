@@ -10,11 +10,13 @@ import argparse
 import errno
 import json
 import os
+import re
 import signal
 import sys
 from pathlib import Path
 
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.source import SourceError, Where
 
 from . import baseline as baseline_cli
 from . import intent as intent_cli
@@ -35,12 +37,29 @@ def _add_run(p: argparse.ArgumentParser) -> None:
     ur_cli.add_run_options(p)
 
 
+HOST = re.compile(r"[A-Za-z0-9]([A-Za-z0-9.:-]{0,251}[A-Za-z0-9])?")  # a host name, an IPv4 or an IPv6 address
+
+
+def checked_flag(flag: str, declared, value) -> None:
+    """A flag's value checked by the declaration of the config key it replaces, and blamed on the flag."""
+    problems = fields.check(declared, value, Where(flag, 1, 1))
+    if problems:
+        raise UserError(f"{flag}: {problems[0].message}")
+
+
 def _run(args) -> int:
     from proactive_hri.plant.ur import UrFault  # stdlib-only until a UrPlant is made
 
     from ..config import load_trial_config
+    from ..schemas import TRIAL, UR_PLANT
     from ..trial import run_trial
 
+    if args.seed is not None:
+        checked_flag("--seed", TRIAL.fields["seed"], args.seed)
+    if args.host is not None:
+        checked_flag("--host", UR_PLANT.fields["host"], args.host)
+        if not HOST.fullmatch(args.host):
+            raise UserError(f"--host: needs a host name or an IP address (letters, digits, '.', ':', '-'), got {args.host!r}")
     expect_kind(args.config, "trial", "run")
     if args.hardware:
         expect_kind(args.hardware, "hardware", "run --hardware", "--hardware")
@@ -69,10 +88,12 @@ def _run(args) -> int:
         print(json.dumps(summary))
     else:
         goal = summary["goal_reached"] or "no goal site"
+        judged = result.outcome
         print(
             f"{summary['trial']}: {summary['outcome']} ({summary['final_state'] or summary['end']}), "
             f"tray on {goal}, {summary['duration_s']:.2f} s"
             + (f", safety: {summary['safety']}" if summary["safety"] else "")
+            + (f"; {judged.class_}: {judged.reason}" if judged.class_ else f"; {judged.reason}")
         )
         if args.record:
             print(f"recorded {len(result.recorder)} samples to {args.record}")
@@ -253,6 +274,9 @@ def _diagram(args) -> int:
 
 def _add_vocabulary(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print it as one JSON object")
+    p.add_argument("--properties", metavar="CHART", nargs="?", const="",
+                   help="instead, every signal and function a property may read (type, unit, doc); "
+                        "with a chart, its parameters and states too")
 
 
 def _vocabulary(args) -> int:
@@ -260,6 +284,8 @@ def _vocabulary(args) -> int:
 
     from ..control.vocabulary import ROBOT_VOCABULARY
 
+    if args.properties is not None:
+        return verify_cli.vocabulary(args.properties, args.json)
     if args.json:
         print(json.dumps(reference(ROBOT_VOCABULARY), indent=1))
     else:

@@ -22,7 +22,7 @@ COLUMNS = (
     "Fstr_x", "Fstr_y", "Fstr_tz",  # stretch F_H - F_R (object frame)
     "Fref_x", "Fref_y",  # F_ref (task frame), N
     "Fact_x", "Fact_y",  # F_act (task frame), N
-    "intent",  # recognised goal index, -1 = idle
+    "intent",  # recognised goal index, -1 = idle (the CSV writes g1, g2, ... and none)
     "state",  # index into Recorder.states
 )
 
@@ -84,16 +84,24 @@ class Recorder:
         return [self.states[int(i)] for i in self.column("state")]
 
     def write_csv(self, path: str | Path) -> None:
+        """Every row, numbers as Python writes them; the intent as a goal's name (`g1`, ..., `none` when
+        idle) and the state as its path, as a user's files name them."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        state_col = COLUMNS.index("state")
+        state_col, intent_col = COLUMNS.index("state"), COLUMNS.index("intent")
         with path.open("w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(COLUMNS)
             for row in self.rows:
                 out = [repr(v) for v in row]
                 out[state_col] = self.states[int(row[state_col])]
+                out[intent_col] = goal_name(int(row[intent_col]))
                 writer.writerow(out)
+
+
+def goal_name(index: int) -> str:
+    """A recorded goal index as a user writes it: 0 -> g1, ...; -1 (idle, no goal) -> none."""
+    return "none" if index < 0 else f"g{index + 1}"
 
 
 def _tuples(block: np.ndarray) -> list[tuple]:

@@ -56,8 +56,8 @@ def samples_of(result, index: int, label: int, protocol: Protocol) -> tuple[np.n
     if phase is not None:
         block[phase[0]:phase[1], COLUMN_NAMES.index("action")] = 1.0
     entry = {
-        "outcome": result.outcome,
-        "goal_reached": _goal_name(result.goal_reached),
+        "outcome": str(result.outcome),
+        "goal_reached": result.goal_reached,
         "duration_s": round(result.duration_s, 4),
         "intent_onset_s": round(onset, 4) if np.isfinite(onset) else None,
         "action": None if phase is None else {"first": phase[0], "stop": phase[1],

@@ -32,10 +32,11 @@ from .. import charts
 from .scenario import ScenarioSpace, chart_spec
 from ..schemas import PROPERTIES
 from ..property_schema import FORMS
-from .signals import (OTHER_OUTCOMES, PARTNER_EVENTS, PARTNER_KINDS, SCENARIO_FUNCTIONS, SCENARIO_NAMES, ChartShape,
-                      Trace, chart_shape, env_of, vocabulary_for)
+from .signals import (OTHER_OUTCOMES, PARTNER_EVENTS, PARTNER_KINDS, ROW_SIGNALS, SCENARIO_FUNCTIONS, SCENARIO_NAMES,
+                      TRIAL_SIGNALS, ChartShape, Trace, chart_shape, env_of, vocabulary_for)
 
 DEFAULT_EXAMPLES = 100
+GOAL_SIGNALS = {d.name for d in (*ROW_SIGNALS, *TRIAL_SIGNALS) if d.type == "goal"}  # shown as g1, ..., none
 EPS = 1e-9  # s: times on the loop's clock are multiples of its period, up to rounding
 
 
@@ -79,7 +80,7 @@ class Property:
 
         def at(i: int, what: str) -> Violation:
             cursor.i = i
-            shown = ", ".join(f"{n} = {_show(cursor[n])}" for n in self.names)
+            shown = ", ".join(f"{n} = {_show(cursor[n], n in GOAL_SIGNALS)}" for n in self.names)
             state = trace.state_names[trace.state_ids[i]]
             return Violation(self.name, t[i], i, f"{what} (in {state}{'; ' + shown if shown else ''})")
 
@@ -121,7 +122,9 @@ class Property:
         return None
 
 
-def _show(value) -> str:
+def _show(value, goal: bool = False) -> str:
+    if goal and isinstance(value, (int, float)) and not isinstance(value, bool):  # a goal index, -1 for none
+        return "none" if value < 0 else f"g{int(value) + 1}"
     if isinstance(value, float):
         return f"{value:.4g}"
     if value is None:

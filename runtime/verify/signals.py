@@ -189,8 +189,8 @@ class Trace:
         goal = partner.get("goal") if partner.get("kind") == "human" and partner.get("commitment") != "none" else None
         self.values: dict = {
             **chart_values(p),
-            "robot_goal": result.robot_goal, "partner_goal": names.index(goal) if goal in names else None,
-            "goal_reached": result.goal_reached, "abort": result.outcome == "abort" or end.reason == "abort",
+            "robot_goal": result.robot_goal_index, "partner_goal": names.index(goal) if goal in names else None,
+            "goal_reached": result.goal_reached_index, "abort": result.outcome == "abort" or end.reason == "abort",
             "swapped": "goal_swap" in self.first_event, "indecisive": "indecisive" in self.first_event,
             "partner_errs": bool(errs), "grasp_t": grasp, "end_t": end.t, "duration": result.duration_s,
             "time_limit": config.duration if config is not None else math.inf,

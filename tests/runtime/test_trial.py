@@ -10,8 +10,9 @@ TRIALS = specs_dir() / "trials"
 def test_kcg_trial_ends_in_nominal_termination_at_the_common_goal():
     result = run_trial(TRIALS / "kcg.yaml")
     assert result.outcome == "nominal"
+    assert (result.outcome.class_, result.outcome.reason) == ("success", "the tray ended on the common goal")
     assert result.final_state == "nominal"
-    assert result.goal_reached == result.robot_goal == 1
+    assert result.goal_reached == result.robot_goal == "g2"
     assert 0.5 < result.duration_s < 30.0
     names = [name for _, name, _ in result.robot_events]
     assert names[:2] == ["grasp detected", "aim"] and names[-1] == "goal reached"
@@ -19,9 +20,9 @@ def test_kcg_trial_ends_in_nominal_termination_at_the_common_goal():
 
 def test_kcg_trial_ends_in_forced_termination_when_the_partner_overpowers_toward_another_goal():
     result = run_trial(TRIALS / "kcg_forced.yaml")
-    assert result.outcome == "forced"
-    assert result.goal_reached == 2  # g3, where the scripted partner pushed
-    assert result.robot_goal == 1
+    assert result.outcome == "forced" and result.outcome.class_ == "failure"
+    assert result.goal_reached == "g3"  # where the scripted partner pushed
+    assert result.robot_goal == "g2"
 
 
 def test_action_force_is_zero_on_the_goal_site_and_bounded_by_F_max():
