@@ -32,10 +32,27 @@ class GoalLayout:
             (self.distance * math.cos(math.radians(a)), self.distance * math.sin(math.radians(a)))
             for a in self.angles_deg
         ))
+        self._check_sites_apart()
         # Every goal site lies in the ring distance +- site_radius around the start.
         near = max(0.0, self.distance - self.site_radius)
         object.__setattr__(self, "_near2", near * near * (1 - 1e-12))
         object.__setattr__(self, "_far2", (self.distance + self.site_radius) ** 2 * (1 + 1e-12))
+
+    def _check_sites_apart(self) -> None:
+        """A site that holds the start ends every trial on it at t = 0; two sites that overlap make
+        "the goal reached" depend on the order they are tested in. Neither layout is a task."""
+        if self.site_radius >= self.distance:
+            raise PlantConfigError(f"goals.site_radius: {self.site_radius!r} m is not less than goals.distance "
+                                   f"({self.distance!r} m): the start lies on every goal site", "site_radius")
+        for i, (ax, ay) in enumerate(self.positions):
+            for j in range(i + 1, len(self.positions)):
+                bx, by = self.positions[j]
+                apart = math.hypot(ax - bx, ay - by)
+                if apart <= 2 * self.site_radius:
+                    key = "site_radius" if apart > 1e-9 * self.distance else "angles_deg"
+                    raise PlantConfigError(
+                        f"goals.{key}: the sites of g{i + 1} and g{j + 1} overlap: their centres are {apart:.6g} m "
+                        f"apart, not more than two site radii ({2 * self.site_radius!r} m)", key)
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -3,7 +3,7 @@
 import math
 
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from proactive_hri.plant.errors import PlantConfigError
@@ -21,6 +21,7 @@ def test_three_goals_half_a_metre_away_forty_degrees_apart():
 
 @given(st.floats(-1, 1), st.floats(-1, 1), st.floats(0.1, 2.0), st.floats(0.001, 0.3))
 def test_at_goal_is_the_brute_force_site_test(x, y, distance, radius):
+    assume(radius < distance * math.sin(math.radians(20)))  # sites apart (40 degrees apart at `distance`)
     g = GoalLayout(distance=distance, site_radius=radius)
     inside = [i for i, (gx, gy) in enumerate(g.positions) if (x - gx) ** 2 + (y - gy) ** 2 <= radius ** 2]
     assert g.at_goal(x, y) == (inside[0] if inside else None)
@@ -34,6 +35,24 @@ def test_bad_layouts_name_their_key(kwargs, key):
     with pytest.raises(PlantConfigError) as err:
         GoalLayout(**kwargs)
     assert err.value.key == key
+
+
+@given(distance=st.floats(0.01, 10.0), radius=st.floats(0.001, 1.0),
+       angles=st.lists(st.floats(-180, 180), min_size=1, max_size=12))
+def test_sites_that_overlap_or_hold_the_start_are_refused(distance, radius, angles):
+    points = [(distance * math.cos(math.radians(a)), distance * math.sin(math.radians(a))) for a in angles]
+    apart = min((math.dist(p, q) for i, p in enumerate(points) for q in points[i + 1:]), default=math.inf)
+    bad = radius >= distance or apart <= 2 * radius
+    try:
+        layout = GoalLayout(distance=distance, angles_deg=tuple(angles), site_radius=radius)
+    except PlantConfigError as err:
+        assert bad, err
+        assert err.key in ("site_radius", "angles_deg") and "goals." in str(err)
+    else:
+        assert not bad
+        assert layout.at_goal(0.0, 0.0) is None  # the start is on no site
+        for i, (gx, gy) in enumerate(layout.positions):
+            assert layout.at_goal(gx, gy) == i  # each centre is on its own site alone
 
 
 def test_unknown_goal_names_the_layout():

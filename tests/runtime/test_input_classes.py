@@ -82,3 +82,12 @@ def test_a_sensor_rate_below_the_filters_nyquist_is_the_sensors_error(tmp_path):
                     "  tray: {sensor_rate: 0.5}\n")
     errors = check_file(path)[1]
     assert len(errors) == 1 and ":6:" in errors[0] and "plant.tray.sensor_rate" in errors[0], errors
+
+
+@pytest.mark.parametrize("goals, key", [("{site_radius: 1.0}", "site_radius"), ("{site_radius: 0.2}", "site_radius"),
+                                        ("{angles_deg: [-40, 0, 0]}", "angles_deg")])
+def test_goal_sites_that_overlap_or_hold_the_start_are_refused_at_the_layout(tmp_path, goals, key):
+    path = tmp_path / "trial.yaml"
+    path.write_text(f"behaviour: kcg\nrobot_goal: g2\npartner: {{kind: none}}\ngoals: {goals}\n")
+    errors = check_file(path)[1]
+    assert len(errors) == 1 and ":4:" in errors[0] and f"goals.{key}" in errors[0], errors

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from proactive_hri.plant.goals import GoalLayout
@@ -121,6 +121,7 @@ def test_a_trial_coming_to_rest_after_an_unread_reading_records_its_intent(hand_
 def test_the_engines_goal_site_is_the_layouts(points, distance, radius):
     """Points anywhere, near the sites' edges and NaN: the engine's site test (without the layout's
     ring test) names the site `GoalLayout.at_goal` names."""
+    assume(radius < distance * math.sin(math.radians(20)))  # a layout keeps its sites apart
     layout = GoalLayout(distance=distance, site_radius=radius)
     g = layout.positions[1]
     points = [*points, g, (g[0] + radius, g[1]), (g[0] + radius * (1 + 1e-15), g[1])]
