@@ -498,6 +498,7 @@ def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> 
     """limits <= safety <= capabilities, the watchdog within the control rate, and the runtime's
     own saturation (`runtime_limits`: speed, acceleration, yaw_rate) within the adapter's limits."""
     cap, safety, lim = config.robot.capabilities, config.safety, config.limits
+    check_stop_bounds(config)
 
     def over(key: str, value: float, bound_key: str, bound: float, unit: str):
         if value > bound + 1e-12:
@@ -512,7 +513,6 @@ def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> 
          cap.tool_acceleration, "m/s^2")
     over("limits.yaw_rate", lim.yaw_rate, "robot.capabilities.yaw_rate", cap.yaw_rate, "rad/s")
     over("watchdog.min_frequency", config.watchdog_min_frequency, "robot.frequency", config.robot.frequency, "Hz")
-    check_stop_bounds(config)
     stream = config.sensor_stream
     if stream is not None and stream.stale_after <= 1.0 / stream.rate:
         raise config.error("sensor_stream.stale_after", f"{stream.stale_after:g} s is not longer than one sensor "

@@ -499,6 +499,7 @@ class Emulator:
                     "sessions": len(self.sessions), "commands": {str(k): v for k, v in c.commands_seen.items()},
                     "log": c.log[-50:], "overruns": self.overruns,
                     "link_dropped": not self.accepting(), "refused": dict(self.refused),
+                    "sensor_target": list(self.sensor_target) if self.sensor_target else None,
                 }
             if op == "set_tcp_force":
                 c.external_wrench = np.array(request["wrench"], dtype=float)
@@ -745,9 +746,10 @@ class EmulatorControl:
 class EmulatorProcess:
     """The emulator in a child process (`python -m proactive_hri.plant.ur.emulator`): it shares no GIL with ur_rtde."""
 
-    def __init__(self, options: EmulatorOptions | None = None, ready_timeout: float = 10.0):
+    def __init__(self, options: EmulatorOptions | None = None, ready_timeout: float = 10.0, stderr=None):
         self.options = options or EmulatorOptions()
         self.ready_timeout = ready_timeout
+        self.stderr = stderr  # where the child's one-line complaints go (default: this process's stderr)
         self.process: subprocess.Popen | None = None
         self.control: EmulatorControl | None = None
 
@@ -755,7 +757,7 @@ class EmulatorProcess:
         options = asdict(self.options)
         options["parent_pid"] = os.getpid()
         args = [sys.executable, "-m", "proactive_hri.plant.ur.emulator", "--options-json", json.dumps(options)]
-        self.process = subprocess.Popen(args, stdin=subprocess.DEVNULL)
+        self.process = subprocess.Popen(args, stdin=subprocess.DEVNULL, stderr=self.stderr)
         deadline = time.monotonic() + self.ready_timeout
         while True:
             try:

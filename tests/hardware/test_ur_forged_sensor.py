@@ -1,0 +1,125 @@
+"""The audit's attack on loopback: while the adapter drives the emulated arm, a second process sends
+well-formed tray-sensor datagrams for a 25 N human push from another port. The arm must not move
+with them: its TCP path is the one of the same run without the forger, and the forged datagrams
+are counted as refused. And with a shared key the emulator's signed stream drives the adapter."""
+
+from __future__ import annotations
+
+import ipaddress
+import os
+import subprocess
+import sys
+
+import pytest
+
+from proactive_hri.plant.protocol import Pose, Twist
+
+from .conftest import HOST, free_udp_port
+
+pytestmark = pytest.mark.hardware
+
+PERIOD = 0.002
+MASS, DAMPING = 10.0, 50.0  # the admittance the loop below runs: 25 N would settle at 0.5 m/s (limits.speed 0.3)
+
+FORGER = r"""
+import socket, sys, time
+from proactive_hri.plant.ur.sensor_packet import pack_reading
+host, port, bind_host = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+s.bind((bind_host, 0))  # the sensor source's address, or another, but never its port
+seq = 2**31  # far above the real stream's sequence numbers
+print("forging", flush=True)
+deadline = time.monotonic() + 30
+while time.monotonic() < deadline:
+    for sensor in (0, 1):
+        s.sendto(pack_reading(sensor, seq, 0.0, [25.0 if sensor == 1 else 0.0, 0, 0, 0, 0, 0]), (host, port))
+    seq += 1
+    time.sleep(0.0025)
+"""
+
+
+def _drive(plant, cycles: int) -> list:
+    """The admittance on both tray forces, as a trial's loop closes it; the TCP's x, cycle by cycle."""
+    from proactive_hri.plant.ur import UrFault
+
+    v, path = 0.0, []
+    try:
+        for _ in range(cycles):
+            sample = plant.read()
+            force = sample.robot_wrench.fx + sample.human_wrench.fx
+            v = (MASS * v + PERIOD * force) / (MASS + PERIOD * DAMPING)
+            plant.command(Twist(v, 0.0, 0.0))
+            plant.step(PERIOD)
+            path.append(sample.pose.x)
+    except UrFault as fault:
+        pytest.fail(f"the adapter stopped: {fault}")
+    return path
+
+
+def _forger(emu, bind_host: str) -> subprocess.Popen:
+    child = subprocess.Popen([sys.executable, "-c", FORGER, "127.0.0.1", str(emu.sensor_port), bind_host],
+                             stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
+    assert child.stdout.readline().strip() == "forging"
+    return child
+
+
+@pytest.mark.parametrize("bind_host", [HOST, "127.0.0.1"], ids=["source-address-other-port", "other-address"])
+def test_forged_readings_do_not_move_the_arm(emu, ur_config, bind_host):
+    from proactive_hri.plant.ur import UrPlant
+
+    with UrPlant(ur_config()) as plant:
+        plant.reset(Pose())
+        clean = _drive(plant, 500)
+        assert plant.report() == {}
+    child = _forger(emu, bind_host)
+    try:
+        with UrPlant(ur_config()) as plant:
+            plant.reset(Pose())  # the bias too is taken with the forger sending
+            forged = _drive(plant, 500)
+            report = plant.report()
+    finally:
+        child.kill()
+        child.wait(5)
+    assert report["sensor_rejected"]["sender"] > 0 and set(report["sensor_rejected"]) == {"sender"}, report
+    assert max(map(abs, clean)) < 1e-6  # nobody pushes: the arm holds still ...
+    assert max(map(abs, forged)) < 1e-6, max(map(abs, forged))  # ... and the forger changes nothing
+
+
+def test_the_same_push_from_the_sensor_moves_the_arm(emu, ur_config):
+    """The control: the loop above does move the arm when the push is real, so the test above can fail."""
+    from proactive_hri.plant.ur import UrPlant
+
+    with UrPlant(ur_config()) as plant:
+        plant.reset(Pose())
+        emu.control.request("set_sensor", sensor=1, wrench=[25.0, 0, 0, 0, 0, 0])
+        path = _drive(plant, 500)
+    assert path[-1] > 0.05
+
+
+def test_a_signed_stream_drives_the_adapter_and_an_unsigned_one_does_not(tmp_path, ur_config):
+    from proactive_hri.plant.ur import UrFault, UrPlant
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
+
+    host = str(ipaddress.ip_address(HOST) + 6)
+    if ports_free(host):
+        pytest.skip(f"UR emulator ports unavailable on {host}")
+    key = tmp_path / "sensor.key"
+    key.write_text(os.urandom(32).hex() + "\n")
+    key.chmod(0o600)
+    port = free_udp_port()
+    overrides = {"robot.host": host, "sensor_stream.source.host": host, "sensor_stream.port": port}
+    with EmulatorProcess(EmulatorOptions(host=host, sensor_target=("127.0.0.1", port),
+                                         sensor_key_file=str(key))) as em:
+        with UrPlant(ur_config({**overrides, "sensor_stream.key_file": str(key)})) as plant:
+            plant.reset(Pose())
+            em.control.request("set_sensor", sensor=1, wrench=[5.0, 0, 0, 0, 0, 0])
+            path = _drive(plant, 300)
+            assert plant.report() == {}
+        assert path[-1] > 0.005  # the signed readings were read
+        other = tmp_path / "other.key"
+        other.write_text(os.urandom(32).hex())
+        other.chmod(0o600)
+        with UrPlant(ur_config({**overrides, "sensor_stream.key_file": str(other)})) as plant:
+            with pytest.raises(UrFault, match=r"stale_sensor.*'mac': \d+"):
+                plant.reset(Pose())  # no reading passes: the bias never completes
+        assert not em.control.state()["program_running"]
