@@ -309,11 +309,24 @@ def parse_yaml(text: str, name: str = "<string>"):
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = Where(name, mark.line + 1, mark.column + 1) if mark else Where(name, 1, 1)
-        raise SourceError(f"YAML syntax: {exc.problem or exc.context}", where) from None
+        raise SourceError(f"YAML syntax: {exc.problem or exc.context}", where, hint=_syntax_hint(exc)) from None
     except yaml.YAMLError as exc:
         raise SourceError(f"YAML: {exc}", Where(name, 1, 1)) from None
     except RecursionError:  # pragma: no cover - MAX_DEPTH keeps the composer far from the limit
         raise SourceError("YAML: nested too deeply", Where(name, 1, 1)) from None
+
+
+def _syntax_hint(exc: yaml.MarkedYAMLError) -> str | None:
+    """What PyYAML's wording means for a person: most of its scanner's and parser's errors are a
+    line indented one step too far or too little."""
+    said = f"{exc.context or ''} {exc.problem or ''}"
+    if "'\\t'" in said:
+        return "indent with spaces: YAML does not allow tabs"
+    if "mapping values are not allowed" in said:
+        return "check the indentation of this line and the one above, or quote a value that holds ': '"
+    if any(w in said for w in ("block end", "block mapping", "block collection", "simple key")):
+        return "check the indentation of this line and the one above"
+    return None
 
 
 def _parse(loader_class, text: str, name: str):
