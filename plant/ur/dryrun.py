@@ -35,4 +35,5 @@ def dry_run(config, seconds: float = 2.0, goals=None) -> dict:
             "robot_wrench": tuple(round(v, 3) for v in last.robot_wrench),
             "human_wrench": tuple(round(v, 3) for v in last.human_wrench),
             "sensor_rate": plant.sensor_rate,
+            "sensor_rejected": plant.report().get("sensor_rejected", {}),  # datagrams refused, by reason
         }

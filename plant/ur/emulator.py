@@ -648,7 +648,7 @@ def check_options(options: EmulatorOptions) -> None:
     """ValueError, one line, unless the options can be served: ports in range, known faults, a
     loopback host and sensor target unless `allow_remote`."""
     if _address(options.host) is None:
-        raise ValueError(f"--host {options.host!r} is not an IP address (e.g. 127.0.0.2)")
+        raise ValueError(f"--host {options.host!r} is not an IPv4 address (e.g. 127.0.0.2)")
     if not options.allow_remote and not _loopback(options.host):
         raise ValueError(f"--host {options.host} is not a loopback address: the emulator would serve its script "
                          "and control ports to the network; add --allow-remote if that is meant")
@@ -666,7 +666,7 @@ def check_options(options: EmulatorOptions) -> None:
         if isinstance(port, bool) or not (isinstance(port, int) and 1 <= port <= 65535):
             raise ValueError(f"--sensor-target port {port!r} is outside 1-65535")
         if _address(str(host)) is None:
-            raise ValueError(f"--sensor-target {host!r} is not an IP address (e.g. 127.0.0.1)")
+            raise ValueError(f"--sensor-target {host!r} is not an IPv4 address (e.g. 127.0.0.1)")
         if not options.allow_remote and not _loopback(str(host)):
             raise ValueError(f"--sensor-target {host}:{port} is not a loopback address: the emulator would send "
                              "its sensor stream to the network; add --allow-remote if that is meant")

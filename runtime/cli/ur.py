@@ -125,5 +125,6 @@ def dry_run_trial(config, seconds: float = 2.0) -> int:
         raise _user_error(exc) from None
     print(f"dry run on {report['host']}: UR {report['model']}, PolyScope {report['controller']}; "
           f"{report['cycles']} cycles at {report['period_median_ms']} ms median, {report['missed_cycles']} missed; "
-          f"tray at {report['pose']}, robot wrench {report['robot_wrench']}, human wrench {report['human_wrench']}")
+          f"tray at {report['pose']}, robot wrench {report['robot_wrench']}, human wrench {report['human_wrench']}"
+          + (f"; sensor datagrams refused: {report['sensor_rejected']}" if report.get("sensor_rejected") else ""))
     return 0
