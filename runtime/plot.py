@@ -1,30 +1,41 @@
-"""A trial on one page: tray path, pose, forces and the active state over time."""
+"""A trial on one page: tray path, pose, forces, the active state and the recognised intent over time.
+
+Every time axis is the trial's time as `proactive run --json` gives it: seconds from the grasp
+(the recording's `t` less `grasp_s`; the hold before it is negative), so the title's duration,
+the axis and the JSON's `duration_s` and `transitions` are one quantity.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # not pyplot: one file, no GUI state
+from matplotlib.patches import Circle
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+DPI = 110
 
 
-def plot_trial(result, path: str | Path, marks=()) -> None:
-    """`marks`: (t, label) pairs drawn as red lines on every time axis (a property's violation)."""
-    rec = result.recorder
-    t = rec.column("t")
-    fig, axes = plt.subplots(4, 1, figsize=(9, 11), gridspec_kw={"height_ratios": [2.2, 1, 1.3, 0.9]})
-    fig.suptitle(f"{result.name}: {result.behaviour} -> {result.outcome} ({result.duration_s:.2f} s)")
+def trial_figure(result, marks=()) -> Figure:
+    """The figure `plot_trial` saves; `marks`: (t on the loop's clock, label), drawn as red lines."""
+    rec, layout = result.recorder, result.layout
+    grasp = result.end.grasp_t or 0.0
+    t = rec.column("t") - grasp
+    states = rec.states
+    goals = [f"g{i + 1}" for i in range(len(layout.positions))]
+    fig = Figure(figsize=(9, 12))
+    axes = fig.subplots(5, 1, gridspec_kw={"height_ratios": [2.2, 1, 1.3, 0.35 + 0.12 * len(states),
+                                                             0.35 + 0.12 * (len(goals) + 1)]})
+    for ax in axes[2:]:
+        ax.sharex(axes[1])
+    fig.suptitle(f"{result.name}: {result.behaviour} -> {result.outcome} ({t[-1]:.2f} s from the grasp)")
 
     ax = axes[0]
     ax.plot(rec.column("x"), rec.column("y"), color="k", lw=1.5, label="tray centre")
-    layout = result.layout
     for i, (gx, gy) in enumerate(layout.positions):
         style = "tab:red" if i == result.robot_goal_index else "tab:gray"
-        ax.add_patch(plt.Circle((gx, gy), layout.site_radius, color=style, alpha=0.3))
-        ax.annotate(f"g{i + 1}", (gx, gy), ha="center", va="center")
+        ax.add_patch(Circle((gx, gy), layout.site_radius, color=style, alpha=0.3))
+        ax.annotate(goals[i], (gx, gy), ha="center", va="center")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -47,29 +58,40 @@ def plot_trial(result, path: str | Path, marks=()) -> None:
     ax.set_ylabel("force [N]")
     ax.legend(loc="upper left", fontsize=8, ncol=5)
 
+    # the active state and the recognised intent each on rows of their own axes: a goal is no state
     ax = axes[3]
-    states = rec.states
     ax.step(t, rec.column("state"), where="post", color="tab:purple")
-    ax.set_yticks(range(len(states)))
-    ax.set_yticklabels(states, fontsize=8)
-    intent = rec.column("intent")
-    ax2 = ax.twinx()
-    ax2.plot(t, intent, ".", ms=1, color="tab:orange")
-    ax2.set_yticks([-1] + list(range(len(layout.positions))))
-    ax2.set_yticklabels(["idle"] + [f"g{i + 1}" for i in range(len(layout.positions))], fontsize=8)
-    ax2.set_ylabel("intent", color="tab:orange")
-    ax.set_xlabel("t [s]")
-    ax.set_title("active state (purple) and recognised intent (orange)", fontsize=9)
+    ax.set_yticks(range(len(states)), states, fontsize=8)
+    ax.set_ylim(-0.5, len(states) - 0.5)
+    ax.set_title("active state", fontsize=9)
+
+    ax = axes[4]
+    ax.plot(t, rec.column("intent"), ".", ms=1.5, color="tab:orange")
+    ax.set_yticks(range(-1, len(goals)), ["idle", *goals], fontsize=8)
+    ax.set_ylim(-1.5, len(goals) - 0.5)
+    ax.set_title("recognised intent", fontsize=9)
+    ax.set_xlabel("t from the grasp [s]")
 
     for ax in axes[1:]:
         ax.grid(alpha=0.3)
+        ax.axvline(0.0, color="tab:blue", lw=1)  # the grasp: the trial's start
         for t_mark, label in marks:
-            ax.axvline(t_mark, color="red", lw=1.2, ls=":", label=label)
+            ax.axvline(t_mark - grasp, color="red", lw=1.2, ls=":", label=label)
+        if ax is not axes[-1]:
+            ax.tick_params(labelbottom=False)
+    axes[1].annotate("grasp", (0.0, 1.0), xycoords=("data", "axes fraction"), color="tab:blue", fontsize=8,
+                     ha="right", va="top", rotation=90)
     for t_mark, label in marks:
-        axes[1].annotate(label, (t_mark, 1.0), xycoords=("data", "axes fraction"), color="red", fontsize=8,
+        axes[1].annotate(label, (t_mark - grasp, 1.0), xycoords=("data", "axes fraction"), color="red", fontsize=8,
                          ha="right", va="top", rotation=90)
     fig.tight_layout()
+    return fig
+
+
+def plot_trial(result, path: str | Path, marks=()) -> None:
+    """The trial's figure saved to `path` (its suffix the format); `marks`: (t on the loop's clock, label)
+    pairs drawn as red lines on every time axis (a property's violation)."""
+    fig = trial_figure(result, marks)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    fig.savefig(path, dpi=DPI)
