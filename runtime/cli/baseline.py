@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from .kinds import expect_kind
-from .outputs import writable_folder
+from .outputs import distinct, own_folder
 
 DEFAULT_CONFIG = "baseline/hh.yaml"  # under the shipped specs/
 
@@ -23,8 +23,10 @@ def run(args) -> int:
 
     if args.config:
         expect_kind(args.config, "baseline", "baseline")
-    out = writable_folder(args.out, "--out")
-    config = load_baseline_config(args.config or specs_dir() / DEFAULT_CONFIG)
+    out = own_folder(args.out, "--out", "rows.jsonl", "a baseline's report")
+    path = args.config or specs_dir() / DEFAULT_CONFIG
+    distinct([("--out", out / name) for name in ("report.md", "baseline.png", "rows.jsonl")], {"CONFIG": path})
+    config = load_baseline_config(path)
     rows = run_baseline(config)
     out.mkdir(parents=True, exist_ok=True)
     picture = plot(config, rows, Path(out) / "baseline.png")

@@ -12,8 +12,9 @@ import argparse
 import json
 from pathlib import Path
 
+from .errors import UserError
 from .kinds import expect_kind
-from .outputs import image_formats, writable_file, writable_folder
+from .outputs import distinct, image_formats, own_folder, writable_file, writable_folder
 
 DATA = Path("out/intent/dataset")
 MODEL = Path("out/intent/model.json")
@@ -55,12 +56,26 @@ def _collect(args) -> int:
 
     if args.protocol:
         expect_kind(args.protocol, "protocol", "intent collect")
-    writable_folder(args.out, "--out")
-    dataset = collect(args.protocol or default_protocol(), args.out, _progress(args.quiet))
+    protocol = args.protocol or default_protocol()
+    _dataset_folder(args.out, "--out", protocol)
+    dataset = collect(protocol, args.out, _progress(args.quiet))
     counts = {s: len(dataset.trial_index(s)) for s in ("train", "test", "active")}
     print(f"dataset: {len(dataset.trials)} trials ({counts['train']} train, {counts['test']} test, {counts['active']} active), "
           f"{len(dataset.samples)} samples at {dataset.rate:g} Hz -> {args.out}")
     return 0
+
+
+DATASET_FILES = ("dataset.json", "samples.npz", "protocol.yaml")  # what `collect` writes, beside trials/
+
+
+def _dataset_folder(name: str, flag: str, protocol) -> None:
+    """`name` can take a collected dataset: new, empty or a dataset (collect replaces its trials/),
+    and the protocol is not one of the files collect writes there."""
+    folder = own_folder(name, flag, "dataset.json", "an intent dataset")
+    distinct({flag: folder / "protocol.yaml"}, {"PROTOCOL": protocol})
+    trials = (folder / "trials").resolve()
+    if trials in Path(protocol).resolve().parents:
+        raise UserError(f"{flag} {name}: the protocol {protocol} is in {trials}, which collect replaces")
 
 
 def _train(args) -> int:
@@ -68,6 +83,7 @@ def _train(args) -> int:
     from ..intent.train import train
 
     writable_file(args.out, "--out", ("json",), made_parents=True)
+    distinct({"--out": args.out}, [("--data", Path(args.data) / name) for name in DATASET_FILES])
     model = train(Dataset.load(args.data))
     model.save(args.out)
     acc = {split: _pct((model.scores.get(split) or {}).get("accuracy")) for split in ("train", "test")}
@@ -91,6 +107,8 @@ def _evaluate(args) -> int:
     model = load_model(DEFAULT_MODEL if args.model == "default" else args.model)
     if args.plot:
         writable_file(args.plot, "--plot", image_formats(), made_parents=True)
+        distinct({"--plot": args.plot}, [("--model", DEFAULT_MODEL if args.model == "default" else args.model),
+                                         *(("--data", Path(args.data) / name) for name in DATASET_FILES)])
     dataset = Dataset.load(args.data)
     stable = float((dataset.protocol.get("evaluation") or {}).get("stable_time", 0.2))
     scores = evaluate(model, dataset, stable_time=stable)
@@ -123,7 +141,7 @@ def _regenerate(args) -> int:
     from ..intent.train import train
     from ..study.collect import collect
 
-    writable_folder(args.data, "--data")
+    _dataset_folder(args.data, "--data", default_protocol())
     dataset = collect(default_protocol(), args.data, None)
     model = train(dataset)
     if args.check:

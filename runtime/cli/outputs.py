@@ -69,20 +69,18 @@ def _identity(path: Path) -> tuple[tuple, bool]:
     return ("inode", info.st_dev, info.st_ino), stat.S_ISCHR(info.st_mode)
 
 
-def distinct(outputs: dict[str, object], inputs: dict[str, object] | None = None) -> None:
+def distinct(outputs, inputs=None) -> None:
     """No output is one of the inputs, and no two outputs are one file. `outputs` and `inputs` map
-    what names each (a flag, an argument) to its path (None or "" or "-": not given); an output to
-    /dev/null (a character device) may be shared. One line naming both, before any work."""
+    what names each (a flag, an argument) to its path, as a dict or (name, path) pairs (None, ""
+    or "-": not given); an output to /dev/null (a character device) may be shared. One line naming
+    both, before any work."""
     seen: dict[tuple, str] = {}
-    for name, path in (inputs or {}).items():
-        if path not in (None, "", "-"):
-            key, device = _identity(Path(str(path)))
-            if not device:
-                seen.setdefault(key, name)
+    for name, path in _pairs(inputs):
+        key, device = _identity(Path(str(path)))
+        if not device:
+            seen.setdefault(key, name)
     read = set(seen)
-    for name, path in outputs.items():
-        if path in (None, "", "-"):
-            continue
+    for name, path in _pairs(outputs):
         key, device = _identity(Path(str(path)))
         if device:
             continue
@@ -91,4 +89,22 @@ def distinct(outputs: dict[str, object], inputs: dict[str, object] | None = None
                             "name another file for the output")
         if key in seen:
             raise UserError(f"{name} {path}: is also {seen[key]}; one file cannot hold both, name two")
-        seen.setdefault(key, name)
+        seen[key] = f"{name} {path}"
+
+
+def _pairs(named) -> list[tuple[str, object]]:
+    items = named.items() if isinstance(named, dict) else (named or ())
+    return [(name, path) for name, path in items if path not in (None, "", "-")]
+
+
+def own_folder(name: str, flag: str, marker: str, what: str) -> Path:
+    """`name` is a folder a command may fill: it can be written, and it is new, empty or already
+    one of the command's own (`marker` in it). A folder of the user's other files is refused,
+    never written into: the command's file names are ones a user might keep."""
+    path = writable_folder(name, flag)
+    if path.is_dir() and not (path / marker).exists():
+        theirs = sorted(p.name for p in path.iterdir())
+        if theirs:
+            shown = ", ".join(theirs[:3]) + (f" and {len(theirs) - 3} more" if len(theirs) > 3 else "")
+            raise UserError(f"{flag} {name}: holds files that are not {what} ({shown}); choose a new or empty folder")
+    return path

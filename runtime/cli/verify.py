@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 from .errors import UserError
+from .outputs import writable_folder
 
 MAX_EXAMPLES = 100_000
 
@@ -88,6 +89,9 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: not a folder")
+    writable_folder(args.out, "--out")  # a read-only folder found now, not after the search
+    if args.database:
+        writable_folder(args.database, "--database")
     print(f"verify {args.chart} against {props}", file=sys.stderr)
     report = verify(chart, props, args.examples, args.workers, args.seed, args.database or None, out,
                     not args.no_plot, Progress(sys.stderr))
