@@ -22,17 +22,41 @@ from .schemas import HARDWARE, kind_of
 
 SUFFIXES = (".yaml", ".yml", ".json")
 
+# What proactive itself writes that is no config (by file name and the keys it always has): `check
+# DIR` on a work folder names and skips these; what else proactive writes (a verify counterexample,
+# an intent dataset's trials and protocol, a trained model) is a config and is checked.
+OWN_OUTPUTS = {
+    "manifest.json": ({"study", "digest", "inputs"}, "a study's manifest, written by proactive study"),
+    "report.json": ({"study", "digest", "rows"}, "a study's report, written by proactive study"),
+    "dataset.json": ({"format", "columns", "trials"}, "an intent dataset's index, written by proactive intent collect"),
+}
+OWN_KINDS = {what for _, what in OWN_OUTPUTS.values()}
+
 
 def files_of(paths) -> list[Path]:
-    """The files named, folders expanded to the configs under them (sorted)."""
+    """The files named, folders expanded to the configs under them (sorted), but for those inside
+    hidden folders (.git, .venv, .proactive's example database) and caches."""
     out = []
     for name in paths:
         path = Path(name)
         if path.is_dir():
-            out += sorted(p for p in path.rglob("*") if p.suffix in SUFFIXES and p.is_file())
+            out += sorted(p for p in path.rglob("*") if p.suffix in SUFFIXES and not _hidden(p.relative_to(path))
+                          and p.is_file())
         else:
             out.append(path)
     return out
+
+
+def _hidden(relative: Path) -> bool:
+    return any(part.startswith(".") or part == "__pycache__" for part in relative.parts[:-1])
+
+
+def own_output(path: Path, tree) -> str | None:
+    """What proactive wrote `path` as, if it is one of its own outputs (then it is no config to check)."""
+    known = OWN_OUTPUTS.get(path.name)
+    if known is None or not isinstance(tree, dict) or not known[0] <= set(tree):
+        return None
+    return known[1]
 
 
 def _problems_of(exc: SourceError) -> list[str]:
@@ -113,9 +137,13 @@ CHECKS = {"properties": _check_properties, "trial": _check_trial, "study": _chec
 def check_file(path: Path) -> tuple[str, list[str], list[str]]:
     """(kind, error lines, warning lines) of one file."""
     try:
-        kind = kind_of(load_yaml(path))  # JSON is YAML: one reader, one set of bounds, for both
+        tree = load_yaml(path)  # JSON is YAML: one reader, one set of bounds, for both
     except SourceError as exc:
         return "config", _problems_of(exc), []
+    own = own_output(path, tree)
+    if own is not None:
+        return own, [], []
+    kind = kind_of(tree)
     if kind == "chart":
         diagnostics = lint(path, ROBOT_VOCABULARY, search=search_path())
         return kind, [str(d) for d in diagnostics if d.severity == "error"], \
