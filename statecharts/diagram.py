@@ -32,10 +32,16 @@ def _one_line(text: str) -> str:
 
 
 def _mermaid_label(text: str) -> str:
+    """An arrow's label: after `:` to the end of the line, where these would end or split it."""
     text = _one_line(text)
-    for raw, code in (("#", "#35;"), (";", "#59;"), (":", "#58;"), ("<", "#lt;"), (">", "#gt;"), ('"', "#quot;")):
+    for raw, code in (("#", "#35;"), (";", "#59;"), (":", "#58;"), ("<", "#lt;"), (">", "#gt;")):
         text = text.replace(raw, code)
     return text
+
+
+def _mermaid_name(text: str) -> str:
+    """A state's label, inside double quotes: only a quote or a line break would end it."""
+    return _one_line(text).replace("#", "#35;").replace('"', "#quot;")
 
 
 def _owners(chart) -> dict[int, int]:
@@ -131,7 +137,7 @@ def mermaid(chart) -> str:
         lines.append(f"{pad}[*] --> {nodes[initial].engine_id}")
         for i in indices:
             n = nodes[i]
-            lines.append(f'{pad}state "{_mermaid_label(_label(chart, n, owners))}" as {n.engine_id}')
+            lines.append(f'{pad}state "{_mermaid_name(_label(chart, n, owners))}" as {n.engine_id}')
             if n.children:
                 lines.append(f"{pad}state {n.engine_id} {{")
                 emit(n.children, indent + 1, n.initial)
