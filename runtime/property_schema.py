@@ -12,11 +12,15 @@ subject, ...), so a properties file and a trial config read the same, and nothin
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
+from proactive_hri.statecharts.source import LocDict, LocList, SourceError
 from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str
 
 
 FORMS = ("always", "never", "eventually", "whenever", "at_end")
+MIN_SCENARIO_SECONDS = 1.0  # a trial that ends before the partner can grasp the tray shows a property nothing
 
 
 def choice_of(item: Field, doc: str = "") -> AnyOf:
@@ -63,7 +67,9 @@ def declare(*, goals: Field, tray_bounds: dict, subject: Field, path: Field, tex
         "overrides": Map("chart parameters by name: a value, a range [lo, hi] or {one_of: [...]}",
                          extra=Free(), key_pattern=dotted, nullable=True),
         "seed": range_of(Int("the trial's seed", minimum=0, maximum=max_seed)),
-        "duration": range_of(Num("the trial's time limit", unit="s", above=0.0, maximum=max_trial_seconds)),
+        # at least a second: a shorter trial records no period for a property to read (1e-300 s ran none)
+        "duration": range_of(Num("the trial's time limit", unit="s", minimum=MIN_SCENARIO_SECONDS,
+                                 maximum=max_trial_seconds)),
     }, nullable=True)
 
     PROPERTY = Map("one property of every trial of the scenario space", {
@@ -88,3 +94,27 @@ def declare(*, goals: Field, tray_bounds: dict, subject: Field, path: Field, tex
         "properties": Map("property name -> property", extra=PROPERTY, key_pattern=name, max_keys=200),
     }, required=("properties",))
     return PROPERTIES
+
+
+def subject_problems(given, relative_to: Path) -> list[SourceError]:
+    """Each subject of `given.partner.subject` the population does not have, at its line (a subject
+    beyond it would only be found while drawing scenarios, every draw refused)."""
+    from .partner_files import load_population  # imported here: partner_files imports the schemas declared above
+
+    partner = (given or {}).get("partner") or {}
+    subjects = partner.get("subject")
+    population_name = partner.get("population", "population")
+    if subjects is None or not isinstance(population_name, str):
+        return []
+    where = partner.value_at("subject") if isinstance(partner, LocDict) else None
+    if isinstance(subjects, dict):
+        subjects = subjects.get("one_of") or []
+    items = subjects if isinstance(subjects, list) else [subjects]
+    at = items.at if isinstance(items, LocList) else (lambda i: where)
+    numbered = [(i, s) for i, s in enumerate(items) if isinstance(s, int) and not isinstance(s, bool)]
+    if not numbered:
+        return []
+    population = load_population(population_name, relative_to, where, "given.partner.population")
+    return [SourceError(f"given.partner.subject: population {population.name!r} has subjects 0 to "
+                        f"{population.size - 1}, not {s}", at(i), key="given.partner.subject")
+            for i, s in numbered if s >= population.size]

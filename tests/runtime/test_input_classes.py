@@ -91,3 +91,26 @@ def test_goal_sites_that_overlap_or_hold_the_start_are_refused_at_the_layout(tmp
     path.write_text(f"behaviour: kcg\nrobot_goal: g2\npartner: {{kind: none}}\ngoals: {goals}\n")
     errors = check_file(path)[1]
     assert len(errors) == 1 and ":4:" in errors[0] and f"goals.{key}" in errors[0], errors
+
+
+def _props(tmp_path: Path, given: str) -> list[str]:
+    path = tmp_path / "x.props.yaml"
+    path.write_text(f"behaviour: kcg\ngiven:\n{given}properties:\n  p:\n    at_end: true\n")
+    return check_file(path)[1]
+
+
+@SETTINGS
+@given(subjects=st.lists(st.integers(0, 100_000) | st.just("typical"), min_size=1, max_size=6))
+def test_verify_subjects_beyond_the_population_are_refused_by_check(tmp_path, subjects):
+    """The shipped population has subjects 0 to 9; a subject beyond it made every scenario draw fail."""
+    errors = _props(tmp_path, f"  partner:\n    kind: human\n    subject: {subjects}\n")
+    beyond = [s for s in subjects if s != "typical" and s > 9]
+    assert len(errors) == len(beyond), errors
+    assert all(":5:" in e and "has subjects 0 to 9" in e for e in errors), errors
+
+
+@SETTINGS
+@given(duration=st.floats(min_value=0.0, max_value=1.0, exclude_max=True))
+def test_verify_durations_too_short_to_record_a_period_are_refused(tmp_path, duration):
+    errors = _props(tmp_path, f"  duration: {duration!r}\n")
+    assert len(errors) == 1 and ":3:" in errors[0] and "given.duration" in errors[0], errors
