@@ -67,6 +67,7 @@ class TrialResult:
     config: TrialConfig | None = None
     layout: GoalLayout | None = None
     chart: statecharts.Chart | None = None  # the compiled behaviour: what its states and ends mean
+    plant_report: dict = field(default_factory=dict)  # what the plant says of the trial (UR: sensor datagrams refused)
 
     @property
     def robot_goal(self) -> str | None:
@@ -100,6 +101,7 @@ class TrialResult:
             "safety": self.end.safety_reason,
             "transitions": [[round(t - start, 4), a, b] for t, a, b in self.trace],
             **summary_fields(self),  # class and reason, who led, tagged time, switches, peak stretch (runtime/outcome.py)
+            **({"plant": self.plant_report} if self.plant_report else {}),
         }
 
 
@@ -353,6 +355,7 @@ def _result(config, spec, layout, robot_goal, plant, loop, end: LoopEnd, last_po
         config=config,
         layout=layout,
         chart=loop.chart,
+        plant_report=plant.report() if hasattr(plant, "report") else {},
     )
     if machine is not None:
         machine.release()  # its engine instance serves the next trial of the same chart shape

@@ -123,3 +123,54 @@ def test_a_signed_stream_drives_the_adapter_and_an_unsigned_one_does_not(tmp_pat
             with pytest.raises(UrFault, match=r"stale_sensor.*'mac': \d+"):
                 plant.reset(Pose())  # no reading passes: the bias never completes
         assert not em.control.state()["program_running"]
+
+
+def test_a_whole_trial_with_a_forger_reaches_the_persons_goal_and_counts_the_forgeries(emu, monkeypatch):
+    """The audit's trial: KCG on the emulated UR10e, the person pushing 6 N toward g2, a forger
+    sending 25 N toward g3 throughout. The trial ends on g2 as without the forger, and its summary
+    counts the forged datagrams."""
+    import threading
+
+    from proactive_hri.plant.ur import UrFault, UrPlant
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.trial import run_trial
+
+    from .conftest import FREEZE_TOLERANT
+
+    reset_done = threading.Event()
+    real_reset = UrPlant.reset
+
+    def reset(self, start):
+        sample = real_reset(self, start)
+        reset_done.set()
+        return sample
+
+    monkeypatch.setattr(UrPlant, "reset", reset)
+    config = load_trial_config(emu.config_path.parents[1] / "trials" / "ur10e_kcg.yaml")
+    config.plant = {"kind": "ur", "hardware": str(emu.config_path), "host": emu.host,
+                    "overrides": {"sensor_stream.port": emu.sensor_port, "sensor_stream.source.host": emu.host,
+                                  **FREEZE_TOLERANT}}
+    config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
+    config.duration = 10.0
+
+    def person():
+        reset_done.wait(20)
+        emu.control.request("set_sensor", sensor=1, wrench=[6.0, 0, 0, 0, 0, 0])
+
+    emu.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)
+    threading.Thread(target=person, daemon=True).start()
+    child = subprocess.Popen([sys.executable, "-c", FORGER.replace("[25.0 if sensor == 1 else 0.0, 0,",
+                                                                   "[0.0, 25.0 if sensor == 1 else 0.0,"),
+                              "127.0.0.1", str(emu.sensor_port), emu.host], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "forging"
+        try:
+            result = run_trial(config)
+        except UrFault as fault:
+            pytest.fail(f"{fault}; emulator log: {emu.control.state()['log'][-8:]}")
+    finally:
+        child.kill()
+        child.wait(5)
+    summary = result.summary()
+    assert summary["outcome"] == "nominal" and summary["goal_reached"] == "g2", summary
+    assert summary["plant"]["sensor_rejected"]["sender"] > 0, summary.get("plant")
