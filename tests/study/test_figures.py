@@ -202,11 +202,18 @@ def report_of(config, rows, reference):
     return summary, markdown(dataclasses.replace(config, reference=reference), [({}, summary)], [])
 
 
-@settings(max_examples=60, deadline=None)
-@given(rows=rows_of_pairings, with_reference=st.booleans())
-def test_what_bounds_success_is_said_where_a_ceiling_is_and_compared_only_with_a_declared_reference(rows, with_reference):
+@pytest.fixture(scope="module")
+def small():
     config = load_study_config(SMALL)
     assert not config.reference
+    return config
+
+
+@settings(max_examples=60, deadline=None)
+@given(rows=rows_of_pairings, with_reference=st.booleans())
+def test_what_bounds_success_is_said_where_a_ceiling_is_and_compared_only_with_a_declared_reference(
+        small, rows, with_reference):
+    config = small
     summary, text = report_of(config, rows, REFERENCE if with_reference else {})
     bounded = any(g["ceiling"] is not None for o in summary["roles"].values() for g in o["pairings"])
     assert ("Success at most:" in text) == bounded
