@@ -6,8 +6,8 @@ checks, in order: both RTDE links connected, the robot's time stamp advancing, n
 emergency stop, the control script running, the sensor stream fresh, the robot-side force and the
 workspace within limits. Any failure — and any exception, Ctrl-C or exit — stops the arm
 (`speedStop`, then `stopScript`) and raises `UrFault`; a failing ur_rtde constructor or call is a
-`UrFault` too. On a dead link nothing can be sent: the UR watchdog, armed and kicked every cycle,
-stops the arm by itself within 1 / min_frequency.
+`UrFault` too. On a dead link nothing can be sent: the UR watchdog, armed at `reset()` and kicked
+every cycle, stops the arm by itself within 1 / min_frequency.
 
 ur_rtde (1.6.x, no flag turns this off) reconnects by itself: its control interface's receive
 thread on a read error, and every command on a write error, which then also reconnects from the
@@ -312,9 +312,6 @@ class UrPlant:
             self._rr = _connect(host, "receive interface",
                                 lambda: rtde_receive.RTDEReceiveInterface(host, frequency, RECEIVE_VARIABLES))
             self._rc = _connect(host, "control interface", lambda: rtde_control.RTDEControlInterface(host, frequency))
-            if not _connect(host, "control interface (setWatchdog)",
-                            lambda: self._rc.setWatchdog(config.watchdog_min_frequency)):
-                raise config.error("watchdog.min_frequency", "the controller refused the watchdog")
             self._rtde_sockets = RtdeSockets(host, RTDE_PORT, before)
         except BaseException:
             self.close()
@@ -475,6 +472,14 @@ class UrPlant:
             raise config.error("task_frame.origin", f"the tray is {off:.3f} m from the start pose "
                                                     f"(tolerance {config.task_frame.start_tolerance:g} m): "
                                                     "move the robot to the start first")
+        # The watchdog counts from its arming, and the arm holds still until the loop commands it:
+        # armed last, then kicked once the controller is ready again (ur_rtde waits for that), so
+        # the loop's first command finds it ready. Armed when the plant is made, it would fire while
+        # the caller builds the rest of the trial; armed before the biases, their handshakes with
+        # the controller (each a round trip through its period) would run under it too.
+        if not rc.setWatchdog(config.watchdog_min_frequency):
+            raise config.error("watchdog.min_frequency", "the controller refused the watchdog")
+        rc.kickWatchdog()
         self.t0 = rr.getTimestamp()
         self._last_ts = None
         self.beeper.beep("grasp")

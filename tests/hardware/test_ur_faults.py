@@ -22,7 +22,7 @@ import pytest
 
 from proactive_hri.plant.ur.sim_controller import SPEEDL
 
-from .conftest import EMULATOR_CONFIG, HOST, ROOT, _skip_reason
+from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, HOST, ROOT, _skip_reason
 
 pytestmark = pytest.mark.hardware
 
@@ -52,12 +52,13 @@ def _one_line(stream: str) -> str:
 
 
 def _trial(tmp_path, host: str, duration: float = 20.0) -> str:
-    """A trial config on the emulator at `host`, forces from the UR's TCP sensor (no UDP stream)."""
+    """A trial config on the emulator at `host`, forces from the UR's TCP sensor (no UDP stream),
+    with silence checks that outlast a frozen machine: these tests time none of them."""
     path = tmp_path / "trial.yaml"
     text = (ROOT / "specs" / "trials" / "ur10e_kcg.yaml").read_text()
+    overrides = {"forces.robot": {"source": "ur_tcp"}, "forces.human": {"source": "none"}, **FREEZE_TOLERANT}
     text = text.replace("  hardware: specs/hardware/ur10e.yaml",
-                        f"  hardware: {EMULATOR_CONFIG}\n  host: {host}\n"
-                        "  overrides: {forces.robot: {source: ur_tcp}, forces.human: {source: none}}")
+                        f"  hardware: {EMULATOR_CONFIG}\n  host: {host}\n  overrides: {json.dumps(overrides)}")
     text = text.replace("limits: {duration: 30.0}", f"limits: {{duration: {duration}}}")
     path.write_text(text)
     return str(path)
@@ -115,6 +116,34 @@ def test_emulator_killed_mid_trial(run, tmp_path):
     assert "speedStop sent" in line or "the UR watchdog stops the arm" in line, line
 
 
+# ---- the watchdog armed when the arm is driven ----
+def test_the_time_before_reset_does_not_count_against_the_watchdog():
+    """The watchdog counts from its arming, so the plant arms it at reset, when the arm is first
+    driven: a caller may take any time between making the plant and resetting it. (Armed when the
+    plant is made, it fires while the runtime builds the rest of the trial, which takes about as
+    long as the emulator config's 20 ms watchdog: the kill test above then found no loop to kill.)"""
+    from proactive_hri.plant.protocol import Pose, Twist
+    from proactive_hri.plant.ur import UrPlant
+    from proactive_hri.plant.ur.config import load_hardware_config
+
+    config = load_hardware_config(EMULATOR_CONFIG, {"robot.host": FAULT_HOST, "forces.robot": {"source": "ur_tcp"},
+                                                    "forces.human": {"source": "none"}, **FREEZE_TOLERANT})
+    em = _emulator(FAULT_HOST)
+    try:
+        with UrPlant(config) as plant:
+            assert em.control.state()["watchdog"] is None, "armed before the arm is driven"
+            time.sleep(4 / config.watchdog_min_frequency)  # the caller builds its trial: 4 watchdog periods
+            plant.reset(Pose())
+            for _ in range(50):
+                plant.read()
+                plant.command(Twist())
+                plant.step(config.period)
+            state = em.control.state()
+            assert state["program_running"] and state["watchdog"] is not None, state["log"][-5:]
+    finally:
+        em.stop()
+
+
 # ---- ur_rtde's constructors failing ----
 @pytest.mark.parametrize("fault, words", [
     ("local_mode", "remote control"),
@@ -141,7 +170,7 @@ def test_ur_rtde_constructor_failure_is_one_line_exit_1(fault, words, tmp_path):
     (["--host", "0.0.0.0"], "not a loopback address"),
     (["--host", "192.0.2.1"], "not a loopback address"),  # TEST-NET-1: never routed
     (["--sensor-target", "192.0.2.1:5005"], "not a loopback address"),
-    (["--host", "ur-lab"], "not an IP address"),  # refused without a DNS lookup
+    (["--host", "ur-lab"], "not an IPv4 address"),  # refused without a DNS lookup
 ])
 def test_emulator_refuses_a_non_loopback_address_without_allow_remote(args, words):
     result = _proactive("ur-emulator", *args, timeout=10)
