@@ -96,7 +96,7 @@ def _edge_label(chart, owners: dict, e) -> str:
         parts.append(f"after {_resolved(chart, owners, t.after, e.instance)[0]} s")
     if t.when is not None:
         parts.append(f"when {_resolved(chart, owners, t.when, e.instance)[0]}")
-    return ", ".join(parts)
+    return _one_line(", ".join(parts))
 
 
 def _bindings_note(chart, owners: dict, n) -> str:

@@ -129,3 +129,22 @@ def test_a_doc_read_from_the_file_keeps_the_diagram_whole(tmp_path_factory, doc)
     assert len(body) == len(text.splitlines()) - (1 if doc else 0)
     assert body[0] == "stateDiagram-v2"
     assert all(re.match(r"\s+(\[\*\]|state |s_|}|%%)", line) for line in body[1:]), body
+
+
+def test_a_guard_written_over_lines_is_one_arrow_line(write, vocab):
+    path = write("t", """
+        statechart: t
+        initial: a
+        states:
+          a:
+            transitions:
+              - to: b
+                when: |-
+                  (x > 1
+                   and flag)
+          b: {final: true}
+        """)
+    chart = statecharts.compile(statecharts.load(path), vocab)
+    arrows = [line for line in statecharts.mermaid(chart).splitlines() if "s_a --> s_b" in line]
+    assert arrows == ["  s_a --> s_b : when (x #gt; 1 and flag)"]
+    assert '"s_a" -> "s_b" [label="when (x > 1 and flag)"];' in statecharts.dot(chart)
