@@ -224,7 +224,7 @@ def _run_study(args) -> int:
             raise UserError(str(exc)) from None
         except KeyboardInterrupt as exc:
             how, code = ("terminated", 128 + signal.SIGTERM) if isinstance(exc, _Terminated) else ("interrupted", 130)
-            print(f"\nproactive study: {how}; {len(run.rows())} of {len(config.tasks())} trials are in "
+            print(f"\nproactive study: {how}; {len(run.rows())} of {config.trial_count()} trials are in "
                   f"{out / 'results.jsonl'}; continue with --resume", file=sys.stderr)
             return code
         rows = run.rows()
@@ -235,7 +235,7 @@ def _run_study(args) -> int:
         print(f"report: {out / 'report.md'}")
     errors = sum(1 for row in rows if row.get("error"))
     if errors:  # the study went on and the report counts them, but a script must not take this for a clean run
-        print(f"proactive study: {errors} of {len(config.tasks())} trials raised errors; "
+        print(f"proactive study: {errors} of {config.trial_count()} trials raised errors; "
               f"see the rows with an `error` in {out / 'results.jsonl'}", file=sys.stderr)
         return 1
     return 0

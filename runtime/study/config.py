@@ -17,6 +17,7 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
@@ -76,6 +77,9 @@ class StudyConfig:
     reference: dict = field(default_factory=dict)  # published numbers to show beside the study's (`reference:`)
     search: tuple = ()  # where charts given by name are looked for after the study's folder (runtime/charts.py)
     _tasks: list | None = field(default=None, init=False, repr=False, compare=False)  # `tasks`, once planned
+    _planner: Iterator | None = field(default=None, init=False, repr=False, compare=False)  # `_plan`, as far as read
+    _planned: list = field(default_factory=list, init=False, repr=False, compare=False)
+    _seeds: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     def overrides_for(self, role: str, point: tuple = ()) -> LocDict:
         """The overrides that apply to one role's behaviour: unprefixed keys, and keys prefixed by
@@ -136,24 +140,54 @@ class StudyConfig:
         return [tuple(zip(keys, values)) for values in itertools.product(*(v for _, v in self.sweep))]
 
     def tasks(self) -> list[Task]:
-        """Every trial of the study, in a fixed order; planned once per config (a million trials
-        take seconds), the same list after."""
+        """Every trial of the study, in a fixed order (`iter_tasks`, all of it, kept)."""
         if self._tasks is None:
-            self._tasks = self._plan()
+            self._tasks = list(self.iter_tasks())
         return self._tasks
+
+    def trial_count(self) -> int:
+        return sum(r["trials"] for r in self.roles) * len(self.grid())
 
     def task_ids(self) -> list[str]:
         """The ids `tasks` gives, in its order, without planning the trials."""
         total = sum(r["trials"] for r in self.roles)
         return [f"{g:02d}-{index:03d}" for g in range(len(self.grid())) for index in range(total)]
 
-    def _plan(self) -> list[Task]:
+    def iter_tasks(self) -> Iterator[Task]:
+        """`tasks` one by one, each planned as it is asked for: a million-trial study starts its
+        first trials in a second, not after the whole plan."""
+        total = sum(r["trials"] for r in self.roles)
+        for g, point in enumerate(self.grid()):
+            for index in range(total):
+                yield self._task(g, point, index)
+
+    def task_by_id(self, trial: str) -> Task | None:
+        """The planned trial of that id, or None if the study has none."""
+        g, _, index = str(trial).partition("-")
+        if not (g.isdigit() and index.isdigit() and f"{int(g):02d}-{int(index):03d}" == trial):
+            return None
+        points = self.grid()
+        if int(g) >= len(points) or int(index) >= sum(r["trials"] for r in self.roles):
+            return None
+        return self._task(int(g), points[int(g)], int(index))
+
+    def _task(self, g: int, point: tuple, index: int) -> Task:
+        if self._planner is None:
+            self._planned, self._planner = [], self._plan()
+            self._seeds = trial_seeds(self.seed, sum(r["trials"] for r in self.roles)).tolist()
+        while len(self._planned) <= index:
+            self._planned.append(next(self._planner))
+        subject, robot, human, robot_goal, human_goal = self._planned[index]
+        return Task(f"{g:02d}-{index:03d}", g, index, subject, robot, human, robot_goal, human_goal,
+                    self._seeds[index], point)
+
+    def _plan(self) -> Iterator[tuple]:
+        """(subject, robot role, human, robot goal, human goal) of trial 0, 1, ... of a grid point:
+        one random stream, drawn in that order, so the plan does not depend on how far it is read."""
         rng = np.random.default_rng(np.random.SeedSequence([self.seed, 0]))
         slots = [(r["robot"], r["human"], r["different_goals"]) for r in self.roles for _ in range(r["trials"])]
         order = rng.permutation(len(slots))
         goals = self.goal_names()
-        seeds = trial_seeds(self.seed, len(slots)).tolist()
-        planned = []
         for index, slot_index in enumerate(order.tolist()):
             robot, human, p_diff = slots[slot_index]
             subject = index // self.trials_per_subject
@@ -167,13 +201,7 @@ class StudyConfig:
                 human_goal = others[int(rng.integers(len(others)))]
             else:
                 human_goal = robot_goal
-            planned.append((index, subject, robot, human, robot_goal, human_goal))
-        tasks = []
-        for g, point in enumerate(self.grid()):
-            for index, subject, robot, human, robot_goal, human_goal in planned:
-                tasks.append(Task(f"{g:02d}-{index:03d}", g, index, subject, robot, human, robot_goal, human_goal,
-                                  seeds[index], point))
-        return tasks
+            yield subject, robot, human, robot_goal, human_goal
 
     def goal_names(self) -> list[str]:
         goals = self.trial.get("goals") or {}

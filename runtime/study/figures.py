@@ -45,8 +45,12 @@ def expected_examples(config: StudyConfig) -> set[str]:
     if config.examples:
         return set(config.examples)
     first: dict[str, str] = {}
-    for t in config.tasks():
-        if t.grid == 0 and t.robot_goal and t.human_goal and t.robot_goal != t.human_goal:
+    can = {r["robot"] for r in config.roles  # roles that may draw two goals: the plan is read only until each has
+           if r["trials"] and r["human"] != "none" and r["different_goals"] > 0 and config.takes_goal.get(r["robot"])}
+    for t in config.iter_tasks():
+        if t.grid > 0 or len(first) == len(can):
+            break
+        if t.robot_goal and t.human_goal and t.robot_goal != t.human_goal:
             first.setdefault(t.robot_role, t.id)
     return set(first.values())
 
@@ -70,7 +74,7 @@ def draw_figure(kind: str, *args) -> bytes:
     else:
         study_text, study_path, row = args  # an example trial, re-run with every period recorded
         config = _study(study_text, study_path)
-        task = next(t for t in config.tasks() if t.id == row["id"])
+        task = config.task_by_id(row["id"])
         result = run_trial(trial_config_from(config.trial_raw(task), config.path), record=True)
         plots.example_plot(result, row, png)
     return png.getvalue()

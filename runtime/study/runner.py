@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import functools
 import importlib.util
+import itertools
 import json
 import os
 import sys
 from collections.abc import Mapping
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
@@ -152,22 +153,39 @@ def batches(tasks: list, workers: int, largest: int = SHARE) -> list[list]:
 class Planned(Mapping):
     """Trial id -> what the plan fixed for it (its task's fields, as JSON gives them back): what
     `check_log` holds each row to, so a row of another seed under the same id is refused. Made
-    per row asked for, not for every trial at once."""
+    per row asked for, the plan read only as far as the rows reach."""
 
-    def __init__(self, tasks: list[Task]):
-        self._tasks = {task.id: task for task in tasks}
+    def __init__(self, config: StudyConfig):
+        self.config = config
 
     def __getitem__(self, trial: str) -> dict:
-        return json.loads(json.dumps(self._tasks[trial].to_dict()))
+        task = self.config.task_by_id(trial)
+        if task is None:
+            raise KeyError(trial)
+        return json.loads(json.dumps(task.to_dict()))
 
     def __contains__(self, trial) -> bool:
-        return trial in self._tasks
+        return isinstance(trial, str) and self.config.task_by_id(trial) is not None
 
     def __iter__(self):
-        return iter(self._tasks)
+        return iter(self.config.task_ids())
 
     def __len__(self) -> int:
-        return len(self._tasks)
+        return self.config.trial_count()
+
+
+@dataclass
+class Pending:
+    """The trials still to run, in the study's order, planned as they are read."""
+
+    config: StudyConfig
+    done: frozenset  # ids with a verified row
+
+    def __iter__(self):
+        return (task for task in self.config.iter_tasks() if task.id not in self.done)
+
+    def __len__(self) -> int:
+        return self.config.trial_count() - len(self.done)
 
 
 def _say(line: str) -> None:
@@ -219,8 +237,7 @@ class StudyRun:
         wait) the Dask scheduler. Starts the figures' side process before any other worker."""
         if self.scheduler and self.executor_kind != "dask":
             raise StudyError(f"--scheduler is for --executor dask; the {self.executor_kind} executor has none")
-        tasks = self.config.tasks()
-        executor = make_executor(self.executor_kind, self.workers, self.scheduler, len(tasks))
+        executor = make_executor(self.executor_kind, self.workers, self.scheduler, self.config.trial_count())
         if self.executor_kind == "process" and executor.workers > cpu_count():
             self.say(f"warning: {executor.workers} worker processes on {cpu_count()} CPUs; the trials will share them")
         self.check_out()
@@ -279,7 +296,7 @@ class StudyRun:
                 raise StudyError(f"--out {out}: {path} is an input of the study and one of the files it writes; "
                                  "choose another --out")
 
-    def prepare(self) -> list[Task]:
+    def prepare(self) -> Pending:
         """Validate (if not done yet), take the directory, check and repair its results, write the
         manifest; return the tasks still to run."""
         if self._executor is None:
@@ -292,24 +309,23 @@ class StudyRun:
             self.close()
             raise
 
-    def _prepare_locked(self) -> list[Task]:
+    def _prepare_locked(self) -> Pending:
         manifest_path = self.out / MANIFEST
         results = self.out / RESULTS
-        tasks = self.config.tasks()
-        manifest = {"study": self.config.name, "digest": self.inputs.digest, "trials": len(tasks),
+        manifest = {"study": self.config.name, "digest": self.inputs.digest, "trials": self.config.trial_count(),
                     "config": str(self.config.path), "inputs": self.inputs.to_dict()}
         if manifest_path.exists() or results.exists():
             if not self.resume:
                 raise StudyError(f"{self.out} already holds a study; pass --resume to continue it, or choose another --out")
             self._check_inputs(self.inputs, "since this study started")
-        check = check_log(results, Planned(tasks))
+        check = check_log(results, Planned(self.config))
         self._tell_rejected(check)
         try:
             repair(self.out, check)
             write_atomic(manifest_path, json.dumps(manifest, indent=2) + "\n")  # a torn manifest would end the study
         except OSError as exc:  # the log is as it was, or wholly repaired (replaced by rename)
             raise StudyError(f"{exc.filename or self.out}: cannot write: {exc.strerror}") from None
-        return [task for task in tasks if task.id not in check.rows]
+        return Pending(self.config, frozenset(check.rows))
 
     def _check_inputs(self, inputs: Inputs, when: str) -> None:
         """The manifest lists these inputs, or a StudyError naming what changed."""
@@ -338,48 +354,42 @@ class StudyRun:
         """Build (not run) the first trial of every grid point and robot role: a runtime parameter
         the charts accept but the runtime cannot use (a filter cutoff above Nyquist, say) is one
         error at its line now, not an error row in every trial."""
-        seen = set()
-        for task in self.config.tasks():
-            if (task.grid, task.robot_role) in seen:
-                continue
-            seen.add((task.grid, task.robot_role))
-            try:
-                _, _, _, plant, _ = build(trial_config_from(self.config.trial_raw(task), self.config.path))
-            except SourceError:
-                raise
-            except Exception as exc:
-                raise StudyError(f"trial {task.id} ({task.robot_role} robot) cannot be built: "
-                                 f"{type(exc).__name__}: {exc}") from None
-            plant.close()
+        roles = {r["robot"] for r in self.config.roles if r["trials"] > 0}
+        first = {}  # robot role -> its first trial (grid point 0), read only as far as every role has one
+        for task in self.config.iter_tasks():
+            first.setdefault(task.robot_role, task)
+            if len(first) == len(roles):
+                break
+        for g, point in enumerate(self.config.grid()):
+            for task in first.values():
+                self._build_one(replace(task, id=f"{g:02d}{task.id[2:]}", grid=g, overrides=point))
 
-    def execute(self, pending: list[Task]) -> None:
+    def _build_one(self, task: Task) -> None:
+        try:
+            _, _, _, plant, _ = build(trial_config_from(self.config.trial_raw(task), self.config.path))
+        except SourceError:
+            raise
+        except Exception as exc:
+            raise StudyError(f"trial {task.id} ({task.robot_role} robot) cannot be built: "
+                             f"{type(exc).__name__}: {exc}") from None
+        plant.close()
+
+    def execute(self, pending: Pending | list[Task]) -> None:
+        """Run the pending trials, a round of one share per worker at a time (`batches`), each
+        round planned as it starts: a large study starts at once and plans while it runs."""
         if self._lock.fd is None:
             raise StudyError(f"{self.out}: `execute` needs `prepare` first (which takes the folder)")
-        key = (self.config.text, str(self.config.path))
-        shares = batches(pending, self._executor.workers)
-        jobs = [(*key, [task.to_dict() for task in share]) for share in shares]
-        share_of = {task.id: k for k, share in enumerate(shares) for task in share}
-        unfinished = [len(share) for share in shares]
-        bar = Progress(len(self.config.tasks()), f"study {self.config.name}", enabled=self.progress)
-        bar.done = len(self.config.tasks()) - len(pending)
+        bar = Progress(self.config.trial_count(), f"study {self.config.name}", enabled=self.progress)
+        bar.done = self.config.trial_count() - len(pending)
+        bar.begin()
         try:
             results = Appender(self.out / RESULTS)
         except OSError as exc:
             raise StudyError(f"{self.out / RESULTS}: cannot open it to append: {exc.strerror}") from None
         try:
-            def written(row: dict) -> None:  # each row the moment its trial ends
-                try:
-                    results.append(row)
-                except OSError as exc:  # a full disk, a quota: the rows before this one are whole and synced
-                    raise _Unwritten(exc) from None
-                self._figures.written(row)
-                share = share_of[row["id"]]
-                unfinished[share] -= 1
-                if not unfinished[share]:  # a worker is free: figures drawn now take no CPU from the trials
-                    self._figures.worker_free()
-                bar.advance(failed=row.get("error") is not None)
-
-            self._executor.run_emitting(run_tasks, jobs, written)
+            tasks = iter(pending)
+            while round_ := list(itertools.islice(tasks, self._executor.workers * SHARE)):
+                self._run_round(round_, results, bar)
         except _Unwritten as exc:
             raise StudyError(f"{self.out / RESULTS}: cannot write a finished trial's row: {exc.args[0].strerror}; "
                              f"{self._kept()}; make room and continue with --resume") from None
@@ -390,21 +400,41 @@ class StudyRun:
             results.close()
             bar.close()
 
+    def _run_round(self, pending: list[Task], results: Appender, bar: Progress) -> None:
+        key = (self.config.text, str(self.config.path))
+        shares = batches(pending, self._executor.workers)
+        jobs = [(*key, [task.to_dict() for task in share]) for share in shares]
+        share_of = {task.id: k for k, share in enumerate(shares) for task in share}
+        unfinished = [len(share) for share in shares]
+
+        def written(row: dict) -> None:  # each row the moment its trial ends
+            try:
+                results.append(row)
+            except OSError as exc:  # a full disk, a quota: the rows before this one are whole and synced
+                raise _Unwritten(exc) from None
+            self._figures.written(row)
+            share = share_of[row["id"]]
+            unfinished[share] -= 1
+            if not unfinished[share]:  # a worker is free: figures drawn now take no CPU from the trials
+                self._figures.worker_free()
+            bar.advance(failed=row.get("error") is not None)
+
+        self._executor.run_emitting(run_tasks, jobs, written)
+
     def _kept(self) -> str:
-        return f"{len(self.rows())} of {len(self.config.tasks())} trials are in {self.out / RESULTS}"
+        return f"{len(self.rows())} of {self.config.trial_count()} trials are in {self.out / RESULTS}"
 
     def rows(self) -> list[dict]:
         """The verified rows of planned trials, one per trial, in the study's own order (not the
         order trials finished in)."""
-        tasks = self.config.tasks()
-        found = check_log(self.out / RESULTS, {task.id for task in tasks}).rows
-        return [found[task.id] for task in tasks if task.id in found]
+        found = check_log(self.out / RESULTS, Planned(self.config)).rows
+        return [found[trial] for trial in self.config.task_ids() if trial in found]
 
     def verified_rows(self) -> list[dict]:
         """Every planned trial's row, exactly one each, or a StudyError: the report is built from
         nothing else."""
         tasks = self.config.tasks()
-        check = check_log(self.out / RESULTS, Planned(tasks))
+        check = check_log(self.out / RESULTS, Planned(self.config))
         missing = [task.id for task in tasks if task.id not in check.rows]
         if check.rejected or missing:
             raise StudyError(f"{self.out / RESULTS}: {len(check.rows)} of {len(tasks)} trials have a verified row"
