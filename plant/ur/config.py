@@ -458,6 +458,14 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
     return config
 
 
+def _check_frequency(config: HardwareConfig) -> None:
+    frequency = config.robot.frequency
+    if not MIN_FREQUENCY <= frequency <= MAX_FREQUENCY:
+        raise config.error("robot.frequency", f"{frequency!r} Hz is outside {MIN_FREQUENCY:g}-{MAX_FREQUENCY:g} Hz, "
+                                              "the rates a UR controller serves RTDE at (e-Series 500 Hz, CB3 125 Hz)",
+                           HardwareConfigError)
+
+
 def check_stop_bounds(config: HardwareConfig) -> None:
     """Every value that decides how soon the arm stops within its bound (see PROMPT and the rest
     above): the first one past it is a HardwareConfigError at its line."""
@@ -466,24 +474,22 @@ def check_stop_bounds(config: HardwareConfig) -> None:
     def fail(key: str, message: str):
         raise config.error(key, message, HardwareConfigError)
 
-    if not MIN_FREQUENCY <= frequency <= MAX_FREQUENCY:
-        fail("robot.frequency", f"{frequency:g} Hz is outside {MIN_FREQUENCY:g}-{MAX_FREQUENCY:g} Hz, the rates "
-                                "a UR controller serves RTDE at (e-Series 500 Hz, CB3 125 Hz)")
+    _check_frequency(config)
     if config.watchdog_min_frequency < MIN_WATCHDOG - 1e-9:
-        fail("watchdog.min_frequency", f"{config.watchdog_min_frequency:g} Hz is below {MIN_WATCHDOG:.3g} Hz: a dead "
+        fail("watchdog.min_frequency", f"{config.watchdog_min_frequency!r} Hz is below 1 / {PROMPT:g} s: a dead "
                                        f"client would leave the arm moving for longer than {PROMPT:g} s")
     wanted = max(MIN_STOP_DECELERATION, lim.speed / PROMPT, lim.acceleration)
     if lim.stop_deceleration < wanted - 1e-9:
-        fail("limits.stop_deceleration", f"{lim.stop_deceleration:g} m/s^2 is below {wanted:.3g} m/s^2, the least "
+        fail("limits.stop_deceleration", f"{lim.stop_deceleration!r} m/s^2 is below {wanted!r} m/s^2, the least "
                                          f"that stops the arm from limits.speed ({lim.speed:g} m/s) within "
                                          f"{PROMPT:g} s, no gentler than limits.acceleration and at least "
                                          f"{MIN_STOP_DECELERATION:g}")
     follow = lim.speed / ABORT_RAMP
     if lim.acceleration < follow - 1e-9:
-        fail("limits.acceleration", f"{lim.acceleration:g} m/s^2 is below {follow:.3g} m/s^2: the arm could not follow "
+        fail("limits.acceleration", f"{lim.acceleration!r} m/s^2 is below {follow!r} m/s^2: the arm could not follow "
                                     f"the abort ramp from limits.speed ({lim.speed:g} m/s) to rest in {ABORT_RAMP:g} s")
     if lim.workspace_radius > MAX_WORKSPACE_RADIUS + 1e-12:
-        fail("limits.workspace_radius", f"{lim.workspace_radius:g} m exceeds the UR10e's reach "
+        fail("limits.workspace_radius", f"{lim.workspace_radius!r} m exceeds the UR10e's reach "
                                         f"({MAX_WORKSPACE_RADIUS:g} m): it would bound nothing")
     silent = config.checks.stale_cycles / frequency
     if silent > PROMPT + 1e-9:
@@ -491,18 +497,18 @@ def check_stop_bounds(config: HardwareConfig) -> None:
                                     f"stalled robot clock, longer than {PROMPT:g} s")
     stream = config.sensor_stream
     if stream is not None and stream.stale_after > PROMPT + 1e-12:
-        fail("sensor_stream.stale_after", f"{stream.stale_after:g} s without a reading is longer than {PROMPT:g} s")
+        fail("sensor_stream.stale_after", f"{stream.stale_after!r} s without a reading is longer than {PROMPT:g} s")
 
 
 def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> None:
     """limits <= safety <= capabilities, the watchdog within the control rate, and the runtime's
     own saturation (`runtime_limits`: speed, acceleration, yaw_rate) within the adapter's limits."""
     cap, safety, lim = config.robot.capabilities, config.safety, config.limits
-    check_stop_bounds(config)
+    _check_frequency(config)  # before the watchdog is compared with it
 
     def over(key: str, value: float, bound_key: str, bound: float, unit: str):
         if value > bound + 1e-12:
-            raise config.error(key, f"{value:g} {unit} exceeds {bound_key} = {bound:g} {unit}", HardwareConfigError)
+            raise config.error(key, f"{value!r} {unit} exceeds {bound_key} = {bound!r} {unit}", HardwareConfigError)
 
     over("safety.tool_speed", safety.tool_speed, "robot.capabilities.tool_speed", cap.tool_speed, "m/s")
     over("limits.speed", lim.speed, "safety.tool_speed", safety.tool_speed, "m/s")
@@ -513,10 +519,11 @@ def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> 
          cap.tool_acceleration, "m/s^2")
     over("limits.yaw_rate", lim.yaw_rate, "robot.capabilities.yaw_rate", cap.yaw_rate, "rad/s")
     over("watchdog.min_frequency", config.watchdog_min_frequency, "robot.frequency", config.robot.frequency, "Hz")
+    check_stop_bounds(config)
     stream = config.sensor_stream
     if stream is not None and stream.stale_after <= 1.0 / stream.rate:
-        raise config.error("sensor_stream.stale_after", f"{stream.stale_after:g} s is not longer than one sensor "
-                                                         f"period (1 / rate = {1.0 / stream.rate:g} s)",
+        raise config.error("sensor_stream.stale_after", f"{stream.stale_after!r} s is not longer than one sensor "
+                                                         f"period (1 / rate = {1.0 / stream.rate!r} s)",
                            HardwareConfigError)
     for name, value in (runtime_limits or {}).items():
         bound = {"speed": lim.speed, "acceleration": lim.acceleration, "yaw_rate": lim.yaw_rate}.get(name)

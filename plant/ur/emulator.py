@@ -109,6 +109,8 @@ class _RtdeSession:
         elif kind == wire.GET_URCONTROL_VERSION:
             _size(payload, 0, "a controller version request")
             self.send(wire.message(kind, struct.pack(">IIII", *em.options.version)))
+        elif kind in (wire.SETUP_OUTPUTS, wire.SETUP_INPUTS) and payload.count(b",") >= MAX_RECIPE:
+            raise BadRequest(f"a recipe of more than {MAX_RECIPE} variables")
         elif kind == wire.SETUP_OUTPUTS:
             if len(payload) < 8:
                 raise BadRequest(f"an output setup of {len(payload)} bytes has no frequency")
@@ -175,6 +177,16 @@ def _recv_exact(sock: socket.socket, n: int) -> bytes:
             raise ConnectionError("closed")
         buf += chunk
     return buf
+
+
+MAX_RECIPE = 1000  # variables in one recipe: the controller's reply lists a type for each, in one message
+
+
+def _shut(sock) -> None:
+    try:
+        sock.shutdown(socket.SHUT_RDWR)
+    except OSError:
+        pass
 
 
 class BadRequest(ValueError):
@@ -579,7 +591,15 @@ class Emulator:
                 with self.lock:
                     self.controller.tick()
                     sessions = [s for s in self.sessions if s.started and s.output_struct is not None]
-                    packages = [(s, s.package(self.controller)) for s in sessions if tick % s.output_every == 0]
+                    packages = []
+                    for session in sessions:
+                        if tick % session.output_every == 0:
+                            try:
+                                packages.append((session, session.package(self.controller)))
+                            except (struct.error, TypeError, ValueError, OverflowError) as exc:
+                                session.started = False  # a recipe that cannot be packed ends its connection
+                                self.refuse("rtde", f"an output recipe that cannot be sent ({exc})")
+                                _shut(session.sock)
                     readings = []
                     if self.sensor_target and tick % sensor_every == 0 and time.monotonic() >= self.sensor_paused_until:
                         readings = [pack_reading(i, seq, self.controller.t, w, self.sensor_key)
@@ -678,8 +698,10 @@ def check_options(options: EmulatorOptions) -> None:
             read_key_file(options.sensor_key_file)
         except ValueError as exc:
             raise ValueError(f"--sensor-key-file: {exc}") from None
-    if not (isinstance(options.frequency, (int, float)) and math.isfinite(options.frequency) and options.frequency > 0):
-        raise ValueError(f"frequency {options.frequency!r} must be a positive number")
+    for name in ("frequency", "sensor_rate", "stop_deceleration"):
+        value = getattr(options, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
+            raise ValueError(f"{name} {value!r} must be a positive number")
 
 
 def parse_version(text: str) -> tuple:

@@ -159,6 +159,7 @@ def test_random_and_malformed_rtde_bytes_never_crash_it(hostile, data):
     (wire.SETUP_OUTPUTS, struct.pack(">d", math.inf) + b"timestamp"),
     (wire.DATA_PACKAGE, b""),
     (wire.DATA_PACKAGE, b"\x07" + b"\x00" * 8),
+    (wire.SETUP_INPUTS, b"x," * 20_000),  # its reply would not fit one message
 ])
 def test_each_malformed_rtde_message_drops_only_its_connection(hostile, kind, payload):
     before = _alive(hostile)["refused"].get("rtde", 0)
