@@ -332,6 +332,47 @@ class Processes(Executor):
             super().run_emitting(fn, jobs, emit)
 
 
+PROBE_SECONDS = 3.0  # a scheduler answers its identity in milliseconds; a silent server never does
+
+
+def probe_scheduler(address: str, timeout: float) -> None:
+    """`address` is a Dask scheduler's, and one answers there, within `timeout` seconds in all; else an
+    ExecutorError. (Client's own timeout bounds the connection, not the handshake: a server that
+    accepts and says nothing would hold it for good.)"""
+    import asyncio
+
+    from distributed.comm import connect
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme in ("tcp", "tls"):
+            parse_host_port(location)
+    except (ValueError, TypeError) as exc:
+        raise ExecutorError(f"--scheduler {address!r}: not a scheduler address, e.g. tcp://127.0.0.1:8786 ({exc})") from None
+
+    async def identity():
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    async def bounded():
+        return await asyncio.wait_for(identity(), timeout)
+
+    try:
+        answer = asyncio.run(bounded())
+    except (asyncio.TimeoutError, TimeoutError):
+        raise ExecutorError(f"--scheduler {address!r}: no Dask scheduler answered within {timeout:g} s "
+                            "(is something else listening there?)") from None
+    except Exception as exc:  # noqa: BLE001 - refused, reset, unreadable: one line for every way it fails
+        raise ExecutorError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
+    if not isinstance(answer, dict) or answer.get("type") != "Scheduler":
+        raise ExecutorError(f"--scheduler {address!r}: the server there is not a Dask scheduler")
+
+
 class Dask(Executor):
     def __init__(self, scheduler: str, timeout: float = 10.0):
         self.scheduler = scheduler
@@ -343,6 +384,7 @@ class Dask(Executor):
             from distributed import Client
         except ImportError:
             raise ExecutorError("the dask executor needs the dask extra: pip install 'proactive[dask]'") from None
+        probe_scheduler(self.scheduler, min(self.timeout, PROBE_SECONDS))
         try:
             self.client = Client(self.scheduler, timeout=self.timeout)
         except (OSError, TimeoutError) as exc:
