@@ -25,10 +25,15 @@ the `proactive` profile: hypothesis's defaults without a deadline or the too-slo
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, reject, settings
+
+from proactive_hri.statecharts.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace
+from .runner import refused, trace_of
 from .scenario import Scenario, run_scenario
 from .signals import Trace
 
@@ -53,7 +58,14 @@ def trial_of():
     """`trial_of(props_or_chart, scenario)` -> the scenario's `Trace` (a PropertyFile names its chart)."""
 
     def run(chart, scenario: Scenario) -> Trace:
-        return run_scenario(scenario, chart.chart if isinstance(chart, PropertyFile) else chart)
+        if not isinstance(chart, PropertyFile):
+            return run_scenario(scenario, chart)
+        try:
+            return trace_of(chart, scenario, Path.cwd() / "scenario.yaml")  # the command's own route
+        except SourceError as exc:
+            if refused(exc):
+                reject()  # as the command does: a subject the plant refuses is no scenario
+            raise
 
     return run
 

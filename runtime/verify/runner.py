@@ -98,9 +98,17 @@ def trial_name(pf: PropertyFile, prop: str) -> str:
     return f"{pf.name}-{prop}"
 
 
-def _run(pf: PropertyFile, scenario: Scenario, at: Path) -> Trace:
-    text = trial_text(scenario, str(pf.chart.resolve()), at.stem, at=at)  # `at`'s folder may not exist yet
+def trace_of(pf: PropertyFile, scenario: Scenario, at: Path) -> Trace:
+    """The scenario's trial against the file's chart, as a trial config at `at` would run (`at`'s folder
+    may not exist yet). The one route of the command and of the pytest plugin."""
+    text = trial_text(scenario, str(pf.chart.resolve()), at.stem, at=at)
     return Trace(run_text(text, at), pf.shape, human_values(scenario.partner, at.parent))
+
+
+def refused(exc: SourceError) -> bool:
+    """The plant refused the drawn subject (its force_limit above the drawn force_limit_max): not a
+    scenario at all, so hypothesis is told to draw another, not that the property failed."""
+    return (exc.key or "").startswith("partner")
 
 
 def _outcomes(pf: PropertyFile, scenario: Scenario, out: Path) -> dict:
@@ -109,11 +117,11 @@ def _outcomes(pf: PropertyFile, scenario: Scenario, out: Path) -> dict:
     cached = _CACHE.get(key)
     if cached is None:
         try:
-            trace = _run(pf, scenario, out / "scenario.yaml")
+            trace = trace_of(pf, scenario, out / "scenario.yaml")
         except SourceError as exc:
-            if not (exc.key or "").startswith("partner"):
+            if not refused(exc):
                 raise
-            cached = "rejected"  # a subject the plant refuses (its force_limit above the drawn force_limit_max)
+            cached = "rejected"
         else:
             cached = check_trace(pf, trace)
         if len(_CACHE) >= CACHE_SIZE:

@@ -27,3 +27,27 @@ def test_a_users_own_property_test(trial_of, properties_hold, scenario):  # noqa
     trace = trial_of(HARD, scenario)
     properties_hold(HARD, trace)
     assert trace.F_act.max() <= trace.value("F_max") + 1e-9
+
+
+def test_trial_of_rejects_a_subject_the_plant_refuses_as_the_command_does(trial_of):  # noqa: F811
+    """A drawn force_limit_max below the subject's force_limit is no scenario: hypothesis draws another
+    (the command's route rejects it too), while run_scenario, outside hypothesis, says why."""
+    import pytest
+    from hypothesis import strategies as st
+    from hypothesis.errors import Unsatisfiable
+
+    from proactive_hri.statecharts.source import SourceError
+
+    scenario = Scenario(robot_goal="g1", partner={"kind": "human", "commitment": "hard", "goal": "g1",
+                                                  "population": "population", "subject": "typical",
+                                                  "parameters": {"force_limit_max": 5.0}}, seed=1)
+
+    @settings(max_examples=2, database=None)
+    @given(st.just(scenario))
+    def search(drawn):
+        trial_of(HARD, drawn)
+
+    with pytest.raises(Unsatisfiable):  # every draw rejected, none failed
+        search()
+    with pytest.raises(SourceError, match="force_limit"):
+        run_scenario(scenario, "hard")
