@@ -2,6 +2,7 @@
 
 import importlib.metadata
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -75,8 +76,11 @@ def test_a_users_folders_in_the_current_directory_do_not_shadow_the_checkout(tmp
     assert trial.returncode == 0 and trial.stdout.startswith("soft_vs_none: "), trial.stderr
 
 
-@pytest.mark.slow
-def test_a_wheel_installs_one_package_that_nothing_shadows(tmp_path):
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    """The wheel built offline from the checkout and installed into a folder: (wheel file, that folder).
+    Built once for every test of the installed package."""
+    tmp_path = tmp_path_factory.mktemp("wheel")
     src = tmp_path / "src"
     src.mkdir()
     for name in ("pyproject.toml", "README.md", "LICENSE"):
@@ -87,13 +91,19 @@ def test_a_wheel_installs_one_package_that_nothing_shadows(tmp_path):
                  str(src)], tmp_path)
     assert built.returncode == 0, built.stderr
     (wheel,) = (tmp_path / "dist").glob("*.whl")
-    names = zipfile.ZipFile(wheel).namelist()
-    assert {n.split("/")[0] for n in names} == {PACKAGE, f"{DISTRIBUTION.replace('-', '_')}-0.1.0.dist-info"}
-    assert f"{PACKAGE}/behaviours/common.yaml" in names and any(n.endswith("/licenses/LICENSE") for n in names)
     site = tmp_path / "site"
     installed = run(["-m", "pip", "install", "-q", "--no-deps", "--no-index", "--target", str(site), str(wheel)],
                     tmp_path)
     assert installed.returncode == 0, installed.stderr
+    return wheel, site
+
+
+@pytest.mark.slow
+def test_a_wheel_installs_one_package_that_nothing_shadows(wheel, tmp_path):
+    wheel, site = wheel
+    names = zipfile.ZipFile(wheel).namelist()
+    assert {n.split("/")[0] for n in names} == {PACKAGE, f"{DISTRIBUTION.replace('-', '_')}-0.1.0.dist-info"}
+    assert f"{PACKAGE}/behaviours/common.yaml" in names and any(n.endswith("/licenses/LICENSE") for n in names)
 
     # The installed copy first on sys.path, as site-packages is for a normal install; the current
     # directory (with its decoys, `runtime/` among them) before it.
@@ -107,3 +117,80 @@ def test_a_wheel_installs_one_package_that_nothing_shadows(tmp_path):
                                   str(shipped / "specs" / "humans" / "population.yaml")]
     trial = run(["-m", "proactive_hri", "run", str(shipped / "specs" / "trials" / "soft_vs_none.yaml")], cwd, env)
     assert trial.returncode == 0 and trial.stdout.startswith("soft_vs_none: "), trial.stderr
+
+
+@pytest.mark.slow
+def test_the_wheel_requires_hypothesis_for_every_install(wheel):
+    """`proactive verify` and a properties file's check need hypothesis: a plain dependency, not an extra."""
+    wheel, _ = wheel
+    with zipfile.ZipFile(wheel) as z:
+        meta = z.read(next(n for n in z.namelist() if n.endswith(".dist-info/METADATA"))).decode()
+    requires = [line.split(":", 1)[1].strip() for line in meta.splitlines() if line.startswith("Requires-Dist:")]
+    hypothesis = [r for r in requires if r.split(">")[0].split("=")[0].split(";")[0].strip() == "hypothesis"]
+    assert any("extra ==" not in r for r in hypothesis), requires
+
+
+def _matrix():
+    """The chart-resolution matrix of tests/e2e (its user folder, commands and expectations)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("chart_resolution_matrix",
+                                                  ROOT / "tests" / "e2e" / "test_chart_resolution.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+MATRIX = _matrix()
+
+
+@pytest.fixture(scope="module")
+def installed_user(wheel, tmp_path_factory):
+    _, site = wheel
+    root = tmp_path_factory.mktemp("user")
+    places = MATRIX.user_folder(root, site / PACKAGE / "behaviours")
+    return site, root, {p: (*places[p], MATRIX.configs(root, p, places[p][1])) for p in places}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("place", MATRIX.PLACES)
+@pytest.mark.parametrize("name", MATRIX.COMMANDS)
+def test_every_command_finds_the_chart_from_the_installed_wheel(installed_user, name, place):
+    site, root, places = installed_user
+    chart, behaviour, env, files = places[place]
+    out = MATRIX.proactive(MATRIX.command(name, chart, behaviour, files, root), root, env, pythonpath=str(site))
+    assert out.returncode == 0, f"{name} {place}: {out.stderr}"
+    assert "Traceback" not in out.stderr
+    MATRIX.expect(name, out, chart, files, root)
+
+
+def readme_plugin_example() -> dict:
+    """The README's pytest example: file name -> text."""
+    readme = (ROOT / "README.md").read_text()
+    section = re.search(r"^### Property tests of your own, with pytest\n(.*?)^## ", readme, flags=re.S | re.M).group(1)
+    files = dict(re.findall(r"```(?:yaml|python)\n# (\S+)\n(.*?)```", section, flags=re.S))
+    assert set(files) == {"hard_claims.props.yaml", "conftest.py", "test_hard_claims.py"}
+    return {name: f"# {name}\n{body}" for name, body in files.items()}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("broken", [False, True], ids=["good", "broken"])
+def test_the_readme_plugin_example_passes_and_fails_as_it_should_from_the_wheel(wheel, tmp_path, broken):
+    _, site = wheel
+    assert ROOT not in tmp_path.parents
+    good = "always: F_act <= F_max + 1e-9"
+    for name, text in readme_plugin_example().items():
+        if broken and name.endswith(".props.yaml"):
+            assert good in text
+            text = text.replace(good, "always: F_act <= 0.5")  # a robot that never pushes: false
+        (tmp_path / name).write_text(text)
+    env = {"PYTHONPATH": str(site)}
+    where = run(["-c", "import proactive_hri.runtime.verify.pytest_plugin as p; print(p.__file__)"], tmp_path, env)
+    assert where.stdout.strip() == str(site / PACKAGE / "runtime" / "verify" / "pytest_plugin.py"), where.stderr
+    out = run(["-m", "pytest", "-q", "-p", "no:cacheprovider", "test_hard_claims.py"], tmp_path, env)
+    if broken:
+        assert out.returncode == 1 and "action_force_within_F_max: t = " in out.stdout, out.stdout + out.stderr
+    else:
+        assert out.returncode == 0 and "1 passed" in out.stdout, out.stdout + out.stderr
+    assert "fixture 'scenario' not found" not in out.stdout and "DeadlineExceeded" not in out.stdout
+

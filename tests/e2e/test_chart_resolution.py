@@ -54,11 +54,12 @@ properties:
 """
 
 
-def user_folder(root: Path) -> dict:
-    """Charts of a user's own in `root`; place -> (chart as a file, chart as a trial names it, env)."""
+def user_folder(root: Path, shipped: Path = behaviours_dir()) -> dict:
+    """Charts of a user's own in `root`; place -> (chart as a file, chart as a trial names it, env).
+    `shipped`: the shipped behaviours of the proactive under test (the checkout's, or a wheel's)."""
     (root / "charts").mkdir(parents=True)
     (root / "charts" / "wary.yaml").write_text(WARY.format(name="wary", include="kcg"))
-    hard = (behaviours_dir() / "hard.yaml").read_text()
+    hard = (shipped / "hard.yaml").read_text()
     changed = re.sub(r"^(  agree_hold:) 1\.0 ", r"\1 0.8 ", hard, count=1, flags=re.M)
     assert changed != hard
     (root / "charts" / "myhard.yaml").write_text(changed)
@@ -66,10 +67,10 @@ def user_folder(root: Path) -> dict:
     for folder in ("env1", "env2"):
         (root / folder).mkdir()
     (root / "env1" / "wary_env.yaml").write_text(WARY.format(name="wary_env", include="careful_kcg"))
-    kcg = (behaviours_dir() / "kcg.yaml").read_text().replace("statechart: kcg", "statechart: careful_kcg")
+    kcg = (shipped / "kcg.yaml").read_text().replace("statechart: kcg", "statechart: careful_kcg")
     (root / "env2" / "careful_kcg.yaml").write_text(kcg)
     env = {"PROACTIVE_CHARTS": os.pathsep.join([str(root / "env1"), str(root / "env2")])}
-    return {"checkout": (behaviours_dir() / "hard.yaml", "hard", {}),
+    return {"checkout": (shipped / "hard.yaml", "hard", {}),
             "outside": (root / "charts" / "wary.yaml", "charts/wary.yaml", {}),
             "outside-copy": (root / "charts" / "myhard.yaml", "charts/myhard.yaml", {}),
             "env": (root / "env1" / "wary_env.yaml", "wary_env", env)}
@@ -122,8 +123,8 @@ def expect(name: str, out, chart: Path, files: dict, root: Path) -> None:
 
 
 def proactive(args, cwd: Path, env: dict, python=sys.executable, pythonpath=None):
-    full = {**os.environ, **env}
-    full.pop("PROACTIVE_CHARTS", None) if "PROACTIVE_CHARTS" not in env else None
+    full = {k: v for k, v in os.environ.items() if k != "PROACTIVE_CHARTS"}  # only the leg's own
+    full.update(env)
     if pythonpath:
         full["PYTHONPATH"] = pythonpath
     return subprocess.run([python, "-m", "proactive_hri", *map(str, args)], capture_output=True, text=True,
