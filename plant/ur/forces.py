@@ -64,7 +64,6 @@ class UdpSensors:
         self.bias: dict[str, tuple] = {name: (0.0,) * 6 for name in sensor_ids}
         self.dropped = 0  # readings lost on the way (sequence gaps)
         self.rejected: dict[str, int] = {}  # reason -> datagrams refused
-        self._bias_seq = 0
 
     def __repr__(self) -> str:  # never the key
         return f"UdpSensors(source={self.source}, signed={self._key is not None}, rejected={self.rejected})"
@@ -126,9 +125,9 @@ class UdpSensors:
         `idle()` is called while waiting (the plant kicks the UR watchdog there)."""
         if request:
             for i in self.ids.values():
-                self._bias_seq += 1
+                stamp = time.time_ns() // 1000 + i  # µs of the host clock: rising across trials and processes
                 try:
-                    self.sock.sendto(pack_bias_request(i, self._bias_seq, self._key), self.source)
+                    self.sock.sendto(pack_bias_request(i, stamp, self._key), self.source)
                 except OSError as exc:
                     raise SensorTimeout(f"sensor stream: cannot ask {self.source[0]}:{self.source[1]} to bias "
                                         f"({exc.strerror or exc})") from None
@@ -154,7 +153,7 @@ class UdpSensors:
             if idle is not None:
                 idle()
             time.sleep(0.001)
-        self.bias = {name: tuple(v / samples for v in sums[name]) for name in self.ids}
+        self.bias = {name: tuple(v / max(samples, 1) for v in sums[name]) for name in self.ids}  # 0 samples: no bias
         self.latest = {name: tuple(w - o for w, o in zip(self.latest[name], self.bias[name])) for name in self.latest}
 
     def close(self) -> None:

@@ -7,7 +7,8 @@ then fx, fy, fz (N), tx, ty, tz (N m) in the sensor's own frame. With a shared k
 `PFS1` and the 65 bytes are followed by their HMAC-SHA256 under the key (97 bytes).
 
 A datagram `PFTB` + sensor id asks the Pi to bias (zero) that sensor (the RFT60's 0x11 command);
-with a key it is `PFSB` + sensor id + uint32 sequence number + the HMAC-SHA256 of those 9 bytes.
+with a key it is `PFSB` + sensor id + uint64 stamp (the host clock's microseconds, rising from one
+request to the next, across trials) + the HMAC-SHA256 of those 13 bytes.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ SIGNED_BIAS_MAGIC = b"PFSB"
 READING = struct.Struct(">4sBId6d")
 MAC_SIZE = hashlib.sha256().digest_size
 SIGNED_SIZE = READING.size + MAC_SIZE
-BIAS = struct.Struct(">4sBI")
+BIAS = struct.Struct(">4sBQ")
 
 # Why a datagram is not a reading (the receiver counts the rest: sender, sensor, sequence).
 MALFORMED, UNSIGNED, BAD_MAC = "malformed", "unsigned", "mac"
@@ -74,10 +75,12 @@ def unpack_reading(data: bytes, key: bytes | None = None) -> tuple[int, int, flo
     return None if isinstance(reading, str) else reading
 
 
-def pack_bias_request(sensor: int, seq: int = 0, key: bytes | None = None) -> bytes:
+def pack_bias_request(sensor: int, stamp: int = 0, key: bytes | None = None) -> bytes:
+    """`stamp`: a number above every earlier request's, from any process (the adapter sends the
+    host clock's microseconds), so that the Pi can refuse a replayed signed request."""
     if not key:
         return BIAS_MAGIC + bytes([sensor])
-    body = BIAS.pack(SIGNED_BIAS_MAGIC, sensor, seq & 0xFFFFFFFF)
+    body = BIAS.pack(SIGNED_BIAS_MAGIC, sensor, stamp & 0xFFFFFFFFFFFFFFFF)
     return body + mac(key, body)
 
 

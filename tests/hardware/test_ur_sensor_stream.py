@@ -174,3 +174,22 @@ def test_a_flood_costs_one_poll_a_bounded_number_of_datagrams(stream):
         stream.send(b"x" * 65, stream.forger)
     stream.rx.poll()
     assert stream.rx.rejected == {"sender": UdpSensors.MAX_PER_POLL}
+
+
+def test_bias_requests_go_to_the_source_signed_and_rising():
+    s = Stream(KEY)
+    try:
+        s.source.settimeout(5)
+        stamps = []
+        for _ in range(2):  # two trials' biases
+            s.rx.zero(0, 1.0, request=True)
+            for sensor in (0, 1):
+                data, sender = s.source.recvfrom(256)
+                assert sender == s.to and len(data) == packet.BIAS.size + packet.MAC_SIZE
+                magic, got, stamp = packet.BIAS.unpack(data[:packet.BIAS.size])
+                assert magic == b"PFSB" and got == sensor
+                assert data[packet.BIAS.size:] == packet.mac(KEY, data[:packet.BIAS.size])
+                stamps.append(stamp)
+        assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
+    finally:
+        s.close()

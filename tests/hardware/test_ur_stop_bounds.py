@@ -160,3 +160,11 @@ def test_a_key_file_that_is_a_fifo_or_missing_is_refused_without_blocking(tmp_pa
         load_hardware_config(UR10E, {"sensor_stream.key_file": str(fifo)})
     with pytest.raises(HardwareConfigError, match="cannot read"):
         load_hardware_config(UR10E, {"sensor_stream.key_file": str(tmp_path / "nope")})
+
+
+def test_a_relative_key_file_is_found_beside_the_config(tmp_path):
+    key = "0f" * 16
+    _key_file(tmp_path, key)
+    path = tmp_path / "hw.yaml"
+    path.write_text(UR10E.read_text().replace("  key_file: null", "  key_file: sensor.key"))
+    assert load_hardware_config(path).sensor_stream.key == bytes.fromhex(key)
