@@ -342,7 +342,7 @@ def _target(value):
             or isinstance(value[1], bool) or not isinstance(value[1], int) or not 1 <= value[1] <= 65535
             or _address(value[0]) is None):
         raise BadRequest(f"target must be null or [IP address, port 1-65535], got {value!r}"[:200])
-    return (value[0], value[1])
+    return (str(_address(value[0])), value[1])  # `localhost` as its address: sendto never looks a name up
 
 
 # op -> {argument: checker(value) -> checked value}; arguments not listed are refused.
@@ -387,6 +387,7 @@ class Emulator:
     """The servers and the controller's periodic loop, in the calling process."""
 
     def __init__(self, options: EmulatorOptions):
+        check_options(options)
         self.options = options
         self.lock = threading.RLock()
         self.controller = SimController(
@@ -399,7 +400,8 @@ class Emulator:
         self.sockets: set[socket.socket] = set()
         self.dropped_until = 0.0
         self.sensor_wrenches = {i: np.zeros(6) for i in SENSOR_IDS}
-        self.sensor_target = tuple(options.sensor_target) if options.sensor_target else None
+        target = options.sensor_target
+        self.sensor_target = (str(_address(target[0])), target[1]) if target else None
         self.sensor_key = read_key_file(options.sensor_key_file) if options.sensor_key_file else None
         self.refused: dict[str, int] = {}  # port name -> requests refused
         self._logged = 0
