@@ -1,8 +1,9 @@
 """The hardware config (`specs/hardware/ur10e.yaml`): read, checked, frozen.
 
 Every key is known, typed and range-checked here; limits must not exceed the safety section,
-which must not exceed the robot's capabilities. A problem is one `HardwareConfigError` naming
-the file, the line and the dotted key, raised before anything connects or moves.
+which must not exceed the robot's capabilities, and every value that decides how soon the arm
+stops is held to the bounds below (`check_stop_bounds`). A problem is one `HardwareConfigError`
+naming the file, the line and column and the dotted key, raised before anything connects or moves.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ class HardwareError(PlantConfigError):
     """Anything wrong before the robot moves: a bad config, an unreachable or wrong robot.
 
     A `ValueError` (a `PlantConfigError`, so a trial reports it as a config error: exit 2).
-    `str()` is one line: file:line: key: what. `key` is the hardware config's dotted key;
+    `str()` is one line: file:line:col: key: what. `key` is the hardware config's dotted key;
     `PlantConfigError.key` stays None, as it names no key of the trial's `plant` section.
     """
 
