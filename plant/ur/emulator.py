@@ -308,9 +308,10 @@ class _ControlHandler(socketserver.StreamRequestHandler):
                 if too_long:
                     raise BadRequest(f"a request longer than {MAX_LINE} bytes")
                 reply = {"ok": True, **(emulator.control(parse_request(line)) or {})}
-            except BadRequest as exc:  # a bad request is answered, never fatal
-                emulator.refuse("control", str(exc))
-                reply = {"ok": False, "error": str(exc)}
+            except Exception as exc:  # noqa: BLE001 - a bad request is answered, never fatal
+                why = str(exc) if isinstance(exc, BadRequest) else f"{type(exc).__name__}: {exc}"
+                emulator.refuse("control", why)
+                reply = {"ok": False, "error": why}
             self.wfile.write((json.dumps(reply) + "\n").encode())
             if reply.get("shutdown") or too_long:
                 break
@@ -331,7 +332,7 @@ def _vector6(value, what: str, bound: float) -> list:
 def _sensor_id(value) -> int:
     if isinstance(value, bool) or value not in SENSOR_IDS:
         raise BadRequest(f"sensor must be one of {list(SENSOR_IDS)}, got {value!r}"[:200])
-    return value
+    return int(value)
 
 
 def _target(value):
