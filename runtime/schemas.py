@@ -53,8 +53,10 @@ GOALS = Map("goal layout (paper: 0.5 m, -40/0/40 deg, 0.05 m)", {
     "site_radius": Num("the tray is on a goal within this distance of it", unit="m", above=0.0, maximum=1.0),
 }, nullable=True)
 
+# A tray two people carry by its ends: at least 5 cm long and wide, at least 100 g (the paper's is 61 x 31 cm,
+# 2.1 kg); a body of 1e-300 kg made the grip's forces non-finite, a tray of 1e-300 m held neither grip nor handle.
 _TRAY_BOUNDS = {  # field -> (unit, minimum, above, maximum)
-    "length": ("m", None, 0.0, 10.0), "width": ("m", None, 0.0, 10.0), "mass": ("kg", None, 0.0, 1000.0),
+    "length": ("m", 0.05, None, 10.0), "width": ("m", 0.05, None, 10.0), "mass": ("kg", 0.1, None, 1000.0),
     "grip_offset": ("m", 0.0, None, 5.0), "handle_offset": ("m", 0.0, None, 5.0),
     "sensor_rate": ("Hz", None, 0.0, 10_000.0), "sensor_noise": ("N", 0.0, None, 1000.0),
     "sensor_torque_noise": ("N m", 0.0, None, 100.0),
@@ -313,6 +315,47 @@ BASELINE = Map("the simulated human-human baseline: two simulated subjects carry
         "conflict_s": Map(fields={"median": _FACT, "source": _SOURCE}, required=("median", "source")),
     }, required=("duration_s", "decision_s", "conflict_s")),
 }, required=("population", "seed", "trials", "duration", "body_damping", "goals", "pairings", "human_human"))
+
+_RANGE = ListOf("[low, high], drawn uniformly per trial", Num(minimum=0.0, maximum=1e4), min_items=2, max_items=2)
+PROTOCOL = Map("the intent recogniser's data-collection protocol (runtime/intent/protocol.py)", {
+    "protocol": LABEL,
+    "doc": TEXT,
+    "seed": SEED,
+    "goals": GOALS,
+    "plant": Tagged("the simulated tray: the recogniser's data are collected in simulation",
+                    kinds={"sim": PLANT.kinds["sim"]}, default="sim", nullable=True),
+    # at least a second: the trials are to record a subject's action phase (the paper's took 7.9-13.8 s)
+    "duration": Num("time limit of every trial", unit="s", minimum=1.0, maximum=MAX_TRIAL_SECONDS),
+    "partner": Tagged("the partner of every trial; its goal is set per trial", kinds={
+        "human": Map("a simulated subject moving the tray to its goal", {
+            "kind": Str(enum=("human",)),
+            "commitment": Str("hard or soft: a subject with a goal of its own", enum=("hard", "soft")),
+            "population": PATH,
+            "parameters": HUMAN_PARAMETERS,
+        }, required=("commitment",)),
+        "scripted": Map("a force profile toward the trial's goal", {
+            "kind": Str(enum=("scripted",)), "force": _RANGE, "onset": _RANGE, "ramp": _RANGE,
+        }, required=("force", "onset", "ramp")),
+    }),
+    "subjects": ListOf("population subjects (0, 1, ...) for a human partner, labels for a scripted one",
+                       AnyOf(options=(Int(minimum=0, maximum=100_000), LABEL)), min_items=1, max_items=1000),
+    "passive": Map("the training trials", {
+        "behaviour": PATH, "trials_per_subject": Int(minimum=1, maximum=10_000),
+        "test_per_subject": Int(minimum=0, maximum=10_000)}, required=("trials_per_subject",)),
+    "active": Map("trials with the robot pushing", {"behaviour": PATH, "repeats": Int(minimum=0, maximum=1000)},
+                  nullable=True),
+    "annotation": Map("the action phase", {
+        "start_event": Str("a partner event name", max_length=100, nullable=True),
+        "action_force": Num(unit="N", above=0.0, maximum=1000.0),
+        "action_min_time": Num(unit="s", minimum=0.0, maximum=MAX_TRIAL_SECONDS)}, nullable=True),
+    "training": Map("LDA settings", {
+        "solver": Str(enum=("svd", "eigen")),
+        "shrinkage": AnyOf(options=(Num(minimum=0.0, maximum=1.0), Str(enum=("auto", "ledoit-wolf-ess"))),
+                           nullable=True),
+        "standardize": Bool(), "tol": Num(above=0.0, maximum=1.0)}, nullable=True),
+    "evaluation": Map("how recognition is scored", {
+        "stable_time": Num(unit="s", minimum=0.0, maximum=MAX_TRIAL_SECONDS)}, nullable=True),
+}, required=("seed", "partner", "subjects", "passive"))
 
 from .property_schema import declare as _declare_properties  # noqa: E402 - declared with the parts above
 

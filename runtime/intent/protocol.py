@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
+from proactive_hri.statecharts import fields
+from proactive_hri.statecharts.source import LocDict, LocList, SourceError, Where, load_yaml
 
 PROTOCOL_KEYS = {
     "protocol": "a name for the protocol (the dataset's name)",
@@ -50,6 +51,10 @@ SCRIPTED_RANGES = ("force", "onset", "ramp")  # scripted partner: [low, high] dr
 
 class ProtocolError(SourceError):
     """A protocol file that cannot be used."""
+
+
+class ProtocolErrors(fields.SourceErrors, ProtocolError):
+    """Every problem of a protocol file, one line each."""
 
 
 @dataclass(frozen=True)
@@ -142,11 +147,45 @@ def _number(node, key, context, *, integer=False, low=None, low_open=False, defa
     return value
 
 
+def _check_subjects(subjects, population: str, path: Path, where, partner) -> None:
+    """A human partner's subjects are the population's, and each with the protocol's `parameters` is a
+    subject the plant accepts: else its trials would fail one by one, located in the generated files."""
+    from proactive_hri.plant.humans import HumanConfigError
+    from proactive_hri.plant.humans.factory import human_params
+
+    from ..partner_files import load_population  # the one population reader (partner_files imports the runtime's schemas)
+
+    try:
+        loaded = load_population(population, path.parent, where, "partner.population")
+    except SourceError as exc:
+        raise ProtocolError(exc.message, exc.where or where, key="partner.population") from None
+    size = loaded.size
+    problems = [ProtocolError(f"subjects[{i}]: a human partner's subject is a subject of its population (0 to "
+                              f"{size - 1}), got {s!r}", subjects.at(i) if isinstance(subjects, LocList) else where,
+                              key=f"subjects[{i}]")
+                for i, s in enumerate(subjects) if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < size]
+    if problems:
+        raise ProtocolErrors(problems)
+    parameters = partner.get("parameters") or {}
+    for i, subject in enumerate(subjects):
+        try:
+            human_params({"population": loaded, "subject": subject, "parameters": parameters})
+        except HumanConfigError as exc:
+            name = str(exc.key or "").rsplit(".", 1)[-1]
+            at = _where(parameters, name) if name in parameters else exc.where or where
+            raise ProtocolError(f"subject {subject}: {exc.message}", at, key=f"partner.{exc.key}") from None
+
+
 def load_protocol(path: str | Path) -> Protocol:
     path = Path(path)
     raw = load_yaml(path)
     if not isinstance(raw, LocDict):
         raise ProtocolError("a protocol file is a mapping of keys to values", Where(str(path), 1, 1))
+    from ..schemas import PROTOCOL  # every key, type and bound, each problem at its own line
+
+    problems = fields.check(PROTOCOL, raw)
+    if problems:
+        raise ProtocolErrors(problems)
     _check_keys(raw, PROTOCOL_KEYS, "the protocol", raw.where)
     for key in ("seed", "partner", "subjects", "passive"):
         if key not in raw:
@@ -197,6 +236,8 @@ def load_protocol(path: str | Path) -> Protocol:
             population_path = (path.parent / pop).resolve()
             if not population_path.is_file():
                 raise ProtocolError(f"partner.population: no such file {population_path}", _where(partner, "population"), key="population")
+        _check_subjects(raw["subjects"], pop if isinstance(pop, str) else "population", path,
+                        _where(partner, "population") if pop is not None else _where(raw, "partner"), partner)
     else:
         raise ProtocolError(f"partner.kind must be human or scripted, got {kind!r}", _where(partner, "kind"), key="kind")
 

@@ -100,7 +100,7 @@ def test_a_non_finite_override_is_refused_not_compared(tmp_path, key, value):
     ("limits: {duration: .inf}\n", "3:10", "limits.duration: needs a finite number > 0 and <= 3600 s"),
     ("limits: {duration: 1e9}\n", "3:10", "limits.duration: needs a finite number > 0 and <= 3600 s"),
     ("overrides: {1: 2}\n", "3:13", "overrides.1: is not a valid key"),
-    ("plant: {kind: sim, tray: {mass: .inf}}\n", "3:27", "plant.tray.mass: needs a finite number > 0"),
+    ("plant: {kind: sim, tray: {mass: .inf}}\n", "3:27", "plant.tray.mass: needs a finite number >= 0.1"),
     ("seed: -3\n", "3:1", "seed: needs an integer >= 0"),
     ("seed: 1.5\n", "3:1", "seed: needs an integer >= 0"),
     ("partner: {kind: human, commitment: firm}\n", "3:24", "partner.commitment: needs one of hard, soft, none"),

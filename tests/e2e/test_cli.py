@@ -50,7 +50,7 @@ BAD = {
     "unknown key": ("behaviour: kcg\nrobot_goal: g2\nlimts: {duration: 3}\n", "3:1", "did you mean 'limits'"),
     "malformed yaml": ("behaviour: kcg\nrobot_goal: [g2\n", "", "YAML syntax"),
     "negative mass": ("behaviour: kcg\nrobot_goal: g2\nplant:\n  kind: sim\n  tray: {mass: -2.1}\n", "5:10",
-                      "plant.tray.mass: needs a finite number > 0"),
+                      "plant.tray.mass: needs a finite number >= 0.1"),
     "negative time constant": ("behaviour: kcg\nrobot_goal: g2\noverrides:\n  T_transient: -0.2\n", "4:3",
                                "T_transient must be > 0"),
     "unknown goal": ("trial: x\nbehaviour: kcg\nrobot_goal: g7\n", "3:1", "g7 is not a goal of this layout"),

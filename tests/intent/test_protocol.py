@@ -40,9 +40,9 @@ def _protocol(tmp_path, old, new):
 @pytest.mark.parametrize("old, new, message", [
     ("seed: 7", "seeds: 7", "unknown key 'seeds'"),
     ("trials_per_subject: 6", "trials_per_subject: 5", "multiples"),
-    ("kind: scripted", "kind: robot", "human or scripted"),
+    ("kind: scripted", "kind: robot", "needs one of human, scripted"),
     ("force: [3.0, 8.0]", "force: [8.0, 3.0]", "partner.force"),
-    ("solver: svd", "solver: lsqr", "svd or eigen"),
+    ("solver: svd", "solver: lsqr", "needs one of svd, eigen"),
     ("action_force: 1.5", "action_force: -1", "action_force"),
 ])
 def test_bad_protocols_fail_with_the_line(tmp_path, old, new, message):

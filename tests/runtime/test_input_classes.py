@@ -114,3 +114,64 @@ def test_verify_subjects_beyond_the_population_are_refused_by_check(tmp_path, su
 def test_verify_durations_too_short_to_record_a_period_are_refused(tmp_path, duration):
     errors = _props(tmp_path, f"  duration: {duration!r}\n")
     assert len(errors) == 1 and ":3:" in errors[0] and "given.duration" in errors[0], errors
+
+
+ROOT = Path(__file__).resolve().parents[2]
+PROTOCOL = (ROOT / "specs" / "intent" / "train.yaml").read_text()
+hostile = st.sampled_from([".inf", "-.inf", ".nan", "-1", "0", "1.0e-300", "1.0e+999", "x", "[1, 2]", "{a: 1}", "null"])
+
+
+def _protocol(tmp_path: Path, text: str) -> list[str]:
+    (tmp_path / "intent").mkdir(exist_ok=True)
+    (tmp_path / "humans").mkdir(exist_ok=True)
+    for name in ("passive.yaml", "active.yaml"):
+        (tmp_path / "intent" / name).write_text((ROOT / "specs" / "intent" / name).read_text())
+    (tmp_path / "humans" / "population.yaml").write_text((ROOT / "specs" / "humans" / "population.yaml").read_text())
+    path = tmp_path / "intent" / "protocol.yaml"
+    path.write_text(text)
+    return check_file(path)[1]
+
+
+def _line_of(text: str, fragment: str) -> int:
+    return next(i for i, line in enumerate(text.splitlines(), 1) if fragment in line)
+
+
+@SETTINGS
+@given(value=hostile, where=st.sampled_from(["duration: 20.0", "swap_prob: 0.0", "tray: {length: 0.61",
+                                              "goals: {distance: 0.5", "action_force: 1.5", "seed: 5"]))
+def test_a_protocol_value_that_no_trial_can_use_is_one_line_at_the_protocols_own_line(tmp_path, value, where):
+    key, old = where.split(": ", 1)
+    if key == "tray":
+        text = PROTOCOL.replace("tray: {length: 0.61", f"tray: {{length: {value}")
+    elif key == "goals":
+        text = PROTOCOL.replace("goals: {distance: 0.5", f"goals: {{distance: {value}")
+    else:
+        text = PROTOCOL.replace(where, f"{key}: {value}", 1)
+    errors = _protocol(tmp_path, text)
+    if value == "1.0e-300" and key in ("swap_prob",) or value == "0" and key in ("swap_prob", "seed"):
+        return  # in range
+    assert errors, (where, value)
+    assert all("protocol.yaml:" in e for e in errors), errors
+    line = _line_of(text, f"{key}: {{" if key in ("tray", "goals") and value.startswith(("[", "{")) else f"{key}: ")
+    assert any(f":{line}:" in e for e in errors), (line, errors)
+
+
+@SETTINGS
+@given(subjects=st.lists(st.integers(-5, 200) | st.sampled_from(["x", "typical"]), min_size=1, max_size=5))
+def test_a_protocols_subjects_are_its_populations(tmp_path, subjects):
+    text = PROTOCOL.replace("subjects: [0, 1]", f"subjects: {subjects}")
+    errors = _protocol(tmp_path, text)
+    bad = [s for s in subjects if not (isinstance(s, int) and 0 <= s <= 9)]
+    assert bool(errors) == bool(bad), errors
+    line = _line_of(text, "subjects: ")
+    assert all(f":{line}:" in e for e in errors), errors
+
+
+def test_a_protocols_parameters_that_make_no_subject_are_its_own_line(tmp_path):
+    text = PROTOCOL.replace("    indecision_prob: 0.0", "    indecision_prob: 0.0\n    force_limit_max: 1.0")
+    errors = _protocol(tmp_path, text)
+    assert len(errors) == 1 and f":{_line_of(text, 'force_limit_max')}:" in errors[0], errors
+
+
+def test_the_shipped_protocol_checks(tmp_path):
+    assert _protocol(tmp_path, PROTOCOL) == []
