@@ -1,0 +1,63 @@
+"""The pytest plugin as a user meets it: its docstring's example runs, and its hypothesis profile
+is taken only when the user chose none."""
+
+import ast
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from proactive_hri.runtime.paths import behaviours_dir
+from proactive_hri.runtime.verify import pytest_plugin
+
+CONFTEST = 'pytest_plugins = ["proactive_hri.runtime.verify.pytest_plugin"]\n'
+
+
+def pytest_in(folder: Path, *args):
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST_", "HYPOTHESIS"))}
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *args], cwd=folder,
+                          capture_output=True, text=True, timeout=600, env=env)
+
+
+def docstring_example() -> str:
+    doc = ast.get_docstring(ast.parse(Path(pytest_plugin.__file__).read_text()))
+    block = re.search(r"\n\n((?:    .*\n|\n)+)", doc + "\n").group(1)
+    return "\n".join(line[4:] for line in block.splitlines()) + "\n"
+
+
+@pytest.mark.slow
+def test_the_docstring_example_runs_as_written(tmp_path):
+    (tmp_path / "conftest.py").write_text(CONFTEST)
+    (tmp_path / "test_hard.py").write_text(docstring_example())
+    shutil.copy(behaviours_dir() / "hard.props.yaml", tmp_path / "hard.props.yaml")
+    out = pytest_in(tmp_path, "test_hard.py")
+    assert out.returncode == 0 and "1 passed" in out.stdout, out.stdout + out.stderr
+
+
+PROBE = """from hypothesis import settings
+
+def test_profile():
+    print("PROFILE", settings.get_current_profile_name(), settings.default.deadline)
+"""
+
+
+@pytest.mark.parametrize("args, wanted", [((), "PROFILE proactive None"),
+                                          (("--hypothesis-profile", "default"), "PROFILE default 0:00:00.200000")])
+def test_the_plugin_takes_its_profile_only_when_none_was_chosen(tmp_path, args, wanted):
+    (tmp_path / "conftest.py").write_text(CONFTEST)
+    (tmp_path / "test_probe.py").write_text(PROBE)
+    out = pytest_in(tmp_path, "-s", "test_probe.py", *args)
+    assert out.returncode == 0 and wanted in out.stdout, out.stdout + out.stderr
+
+
+def test_a_profile_loaded_before_the_plugin_is_kept(tmp_path):
+    (tmp_path / "conftest.py").write_text("from hypothesis import settings\n"
+                                          "settings.register_profile('mine', max_examples=7)\n"
+                                          "settings.load_profile('mine')\n" + CONFTEST)
+    (tmp_path / "test_probe.py").write_text(PROBE)
+    out = pytest_in(tmp_path, "-s", "test_probe.py")
+    assert out.returncode == 0 and "PROFILE mine 0:00:00.200000" in out.stdout, out.stdout + out.stderr
