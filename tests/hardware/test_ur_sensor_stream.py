@@ -193,3 +193,29 @@ def test_bias_requests_go_to_the_source_signed_and_rising():
         assert stamps == sorted(stamps) and len(set(stamps)) == len(stamps)
     finally:
         s.close()
+
+
+hostile = st.one_of(
+    st.binary(max_size=300),
+    st.tuples(readings, st.integers(1, 64)).map(lambda r: pack_reading(*r[0], KEY)[:-r[1]]),  # truncated
+    st.tuples(readings, st.binary(min_size=1, max_size=64)).map(lambda r: pack_reading(*r[0], KEY) + r[1]),
+    st.tuples(readings, bad_values).map(lambda r: pack_reading(*r[0][:3], [r[1]] * 6, KEY)),  # NaN, huge
+    readings.map(lambda r: pack_reading(*r, b"not the key, but long enough")),
+    readings.map(lambda r: pack_reading(*r)),  # unsigned
+)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(hostile, min_size=1, max_size=20))
+def test_hostile_datagrams_from_the_source_itself_change_nothing(datagrams):
+    s = Stream(KEY)
+    try:
+        s.send(pack_reading(1, 10, 0.0, [1, 0, 0, 0, 0, 0], KEY))
+        assert s.take(1) == 1
+        for data in datagrams:
+            s.send(data)
+        assert s.take(len(datagrams)) == 0
+        assert s.rx.latest == {"human": (1.0, 0, 0, 0, 0, 0)} and s.rx.seq == {"human": 10}
+        assert sum(s.rx.rejected.values()) == len(datagrams)
+    finally:
+        s.close()
