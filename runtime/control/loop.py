@@ -209,6 +209,8 @@ class ControlLoop:
         dt = self.rates.dt
         intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
         rows = self.recorder.rows if self.recorder is not None else None
+        extras = self.recorder.extras if self.recorder is not None else None
+        scored = hasattr(recognizer, "last_scores")  # the recording keeps the LDA's scores too
         record_every = self.recorder.every if self.recorder is not None else 1
         idle2 = self.idle_force * self.idle_force
         # A recogniser is a pure function of its sample, so a reading nothing reads need not be
@@ -292,6 +294,7 @@ class ControlLoop:
                     force.ref_x, force.ref_y, fax, fay,
                     -1 if intent is None else intent, self.state,
                 ))
+                extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None))
             k += 1
             if stop:
                 if end is None:

@@ -1,13 +1,17 @@
-"""Records every signal of a trial, one row per 500 Hz period, and writes it as CSV.
+"""Records every signal of a trial, one row per 500 Hz period, and writes it: an MCAP recording
+(runtime/recording/, every channel) or, as an export, CSV (the rows' columns).
 
 The scalar loop appends rows as tuples (one append per period), turned into a numpy array once,
-at the end; the lock-step engine hands its rows over as one array (`add_block`), which stays an
-array until someone asks for the tuples.
+at the end, and beside each row the period's raw wrenches and the recogniser's scores (`extras`:
+references to objects the period made anyway); the lock-step engine hands its rows over as one
+array (`add_block`), which stays an array until someone asks for the tuples. Nothing is encoded
+during the trial: the recording is written from the rows after it.
 """
 
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +41,7 @@ class Recorder:
         self.every = every
         self._rows: list[tuple] = []
         self._block: np.ndarray | None = None  # rows handed over as an array, before `_rows`
+        self.extras: list[tuple] = []  # per scalar-loop row: (raw robot wrench, raw human wrench, scores or None)
         self.states: list[str] = []
         self._state_index: dict[str, int] = {}
         self._data: np.ndarray | None = None
@@ -82,6 +87,46 @@ class Recorder:
 
     def state_names(self) -> list[str]:
         return [self.states[int(i)] for i in self.column("state")]
+
+    def write(self, path: str | Path, happenings=(), metadata=None) -> Path:
+        """The recording, in the format the suffix names: `.mcap` (every channel, `happenings` (t,
+        topic, JSON object) and `metadata` records), else CSV (the rows alone)."""
+        if Path(path).suffix.lower() == ".mcap":
+            from ..recording import write_recording
+
+            changes = self.state_changes()
+            return write_recording(path, self.columns(), sorted([*changes, *happenings], key=lambda h: h[0]),
+                                   metadata or {})
+        self.write_csv(path)
+        return Path(path)
+
+    def columns(self) -> dict:
+        """Every recorded quantity by name, one value per row: COLUMNS, the raw wrenches
+        (`FRraw_x`, ..., `FHraw_tz`) and `scores` (rows x goals; NaN before the first reading)."""
+        data = self.data
+        if len(self.extras) != len(data):
+            raise ValueError("the raw wrenches and the recogniser's scores are recorded by the scalar loop only "
+                             f"({len(self.extras)} of {len(data)} rows have them)")
+        out = {name: data[:, i] for i, name in enumerate(COLUMNS)}
+        out["intent"] = out["intent"].astype(np.int64)
+        raw = np.array([(*r, *h) for r, h, _ in self.extras], dtype=float).reshape(-1, 6)
+        for i, name in enumerate(("FRraw_x", "FRraw_y", "FRraw_tz", "FHraw_x", "FHraw_y", "FHraw_tz")):
+            out[name] = raw[:, i]
+        widths = {len(s) for _, _, s in self.extras if s is not None}
+        if len(widths) == 1:
+            (width,) = widths
+            out["scores"] = np.array([s if s is not None else (math.nan,) * width for _, _, s in self.extras], dtype=float)
+        else:  # a recogniser without scores (or none yet)
+            out["scores"] = None
+        return out
+
+    def state_changes(self) -> list[tuple[float, str, dict]]:
+        """(t, "/hlc/state", {"state": path}) at the first row and wherever the state changes."""
+        if not len(self):
+            return []
+        t, state = self.column("t"), self.column("state").astype(np.int64)
+        at = np.flatnonzero(np.concatenate([[True], state[1:] != state[:-1]]))
+        return [(float(t[i]), "/hlc/state", {"state": self.states[int(state[i])]}) for i in at.tolist()]
 
     def write_csv(self, path: str | Path) -> None:
         """Every row, numbers as Python writes them; the intent as a goal's name (`g1`, ..., `none` when

@@ -1,0 +1,75 @@
+"""What a trial's recording says besides its periods: the happenings and the metadata records.
+
+Read from a `TrialResult` (runtime/trial.py) by its attributes; nothing here imports the trial.
+The config record holds what a replay needs to run the trial again: the config file's text, the
+chart's name and every chart file reached (path, sha256 and text), every parameter as resolved.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from ..version import version
+
+
+def _json(value) -> str:
+    return json.dumps(value, sort_keys=True, default=str, allow_nan=False)
+
+
+def _chart_files(spec) -> list[str]:
+    files = [spec.file]
+    for lib in spec.uses:
+        files += _chart_files(lib)
+    for include in spec.includes():
+        files += _chart_files(include.spec)
+    return list(dict.fromkeys(files))
+
+
+def _text(path) -> str | None:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[str, str]]]:
+    """(happenings, metadata) of a trial's recording."""
+    happenings = [(t, "/hlc/transition", {"source": a, "target": b}) for t, a, b in result.trace]
+    happenings += [(t, "/protocol/event", {"source": "robot", "name": name, "detail": str(detail)})
+                   for t, name, detail in result.robot_events]
+    happenings += [(t, "/protocol/event", {"source": "partner", "name": name, "detail": str(detail)})
+                   for t, name, detail in result.partner_events]
+    config = result.config
+    charts = {}
+    if result.chart is not None:
+        for file in _chart_files(result.chart.spec):
+            text = _text(file)
+            charts[str(file)] = {"sha256": hashlib.sha256(text.encode()).hexdigest() if text is not None else None,
+                                 "text": text}
+    meta_config = {
+        "trial": result.name,
+        "behaviour": result.behaviour,
+        "charts": _json(charts),
+        "parameters": _json(result.parameters),
+        "seed": str(result.seed),
+        "robot_goal": result.robot_goal or "",
+        "proactive_version": version(),
+    }
+    if config is not None:
+        meta_config.update({
+            "config_file": str(config.path),
+            "config_text": _text(config.path) or "",
+            "chart_file": str(config.behaviour_path),
+            "overrides": _json(dict(config.overrides)),
+            "partner": _json(config.partner),
+            "plant": _json(config.plant),
+            "goals": _json(config.goals),
+            "duration_limit_s": repr(float(config.duration)),
+        })
+    summary = result.summary()
+    outcome = {"summary": _json(summary), "class": str(summary.get("class")), "reason": str(summary.get("reason")),
+               "outcome": summary["outcome"], "goal_reached": summary["goal_reached"] or "",
+               "duration_s": repr(summary["duration_s"])}
+    return happenings, {"config": meta_config, "outcome": outcome}
