@@ -564,6 +564,12 @@ class Emulator:
         table = [(RTDE_PORT, _RtdeHandler), (DASHBOARD_PORT, _DashboardHandler), (SCRIPT_PORT, _ScriptHandler),
                  (CONTROL_PORT, _ControlHandler)]
         names = {RTDE_PORT: "rtde", DASHBOARD_PORT: "dashboard", SCRIPT_PORT: "script", CONTROL_PORT: "control"}
+        self._udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            self._udp.bind((host, self.options.sensor_source_port))  # the source a receiver checks
+        except OSError:
+            self._udp.close()
+            raise
         for port, handler in table:
             server = _Server((host, self.options.port(port)), handler, self, names[port])
             self._servers.append(server)
@@ -581,8 +587,7 @@ class Emulator:
         gc.disable()
         gc.freeze()
         self.note(f"serving on {self.options.host} (port base {self.options.port_base})")
-        udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        udp.bind((self.options.host, self.options.sensor_source_port))  # the source a receiver checks
+        udp = self._udp
         period = self.controller.period
         sensor_every = max(1, round(self.options.frequency / self.options.sensor_rate))
         seq, tick = 0, 0
@@ -893,7 +898,11 @@ def serve_checked(options: EmulatorOptions, announce: bool = True) -> int:
         faults = f"; faults: {', '.join(options.faults)}" if options.faults else ""
         print(f"ur-emulator: serving a UR {options.robot_model} (controller {'.'.join(map(str, options.version))}) "
               f"on {options.host}; control port {options.port(CONTROL_PORT)}{faults}; Ctrl-C to stop", flush=True)
-    serve(options)
+    try:
+        serve(options)
+    except OSError as exc:  # a port taken between the check and the bind
+        print(f"ur-emulator: cannot serve on {options.host} ({exc.strerror or exc})", file=sys.stderr)
+        return 2
     return 0
 
 
