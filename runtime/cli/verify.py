@@ -32,31 +32,30 @@ def add_arguments(p) -> None:
 
 class Progress:
     """Progress on stderr: per example, without flooding. On a terminal one line rewritten in place
-    after every trial; elsewhere (a log, CI) a line every `every` seconds of a property's search;
-    and a line as each property ends."""
+    after every trial; elsewhere (a log, CI) a line every `every` seconds of each property's search;
+    and a line as each property ends. Properties searched side by side (`--workers`) interleave."""
 
     def __init__(self, stream, every: float = 5.0, clock=time.monotonic):
         self.stream, self.every, self.clock = stream, every, clock
         self.live = stream.isatty()
-        self.name, self.last = None, 0.0
+        self.last: dict = {}  # property -> when its search began or was last shown
 
     def __call__(self, name, counts, total_or_result) -> None:
         if counts is not None:
-            if name != self.name:  # a new property: its first line after `every` seconds
-                self.name, self.last = name, self.clock()
+            now = self.clock()
             text = (f"{name}: {counts['examples']}/{total_or_result} examples, {counts['trials']} trials"
                     + (", shrinking a failure" if counts["shrinking"] else ""))
             if self.live:
                 self.stream.write(f"\r\x1b[K  {text}")
-            elif self.clock() - self.last >= self.every:
-                self.last = self.clock()
+            elif now - self.last.setdefault(name, now) >= self.every:
+                self.last[name] = now
                 self.stream.write(f"  {text}\n")
             else:
                 return
             self.stream.flush()
             return
         r = total_or_result
-        self.name = None
+        self.last.pop(name, None)
         self.stream.write(("\r\x1b[K" if self.live else "")
                           + f"  {r.name}: {r.status} ({r.examples} examples, {r.trials} trials, {r.seconds:.1f} s)\n")
         self.stream.flush()

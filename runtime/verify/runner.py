@@ -22,6 +22,7 @@ import hashlib
 import math
 import os
 import sys
+import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
@@ -94,6 +95,20 @@ def _properties(props: str, chart: str) -> PropertyFile:
     return _FILES[key]
 
 
+_QUEUE = None  # in a worker process: where its progress goes (verify's relay thread reads it)
+
+
+def _report_to(queue) -> None:
+    global _QUEUE
+    _QUEUE = queue
+
+
+def _relay(queue, progress) -> None:
+    """The parent's side of the workers' progress, in the order it arrives, until None."""
+    for item in iter(queue.get, None):
+        progress(*item)
+
+
 def trial_name(pf: PropertyFile, prop: str) -> str:
     return f"{pf.name}-{prop}"
 
@@ -138,6 +153,8 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
 
     `progress(name, counts, examples)` after every trial: `counts` has the property's `examples` so
     far, its `trials` (shrinking included) and whether it is `shrinking` a failure."""
+    if progress is None and _QUEUE is not None:
+        progress = lambda *item: _QUEUE.put(item)  # noqa: E731 - a worker's progress, to the parent
     pf = _properties(props, chart)
     prop = pf.property(name)
     out_dir = Path(out).resolve()
@@ -208,8 +225,8 @@ def verify(chart: str | Path, properties: str | Path | None = None, examples: in
            progress=None) -> Report:
     """Every property of a file against a chart (a shipped name or a path). Bad input raises `SourceError`.
 
-    `progress`: called after each trial (see `check_property`; with one worker only) and, as
-    `progress(name, None, result)`, as each property ends."""
+    `progress`: called after each trial (see `check_property`) and, as `progress(name, None, result)`,
+    as each property ends; with workers, from one thread of this process, in the order reports arrive."""
     chart_file = chart_path(chart)
     props = Path(properties) if properties is not None else default_properties(chart_file)
     _FILES.clear(), _CACHE.clear(), forget_charts()  # the chart or its properties may have changed
@@ -226,12 +243,23 @@ def verify(chart: str | Path, properties: str | Path | None = None, examples: in
             if progress:
                 progress(a[2], None, results[a[2]])
     else:
-        with ProcessPoolExecutor(workers, mp_context=get_context("fork" if sys.platform == "linux" else "spawn")) as pool:
-            futures = {pool.submit(check_property, *a): a[2] for a in args}
-            for future in as_completed(futures):
-                results[futures[future]] = future.result()
-                if progress:
-                    progress(futures[future], None, results[futures[future]])
+        context = get_context("fork" if sys.platform == "linux" else "spawn")
+        queue = context.Queue() if progress else None  # the workers' per-trial progress, relayed here
+        relay = threading.Thread(target=_relay, args=(queue, progress), daemon=True) if progress else None
+        if relay:
+            relay.start()
+        try:
+            with ProcessPoolExecutor(workers, mp_context=context, initializer=_report_to,
+                                     initargs=(queue,)) as pool:
+                futures = {pool.submit(check_property, *a): a[2] for a in args}
+                for future in as_completed(futures):
+                    results[futures[future]] = future.result()
+                    if progress:
+                        queue.put((futures[future], None, results[futures[future]]))
+        finally:
+            if relay:
+                queue.put(None)
+                relay.join()
     return Report(str(chart), str(props), seed, n, workers, round(time.perf_counter() - started, 2),
                   [results[p.name] for p in pf.properties])
 

@@ -68,3 +68,27 @@ def test_a_terminal_gets_every_example_in_place():
     text = stream.getvalue()
     assert text.count("\n") == 1 and text.endswith("\r\x1b[K  p: passed (3 examples, 4 trials, 1.0 s)\n")
     assert [part for part in text.split("\r\x1b[K") if part][:3] == [f"  p: {i}/3 examples, {i} trials" for i in (1, 2, 3)]
+
+
+@given(order=st.lists(st.sampled_from("pq"), max_size=80), every=st.floats(0.5, 10))
+def test_properties_searched_side_by_side_each_keep_their_interval(order, every):
+    """With --workers, reports of two properties interleave: each gets at most a line an interval."""
+    stream, clock = Stream(False), Clock()
+    progress = Progress(stream, every, clock)
+    start = clock.now
+    for i, name in enumerate(order, 1):
+        clock.now += 1.0
+        progress(name, counts(i), 100)
+    lines = stream.getvalue().splitlines()
+    for name in "pq":
+        assert len([line for line in lines if line.startswith(f"  {name}: ")]) <= (clock.now - start) / every + 1e-9
+
+
+def test_two_alternating_properties_are_both_shown():
+    stream, clock = Stream(False), Clock()
+    progress = Progress(stream, 3.0, clock)
+    for i in range(1, 9):
+        clock.now += 1.0
+        progress("pq"[i % 2], counts(i), 100)
+    shown = {line.split(":")[0].strip() for line in stream.getvalue().splitlines()}
+    assert shown == {"p", "q"}
