@@ -34,6 +34,9 @@ MAX_TRIAL_SECONDS = 3600.0
 MAX_SEED = 2**63 - 1
 MAX_GOALS = 12
 MAX_STUDY_TRIALS = 1_000_000
+# A population is checked subject by subject where its draws are not bounded within the declared ranges
+# (plant/humans/population.py), about 0.7 ms a subject: 10,000 subjects check in seconds, 100,000 took a minute.
+MAX_SUBJECTS = 10_000
 
 TEXT = Str("free text", max_length=20_000)
 LABEL = Str("a name", max_length=200)
@@ -92,7 +95,7 @@ def _human_parameter(name: str) -> Num:
 HUMAN_PARAMETERS = Map("the subject's parameters, replacing the population's draws",
                        {name: _human_parameter(name) for name in DECLARED}, nullable=True)
 SUBJECT = AnyOf("a subject of the population (0, 1, ...) or its typical member",
-                (Int(minimum=0, maximum=100_000), Str(enum=("typical",))))
+                (Int(minimum=0, maximum=MAX_SUBJECTS - 1), Str(enum=("typical",))))
 PARTNER = Tagged("who holds the other end", kinds={
     "human": Map("a simulated human", {
         "kind": Str(enum=("human",)),
@@ -156,7 +159,7 @@ STUDY = Map("a study: a population, role assignments, repeats and sweeps, expand
                  "a dash, at most 64", pattern=STUDY_NAME, max_length=64),
     "doc": TEXT,
     "population": PATH,
-    "subjects": Int("how many subjects take part", minimum=1, maximum=100_000),
+    "subjects": Int("how many subjects take part", minimum=1, maximum=MAX_SUBJECTS),
     "trials_per_subject": Int("trials each subject performs", minimum=1, maximum=MAX_STUDY_TRIALS),
     "seed": SEED,
     "roles": ListOf("how many trials each pairing gets", Map(fields={
@@ -204,7 +207,7 @@ POPULATION = Map("simulated subjects: every parameter a seeded distribution with
     "population": LABEL,
     "doc": TEXT,
     "seed": SEED,
-    "size": Int("how many subjects", minimum=1, maximum=100_000),
+    "size": Int("how many subjects", minimum=1, maximum=MAX_SUBJECTS),
     "parameters": Map("parameter -> distribution", {name: _entry(name) for name in DECLARED},
                       required=tuple(DECLARED)),
 }, required=("seed", "size", "parameters"))
@@ -338,7 +341,7 @@ PROTOCOL = Map("the intent recogniser's data-collection protocol (runtime/intent
         }, required=("force", "onset", "ramp")),
     }),
     "subjects": ListOf("population subjects (0, 1, ...) for a human partner, labels for a scripted one",
-                       AnyOf(options=(Int(minimum=0, maximum=100_000), LABEL)), min_items=1, max_items=1000),
+                       AnyOf(options=(Int(minimum=0, maximum=MAX_SUBJECTS - 1), LABEL)), min_items=1, max_items=1000),
     "passive": Map("the training trials", {
         "behaviour": PATH, "trials_per_subject": Int(minimum=1, maximum=10_000),
         "test_per_subject": Int(minimum=0, maximum=10_000)}, required=("trials_per_subject",)),

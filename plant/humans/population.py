@@ -79,9 +79,12 @@ class Population:
         for name, entry in params.items():
             self._check_entry(name, entry)
         self._drawn: dict[int, dict[str, float]] = {}  # subject -> values (the draws are seeded: the same each time)
-        # Every subject must be a valid subject: fail at load, not in trial 173.
-        for i in range(self.size):
-            self.params(i)
+        # Every subject must be a valid subject: fail at load, not in trial 173. Where every draw is
+        # within its declared range by the distributions' own bounds, no subject needs drawing for it
+        # (drawing costs ~0.7 ms a subject: a minute for 100,000).
+        if not self._every_draw_valid():
+            for i in range(self.size):
+                self.params(i)
         self.params("typical")
 
     # ---- checks ----
@@ -123,6 +126,34 @@ class Population:
                 raise self._error(entry, "gsd", f"{where}.gsd: a geometric sd must be >= 1, got {entry['gsd']!r}")
         if "low" in entry and "high" in entry and entry["low"] > entry["high"]:
             raise self._error(entry, "low", f"{where}: low ({entry['low']}) must not exceed high ({entry['high']})")
+
+    def _support(self, name: str) -> tuple[float, float]:
+        """The smallest and largest value a subject can draw for `name` (clipped to low/high)."""
+        entry = self.parameters[name]
+        dist = entry["dist"]
+        if dist == "fixed":
+            lo = hi = float(entry["value"])
+        elif dist == "uniform":
+            lo, hi = float(entry["low"]), float(entry["high"])
+        else:
+            lo = 0.0 if dist == "lognormal" else -math.inf  # a lognormal draw is > 0
+            lo, hi = max(lo, float(entry.get("low", -math.inf))), float(entry.get("high", math.inf))
+        return lo, hi
+
+    def _every_draw_valid(self) -> bool:
+        """Whether every subject's values pass `HumanParams`'s checks whatever is drawn: each
+        parameter's support within its declared range, and force_limit_max never below force_limit."""
+        for name, declared in DECLARED.items():
+            lo, hi = self._support(name)
+            if not (math.isfinite(hi) and hi <= declared.high):
+                return False
+            entry = self.parameters[name]
+            if entry["dist"] == "lognormal" and "low" not in entry:  # (0, hi]: draws come arbitrarily near 0
+                if declared.low > 0:
+                    return False
+            elif not (math.isfinite(lo) and declared.accepts(lo)):
+                return False
+        return self._support("force_limit_max")[0] >= self._support("force_limit")[1]
 
     # ---- draws ----
     def draw(self, name: str, subject: int) -> float:

@@ -100,7 +100,7 @@ def _props(tmp_path: Path, given: str) -> list[str]:
 
 
 @SETTINGS
-@given(subjects=st.lists(st.integers(0, 100_000) | st.just("typical"), min_size=1, max_size=6))
+@given(subjects=st.lists(st.integers(0, 9_999) | st.just("typical"), min_size=1, max_size=6))
 def test_verify_subjects_beyond_the_population_are_refused_by_check(tmp_path, subjects):
     """The shipped population has subjects 0 to 9; a subject beyond it made every scenario draw fail."""
     errors = _props(tmp_path, f"  partner:\n    kind: human\n    subject: {subjects}\n")
