@@ -77,8 +77,10 @@ def test_a_violated_constraint_stops_the_run_and_the_check_at_its_line(charts):
     path = trial(charts, "cautious.yaml", "overrides: {switch_hold: 1.5}\n")
     text = (charts / "cautious.yaml").read_text().splitlines()
     line = next(i for i, l in enumerate(text, 1) if "check: switch_hold < agree_hold" in l)
-    expected = (f"{charts / 'cautious.yaml'}:{line}:12: constraint `switch_hold < agree_hold` does not hold: "
-                "switch_hold = 1.5 (overridden), agree_hold = 1")
+    override = next(i for i, l in enumerate(path.read_text().splitlines(), 1) if "switch_hold: 1.5" in l)
+    # blamed on the override that broke it, naming the chart's constraint at its line
+    expected = (f"{path}:{override}:13: constraint `switch_hold < agree_hold` ({charts / 'cautious.yaml'}:{line}:12) "
+                "does not hold: switch_hold = 1.5 (overridden), agree_hold = 1")
     for command in ("run", "check"):
         out = proactive(command, path)
         assert out.returncode == 2, out.stdout + out.stderr
