@@ -46,42 +46,31 @@ def _put(block: np.ndarray, at: int, values: np.ndarray, dtype: str) -> None:
     block[:, at:at + raw.shape[1]] = raw
 
 
-def _head(block: np.ndarray, at: int, length: int | np.ndarray, channel_id: int, seq: np.ndarray,
-          ns: np.ndarray) -> None:
-    block[:, at] = MESSAGE
-    _put(block, at + 1, np.broadcast_to(np.asarray(length, "<u8"), seq.shape), "<u8")
-    _put(block, at + 9, np.full(len(seq), channel_id), "<u2")
-    _put(block, at + 11, seq, "<u4")
-    _put(block, at + 15, ns, "<u8")
-    _put(block, at + 23, ns, "<u8")
+def _texts(values: np.ndarray) -> list[str]:
+    """Each float as JSON: Python's shortest repr (a list's repr makes them all in C), null where
+    not finite (JSON has no NaN or infinity)."""
+    texts = repr(values.tolist())[1:-1].split(", ") if len(values) else []
+    for i in np.flatnonzero(~np.isfinite(values)).tolist():
+        texts[i] = "null"
+    return texts
 
 
-def _number(v: float) -> str:
-    return repr(v) if math.isfinite(v) else "null"
-
-
-def json_texts(channel: Channel, cols: list[np.ndarray]) -> list[str]:
+def json_texts(channel: Channel, cols: list) -> list[str]:
     """One JSON text per period."""
     if channel.topic == "/intent":
         intent, scores = cols
         names = ["none" if i < 0 else f"g{i + 1}" for i in intent.tolist()]
         if scores is None:
             return [f'{{"intent":"{n}","scores":null}}' for n in names]
-        out = []
-        for n, row in zip(names, scores.tolist()):
-            if row[0] != row[0]:  # NaN: no reading yet
-                out.append(f'{{"intent":"{n}","scores":null}}')
-            else:
-                out.append(f'{{"intent":"{n}","scores":[{",".join(map(_number, row))}]}}')
-        return out
+        per_goal = [_texts(scores[:, g]) for g in range(scores.shape[1])]
+        lists = map(",".join, zip(*per_goal))
+        return [f'{{"intent":"{n}","scores":[{s}]}}' if s[:4] != "null" else f'{{"intent":"{n}","scores":null}}'
+                for n, s in zip(names, lists)]
     keys = list(channel.fields)
-    template = "{" + ",".join(f'"{k}":%r' for k in keys) + "}"
-    stacked = np.stack(cols, axis=1)
-    texts = list(map(template.__mod__, map(tuple, stacked.tolist())))
-    bad = ~np.isfinite(stacked).all(axis=1)
-    for i in np.flatnonzero(bad).tolist():  # JSON has no NaN or infinity: null
-        texts[i] = "{" + ",".join(f'"{k}":{_number(v)}' for k, v in zip(keys, stacked[i].tolist())) + "}"
-    return texts
+    fields = [[f'"{key}":'] * len(col) for key, col in zip(keys, cols)]
+    values = [_texts(col) for col in cols]
+    pairs = [list(map(str.__add__, k, v)) for k, v in zip(fields, values)]
+    return ["{" + ",".join(parts) + "}" for parts in zip(*pairs)]
 
 
 def periodic_chunk(columns: dict, ns: np.ndarray, seq: np.ndarray, channel_ids: dict[str, int],
@@ -91,33 +80,37 @@ def periodic_chunk(columns: dict, ns: np.ndarray, seq: np.ndarray, channel_ids: 
     n = len(ns)
     texts = {c.topic: json_texts(c, [columns.get(name) for name in c.columns])
              for c in channels if c.encoding == "json"}
-    sizes = []
-    for c in channels:
-        if c.encoding == "cdr":
-            sizes.append(cdr_size(c))
-        else:
-            sizes.append(HEAD + max(map(len, texts[c.topic])))
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+    sizes = [cdr_size(c) if c.encoding == "cdr" else HEAD + max(map(len, texts[c.topic])) for c in channels]
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int).tolist()
     width = int(sum(sizes))
-    block = np.zeros((n, width), np.uint8)
-    sec, nsec = ns // 1_000_000_000, ns % 1_000_000_000
-    index = {}
-    for c, at, size in zip(channels, starts.tolist(), sizes):
-        cid = channel_ids[c.topic]
-        _head(block, at, size - 9, cid, seq, ns)
+    # What every period has in common, laid once: opcodes, lengths, channel ids, the CDR headers.
+    template = bytearray(width)
+    for c, at, size in zip(channels, starts, sizes):
+        template[at:at + 11] = struct.pack("<BQH", MESSAGE, size - 9, channel_ids[c.topic])
         if c.encoding == "cdr":
-            block[:, at + HEAD + 1] = 1  # CDR little-endian
-            _put(block, at + HEAD + 4, sec, "<i4")
-            _put(block, at + HEAD + 8, nsec, "<u4")
-            _put(block, at + HEAD + 12, np.full(n, len(_FRAME)), "<u4")
-            block[:, at + HEAD + 16:at + HEAD + 16 + len(_FRAME)] = np.frombuffer(_FRAME, np.uint8)
+            template[at + HEAD:at + HEAD + 16 + len(_FRAME)] = (
+                b"\0\1\0\0" + bytes(8) + struct.pack("<I", len(_FRAME)) + _FRAME)
+    block = np.empty((n, width), np.uint8)
+    block[:] = np.frombuffer(bytes(template), np.uint8)
+    stamp = np.empty((n, 20), np.uint8)  # sequence, log time, publish time: one period's, every message's
+    _put(stamp, 0, seq, "<u4")
+    _put(stamp, 4, ns, "<u8")
+    stamp[:, 12:20] = stamp[:, 4:12]
+    sec_nsec = np.empty((n, 8), np.uint8)
+    _put(sec_nsec, 0, ns // 1_000_000_000, "<i4")
+    _put(sec_nsec, 4, ns % 1_000_000_000, "<u4")
+    index = {}
+    for c, at, size in zip(channels, starts, sizes):
+        block[:, at + 11:at + HEAD] = stamp
+        if c.encoding == "cdr":
+            block[:, at + HEAD + 4:at + HEAD + 12] = sec_nsec
             doubles = _doubles(c, [columns[name] for name in c.columns])
             _put(block, at + DOUBLES_AT, np.stack(doubles, axis=1), "<f8")
         else:
             w = size - HEAD
-            padded = "".join(text.ljust(w) for text in texts[c.topic]).encode()
+            padded = "".join(map(str.ljust, texts[c.topic], [w] * n)).encode()
             block[:, at + HEAD:at + size] = np.frombuffer(padded, np.uint8).reshape(n, w)
-        index[cid] = (ns, np.arange(n, dtype=np.int64) * width + at)
+        index[channel_ids[c.topic]] = (ns, np.arange(n, dtype=np.int64) * width + at)
     return block.tobytes(), index
 
 

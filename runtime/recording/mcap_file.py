@@ -1,7 +1,7 @@
 """An MCAP file written from message records built elsewhere, in bulk.
 
-The `mcap` package's `Writer.add_message` costs about 16 us a message in Python; a trial records
-eleven messages every 500 Hz period. So the records inside a chunk are built in bulk (numpy,
+The `mcap` package's `Writer.add_message` builds a Python record object per message, far more
+than a recording of eleven messages a 500 Hz period can afford (`proactive bench --record`). So the records inside a chunk are built in bulk (numpy,
 `encode.py`) and handed over here as bytes with their offsets; this module frames them as the
 MCAP specification says, with the `mcap` package's own record classes for everything else
 (header, schemas, channels, metadata, chunk and message indexes, statistics, summary, footer).
@@ -22,6 +22,7 @@ from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, M
                           Statistics, SummaryOffset)
 from mcap.writer import MCAP0_MAGIC
 
+_ZSTD = zstandard.ZstdCompressor(level=1)  # faster than the default level 3, and as small on these records
 PROFILE = "ros2"  # the CDR channels are ROS 2 messages; Foxglove and ROS 2 tools read them as a bag's
 
 
@@ -38,15 +39,20 @@ class McapFile:
         self._start = self._end = None
         self._messages = 0
         self._library = library
+        self._crc = 0  # of the data section, as DataEnd records it: a reader can tell a damaged byte anywhere in it
+
+    def _emit(self, data: bytes) -> None:
+        self._crc = zlib.crc32(data, self._crc)
+        self._out.write(data)
 
     def _write(self, builder: RecordBuilder) -> int:
         """Write what `builder` holds; the offset it starts at."""
         offset = self._out.tell()
-        self._out.write(builder.end())
+        self._emit(builder.end())
         return offset
 
     def start(self) -> None:
-        self._out.write(MCAP0_MAGIC)
+        self._emit(MCAP0_MAGIC)
         builder = RecordBuilder()
         Header(PROFILE, self._library).write(builder)
         self._write(builder)
@@ -83,7 +89,7 @@ class McapFile:
         if not times:
             return
         start, end = min(int(t.min()) for t in times), max(int(t.max()) for t in times)
-        compressed = zstandard.compress(records)
+        compressed = _ZSTD.compress(records)
         builder = RecordBuilder()
         Chunk(compression="zstd", data=compressed, message_start_time=start, message_end_time=end,
               uncompressed_crc=zlib.crc32(records), uncompressed_size=len(records)).write(builder)
@@ -102,7 +108,7 @@ class McapFile:
             at += len(parts[-1])
             self._counts[channel_id] += len(t)
             self._messages += len(t)
-        self._out.write(b"".join(parts))
+        self._emit(b"".join(parts))
         self._chunk_indexes.append(ChunkIndex(
             message_start_time=start, message_end_time=end, chunk_start_offset=chunk_offset,
             chunk_length=chunk_length, message_index_offsets=offsets, message_index_length=at - chunk_offset - chunk_length,
@@ -112,8 +118,8 @@ class McapFile:
 
     def finish(self) -> None:
         builder = RecordBuilder()
-        DataEnd(0).write(builder)
-        self._write(builder)
+        DataEnd(self._crc).write(builder)
+        self._out.write(builder.end())
         summary_start = self._out.tell()
         summary = RecordBuilder()
         offsets = []
@@ -143,5 +149,5 @@ class McapFile:
         self._out.write(data)
         builder = RecordBuilder()
         Footer(summary_start=summary_start, summary_offset_start=summary_offset_start, summary_crc=crc).write(builder)
-        self._write(builder)
+        self._out.write(builder.end())
         self._out.write(MCAP0_MAGIC)

@@ -6,8 +6,10 @@ A file that is not a whole MCAP recording -- cut short, damaged, another program
 
 from __future__ import annotations
 
+import io
 import json
 import math
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,6 +39,13 @@ class Recording:
     def table(self) -> dict[str, list | np.ndarray]:
         """One row per period, flat and unit-named (`t_s`, `x_m`, ..., `intent`, `score_g1`, ...,
         `state`), for pandas, polars or a CSV."""
+        try:
+            return self._table()
+        except (KeyError, TypeError, ValueError, IndexError) as exc:  # messages of another shape than ours
+            raise RecordingError(f"{self.path}: not a proactive recording (a message without what its channel "
+                                 f"holds: {type(exc).__name__} {exc})") from None
+
+    def _table(self) -> dict[str, list | np.ndarray]:
         missing = [c.topic for c in PERIODIC + SPARSE if c.topic not in self.channels]
         if missing:
             raise RecordingError(f"{self.path}: not a proactive recording (no channel {missing[0]})")
@@ -88,38 +97,61 @@ class Recording:
 
 
 def read_recording(path: str | Path) -> Recording:
-    from mcap.reader import make_reader
+    """Every record of the file, read in order with every CRC checked (each chunk's, the data
+    section's, the summary's), the message counts checked against the file's statistics."""
+    from mcap.records import Channel, DataEnd, Footer, Message, Metadata, Schema, Statistics
+    from mcap.stream_reader import StreamReader
 
     path = Path(path)
     try:
-        stream = path.open("rb")
+        raw = path.read_bytes()
     except OSError as exc:
         raise RecordingError(f"{path}: cannot read it: {exc.strerror}") from None
-    with stream:
-        try:
-            reader = make_reader(stream, validate_crcs=True)
-            summary = reader.get_summary()
-            if summary is None:
-                raise RecordingError(f"{path}: not a whole MCAP recording (no summary: cut short?)")
-            channels = {c.topic: (summary.schemas[c.schema_id].name if c.schema_id else "", c.message_encoding)
-                        for c in summary.channels.values()}
-            data: dict[str, list[bytes]] = {topic: [] for topic in channels}
-            times: dict[str, list[int]] = {topic: [] for topic in channels}
-            for _, channel, message in reader.iter_messages(log_time_order=True):
-                data[channel.topic].append(message.data)
-                times[channel.topic].append(message.log_time)
-            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-        except RecordingError:
-            raise
-        except Exception as exc:  # noqa: BLE001 - a damaged file fails in the reader's own ways; say which, in one line
-            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise RecordingError(f"{path}: not a whole MCAP recording ({reason})") from None
-    counts = {topic: len(d) for topic, d in data.items()}
-    if summary.statistics is not None:
-        for cid, expected in summary.statistics.channel_message_counts.items():
-            topic = summary.channels[cid].topic
-            if counts.get(topic) != expected:
-                raise RecordingError(f"{path}: not a whole MCAP recording ({topic} holds {counts.get(topic)} "
-                                     f"messages, its index {expected})")
-    return Recording(path, channels, counts, metadata,
-                     {topic: np.array(t, np.int64) for topic, t in times.items()}, data)
+    schemas, channels, metadata = {}, {}, {}
+    data: dict[int, list[bytes]] = {}
+    times: dict[int, list[int]] = {}
+    statistics = footer = data_end = None
+    try:
+        for record in StreamReader(io.BytesIO(raw), validate_crcs=True, record_size_limit=len(raw)).records:
+            if isinstance(record, Message):
+                data[record.channel_id].append(record.data)
+                times[record.channel_id].append(record.log_time)
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+                data.setdefault(record.id, [])
+                times.setdefault(record.id, [])
+            elif isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Metadata):
+                metadata[record.name] = dict(record.metadata)
+            elif isinstance(record, Statistics):
+                statistics = record
+            elif isinstance(record, DataEnd):
+                data_end = record
+            elif isinstance(record, Footer):
+                footer = record
+    except Exception as exc:  # noqa: BLE001 - a damaged file fails in the reader's own ways; say which, in one line
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise RecordingError(f"{path}: not a whole MCAP recording ({reason})") from None
+    if footer is None or data_end is None or statistics is None:
+        raise RecordingError(f"{path}: not a whole MCAP recording (no summary: cut short?)")
+    summary_end = len(raw) - 8 - 4  # the summary's CRC covers it through the footer's fields before the CRC
+    if footer.summary_crc and zlib.crc32(raw[footer.summary_start:summary_end]) != footer.summary_crc:
+        raise RecordingError(f"{path}: not a whole MCAP recording (the summary's CRC does not match)")
+    by_topic = {}
+    for cid, channel in channels.items():
+        schema = schemas.get(channel.schema_id)
+        by_topic[channel.topic] = cid
+        expected = statistics.channel_message_counts.get(cid, 0)
+        if len(data[cid]) != expected:
+            raise RecordingError(f"{path}: not a whole MCAP recording ({channel.topic} holds {len(data[cid])} "
+                                 f"messages, its statistics {expected})")
+    return Recording(
+        path,
+        {c.topic: (schemas[c.schema_id].name if c.schema_id in schemas else "", c.message_encoding)
+         for c in channels.values()},
+        {topic: len(data[cid]) for topic, cid in by_topic.items()},
+        metadata,
+        {topic: np.array(times[cid], np.int64) for topic, cid in by_topic.items()},
+        {topic: data[cid] for topic, cid in by_topic.items()},
+    )
