@@ -19,6 +19,7 @@ from proactive_hri.statecharts import fields
 from proactive_hri.statecharts.source import SourceError, Where
 
 from . import baseline as baseline_cli
+from . import export as export_cli
 from . import intent as intent_cli
 from . import ur as ur_cli
 from . import verify as verify_cli
@@ -31,7 +32,8 @@ from .outputs import distinct, image_formats, writable_file
 def _add_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help="a trial config, e.g. specs/trials/kcg.yaml")
     p.add_argument("--plot", metavar="PNG", help="plot pose, forces and the active state over time")
-    p.add_argument("--record", metavar="CSV", help="write every signal of the trial to a CSV file")
+    p.add_argument("--record", metavar="FILE",
+                   help="record the trial: FILE.mcap every channel, config and outcome (MCAP); FILE.csv the rows as CSV")
     p.add_argument("--json", action="store_true", help="print the outcome as one JSON object")
     p.add_argument("--seed", type=int, help="override the config's seed (an integer >= 0)")
     ur_cli.add_run_options(p)
@@ -64,12 +66,14 @@ def _run(args) -> int:
     if args.hardware:
         expect_kind(args.hardware, "hardware", "run --hardware", "--hardware")
     if args.record:
-        writable_file(args.record, "--record")
+        writable_file(args.record, "--record", export_cli.RECORD_FORMATS)
     if args.plot:
         writable_file(args.plot, "--plot", image_formats())
     distinct({"--record": args.record, "--plot": args.plot}, {"CONFIG": args.config, "--hardware": args.hardware})
     overrides = {"seed": args.seed} if args.seed is not None else None
     config = ur_cli.apply_run_options(args, load_trial_config(args.config, overrides))
+    if args.record:
+        export_cli.check_record(args.record, round(config.duration * 500))  # room for the longest trial at 500 Hz
     try:
         if args.dry_run:
             return ur_cli.dry_run_trial(config)
@@ -77,8 +81,14 @@ def _run(args) -> int:
     except UrFault as exc:  # the adapter already stopped the arm (speedStop, script stopped)
         print(f"proactive run: the robot stopped: {exc}", file=sys.stderr)
         return 1
+    unrecorded = None
     if args.record:
-        result.recorder.write_csv(args.record)
+        from ..recording.metadata import trial_record
+
+        try:
+            result.recorder.write(args.record, *trial_record(result))
+        except OSError as exc:  # the disk filled during the trial: its outcome is still printed below
+            unrecorded = f"proactive run: cannot write {args.record}: {exc.strerror}"
     if args.plot:
         from ..plot import plot_trial
 
@@ -95,10 +105,13 @@ def _run(args) -> int:
             + (f", safety: {summary['safety']}" if summary["safety"] else "")
             + (f"; {judged.class_}: {judged.reason}" if judged.class_ else f"; {judged.reason}")
         )
-        if args.record:
+        if args.record and unrecorded is None:
             print(f"recorded {len(result.recorder)} samples to {args.record}")
         if args.plot:
             print(f"plot written to {args.plot}")
+    if unrecorded is not None:
+        print(unrecorded, file=sys.stderr)
+        return 1
     return 0
 
 
@@ -325,6 +338,8 @@ COMMANDS = {
     "diagram": (_add_diagram, _diagram, "draw a behaviour's statechart (mermaid, dot, svg, png)"),
     "vocabulary": (_add_vocabulary, _vocabulary,
                    "list every input, function and action a chart may use (type, unit, doc) and the language's names"),
+    "export": (export_cli.add_arguments, export_cli.run,
+               "a study's trials (one row each) or a recording's periods as a Parquet or CSV table, unit-named columns"),
     "schema": (_add_schema, _schema, "print the JSON Schema of a kind of file (charts by default), for editors"),
     "study": (_add_study, _study, "run a study from its config, in parallel, resumable; write its report"),
     "baseline": (baseline_cli.add_arguments, baseline_cli.run,
