@@ -77,7 +77,8 @@ def _check_trial(path: Path) -> None:
         try:
             load_for_trial(config.plant)
         except PlantConfigError as exc:
-            raise SourceError(str(exc), config.where("plant"), key="plant") from None
+            keys = exc.key.split(".") if exc.key else []  # an override's error is located at the override
+            raise SourceError(str(exc), config.where("plant", *keys), key="plant") from None
         return
     _, _, _, plant, _ = build(config)
     plant.close()

@@ -182,22 +182,39 @@ class HardwareConfig:
     watchdog_min_frequency: float
     checks: Checks
     beeps: Beeps
-    lines: dict  # dotted key -> line, for errors found later (connect time)
+    lines: "Positions"  # dotted key -> (line, column), for errors found later (connect time)
 
     @property
     def period(self) -> float:
         return 1.0 / self.robot.frequency
 
     def error(self, key: str, message: str, kind: type = HardwareError) -> HardwareError:
-        return kind(message, self.path, key, *self.lines.get(key, (None, None)))
+        return self.lines.error(kind, message, self.path, key)
 
     def with_host(self, host: str) -> "HardwareConfig":
         return replace(self, robot=replace(self.robot, host=host))
 
 
+class Positions(dict):
+    """Dotted key -> 1-based (line, column) of each key in the file; `overridden`: the dotted keys
+    that overrides (a trial's plant.overrides, --host) set instead."""
+
+    overridden: tuple = ()
+
+    def error(self, kind: type, message: str, path: str, key: str, fallback: str | None = None) -> HardwareError:
+        """`kind` at `key`'s place in the file (else `fallback`'s); for a value an override set, at
+        no place in the file, saying so, and keyed `overrides.<key>` for the trial to locate."""
+        origin = next((o for o in self.overridden if key == o or key.startswith(o + ".")), None)
+        if origin is not None:
+            error = kind(f"{message} (set by an override, not by this file)", path, key)
+            error.key = f"overrides.{origin}"  # PlantConfigError.key: where in the trial's plant section
+            return error
+        return kind(message, path, key, *(self.get(key) or self.get(fallback) or (None, None)))
+
+
 def _lines(node, prefix: str = "", out: dict | None = None) -> dict:
     """Dotted key -> 1-based (line, column) of each mapping key in a tree the located reader built."""
-    out = {} if out is None else out
+    out = Positions() if out is None else out
     if isinstance(node, dict):
         for key, value in node.items():
             dotted = f"{prefix}.{key}" if prefix else str(key)
@@ -220,8 +237,7 @@ class _Reader:
         self.used: set[str] = set()
 
     def error(self, key: str, message: str) -> HardwareConfigError:
-        return HardwareConfigError(message, self.path, key, *(self.lines.get(key) or self.lines.get(self.key)
-                                                               or (None, None)))
+        return self.lines.error(HardwareConfigError, message, self.path, key, fallback=self.key)
 
     def _full(self, name: str) -> str:
         return f"{self.key}.{name}" if self.key else name
@@ -297,6 +313,7 @@ def load_hardware_config(path: str | Path, overrides: dict | None = None) -> Har
         raise HardwareConfigError(message, path, line=where.line if where else None,
                                   col=where.col if where else None) from None
     lines = _lines(data)
+    lines.overridden = tuple(overrides or ())
     for dotted, value in (overrides or {}).items():
         node = data
         *parents, last = dotted.split(".")

@@ -122,7 +122,8 @@ def dry_run_trial(config, seconds: float = 2.0) -> int:
         goals = GoalLayout(**{k: tuple(v) if k == "angles_deg" else v for k, v in (config.goals or {}).items()})
         report = dry_run(hardware, seconds, goals)
     except ValueError as exc:
-        raise _user_error(exc) from None
+        key = getattr(exc, "key", None)  # a hardware override's error: located at the trial's override
+        raise _user_error(ValueError(f"{config.where('plant', *key.split('.'))}: {exc}" if key else exc)) from None
     print(f"dry run on {report['host']}: UR {report['model']}, PolyScope {report['controller']}; "
           f"{report['cycles']} cycles at {report['period_median_ms']} ms median, {report['missed_cycles']} missed; "
           f"tray at {report['pose']}, robot wrench {report['robot_wrench']}, human wrench {report['human_wrench']}"

@@ -29,7 +29,7 @@ from proactive_hri.statecharts.language import COMMITMENTS
 
 from ..config import ConfigError, chart_search, copy_located, resolve_behaviour, unknown_key_error
 from ..partner_files import load_population
-from ..schemas import MAX_STUDY_TRIALS, STUDY, STUDY_NAME
+from ..schemas import MAX_STUDY_TRIALS, MAX_SWEEP_POINTS, STUDY, STUDY_NAME
 
 @dataclass(frozen=True)
 class Task:
@@ -329,6 +329,9 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         trial.where, trial.key_where = raw.where, {}
     sweep = [(str(key), list(values)) for key, values in (raw.get("sweep") or {}).items()]
     points = math.prod(len(values) for _, values in sweep)
+    if points > MAX_SWEEP_POINTS:
+        _fail(f"the sweep has {points:,} points, more than {MAX_SWEEP_POINTS}: every point's charts are checked "
+              "before the first trial", raw.at("sweep"), "sweep", "sweep fewer values, or split the study")
     if total * points > MAX_STUDY_TRIALS:
         _fail(f"{total} trials x {points} sweep points is more than {MAX_STUDY_TRIALS:,} trials",
               raw.at("sweep") if sweep else raw.at("roles"), "sweep" if sweep else "roles")
@@ -417,10 +420,15 @@ def check_behaviours(config: StudyConfig) -> None:
     config.takes_goal = {role: "robot_goal" in spec.params for role, spec in specs.items()}
     config.success_goals = {role: success_goals(spec.outcomes) for role, spec in specs.items()}
     for role, path in paths.items():
+        seen = set()  # the points whose overrides reach this role's charts alike are one check
         for point in config.grid():
             overrides = config.overrides_for(role, point)
-            spec = statecharts.load(path, overrides=overrides, require_bound=False, search=config.search)
-            if config.takes_goal[role]:
+            key = repr(sorted(overrides.items(), key=lambda item: str(item[0])))
+            if key in seen:
+                continue
+            seen.add(key)
+            if config.takes_goal[role]:  # bound, as every trial of the role binds it (one load checks both)
                 overrides["robot_goal"] = 0
-                spec = statecharts.load(path, overrides=overrides, search=config.search)
+            spec = statecharts.load(path, overrides=overrides, require_bound=config.takes_goal[role],
+                                    search=config.search)
             statecharts.compile(spec, ROBOT_VOCABULARY)

@@ -113,9 +113,11 @@ def test_the_abort_ramp_and_the_runtime_stale_check_are_bounded(override, words)
 
 
 # ---- the sensor stream's settings ----
-def test_binding_every_interface_needs_saying_so():
-    with pytest.raises(HardwareConfigError, match=r":\d+:\d+: sensor_stream.bind: 0.0.0.0 listens on every"):
-        load_hardware_config(UR10E, {"sensor_stream.bind": "0.0.0.0"})
+def test_binding_every_interface_needs_saying_so(tmp_path):
+    path = tmp_path / "hw.yaml"
+    path.write_text(UR10E.read_text().replace("  bind: 192.168.1.2 ", "  bind: 0.0.0.0     "))
+    with pytest.raises(HardwareConfigError, match=r"hw.yaml:\d+:\d+: sensor_stream.bind: 0.0.0.0 listens on every"):
+        load_hardware_config(path)
     config = load_hardware_config(UR10E, {"sensor_stream.bind": "0.0.0.0", "sensor_stream.allow_any_interface": True})
     assert config.sensor_stream.bind == "0.0.0.0"
 
@@ -147,10 +149,19 @@ def test_a_key_file_is_read_and_never_shown(tmp_path):
     ("zz" * 32, 0o600, "other than hex"),
 ])
 def test_a_bad_key_file_is_one_line_without_its_content(tmp_path, text, mode, words):
-    path = _key_file(tmp_path, text, mode)
-    with pytest.raises(HardwareConfigError, match=r":\d+:\d+: sensor_stream.key_file: ") as info:
-        load_hardware_config(UR10E, {"sensor_stream.key_file": str(path)})
+    _key_file(tmp_path, text, mode)
+    config = tmp_path / "hw.yaml"
+    config.write_text(UR10E.read_text().replace("  key_file: null", "  key_file: sensor.key"))
+    with pytest.raises(HardwareConfigError, match=rf"^{re.escape(str(config))}:\d+:\d+: sensor_stream.key_file: ") as info:
+        load_hardware_config(config)
     assert words in str(info.value) and text not in str(info.value)
+
+
+def test_an_overridden_value_is_not_blamed_on_the_file():
+    with pytest.raises(HardwareConfigError) as info:
+        load_hardware_config(UR10E, {"watchdog.min_frequency": 0.001})
+    assert str(info.value).startswith(f"{UR10E}: watchdog.min_frequency: ") and "set by an override" in str(info.value)
+    assert info.value.key == "overrides.watchdog.min_frequency"  # where a trial's plant section locates it
 
 
 def test_a_key_file_that_is_a_fifo_or_missing_is_refused_without_blocking(tmp_path):
@@ -168,3 +179,18 @@ def test_a_relative_key_file_is_found_beside_the_config(tmp_path):
     path = tmp_path / "hw.yaml"
     path.write_text(UR10E.read_text().replace("  key_file: null", "  key_file: sensor.key"))
     assert load_hardware_config(path).sensor_stream.key == bytes.fromhex(key)
+
+
+@pytest.mark.parametrize("command", ["check", "run"])
+def test_a_trials_override_past_a_bound_is_located_at_the_override(tmp_path, command):
+    trial = tmp_path / "trial.yaml"
+    text = (ROOT / "specs" / "trials" / "ur10e_kcg.yaml").read_text()
+    trial.write_text(text.replace("  hardware: specs/hardware/ur10e.yaml",
+                                  f"  hardware: {EMULATOR_CONFIG}\n  overrides: {{watchdog.min_frequency: 0.001}}"))
+    line = next(i for i, text in enumerate(trial.read_text().splitlines(), 1) if "overrides:" in text)
+    args = ["check", str(trial)] if command == "check" else ["run", str(trial), "--dry-run"]
+    out = subprocess.run([sys.executable, "-c", "import sys; from runtime.cli.main import main; sys.exit(main())",
+                          *args], capture_output=True, text=True, cwd=ROOT, timeout=60)
+    assert out.returncode == 2, out
+    text = out.stdout + out.stderr
+    assert f"{trial}:{line}:3: " in text and "watchdog.min_frequency" in text and "Traceback" not in text, text
