@@ -80,6 +80,7 @@ class StudyConfig:
     _planner: Iterator | None = field(default=None, init=False, repr=False, compare=False)  # `_plan`, as far as read
     _planned: list = field(default_factory=list, init=False, repr=False, compare=False)
     _seeds: list = field(default_factory=list, init=False, repr=False, compare=False)
+    _grid: list | None = field(default=None, init=False, repr=False, compare=False)
 
     def overrides_for(self, role: str, point: tuple = ()) -> LocDict:
         """The overrides that apply to one role's behaviour: unprefixed keys, and keys prefixed by
@@ -136,8 +137,10 @@ class StudyConfig:
         """Sweep points: each a tuple of (dotted key, value); one empty point without a sweep."""
         if not self.sweep:
             return [()]
-        keys = [k for k, _ in self.sweep]
-        return [tuple(zip(keys, values)) for values in itertools.product(*(v for _, v in self.sweep))]
+        if self._grid is None:  # asked for once per row checked
+            keys = [k for k, _ in self.sweep]
+            self._grid = [tuple(zip(keys, values)) for values in itertools.product(*(v for _, v in self.sweep))]
+        return list(self._grid)
 
     def tasks(self) -> list[Task]:
         """Every trial of the study, in a fixed order (`iter_tasks`, all of it, kept)."""
@@ -161,15 +164,19 @@ class StudyConfig:
             for index in range(total):
                 yield self._task(g, point, index)
 
-    def task_by_id(self, trial: str) -> Task | None:
-        """The planned trial of that id, or None if the study has none."""
+    def locate(self, trial: str) -> tuple[int, int] | None:
+        """(grid point, index) of the trial of that id, or None if the study has none."""
         g, _, index = str(trial).partition("-")
         if not (g.isdigit() and index.isdigit() and f"{int(g):02d}-{int(index):03d}" == trial):
             return None
-        points = self.grid()
-        if int(g) >= len(points) or int(index) >= sum(r["trials"] for r in self.roles):
+        if int(g) >= len(self.grid()) or int(index) >= sum(r["trials"] for r in self.roles):
             return None
-        return self._task(int(g), points[int(g)], int(index))
+        return int(g), int(index)
+
+    def task_by_id(self, trial: str) -> Task | None:
+        """The planned trial of that id, or None if the study has none."""
+        at = self.locate(trial)
+        return None if at is None else self._task(at[0], self.grid()[at[0]], at[1])
 
     def _task(self, g: int, point: tuple, index: int) -> Task:
         if self._planner is None:
@@ -352,12 +359,11 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         if role["trials"] and role["human"] == "none" and not config.takes_goal[role["robot"]]:
             _fail(f"robot role {role['robot']!r} has no robot_goal and the human has no goal: nobody has a goal to lead to",
                   roles.at(i), f"roles[{i}]")
-    planned = set(config.task_ids())
     examples = raw.get("examples") or []
     for i, example in enumerate(examples):
-        if example not in planned:
-            _fail(f"examples[{i}]: {example!r} is not a trial of this study (ids run from {min(planned)} to {max(planned)})",
-                  examples.at(i), f"examples[{i}]")
+        if config.locate(example) is None:
+            _fail(f"examples[{i}]: {example!r} is not a trial of this study (ids run from 00-000 to "
+                  f"{len(config.grid()) - 1:02d}-{total - 1:03d})", examples.at(i), f"examples[{i}]")
     return config
 
 

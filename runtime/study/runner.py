@@ -165,7 +165,7 @@ class Planned(Mapping):
         return json.loads(json.dumps(task.to_dict()))
 
     def __contains__(self, trial) -> bool:
-        return isinstance(trial, str) and self.config.task_by_id(trial) is not None
+        return isinstance(trial, str) and self.config.locate(trial) is not None
 
     def __iter__(self):
         return iter(self.config.task_ids())
