@@ -37,6 +37,9 @@ MAX_STUDY_TRIALS = 1_000_000
 # A population is checked subject by subject where its draws are not bounded within the declared ranges
 # (plant/humans/population.py), about 0.7 ms a subject: 10,000 subjects check in seconds, 100,000 took a minute.
 MAX_SUBJECTS = 10_000
+# A study checks every sweep point's charts (loaded with its overrides and compiled, for every role) before its first
+# trial, about 15 ms a point and role: 200 points of the paper's three roles check in about 10 s.
+MAX_SWEEP_POINTS = 200
 
 TEXT = Str("free text", max_length=20_000)
 LABEL = Str("a name", max_length=200)
@@ -176,7 +179,8 @@ STUDY = Map("a study: a population, role assignments, repeats and sweeps, expand
     "overrides": OVERRIDES,
     "trial": Map("what every trial shares", {"goals": GOALS, "plant": PLANT, "limits": LIMITS}, nullable=True),
     "sweep": Map("parameter -> values; the study runs once per point of the grid",
-                 extra=ListOf(item=Free(), min_items=1, max_items=1000), key_pattern=DOTTED, nullable=True),
+                 extra=ListOf(item=Free(), min_items=1, max_items=MAX_SWEEP_POINTS), key_pattern=DOTTED,
+                 nullable=True),
     "examples": ListOf("trial ids to re-run with a recording for the report's figures",
                        Str(pattern=r"[0-9]{2,}-[0-9]{3,}", max_length=20), max_items=100, nullable=True),
     "reference": REFERENCE,

@@ -3,6 +3,7 @@ instead of the user's own line: each is now one error at the user's override lin
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -175,3 +176,28 @@ def test_a_protocols_parameters_that_make_no_subject_are_its_own_line(tmp_path):
 
 def test_the_shipped_protocol_checks(tmp_path):
     assert _protocol(tmp_path, PROTOCOL) == []
+
+
+PAPER = (ROOT / "specs" / "studies" / "paper.yaml").read_text()
+
+
+def _study(tmp_path: Path, sweep: str) -> list[str]:
+    path = tmp_path / "study.yaml"
+    path.write_text(PAPER.replace("overrides: {}", f"overrides: {{}}\nsweep: {sweep}", 1))
+    return check_file(path)[1]
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(sizes=st.lists(st.integers(1, 200), min_size=2, max_size=3).filter(lambda s: math.prod(s) > 200))
+def test_a_sweep_of_more_points_than_check_can_serve_is_refused_at_once(tmp_path, sizes):
+    keys = ["F_abort", "F_C", "stalemate_time"]
+    sweep = "{" + ", ".join(f"{k}: [{', '.join(str(40 + i) for i in range(n))}]" for k, n in zip(keys, sizes)) + "}"
+    errors = _study(tmp_path, sweep)
+    assert len(errors) == 1 and f"the sweep has {math.prod(sizes):,} points" in errors[0], errors
+
+
+def test_every_sweep_point_is_still_checked(tmp_path):
+    """Points are checked once per distinct set of overrides, never skipped: a bad value at the last
+    point is found, and one combination that breaks a constraint is found."""
+    assert any("F_abort > F_max" in e for e in _study(tmp_path, "{F_abort: [32, 33, 10]}"))
+    assert any("F_C < F_abort" in e for e in _study(tmp_path, "{F_abort: [30, 40], F_C: [20, 35]}"))
