@@ -18,7 +18,8 @@ from .language import (CHART_KEYS, COMMITMENTS, CONSTRAINT_KEYS, GOAL_WORD, OUTC
                        OUTCOME_KEYS, RESERVED, STATE_KEYS, TRANSITION_KEYS, did_you_mean, valid_name)
 from .model import Constraint, Include, OutcomeRule, Param, Spec, SpecError, State, Transition
 from .search import ChartNotFound, find_chart, shown
-from .source import LocDict, LocList, SourceError, Where, finite_number, parse_yaml, read_source, shown
+from .source import LocDict, LocList, SourceError, Where, finite_number, parse_yaml, read_source
+from .source import shown as shown_value
 
 _COMMENT = re.compile(r"\s#\s?(.*)$")
 
@@ -528,7 +529,7 @@ def apply_overrides(spec: Spec, overrides) -> None:
     for param, was_odds, key, where in odds.values():  # once every entry is set: odds stay odds
         if was_odds and type_of_value(param.value) != "odds":  # else the chart's use of it would take the blame
             raise SpecError(f"override {key!r}: {param.name!r} is odds (probabilities in [0, 1] summing to 1), "
-                            f"which {shown(param.value)} is not", where, key=key,
+                            f"which {shown_value(param.value)} is not", where, key=key,
                             hint="give every level's probability, e.g. {weak: 0.6, medium: 0.3, strong: 0.1}")
 
 
