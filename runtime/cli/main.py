@@ -130,6 +130,8 @@ def _add_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sweep", metavar="POINTS", type=int, nargs="?", const=10,
                    help="time the paper's study swept over POINTS values of F_abort (default 10: 2,400 trials), "
                         "run as `proactive study` runs it")
+    p.add_argument("--record", action="store_true",
+                   help="what recording a trial costs per 500 Hz period: in the loop, and writing MCAP and CSV after it")
     p.add_argument("--verify", metavar="CHART", nargs="?", const="hard",
                    help="time `proactive verify` on a behaviour's shipped properties (200 examples each, default hard) "
                         "and the shrinking of a planted failure")
@@ -145,6 +147,11 @@ def _bench(args) -> int:
         from ..bench.verify import verify_figures
 
         print_figures(verify_figures(args.verify, workers=args.workers), args.json)
+        return 0
+    if args.record:
+        from ..bench.record import record_figures
+
+        print_figures(record_figures(repeat), args.json)
         return 0
     if args.batch:
         from ..bench.batch import batch_figures

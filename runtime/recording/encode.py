@@ -139,7 +139,10 @@ def check_layout() -> None:
     global _CHECKED
     if _CHECKED:
         return
-    from mcap_ros2._dynamic import serialize_dynamic
+    import io
+
+    from mcap.reader import make_reader
+    from mcap_ros2.writer import Writer
 
     from .channels import ROS2_DEFINITIONS
 
@@ -161,7 +164,12 @@ def check_layout() -> None:
         else:
             msg = {"header": header, "pose": {"position": vec(*d[0:3]), "orientation": {
                 "x": d[3], "y": d[4], "z": d[5], "w": d[6]}}}
-        theirs = serialize_dynamic(c.schema, ROS2_DEFINITIONS[c.schema])[c.schema](msg)
-        if bytes(theirs) != ours:
+        buffer = io.BytesIO()
+        writer = Writer(buffer)
+        writer.write_message(c.topic, writer.register_msgdef(c.schema, ROS2_DEFINITIONS[c.schema]), msg, log_time=0)
+        writer.finish()
+        buffer.seek(0)
+        (_, _, theirs), = make_reader(buffer).iter_messages()
+        if theirs.data != ours:
             raise AssertionError(f"the CDR laid out for {c.schema} differs from mcap-ros2-support's")
     _CHECKED = True
