@@ -47,7 +47,7 @@ class UdpSensors:
                  key: bytes | None = None, max_force: float = math.inf, max_torque: float = math.inf,
                  clock=time.monotonic):
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        # No SO_REUSEADDR: with it a second socket could bind the same port and take the stream
         self.sock.bind((bind, port))
         self.sock.setblocking(False)
         self._poller = select.poll()  # a poll(0) per cycle is cheaper than a BlockingIOError

@@ -219,3 +219,13 @@ def test_hostile_datagrams_from_the_source_itself_change_nothing(datagrams):
         assert sum(s.rx.rejected.values()) == len(datagrams)
     finally:
         s.close()
+
+
+def test_no_second_socket_can_bind_the_receivers_port(stream):
+    thief = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    thief.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        with pytest.raises(OSError):
+            thief.bind(stream.to)  # it would take the stream: readings for the adapter would go to it
+    finally:
+        thief.close()
