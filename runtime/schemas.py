@@ -307,8 +307,10 @@ BASELINE = Map("the simulated human-human baseline: two simulated subjects carry
     "seed": Int("every subject pair, goal draw and trial seed derives from it", minimum=0, maximum=2**32 - 1),
     "trials": Int("trials per pairing", minimum=1, maximum=10_000),
     "duration": Num("time limit of a trial", unit="s", minimum=1.0, maximum=MAX_TRIAL_SECONDS),
+    # at most 400: the paper's tray takes 395 N s/m per partner at the 500 Hz step (runtime/baseline/config.py); at
+    # 1000 the tray's rotation grew every step until it was not finite
     "body_damping": Num("each partner's resistance to the handle's motion over the ground", unit="N s/m",
-                        minimum=0.0, maximum=1000.0),
+                        minimum=0.0, maximum=400.0),
     "goals": GOALS,
     "tray": TRAY,
     "pairings": ListOf("a holds the -x handle, b the +x end", Map(fields={

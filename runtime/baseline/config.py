@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -48,6 +49,21 @@ def _where(tree, key) -> Where:
     return tree.at(key) if isinstance(tree, LocDict) else Where("<baseline>", 1, 1)
 
 
+def _check_body_damping(damping: float, tray: TrayParams, where: Where) -> None:
+    """The partners' body damping acts explicitly, once per physics step: past half what the tray's mass (and,
+    about its centre, its inertia over the handle's lever) takes in one step, it reverses the motion it resists
+    and the tray's velocity grows every step until it is not finite."""
+    from .runner import DT  # the physics step the dyads run at
+
+    inertia = tray.mass * (tray.length ** 2 + tray.width ** 2) / 12.0
+    lever = max(tray.handle_offset, tray.grip_offset)
+    bound = min(tray.mass, inertia / lever ** 2 if lever > 0 else math.inf) / (2 * DT)  # 2: two partners
+    if damping > bound:
+        raise ConfigError(f"body_damping: {damping!r} N s/m per partner is more than this tray can take at the "
+                          f"{1 / DT:g} Hz physics step ({bound:.4g} N s/m: two partners' damping over one step at most "
+                          "the tray's mass, and its inertia over the handle's lever)", where, key="body_damping")
+
+
 def load_baseline_config(path: str | Path) -> BaselineConfig:
     """Read and check a baseline config: its declaration (runtime/schemas.py, BASELINE) first, then
     what the values name: the population, and goals that two partners can share or not."""
@@ -61,6 +77,7 @@ def load_baseline_config(path: str | Path) -> BaselineConfig:
         tray = TrayParams(**{k: float(v) for k, v in (tree.get("tray") or {}).items()})
     except ValueError as exc:  # PlantConfigError is a ValueError: a layout or tray the plant cannot use
         raise ConfigError(f"goals/tray: {exc}", _where(tree, "goals")) from None
+    _check_body_damping(float(tree["body_damping"]), tray, _where(tree, "body_damping"))
     population = load_population(tree["population"], path.parent, _where(tree, "population"), key="population")
     if population.size < 2:
         raise ConfigError("population: a dyad needs at least 2 subjects", _where(tree, "population"), key="population")
@@ -76,6 +93,9 @@ def load_baseline_config(path: str | Path) -> BaselineConfig:
                               _where(entry, "goals"), key="goals")
         if not both_goals and entry["a"] == entry["b"]:
             raise ConfigError("pairings: two partners without a goal have nothing to negotiate", _where(entry, "a"), key="a")
+        if goals_kind == "different" and len(layout.positions) < 2:
+            raise ConfigError("pairings.goals: different goals need a layout of at least two goals (goals.angles_deg "
+                              "has one)", _where(entry, "goals"), key="goals")
         pairings.append(Pairing(entry["a"], entry["b"], goals_kind))
     facts = {k: dict(v) for k, v in tree["human_human"].items()}
     return BaselineConfig(path, str(tree.get("baseline", path.stem)), str(tree.get("doc", "")), population,

@@ -201,3 +201,36 @@ def test_every_sweep_point_is_still_checked(tmp_path):
     point is found, and one combination that breaks a constraint is found."""
     assert any("F_abort > F_max" in e for e in _study(tmp_path, "{F_abort: [32, 33, 10]}"))
     assert any("F_C < F_abort" in e for e in _study(tmp_path, "{F_abort: [30, 40], F_C: [20, 35]}"))
+
+
+BASELINE = (ROOT / "specs" / "baseline" / "hh.yaml").read_text()
+
+
+def _baseline(tmp_path: Path, old: str, new: str) -> Path:
+    assert old in BASELINE
+    path = tmp_path / "baseline.yaml"
+    path.write_text(BASELINE.replace(old, new, 1).replace("population: population ", "population: population ", 1))
+    return path
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(damping=st.floats(0.0, 400.0), mass=st.sampled_from([0.5, 2.1, 10.0]))
+def test_body_damping_that_check_accepts_runs_a_dyad_to_a_finite_end(tmp_path, damping, mass):
+    """Accepted by check, a dyad with that damping runs; at 1000 N s/m (the old maximum) it did not."""
+    from proactive_hri.runtime.baseline.config import load_baseline_config
+    from proactive_hri.runtime.baseline.runner import run_trial
+
+    path = _baseline(tmp_path, "body_damping: 15.0", f"body_damping: {damping!r}")
+    path.write_text(path.read_text().replace("mass: 2.1}", f"mass: {mass!r}}}").replace("duration: 30.0", "duration: 3.0"))
+    errors = check_file(path)[1]
+    if errors:
+        assert len(errors) == 1 and "body_damping" in errors[0] and ":13:" in errors[0], errors
+        return
+    row = run_trial(load_baseline_config(path), 0, 0)
+    assert math.isfinite(row["duration_s"] if row.get("duration_s") is not None else 0.0), row
+
+
+def test_different_goals_with_one_goal_are_refused_in_a_baseline(tmp_path):
+    path = _baseline(tmp_path, "angles_deg: [-40, 0, 40]", "angles_deg: [0]")
+    errors = check_file(path)[1]
+    assert len(errors) == 1 and "different goals need a layout of at least two goals" in errors[0], errors
