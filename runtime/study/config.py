@@ -318,6 +318,14 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
     for role in roles:
         p = float(role.get("different_goals", default_diff))
         parsed_roles.append({"robot": role["robot"], "human": role["human"], "trials": role["trials"], "different_goals": p})
+    n_goals = len(((raw.get("trial") or {}).get("goals") or {}).get("angles_deg", (-40, 0, 40)))
+    for i, (role, parsed) in enumerate(zip(roles, parsed_roles)):  # goals that differ need a second goal to differ to
+        if n_goals < 2 and parsed["different_goals"] > 0 and parsed["human"] != "none" and parsed["trials"]:
+            own = "different_goals" in role
+            _fail(f"different_goals is {parsed['different_goals']!r} but the layout has one goal: no two goals can differ",
+                  role.at("different_goals") if own else raw.at("different_goals") if "different_goals" in raw
+                  else roles.at(i), f"roles[{i}].different_goals" if own else "different_goals",
+                  "set different_goals: 0, or give trial.goals more than one angle")
     total = sum(r["trials"] for r in parsed_roles)
     if total == 0:
         _fail("the roles add up to no trial", raw.at("roles"), "roles")

@@ -234,3 +234,15 @@ def test_different_goals_with_one_goal_are_refused_in_a_baseline(tmp_path):
     path = _baseline(tmp_path, "angles_deg: [-40, 0, 40]", "angles_deg: [0]")
     errors = check_file(path)[1]
     assert len(errors) == 1 and "different goals need a layout of at least two goals" in errors[0], errors
+
+
+@pytest.mark.parametrize("default, line", [("0.0", 18), ("0.6667", 11)])
+def test_different_goals_with_one_goal_are_refused_in_a_study(tmp_path, default, line):
+    """Line 18: the soft-vs-soft role's own 1.0; line 11: the study's default, for roles without their own."""
+    text = PAPER.replace("angles_deg: [-40, 0, 40]", "angles_deg: [0]").replace("different_goals: 0.6667", f"different_goals: {default}")
+    if line == 11:
+        text = text.replace(", different_goals: 1.0}", "}")
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    errors = check_file(path)[1]
+    assert len(errors) == 1 and f":{line}:" in errors[0] and "the layout has one goal" in errors[0], errors
