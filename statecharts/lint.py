@@ -31,8 +31,8 @@ def lint(path_or_spec, vocabulary, overrides=None, search=()) -> list[Diagnostic
     else:
         try:
             spec = load(Path(path_or_spec), overrides, require_bound=False, search=search)
-        except SourceError as exc:
-            return [Diagnostic.of(exc)]
+        except SourceError as exc:  # a chart's rules are reported together: the first carries the others
+            return [Diagnostic.of(e) for e in (exc, *getattr(exc, "others", ()))]
     if spec.is_library:
         return []  # a parameter library: its values were checked on load
     try:

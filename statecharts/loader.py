@@ -194,23 +194,40 @@ class _Loader:
     # ------------------------------------------------------------ meaning: outcomes, tags, constraints
 
     def outcomes(self, data: LocDict) -> list[OutcomeRule]:
-        result = []
-        for where, rule in _mappings(data, "outcomes", "rules {final: ..., goal: ..., human: ..., class: ..., reason: ...}",
-                                     "an outcome rule", "{final: ..., class: ..., reason: ...}", OUTCOME_KEYS,
-                                     non_empty=True):
-            for key in ("class", "reason"):
-                if key not in rule:
-                    raise SpecError(f"outcome rule without `{key}`", rule.where, key=key,
-                                    hint=f"`class` is one of {', '.join(OUTCOME_CLASSES)}; `reason` says why in one line")
-            cls = _word(rule["class"], rule.value_at("class"), "class", OUTCOME_CLASSES)
-            reason = self.text(rule, "reason").strip()
-            if not reason or "\n" in reason:
-                raise SpecError("`reason` is one line of text", rule.value_at("reason"), key="reason")
-            finals = tuple(_names(rule, "final"))
-            goals = tuple(_word(v, w, "goal", OUTCOME_GOALS) for v, w in _names(rule, "goal", paths=False))
-            humans = tuple(_word(v, w, "human", COMMITMENTS) for v, w in _names(rule, "human", paths=False))
-            result.append(OutcomeRule(cls, reason, where, finals, goals, humans))
+        """The rules, each checked; every rule's problem is reported (the first raised, the others with it)."""
+        items = data["outcomes"]
+        if not isinstance(items, LocList) or not items:
+            raise SpecError("`outcomes` is a list of rules {final: ..., goal: ..., human: ..., class: ..., reason: ...}",
+                            data.at("outcomes"), key="outcomes")
+        result, problems = [], []
+        for i, rule in enumerate(items):
+            try:
+                if not isinstance(rule, LocDict):
+                    raise SpecError("an outcome rule is a mapping {final: ..., class: ..., reason: ...}", items.at(i),
+                                    hint=f"got {_type_name(rule)}")
+                check_keys(rule, OUTCOME_KEYS, "an outcome rule")
+                result.append(self.outcome(items.at(i), rule))
+            except SpecError as exc:
+                problems.append(exc)
+        if problems:
+            first = problems[0]
+            first.others = [*first.others, *problems[1:]]
+            raise first
         return result
+
+    def outcome(self, where: Where, rule: LocDict) -> OutcomeRule:
+        for key in ("class", "reason"):
+            if key not in rule:
+                raise SpecError(f"outcome rule without `{key}`", rule.where, key=key,
+                                hint=f"`class` is one of {', '.join(OUTCOME_CLASSES)}; `reason` says why in one line")
+        cls = _word(rule["class"], rule.value_at("class"), "class", OUTCOME_CLASSES)
+        reason = self.text(rule, "reason").strip()
+        if not reason or "\n" in reason:
+            raise SpecError("`reason` is one line of text", rule.value_at("reason"), key="reason")
+        finals = tuple(_names(rule, "final"))
+        goals = tuple(_word(v, w, "goal", OUTCOME_GOALS) for v, w in _names(rule, "goal", paths=False))
+        humans = tuple(_word(v, w, "human", COMMITMENTS) for v, w in _names(rule, "human", paths=False))
+        return OutcomeRule(cls, reason, where, finals, goals, humans)
 
     def tags(self, data: LocDict) -> dict[str, list[tuple[str, Where]]]:
         tags = data["tags"]

@@ -65,3 +65,36 @@ def test_a_whole_file_given_as_a_mapping_is_quoted_not_echoed():
     problems = fields.check(fields.Map(fields={"seed": fields.Int()}), tree)
     assert problems and all(len(p.line()) < MESSAGE_BOUND for p in problems)
     assert "characters)" in problems[0].line()
+
+
+from proactive_hri.statecharts import lint  # noqa: E402
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY  # noqa: E402
+
+CHART = """statechart: c
+initial: a
+states:
+  a:
+    transitions:
+      - {to: done, after: 1}
+  done: {final: true}
+outcomes:
+"""
+BAD_RULES = {
+    "class": "  - {class: sucess, reason: r}\n",
+    "goal": "  - {goal: robott, class: success, reason: r}\n",
+    "human": "  - {human: hrad, class: failure, reason: r}\n",
+    "key": "  - {klass: abort, reason: r}\n",
+    "reason": "  - {class: abort}\n",
+    "item": "  - abort\n",
+}
+GOOD_RULE = "  - {class: success, reason: ok}\n"
+
+
+@given(rules=st.lists(st.sampled_from(sorted(BAD_RULES)) | st.just("good"), min_size=1, max_size=6))
+def test_every_bad_outcome_rule_is_reported_at_its_own_line(tmp_path_factory, rules):
+    text = CHART + "".join(GOOD_RULE if r == "good" else BAD_RULES[r] for r in rules)
+    path = tmp_path_factory.mktemp("chart") / "c.yaml"
+    path.write_text(text)
+    errors = [d for d in lint(path, ROBOT_VOCABULARY) if d.severity == "error"]
+    bad_lines = [9 + i for i, r in enumerate(rules) if r != "good"]
+    assert sorted(d.where.line for d in errors) == bad_lines, [str(d) for d in errors]
