@@ -220,6 +220,7 @@ def test_the_manifest_names_every_input_and_a_new_version_or_model_is_refused(ow
     ("", ("--workers", "0"), "--workers must be >= 1, got 0"),
     ("", ("--workers", "-3"), "--workers must be >= 1, got -3"),
     ("", ("--executor", "dask"), "--executor dask needs --scheduler ADDRESS"),
+    ("", ("--scheduler", "tcp://127.0.0.1:8786"), "--scheduler is for --executor dask; the process executor has none"),
 ])  # an unreachable Dask scheduler: test_study.py
 def test_a_bad_request_fails_before_any_trial_and_writes_nothing(tmp_path, extra, args, message):
     path = tmp_path / "bad.yaml"
@@ -336,3 +337,86 @@ os.kill(os.getpid(), signal.SIGKILL)
     while alive([worker]) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not alive([worker])
+
+
+# ---------------------------------------------------------------- faults that end a study: one line, rows kept
+
+
+def test_a_killed_worker_is_one_line_keeps_the_finished_rows_and_resume_completes(tmp_path, paper_rows):
+    import os
+    import signal
+
+    psutil = pytest.importorskip("psutil")
+    out = tmp_path / "out"
+    child = start(PAPER, "--out", out, "--workers", "2", "--quiet")
+    wait_for_rows(out, child)
+    workers = sorted(psutil.Process(child.pid).children(), key=lambda p: p.create_time())
+    assert child.poll() is None and len(workers) >= 3  # the figures' side process first, then the trial workers
+    os.kill(workers[-1].pid, signal.SIGKILL)  # a trial worker, as the OOM killer would
+    _, err = child.communicate(timeout=120)
+    kept = read_rows(out / RESULTS)
+    assert child.returncode == 2, err
+    assert err.strip() == (f"proactive study: a worker process died before its trials ended; {len(kept)} of 240 trials "
+                           f"are in {out / RESULTS}; continue with --resume"), err
+    assert 1 <= len(kept) < 240 and not (out / "report.md").exists()
+    resumed = cli(PAPER, "--out", out, "--resume", "--workers", "2", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert comparable(read_rows(out / RESULTS)) == comparable(paper_rows)
+
+
+def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
+    """A file size limit (RLIMIT_FSIZE, with SIGXFSZ ignored so that the write fails with EFBIG, as
+    on a full disk) lets the manifest and two rows through; the third row's write fails."""
+    import os
+    import resource
+    import signal
+
+    out, rows = clean
+    limit = len((out / "manifest.json").read_bytes()) + 2000
+
+    def small_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    target = tmp_path / "out"
+    done = subprocess.run([sys.executable, "-m", "proactive_hri", "study", str(SMALL), "--out", str(target),
+                           "--workers", "1", "--quiet"], capture_output=True, text=True, timeout=600,
+                          preexec_fn=small_disk, env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"})
+    kept = read_rows(target / RESULTS)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.strip() == (f"proactive study: {target / RESULTS}: cannot write a finished trial's row: File too "
+                                   f"large; {len(kept)} of 6 trials are in {target / RESULTS}; make room and continue "
+                                   "with --resume"), done.stderr
+    assert 1 <= len(kept) < 6 and all(r in rows for r in kept) and not (target / "report.md").exists()
+    resumed = cli(SMALL, "--out", target, "--resume", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert comparable(read_rows(target / RESULTS)) == comparable(rows)
+
+
+def test_a_study_whose_every_trial_raises_writes_its_report_and_exits_1_on_every_run(tmp_path, monkeypatch, capsys):
+    """Even with an example named in `examples:` (a trial that raised has no figure to draw)."""
+    import proactive_hri.runtime.trial as trial_module
+
+    real = trial_module._run_alone
+
+    def exploding(config, spec, layout, robot_goal, plant, loop):
+        def explode(duration):
+            raise RuntimeError("the plant exploded")
+
+        loop.run = explode
+        return real(config, spec, layout, robot_goal, plant, loop)
+
+    monkeypatch.setattr(trial_module, "_run_alone", exploding)
+    study = tmp_path / "study.yaml"
+    study.write_text(SMALL.read_text() + "examples: ['00-001']\n")
+    out = tmp_path / "out"
+    for resume in ([], ["--resume"], ["--resume"]):
+        code = cli_main.main(["study", str(study), "--out", str(out), "--workers", "1", "--quiet", *resume])
+        captured = capsys.readouterr()
+        assert code == 1, captured.err
+        assert captured.err.strip() == (f"proactive study: 6 of 6 trials raised errors; see the rows with an `error` "
+                                        f"in {out / RESULTS}"), captured.err
+        report = json.loads((out / "report.json").read_text())
+        assert report["rows"] == 6
+        assert sum(role["errors"] for role in report["points"][0]["summary"]["roles"].values()) == 6
+        assert not list(out.glob("example_*.png"))
