@@ -40,6 +40,12 @@ REALTIME = frozenset({24, 11, 9, 10, 6, 25, 26, 27, 38, 58, 66, 67, 68, 69, 70, 
 
 READY, DONE = 1, 2
 
+# What the emulated arm does at most, whatever a speedL asks (chosen: beyond any speed a UR's safety
+# configuration allows, so that the emulated pose stays finite under any command).
+MAX_TOOL_SPEED = 5.0  # m/s
+MAX_TOOL_ROTATION = 2 * math.pi  # rad/s
+MAX_TOOL_ACCELERATION = 1000.0  # m/s^2
+
 # robot_status_bits / safety_status_bits / modes (RTDE guide).
 STATUS_POWER_ON, STATUS_PROGRAM_RUNNING = 1 << 0, 1 << 1
 SAFETY_NORMAL, SAFETY_PROTECTIVE, SAFETY_EMERGENCY = 1 << 0, 1 << 2, 1 << 7
@@ -72,6 +78,12 @@ def matrix_to_rotvec(m: np.ndarray) -> np.ndarray:
         return axis / np.linalg.norm(axis) * angle
     axis = np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]]) / (2 * math.sin(angle))
     return axis * angle
+
+
+def _capped(v: np.ndarray, bound: float) -> np.ndarray:
+    """`v` scaled down to norm `bound` if longer (a controller never drives past its limits)."""
+    norm = math.sqrt(sum(float(x) * float(x) for x in v))  # Python floats: no overflow warning at 1e200
+    return v * (bound / norm) if norm > bound else v
 
 
 def _approach(current: np.ndarray, target: np.ndarray, max_step: float) -> np.ndarray:
@@ -196,12 +208,15 @@ class SimController:
         self.commands_seen[cmd] = self.commands_seen.get(cmd, 0) + 1
         if cmd == SPEEDL:
             if not (self.protective_stop or self.emergency_stop):
-                self.speed_target = np.array([self._reg_double(i) for i in range(6)])
-                self.speed_acceleration = max(self._reg_double(6), 1e-3)
+                target = np.array([self._reg_double(i) for i in range(6)])
+                self.speed_target = np.concatenate([_capped(target[:3], MAX_TOOL_SPEED),
+                                                    _capped(target[3:], MAX_TOOL_ROTATION)])
+                self.speed_acceleration = min(max(self._reg_double(6), 1e-3), MAX_TOOL_ACCELERATION)
                 self.speeding = True
         elif cmd in (SPEED_STOP, STOPL):
             self.speeding = False
-            self.speed_acceleration = self._reg_double(0) or self.stop_deceleration
+            a = self._reg_double(0)  # 0 (or nonsense): the controller's own deceleration
+            self.speed_acceleration = min(a, MAX_TOOL_ACCELERATION) if a > 0 else self.stop_deceleration
             self._event(f"speed stop at {self.speed_acceleration:g} m/s^2")
         elif cmd == ZERO_FT_SENSOR:
             self.ft_bias = self.external_wrench.copy()

@@ -9,13 +9,16 @@ import struct
 import threading
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from proactive_hri.plant.protocol import Pose, Twist
 from proactive_hri.plant.ur import HardwareConfigError, check_limits, load_hardware_config
 from proactive_hri.plant.ur import rtde_wire as wire
 from proactive_hri.plant.ur.frames import TaskFrame, tool_yaw
 from proactive_hri.plant.ur.sensor_packet import pack_reading, unpack_reading
-from proactive_hri.plant.ur.sim_controller import SimController, matrix_to_rotvec, rotvec_to_matrix
+from proactive_hri.plant.ur.sim_controller import (MAX_TOOL_ROTATION, MAX_TOOL_SPEED, SimController,
+                                                    matrix_to_rotvec, rotvec_to_matrix)
 
 from .conftest import EMULATOR_CONFIG, ROOT  # noqa: F401  (pytest puts tests/hardware on the path)
 
@@ -217,3 +220,25 @@ def test_controller_runs_speedl_and_its_watchdog():
 def test_rotation_vector_round_trip():
     for r in ([0.0, math.pi, 0.0], [0.3, -0.2, 1.0], [0.0, 0.0, 0.0], [1e-7, 0, 0]):
         assert matrix_to_rotvec(rotvec_to_matrix(r)) == pytest.approx(r, abs=1e-9)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([0, 8, 10, 15, 31, 33, 35, 99, 255, 7, 1000, -5]),
+                          st.lists(st.floats(-1e308, 1e308), min_size=8, max_size=8)), max_size=20))
+def test_the_controller_model_stays_finite_and_at_rest_when_stopped_under_any_commands(commands):
+    """Whatever finite registers a client writes (the RTDE port refuses non-finite ones), the
+    emulated arm's pose and speed stay finite, its speed within the model's bounds, and a stop
+    still brings it to rest."""
+    c = SimController()
+    c.start_program("def rtde_control():\nend")
+    for cmd, regs in commands:
+        c.write_inputs({"input_int_register_0": cmd, **{f"input_double_register_{i}": v for i, v in enumerate(regs)}})
+        for _ in range(3):
+            c.tick()
+        values = c.output("actual_TCP_pose") + c.output("actual_TCP_speed")
+        assert all(math.isfinite(v) for v in values)
+        assert math.hypot(*c.speed[:3]) <= MAX_TOOL_SPEED + 1e-9
+    c.trigger_emergency_stop()
+    for _ in range(int(max(MAX_TOOL_SPEED, MAX_TOOL_ROTATION) / c.stop_deceleration / c.period) + 2):
+        c.tick()
+    assert not c.speed.any()
