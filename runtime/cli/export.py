@@ -18,9 +18,10 @@ from .outputs import distinct, writable_file
 
 RECORD_FORMATS = ("csv", "mcap")
 FORMATS = ("parquet", "csv")
-# A recorded period takes about 0.2 kB in an MCAP file (zstd) and 0.6 kB as CSV; twice that is
-# asked to be free before a trial, so a nearly full disk is refused before it, not after.
-BYTES_PER_PERIOD = {"mcap": 400, "csv": 1200}
+# A recorded period takes about 0.45 kB in an MCAP file (zstd chunks and their message indexes)
+# and 0.35 kB as CSV (`proactive bench --record`); twice that is asked to be free before a trial,
+# so a nearly full disk is refused before it, not after.
+BYTES_PER_PERIOD = {"mcap": 900, "csv": 700}
 
 
 def add_arguments(p) -> None:
