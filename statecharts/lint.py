@@ -41,6 +41,7 @@ def lint(path_or_spec, vocabulary, overrides=None, search=()) -> list[Diagnostic
         return [Diagnostic.of(e) for e in (exc, *exc.others)]
     warnings = list(chart.warnings)
     warnings += unused_parameters(spec)
+    warnings += never_true_guards(chart)
     return sorted(warnings, key=lambda d: (d.where.file, d.where.line, d.where.col) if d.where else ("", 0, 0))
 
 
@@ -59,6 +60,19 @@ def _names(spec: Spec) -> set[str]:
         for e in exprs:
             names.update(n.id for n in ast.walk(e.tree) if isinstance(n, ast.Name))
     return names
+
+
+def never_true_guards(chart) -> list[Diagnostic]:
+    """Transitions whose `when:` folds to false: with these numbers and parameter values they never fire."""
+    out, seen = [], set()
+    for edge in chart.edges:
+        when, t = edge.when, edge.transition
+        if when is None or not when.const or when.value is None or when.value or id(t) in seen:
+            continue
+        seen.add(id(t))  # an included chart's transition is one line, whatever its instances
+        out.append(Diagnostic("warning", t.when.where, f"guard `{t.when.text}` is never true (it folds to false): "
+                              f"the transition to {t.target!r} never fires", "fix the guard, or remove the transition"))
+    return out
 
 
 def unused_parameters(spec: Spec) -> list[Diagnostic]:

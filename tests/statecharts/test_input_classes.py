@@ -98,3 +98,30 @@ def test_every_bad_outcome_rule_is_reported_at_its_own_line(tmp_path_factory, ru
     errors = [d for d in lint(path, ROBOT_VOCABULARY) if d.severity == "error"]
     bad_lines = [9 + i for i, r in enumerate(rules) if r != "good"]
     assert sorted(d.where.line for d in errors) == bad_lines, [str(d) for d in errors]
+
+
+GUARDED = """statechart: c
+parameters:
+  limit: {limit}
+initial: a
+states:
+  a:
+    transitions:
+      - {{to: done, when: {guard}}}
+      - {{to: done, after: 2}}
+  done: {{final: true}}
+"""
+
+
+@given(a=st.integers(-5, 5), b=st.integers(-5, 5), op=st.sampled_from(["<", "<=", ">", ">=", "==", "!="]),
+       with_parameter=st.booleans(), with_input=st.booleans())
+def test_a_guard_that_folds_to_false_is_a_warning(tmp_path_factory, a, b, op, with_parameter, with_input):
+    guard = f"{'limit' if with_parameter else a} {op} {b}" + (" or stretch > 3" if with_input else "")
+    path = tmp_path_factory.mktemp("chart") / "c.yaml"
+    path.write_text(GUARDED.format(limit=a, guard=guard))
+    diagnostics = lint(path, ROBOT_VOCABULARY)
+    assert not [d for d in diagnostics if d.severity == "error"], [str(d) for d in diagnostics]
+    never = [d for d in diagnostics if "is never true" in d.message]
+    folds_false = not with_input and not eval(f"{a} {op} {b}")  # noqa: S307 - two integers and an operator
+    assert len(never) == folds_false, [str(d) for d in diagnostics]
+    assert all(d.where.line == 8 for d in never)
