@@ -49,7 +49,7 @@ def parse_reading(data: bytes, key: bytes | None, max_force: float, max_torque: 
     With a key only a signed reading with the right MAC passes; without one only an unsigned
     reading does (a signed one there means the two ends disagree about the key: refused). A time
     stamp or value that is not finite, or a force or torque past the given bounds, is malformed."""
-    if key is not None:
+    if key:
         if len(data) == READING.size and data.startswith(MAGIC):
             return UNSIGNED
         if len(data) != SIGNED_SIZE or not data.startswith(SIGNED_MAGIC):
@@ -57,9 +57,9 @@ def parse_reading(data: bytes, key: bytes | None, max_force: float, max_torque: 
         body = data[:READING.size]
         if not hmac.compare_digest(mac(key, body), data[READING.size:]):
             return BAD_MAC
-    elif len(data) != READING.size or not data.startswith(MAGIC):
-        return MALFORMED
     else:
+        if len(data) != READING.size or not data.startswith(MAGIC):
+            return MALFORMED
         body = data
     _, sensor, seq, t, fx, fy, fz, tx, ty, tz = READING.unpack(body)
     # NaN fails every comparison, so `not (... <= bound)` refuses it with the out-of-range values
