@@ -11,7 +11,7 @@ import struct
 import time
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from proactive_hri.plant.ur import sensor_packet as packet
