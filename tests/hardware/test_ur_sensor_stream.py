@@ -11,7 +11,7 @@ import struct
 import time
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from proactive_hri.plant.ur import sensor_packet as packet
@@ -59,10 +59,9 @@ bad_values = st.one_of(st.just(math.nan), st.just(math.inf), st.just(-math.inf),
 @given(readings, keys, st.integers(0, 6), bad_values)
 def test_a_non_finite_or_huge_value_is_refused_even_when_well_signed(reading, key, where, value):
     sensor, seq, t, wrench = reading
-    if where == 6:
-        t = value if not math.isfinite(value) else t  # a time stamp only has to be finite
-        if math.isfinite(t):
-            return
+    if where == 6:  # the time stamp: it only has to be finite
+        assume(not math.isfinite(value))
+        t = value
     else:
         wrench = list(wrench)
         wrench[where] = value
