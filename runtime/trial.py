@@ -180,6 +180,31 @@ def trial_behaviour(config: TrialConfig):
     return spec, chart, layout, robot_goal
 
 
+def _check_level_odds(spec, levels: ForceLevels) -> None:
+    """Every table `sample_force` draws from names only the chart's levels (else the first draw raises, mid-trial),
+    blamed on the line that set it: an override of the odds or of `levels`, else the chart's declaration."""
+    charts, seen = [spec], set()
+    while charts:
+        chart = charts.pop()
+        charts += [inc.spec for inc in chart.includes()]
+        states = list(chart.states.values())
+        while states:
+            state = states.pop()
+            states += state.states.values()
+            for call in (*state.enter, *state.during, *state.exit):
+                name = call.args[0].text if call.name == "sample_force" and call.args else None
+                param = chart.params.get(name)
+                if param is None or not isinstance(param.value, dict) or id(param) in seen:
+                    continue
+                seen.add(id(param))
+                try:
+                    levels.check_odds(param.value)
+                except ValueError as exc:
+                    levels_param = spec.params.get("levels")
+                    where = param.override_where or (levels_param and levels_param.override_where) or param.where
+                    raise ConfigError(f"parameter {name}: {exc}", where, key=name) from None
+
+
 def build(config: TrialConfig):
     """Everything a trial needs, checked, before anything moves."""
     spec, chart, layout, robot_goal = trial_behaviour(config)
@@ -210,6 +235,7 @@ def build(config: TrialConfig):
                     "T_transient", "F_min", "F_max")
     levels = checked(lambda: ForceLevels(list(p["levels"]), force.F_min, force.F_max, float(p["level_sigma"])),
                      "levels", "level_sigma")
+    _check_level_odds(spec, levels)
     safety = checked(lambda: SafetySupervisor(float(p["abort_stop_time"]), float(p["sensor_timeout"])),
                      "abort_stop_time", "sensor_timeout")
 

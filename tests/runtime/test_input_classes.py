@@ -246,3 +246,24 @@ def test_different_goals_with_one_goal_are_refused_in_a_study(tmp_path, default,
     path.write_text(text)
     errors = check_file(path)[1]
     assert len(errors) == 1 and f":{line}:" in errors[0] and "the layout has one goal" in errors[0], errors
+
+
+@SETTINGS
+@given(names=st.lists(st.sampled_from(["weak", "medium", "strong", "huge", "tiny"]), min_size=1, max_size=3, unique=True),
+       key=st.sampled_from(["kcg_odds", "kcg.kcg_odds"]))
+def test_odds_that_name_an_unknown_force_level_are_refused_at_the_override(tmp_path, names, key):
+    odds = {n: round(1 / len(names), 6) for n in names}
+    odds[names[0]] = round(1 - sum(list(odds.values())[1:]), 6)
+    text = "{" + ", ".join(f"{n}: {p!r}" for n, p in odds.items()) + "}"
+    errors = _check(tmp_path, f"  {key}: {text}\n")
+    unknown = sorted(set(names) - {"weak", "medium", "strong"})
+    if not unknown:
+        assert errors == [], errors
+    else:
+        message = _at_line(errors, 5)
+        assert f"unknown levels {unknown}" in message
+
+
+def test_levels_overridden_away_from_the_odds_are_blamed_on_the_levels_override(tmp_path):
+    message = _at_line(_check(tmp_path, "  levels: [weak, strong]\n"), 5)
+    assert "kcg_odds" in message and "unknown levels ['medium']" in message
