@@ -51,7 +51,7 @@ def _stock_writer_us(path: Path, periods: int) -> float:
             schema = writer.register_schema(channel.schema, channel.schema_encoding, channel.schema_data())
             ids[channel.topic] = writer.register_channel(channel.topic, channel.encoding, schema)
         topics = [c.topic for c in PERIODIC]
-        data = [recording._data[t] for t in topics]
+        data = [recording.data(t) for t in topics]
         times = recording.log_times[topics[0]].tolist()
         for k, ns in enumerate(times):
             for topic, messages in zip(topics, data):

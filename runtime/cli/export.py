@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -58,10 +59,12 @@ def run(args) -> int:
     writable_file(str(output), "-o")
     distinct({"-o": output}, {"SOURCE": read})
     rows = len(next(iter(table.values()))) if table else 0
-    if args.format == "parquet":
-        write_parquet(table, output)
-    else:
-        write_csv(table, output)
+    part = output.with_name(output.name + ".part")  # renamed into place when whole: a file there before is kept until then
+    try:
+        (write_parquet if args.format == "parquet" else write_csv)(table, part)
+        os.replace(part, output)
+    finally:
+        part.unlink(missing_ok=True)
     print(f"{rows} rows, {len(table)} columns written to {output}")
     return 0
 

@@ -32,6 +32,10 @@ class Recording:
     log_times: dict[str, np.ndarray]  # topic -> ns
     _data: dict[str, list[bytes]] = field(repr=False, default_factory=dict)
 
+    def data(self, topic: str) -> list[bytes]:
+        """The encoded messages of a channel, in time order."""
+        return self._data[topic]
+
     def messages(self, topic: str) -> list[dict]:
         """The JSON objects of a JSON channel, in time order."""
         return [json.loads(d) for d in self._data[topic]]

@@ -62,7 +62,14 @@ def recorded(tmp_path_factory):
     assert mcap.returncode == 0, mcap.stderr
     csv = proactive("run", KCG, "--record", "kcg.csv", cwd=folder)
     assert csv.returncode == 0, csv.stderr
+    again = proactive("run", KCG, "--record", "again.mcap", cwd=folder)
+    assert again.returncode == 0, again.stderr
     return folder, json.loads(mcap.stdout)
+
+
+def test_the_same_trial_records_the_same_bytes(recorded):
+    folder, _ = recorded
+    assert (folder / "kcg.mcap").read_bytes() == (folder / "again.mcap").read_bytes()
 
 
 def test_the_mcap_reader_finds_the_documented_channels_and_a_message_per_period(recorded):
