@@ -382,7 +382,32 @@ def _reference(raw: LocDict, behaviours: dict) -> dict:
     for role in roles:
         if role not in behaviours:
             raise unknown_key_error(role, behaviours, roles.at(role), "reference.roles")
+        _reference_adds_up(roles[role], f"reference.roles.{role}")
     return reference
+
+
+def _reference_adds_up(numbers: LocDict, key: str) -> None:
+    """Published counts that contradict themselves are a typo: no class above the trials, the classes
+    together at most the trials, the causes at most the failures, whose goal won at most the trials."""
+    def fail(name: str, message: str):
+        _fail(f"{key}.{name}: {message}", numbers.at(name), f"{key}.{name}")
+
+    trials = numbers.get("trials")
+    classes = [c for c in ("success", "failure", "abort", "stalemate") if c in numbers]
+    for name in classes:
+        if trials is not None and numbers[name] > trials:
+            fail(name, f"{numbers[name]} is more than the role's {trials} trials")
+    if trials is not None and sum(numbers[c] for c in classes) > trials:
+        fail(classes[-1], f"{' + '.join(f'{c} {numbers[c]}' for c in classes)} is more than the role's {trials} trials")
+    causes = numbers.get("causes") or {}
+    if "failure" in numbers and sum(causes.values()) > numbers["failure"]:
+        fail("causes", f"the causes add up to {sum(causes.values())}, more than the {numbers['failure']} failures")
+    for human, split in (numbers.get("goals_differ") or {}).items():
+        won = split.get("robot_goal", 0) + split.get("human_goal", 0)
+        if won > split["trials"] or (trials is not None and split["trials"] > trials):
+            _fail(f"{key}.goals_differ.{human}: the goals won ({won}) and its trials ({split['trials']}) must not "
+                  f"exceed its trials and the role's ({trials})", numbers["goals_differ"].at(human),
+                  f"{key}.goals_differ.{human}")
 
 
 def _check_population(name: str, subjects: int, path: Path, where) -> None:

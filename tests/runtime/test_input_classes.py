@@ -267,3 +267,19 @@ def test_odds_that_name_an_unknown_force_level_are_refused_at_the_override(tmp_p
 def test_levels_overridden_away_from_the_odds_are_blamed_on_the_levels_override(tmp_path):
     message = _at_line(_check(tmp_path, "  levels: [weak, strong]\n"), 5)
     assert "kcg_odds" in message and "unknown levels ['medium']" in message
+
+
+@SETTINGS
+@given(field=st.sampled_from(["success: 16", "failure: 4", "trials: 20"]), value=st.integers(0, 100))
+def test_reference_figures_that_contradict_themselves_are_refused(tmp_path, field, value):
+    """The follower's published row: trials 20, success 16, failure 4, causes 3 + 1."""
+    name = field.split(":")[0]
+    text = PAPER.replace(f"follower: {{trials: 20, success: 16, failure: 4,",
+                         "follower: {trials: 20, success: 16, failure: 4,".replace(field, f"{name}: {value}"))
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    errors = check_file(path)[1]
+    numbers = {"trials": 20, "success": 16, "failure": 4, name: value}
+    wrong = (numbers["success"] + numbers["failure"] > numbers["trials"]) or numbers["failure"] < 4
+    assert bool(errors) == wrong, errors
+    assert all("reference.roles.follower" in e and f":{_line_of(text, 'follower: {trials')}:" in e for e in errors)
