@@ -97,6 +97,12 @@ def load_baseline_config(path: str | Path) -> BaselineConfig:
             raise ConfigError("pairings.goals: different goals need a layout of at least two goals (goals.angles_deg "
                               "has one)", _where(entry, "goals"), key="goals")
         pairings.append(Pairing(entry["a"], entry["b"], goals_kind))
+    for name, fact in tree["human_human"].items():  # a range that contradicts itself is a typo
+        given = [k for k in ("low", "median", "high") if k in fact]
+        for lower, upper in zip(given, given[1:]):
+            if fact[lower] > fact[upper]:
+                raise ConfigError(f"human_human.{name}: {lower} {fact[lower]!r} s is above {upper} {fact[upper]!r} s",
+                                  fact.at(lower), key=f"human_human.{name}.{lower}")
     facts = {k: dict(v) for k, v in tree["human_human"].items()}
     return BaselineConfig(path, str(tree.get("baseline", path.stem)), str(tree.get("doc", "")), population,
                           tree["seed"], tree["trials"], float(tree["duration"]), float(tree["body_damping"]), layout,

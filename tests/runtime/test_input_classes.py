@@ -283,3 +283,13 @@ def test_reference_figures_that_contradict_themselves_are_refused(tmp_path, fiel
     wrong = (numbers["success"] + numbers["failure"] > numbers["trials"]) or numbers["failure"] < 4
     assert bool(errors) == wrong, errors
     assert all("reference.roles.follower" in e and f":{_line_of(text, 'follower: {trials')}:" in e for e in errors)
+
+
+@SETTINGS
+@given(low=st.floats(0, 30), median=st.floats(0, 30), high=st.floats(0, 30))
+def test_human_human_figures_whose_range_contradicts_itself_are_refused(tmp_path, low, median, high):
+    path = _baseline(tmp_path, "duration_s: {low: 7.9, median: 10.3, high: 13.8,",
+                     f"duration_s: {{low: {low!r}, median: {median!r}, high: {high!r},")
+    errors = check_file(path)[1]
+    assert bool(errors) == (not low <= median <= high), errors
+    assert all("human_human.duration_s" in e for e in errors), errors
