@@ -312,6 +312,10 @@ def load_hardware_config(path: str | Path, overrides: dict | None = None) -> Har
         message = exc.message if where else exc.message.removeprefix(f"{path}: ")
         raise HardwareConfigError(message, path, line=where.line if where else None,
                                   col=where.col if where else None) from None
+    if not isinstance(data, dict):  # before the overrides walk it as one
+        what = "empty" if data is None else ("a list" if isinstance(data, list) else "a single value")
+        raise HardwareConfigError(f"the file is {what}, not a hardware config (a mapping: robot:, safety:, limits:, ...)",
+                                  path, line=1)
     lines = _lines(data)
     lines.overridden = tuple(overrides or ())
     for dotted, value in (overrides or {}).items():

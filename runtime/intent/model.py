@@ -175,7 +175,9 @@ def model_from_dict(data, source: str = "<model>") -> IntentModel:
     positions = tuple(vector(p, f"goals.positions[{i}]", 2) for i, p in enumerate(goals["positions"]))
     n_goals = len(positions)
     n_feat = len(feature_spec(n_goals))
-    names = [f["name"] for f in data.get("features", []) if isinstance(f, dict)]
+    if not isinstance(data.get("features", []), list):
+        fail("features", f"expected a list of {{name, unit}}, got {type(data['features']).__name__}")
+    names = [f.get("name") for f in data.get("features", []) if isinstance(f, dict)]
     if "features" in data and names != [n for n, _ in feature_spec(n_goals)]:
         fail("features", f"names {names} differ from feature version {FEATURE_VERSION} for {n_goals} goals")
 
@@ -193,6 +195,8 @@ def model_from_dict(data, source: str = "<model>") -> IntentModel:
         fail("projection", "expected an object")
     mean = vector(projection.get("mean", []), "projection.mean", n_feat if projection.get("mean") else 0)
     scalings_raw = projection.get("scalings", [])
+    if not isinstance(scalings_raw, list) or (scalings_raw and not isinstance(scalings_raw[0], list)):
+        fail("projection.scalings", f"expected {n_feat} rows of numbers, got {type(scalings_raw).__name__}")
     scalings = matrix(scalings_raw, "projection.scalings", n_feat, len(scalings_raw[0])) if scalings_raw else ()
     explained = vector(projection.get("explained_variance_ratio", []), "projection.explained_variance_ratio")
     for key in ("training", "scores"):
