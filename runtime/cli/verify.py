@@ -100,6 +100,8 @@ def run(args) -> int:
         for r in report.results:
             if r.status == "passed":
                 print(f"passed  {r.name} ({r.examples} examples)")
+            elif r.status == "vacuous":
+                print(f"VACUOUS {r.name}: {r.violation}")
             else:
                 print(f"FAILED  {r.name} (after {r.examples} examples; shrunk, {r.trials} trials in all)")
                 print(f"        {r.violation}")

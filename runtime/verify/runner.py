@@ -51,7 +51,7 @@ class PropertyFailed(AssertionError):
 @dataclass
 class PropertyResult:
     name: str
-    status: str  # passed | failed
+    status: str  # passed | failed | vacuous (held, but proved nothing: `violation` says why)
     examples: int  # scenarios the property applied to before any failure
     trials: int  # trials this property's search ran or found cached, shrinking included
     seconds: float
@@ -75,7 +75,7 @@ class Report:
 
     @property
     def failed(self) -> bool:
-        return any(r.status != "passed" for r in self.results)
+        return any(r.status == "failed" for r in self.results)  # a vacuous property proved nothing, but broke nothing
 
     def to_dict(self) -> dict:
         return {**{k: v for k, v in asdict(self).items() if k != "results"},
@@ -188,12 +188,28 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
         search()
     except PropertyFailed:
         pass
-    result = PropertyResult(name, "passed" if not failure else "failed", counts["examples"], counts["trials"],
-                            0.0, prop.doc)
+    vacuous = None if failure else _vacuous(prop, counts["examples"])
+    result = PropertyResult(name, "failed" if failure else "vacuous" if vacuous else "passed", counts["examples"],
+                            counts["trials"], 0.0, prop.doc, violation=vacuous)
     if failure:
         _write_counterexample(pf, prop.name, failure["scenario"], failure["violation"], out_dir, plot, result)
     result.seconds = round(time.perf_counter() - started, 2)
     return result
+
+
+def _vacuous(prop, examples: int) -> str | None:
+    """Why a property that never failed proved nothing: it holds whatever a trial does, or no scenario met its `where:`."""
+    def folds(compiled, value: bool) -> bool:
+        return compiled is not None and compiled.const and compiled.value is not None and bool(compiled.value) is value
+
+    if prop.form in ("always", "eventually", "at_end") and folds(prop.main, True) or \
+            prop.form == "never" and folds(prop.main, False):
+        return f"`{prop.text}` folds to {prop.form != 'never'}: it holds whatever the trial does"
+    if prop.form == "whenever" and (folds(prop.main, False) or folds(prop.consequence, True)):
+        return f"`whenever: {prop.text}, then: {prop.then}` holds whatever the trial does"
+    if examples == 0:
+        return "no scenario drawn met its `where:`: it was never checked"
+    return None
 
 
 def _write_counterexample(pf, name, scenario, violation, out_dir: Path, plot: bool, result: PropertyResult) -> None:
