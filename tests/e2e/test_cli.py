@@ -6,8 +6,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
+from proactive_hri.runtime.cli.main import HOST, main
 from proactive_hri.runtime.paths import specs_dir
+from proactive_hri.runtime.schemas import MAX_SEED
 
 KCG = specs_dir() / "trials" / "kcg.yaml"
 
@@ -21,6 +25,24 @@ def test_run_prints_the_outcome():
     out = proactive("run", KCG)
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("kcg: nominal (nominal), tray on g2, ")
+    assert out.stdout.splitlines()[0].endswith(" s; success: the tray ended on the common goal")  # the chart's class and reason
+
+
+@settings(suppress_health_check=[HealthCheck.function_scoped_fixture])  # capsys read out per example
+@given(seed=st.integers(max_value=-1) | st.integers(min_value=MAX_SEED + 1))
+def test_a_bad_seed_is_blamed_on_the_flag(seed, capsys):
+    assert main(["run", str(KCG), "--seed", str(seed)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("proactive run: --seed: needs an integer >= 0") and len(err.splitlines()) == 1, err
+    assert str(KCG) not in err  # not the config's line: the config is fine
+
+
+@settings(suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(host=st.text(min_size=1, max_size=300).filter(lambda h: h == h.strip() and not HOST.fullmatch(h)))
+def test_a_bad_host_is_blamed_on_the_flag(host, capsys):
+    assert main(["run", str(KCG), "--plant", "ur", "--host", host, "--dry-run"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("proactive run: --host: ") and len(err.splitlines()) == 1, err
 
 
 def test_run_json_plot_and_record(tmp_path):
