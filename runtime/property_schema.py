@@ -91,7 +91,7 @@ def declare(*, goals: Field, tray_bounds: dict, subject: Field, path: Field, tex
         "behaviour": Str("the chart these properties are of (default: X.yaml beside X.props.yaml)", max_length=4096),
         "examples": Int("trials per property (the command's --examples overrides it)", minimum=1, maximum=100_000),
         "given": GIVEN,
-        "properties": Map("property name -> property", extra=PROPERTY, key_pattern=name, max_keys=200),
+        "properties": Map("property name -> property", extra=PROPERTY, key_pattern=name, max_keys=200, nullable=True),
     }, required=("properties",))
     return PROPERTIES
 

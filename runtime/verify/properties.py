@@ -218,8 +218,9 @@ def load_properties(path: str | Path, chart: str | Path | None = None) -> Proper
         return expr, compile_expr(expr, in_scope, "bool", role)
 
     out = []
-    for name, entry in tree["properties"].items():
-        where = tree["properties"].at(name)
+    listed = tree["properties"] or LocDict()  # `properties:` alone: a file of none yet
+    for name, entry in listed.items():
+        where = listed.at(name)
         forms = [f for f in FORMS if f in entry]
         try:
             if len(forms) != 1:

@@ -293,3 +293,15 @@ def test_human_human_figures_whose_range_contradicts_itself_are_refused(tmp_path
     errors = check_file(path)[1]
     assert bool(errors) == (not low <= median <= high), errors
     assert all("human_human.duration_s" in e for e in errors), errors
+
+
+@pytest.mark.parametrize("text", ["properties:\n", "properties: {}\n", "behaviour: kcg\nproperties:\n"])
+def test_the_smallest_properties_file_checks_and_verifies(tmp_path, text):
+    from proactive_hri.runtime.verify import verify
+
+    (tmp_path / "kcg.yaml").write_text((ROOT / "behaviours" / "kcg.yaml").read_text())
+    path = tmp_path / "kcg.props.yaml"
+    path.write_text(text)
+    assert check_file(path)[1] == []
+    report = verify(tmp_path / "kcg.yaml", path, examples=1, database=None, out=tmp_path / "out", plot=False)
+    assert report.results == [] and not report.failed
