@@ -47,17 +47,17 @@ def check_record(name: str, periods: int) -> None:
 def run(args) -> int:
     source = Path(args.source)
     if source.is_dir():
-        table, read = study_table(source), source / "results.jsonl"
-        default = source / f"results.{args.format}"
+        read, default, table_of = source / "results.jsonl", source / f"results.{args.format}", study_table
     elif source.suffix.lower() == ".mcap":
-        table, read, default = recording_table(source), source, source.with_suffix(f".{args.format}")
+        read, default, table_of = source, source.with_suffix(f".{args.format}"), recording_table
     elif source.exists():
         raise UserError(f"{source}: neither a study folder nor a recording (.mcap)")
     else:
         raise UserError(f"{source}: no such folder or recording")
     output = Path(args.output) if args.output not in (None, "-") else default
-    writable_file(str(output), "-o")
+    writable_file(str(output), "-o")  # before the source is read
     distinct({"-o": output}, {"SOURCE": read})
+    table = table_of(source)
     rows = len(next(iter(table.values()))) if table else 0
     part = output.with_name(output.name + ".part")  # renamed into place when whole: a file there before is kept until then
     try:
