@@ -470,4 +470,8 @@ def check_behaviours(config: StudyConfig) -> None:
                 overrides["robot_goal"] = 0
             spec = statecharts.load(path, overrides=overrides, require_bound=config.takes_goal[role],
                                     search=config.search)
-            statecharts.compile(spec, ROBOT_VOCABULARY)
+            chart = statecharts.compile(spec, ROBOT_VOCABULARY)
+            n_goals = len(config.goal_names())
+            if chart.max_goal is not None and chart.max_goal >= n_goals:  # as a trial's build refuses it
+                _fail(f"goal g{chart.max_goal + 1} is not a goal of this study's layout (it has g1 to g{n_goals})",
+                      chart.goal_literals[chart.max_goal], "trial.goals")

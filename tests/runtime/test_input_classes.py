@@ -305,3 +305,20 @@ def test_the_smallest_properties_file_checks_and_verifies(tmp_path, text):
     assert check_file(path)[1] == []
     report = verify(tmp_path / "kcg.yaml", path, examples=1, database=None, out=tmp_path / "out", plot=False)
     assert report.results == [] and not report.failed
+
+
+@SETTINGS
+@given(goal=st.integers(1, 999))
+def test_a_goal_literal_beyond_the_layout_is_refused_by_a_studys_check(tmp_path, goal):
+    (tmp_path / "mine.yaml").write_text(
+        "statechart: mine\nuses: common\nparameters:\n  robot_goal: null\ninitial: a\nstates:\n  a:\n"
+        f"    enter: aim(g{goal})\n    transitions:\n      - {{to: done, after: 2}}\n  done: {{final: true}}\n")
+    path = tmp_path / "study.yaml"
+    path.write_text(PAPER.replace("hard: hard", "hard: mine.yaml").replace("behaviours: {follower: follower, hard: hard",
+                                                                         "behaviours: {follower: follower, hard: mine.yaml"))
+    assert "mine.yaml" in path.read_text()
+    errors = check_file(path)[1]
+    if goal <= 3:
+        assert not [e for e in errors if "not a goal" in e], errors
+    else:
+        assert len(errors) == 1 and "mine.yaml:8:" in errors[0] and f"goal g{goal} is not a goal" in errors[0], errors
