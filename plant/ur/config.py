@@ -553,7 +553,7 @@ def check_limits(config: HardwareConfig, runtime_limits: dict | None = None) -> 
             raise config.error("limits", f"unknown runtime limit {name!r} (expected speed, acceleration, yaw_rate)",
                                HardwareConfigError)
         if float(value) > bound + 1e-12:
-            raise config.error(f"limits.{name}", f"the trial's {name} {float(value):g} exceeds this limit ({bound:g})",
+            raise config.error(f"limits.{name}", f"the trial's {name} {float(value)!r} exceeds this limit ({bound!r})",
                                HardwareConfigError)
 
 

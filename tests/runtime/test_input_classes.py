@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from proactive_hri.runtime.check import check_file
@@ -119,6 +119,7 @@ def test_verify_durations_too_short_to_record_a_period_are_refused(tmp_path, dur
 
 ROOT = Path(__file__).resolve().parents[2]
 PROTOCOL = (ROOT / "specs" / "intent" / "train.yaml").read_text()
+TRIALS_DIR = ROOT / "specs" / "trials"
 hostile = st.sampled_from([".inf", "-.inf", ".nan", "-1", "0", "1.0e-300", "1.0e+999", "x", "[1, 2]", "{a: 1}", "null"])
 
 
@@ -322,3 +323,18 @@ def test_a_goal_literal_beyond_the_layout_is_refused_by_a_studys_check(tmp_path,
         assert not [e for e in errors if "not a goal" in e], errors
     else:
         assert len(errors) == 1 and "mine.yaml:8:" in errors[0] and f"goal g{goal} is not a goal" in errors[0], errors
+
+
+@SETTINGS
+@given(ulps=st.integers(1, 10**9))
+def test_a_trial_limit_just_past_the_robots_is_shown_with_the_digits_that_differ(tmp_path, ulps):
+    speed = 0.3 + ulps * 2**-54  # the hardware config's limits.speed is 0.3 m/s
+    assume(speed > 0.3 + 1e-12)  # what the adapter tolerates
+    text = (TRIALS_DIR / "ur10e_kcg.yaml").read_text().replace(
+        "  hardware: specs/hardware/ur10e.yaml", f"  hardware: {ROOT / 'specs/hardware/ur10e.yaml'}\n  limits: {{speed: {speed!r}}}")
+    path = tmp_path / "trial.yaml"
+    path.write_text(text)
+    errors = check_file(path)[1]
+    assert len(errors) == 1 and "exceeds this limit" in errors[0], errors
+    shown = re.search(r"the trial's speed (\S+) exceeds this limit \((\S+)\)", errors[0])
+    assert float(shown[1]) == speed and shown[1] != shown[2]
