@@ -8,8 +8,9 @@ kind's loader after this.
 
 Upper bounds keep the program finite where a value sets how long it runs or how much it holds:
 a trial's simulated time is at most an hour (the paper's trials take seconds; an hour of
-simulation is about 20 s of CPU), a study at most a million trials, a list or a mapping at most
-what a person writes by hand. Physical bounds are generous multiples of the paper's setup (a
+simulation is about 20 s of CPU), a study at most a million trials, a population and a study at
+most 10,000 subjects and a sweep at most 200 points (what `proactive check` serves in seconds), a
+list or a mapping at most what a person writes by hand. Physical bounds are generous multiples of the paper's setup (a
 2.1 kg tray of 61 cm, goals 0.5 m away), so any real tray fits and no NaN or infinity gets in.
 """
 
@@ -31,7 +32,7 @@ IPV4 = r"[0-9]{1,3}(\.[0-9]{1,3}){3}"
 # `parameter` (the trial's own chart) or `chart.parameter` (by its declaring chart), either with `.entry` of a table
 DOTTED = rf"{NAME}(\.{NAME}){{0,2}}"
 MAX_TRIAL_SECONDS = 3600.0
-MAX_SEED = 2**63 - 1
+MAX_SEED = 2**63 - 1  # numpy's SeedSequence takes any integer >= 0; a seed fits one int64 (a JSON number, a CSV cell)
 MAX_GOALS = 12
 MAX_STUDY_TRIALS = 1_000_000
 # A population is checked subject by subject where its draws are not bounded within the declared ranges
