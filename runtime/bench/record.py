@@ -66,7 +66,7 @@ def record_figures(repeat: int = 5) -> dict:
     config = load_trial_config(specs_dir() / "trials" / TRIAL)
     _loop_us(config, True)  # warm-up: imports, caches, the chart's engine class
     bare, recorded = [], []
-    for _ in range(repeat):
+    for _ in range(3 * repeat):  # cheap, and the difference of two noisy figures needs more than the rest
         bare.append(_loop_us(config, False))
         recorded.append(_loop_us(config, True))
     result = run_trial(config, record=True)

@@ -10,8 +10,8 @@ checked once per process against mcap-ros2-support's own encoder (`check_layout`
 from __future__ import annotations
 
 import json
-import math
 import struct
+from itertools import chain, repeat
 
 import numpy as np
 
@@ -47,30 +47,38 @@ def _put(block: np.ndarray, at: int, values: np.ndarray, dtype: str) -> None:
 
 
 def _texts(values: np.ndarray) -> list[str]:
-    """Each float as JSON: Python's shortest repr (a list's repr makes them all in C), null where
-    not finite (JSON has no NaN or infinity)."""
-    texts = repr(values.tolist())[1:-1].split(", ") if len(values) else []
-    for i in np.flatnonzero(~np.isfinite(values)).tolist():
+    """Each float as JSON: Python's shortest repr (a list's repr makes them all in C), made once
+    per run of equal values (F_ref holds between HLC ticks, the scores between readings), null
+    where not finite (JSON has no NaN or infinity)."""
+    n = len(values)
+    if n == 0:
+        return []
+    bits = values.view(np.int64)  # equal bits: -0.0 stays apart from 0.0
+    starts = np.flatnonzero(np.concatenate([[True], bits[1:] != bits[:-1]]))
+    texts = repr(values[starts].tolist())[1:-1].split(", ")
+    for i in np.flatnonzero(~np.isfinite(values[starts])).tolist():
         texts[i] = "null"
-    return texts
+    if len(starts) == n:
+        return texts
+    runs = np.diff(np.append(starts, n)).tolist()
+    return list(chain.from_iterable(map(repeat, texts, runs)))
 
 
 def json_texts(channel: Channel, cols: list) -> list[str]:
-    """One JSON text per period."""
+    """One JSON text per period: one format per message, of texts made column by column."""
     if channel.topic == "/intent":
         intent, scores = cols
-        names = ["none" if i < 0 else f"g{i + 1}" for i in intent.tolist()]
+        goals = int(intent.max(initial=-1)) + 1 if scores is None else scores.shape[1]
+        names = list(map(["none", *(f"g{g + 1}" for g in range(goals))].__getitem__, (intent + 1).tolist()))
         if scores is None:
             return [f'{{"intent":"{n}","scores":null}}' for n in names]
-        per_goal = [_texts(scores[:, g]) for g in range(scores.shape[1])]
-        lists = map(",".join, zip(*per_goal))
-        return [f'{{"intent":"{n}","scores":[{s}]}}' if s[:4] != "null" else f'{{"intent":"{n}","scores":null}}'
-                for n, s in zip(names, lists)]
-    keys = list(channel.fields)
-    fields = [[f'"{key}":'] * len(col) for key, col in zip(keys, cols)]
-    values = [_texts(col) for col in cols]
-    pairs = [list(map(str.__add__, k, v)) for k, v in zip(fields, values)]
-    return ["{" + ",".join(parts) + "}" for parts in zip(*pairs)]
+        template = '{"intent":"%s","scores":[' + ",".join(["%s"] * goals) + "]}"
+        texts = list(map(template.__mod__, zip(names, *(_texts(scores[:, g]) for g in range(goals)))))
+        for i in np.flatnonzero(np.isnan(scores).any(axis=1)).tolist():  # no reading yet
+            texts[i] = f'{{"intent":"{names[i]}","scores":null}}'
+        return texts
+    template = "{" + ",".join(f'"{key}":%s' for key in channel.fields) + "}"
+    return list(map(template.__mod__, zip(*(_texts(col) for col in cols))))
 
 
 def periodic_chunk(columns: dict, ns: np.ndarray, seq: np.ndarray, channel_ids: dict[str, int],
