@@ -25,15 +25,13 @@ the `proactive` profile: hypothesis's defaults without a deadline or the too-slo
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 from hypothesis import HealthCheck, reject, settings
 
 from proactive_hri.statecharts.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace
-from .runner import refused, trace_of
+from .runner import OUT, refused, trace_of
 from .scenario import Scenario, run_scenario
 from .signals import Trace
 
@@ -61,7 +59,8 @@ def trial_of():
         if not isinstance(chart, PropertyFile):
             return run_scenario(scenario, chart)
         try:
-            return trace_of(chart, scenario, Path.cwd() / "scenario.yaml")  # the command's own route
+            # the command's own route, from where its default --out would put the trial config
+            return trace_of(chart, scenario, OUT.resolve() / "scenario.yaml")
         except SourceError as exc:
             if refused(exc):
                 reject()  # as the command does: a subject the plant refuses is no scenario
