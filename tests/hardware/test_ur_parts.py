@@ -83,7 +83,7 @@ def test_a_second_block_further_down_cannot_raise_the_limits(tmp_path):
 
 
 @pytest.mark.parametrize("text, where", [
-    ("", "robot"), ("robot: null\n", "robot"), ("- 1\n- 2\n", "expected a mapping"),
+    ("", "robot"), ("robot: null\n", "robot"), ("- 1\n- 2\n", "the file is a list, not a hardware config"),
 ])
 def test_an_empty_or_shapeless_file_is_one_error(tmp_path, text, where):
     path = tmp_path / "empty.yaml"
