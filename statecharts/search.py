@@ -62,13 +62,13 @@ def charts_in(folders) -> list[str]:
 class ChartNotFound(LookupError):
     """No chart of that name along the search path; says where it looked and what is there."""
 
-    def __init__(self, name: str, folders: list[Path]):
+    def __init__(self, name: str, folders: list[Path], hint: str | None = None):
         self.name = name
         self.folders = folders
         target = Path(name).name if is_path(name) else f"{name}.yaml"
         self.looked = f"looked for {shown(target)} in {', '.join(shown(str(f)) for f in folders) or 'no folder'}"
         known = [] if is_path(name) else charts_in(folders)
-        self.hint = did_you_mean(name, known) or (f"charts there: {', '.join(known)}" if known else None)
+        self.hint = hint or did_you_mean(name, known) or (f"charts there: {', '.join(known)}" if known else None)
         super().__init__(f"no such chart ({self.looked})")
 
 
@@ -79,7 +79,7 @@ def find_chart(name: str, folders) -> Path:
         path = Path(name).expanduser()
         path = path if path.is_absolute() or not folders else folders[0] / path
         if not path.is_file():
-            raise ChartNotFound(name, [path.parent])
+            raise ChartNotFound(name, [path.parent], f"{shown(str(path))} is a folder, not a chart file" if path.is_dir() else None)
         return path
     for folder in folders:
         path = folder / f"{name}.yaml"

@@ -81,3 +81,25 @@ def test_evaluate_names_the_malformed_field(tmp_path, capsys):
     (tmp_path / "m.json").write_text(json.dumps(data))
     err = one_line(["intent", "evaluate", "--model", tmp_path / "m.json", "--data", tmp_path / "none", "--plot", ""], capsys)
     assert "projection.scalings" in err, err
+
+
+FOLDER_AS_CHART = {  # where a chart file is named: the file that names it, and the command reading it
+    "behaviour": ("t.yaml", "trial: t\nbehaviour: box.yaml\n", "run"),
+    "uses": ("c.yaml", "statechart: c\nuses: box.yaml\ninitial: a\nstates:\n  a: {final: true}\n", "check"),
+    "include": ("c.yaml", "statechart: c\ninitial: a\nstates:\n  a: {include: box.yaml}\n", "check"),
+    "study behaviours": ("s.yaml", "study: s\npopulation: population\ntrials_per_subject: 1\nbehaviours: {hard: box.yaml}\n"
+                         "roles:\n  - {robot: hard, human: soft, trials: 1}\n", "check"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(FOLDER_AS_CHART))
+def test_a_folder_where_a_chart_file_is_named_is_one_line(case, tmp_path, capsys, monkeypatch):
+    name, text, command = FOLDER_AS_CHART[case]
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "box.yaml").mkdir()
+    (tmp_path / name).write_text(text, encoding="utf-8")
+    code = main([command, name])
+    out, err = capsys.readouterr()
+    lines = (out + err).strip().splitlines()
+    assert code == 2 and "Traceback" not in out + err, out + err
+    assert "box.yaml is a folder, not a chart file" in lines[0] and f"{name}:" in lines[0], lines
