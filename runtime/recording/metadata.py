@@ -2,7 +2,8 @@
 
 Read from a `TrialResult` (runtime/trial.py) by its attributes; nothing here imports the trial.
 The config record holds what a replay needs to run the trial again: the config file's text, the
-chart's name and every chart file reached (path, sha256 and text), every parameter as resolved.
+chart's name and every chart file reached (path, sha256 and text), every parameter as resolved,
+the intent model's file and sha256.
 """
 
 from __future__ import annotations
@@ -29,9 +30,16 @@ def _chart_files(spec) -> list[str]:
 
 def _text(path) -> str | None:
     try:
-        return Path(path).read_text(encoding="utf-8")
+        return Path(path).read_bytes().decode("utf-8")  # bytes as they are: no newline translated
     except (OSError, UnicodeDecodeError):
         return None
+
+
+def _file(path) -> dict:
+    """A file as a replay checks it: its path, the sha256 of its bytes and its text."""
+    text = _text(path)
+    return {"file": str(path), "sha256": None if text is None else hashlib.sha256(text.encode()).hexdigest(),
+            "text": text}
 
 
 def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[str, str]]]:
@@ -45,9 +53,14 @@ def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[
     charts = {}
     if result.chart is not None:
         for file in _chart_files(result.chart.spec):
-            text = _text(file)
-            charts[str(file)] = {"sha256": hashlib.sha256(text.encode()).hexdigest() if text is not None else None,
-                                 "text": text}
+            entry = _file(file)
+            charts[entry.pop("file")] = entry
+    model = None  # the recogniser's model: replay must decide as the trial did
+    if result.parameters.get("intent_lda", True) is not False:
+        from ..intent.factory import DEFAULT_MODEL
+
+        model = _file(DEFAULT_MODEL)
+        del model["text"]  # the model is data, not a config: its digest names it
     meta_config = {
         "trial": result.name,
         "behaviour": result.behaviour,
@@ -55,6 +68,7 @@ def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[
         "parameters": _json(result.parameters),
         "seed": str(result.seed),
         "robot_goal": result.robot_goal or "",
+        "intent_model": _json(model),
         "proactive_version": version(),
     }
     if config is not None:

@@ -2,6 +2,7 @@
 folder outside the checkout, read back with the `mcap` package's own reader and ROS 2 decoder."""
 
 import errno
+import hashlib
 import json
 import re
 import subprocess
@@ -120,6 +121,8 @@ def test_metadata_holds_the_config_and_outcome(recorded):
     assert {Path(p).name for p in charts} >= {"kcg.yaml", "common.yaml"}
     for file, chart in charts.items():
         assert chart["text"] == Path(file).read_text()
+    model = json.loads(config["intent_model"])
+    assert model["sha256"] == hashlib.sha256(Path(model["file"]).read_bytes()).hexdigest()
     parameters = json.loads(config["parameters"])
     assert parameters["T_transient"] == 0.2  # every parameter, resolved (the paper's 0.2 s)
     transitions = recording.messages("/hlc/transition")
