@@ -71,9 +71,9 @@ def run(args) -> int:
 
 def study_table(folder: Path) -> dict[str, list]:
     """One row per verified trial row of `folder/results.jsonl`, flattened (`flat_row`)."""
-    from ..study.log import LogError, check_log
+    from ..study.log import RESULTS, LogError, check_log
 
-    log = folder / "results.jsonl"
+    log = folder / RESULTS
     if not log.is_file():
         raise UserError(f"{folder}: not a study folder (no results.jsonl)")
     try:
