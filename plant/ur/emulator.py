@@ -32,7 +32,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from . import rtde_wire as wire
-from .sensor_packet import pack_reading, read_key_file
+from .sensor_packet import pack_reading, parse_bias_request, read_key_file
 from .sim_controller import SimController
 
 RTDE_PORT, DASHBOARD_PORT, SCRIPT_PORT, CONTROL_PORT = 30004, 29999, 30003, 30100
@@ -405,6 +405,7 @@ class Emulator:
         self.sensor_target = (str(_address(target[0])), target[1]) if target else None
         self.sensor_key = read_key_file(options.sensor_key_file) if options.sensor_key_file else None
         self.refused: dict[str, int] = {}  # port name -> requests refused
+        self._bias_stamps: dict[int, int] = {}  # sensor -> the last signed bias request's stamp
         self._logged = 0
         self.sensor_paused_until = 0.0
         self._stop = threading.Event()
@@ -546,6 +547,29 @@ class Emulator:
                 raise BadRequest(f"unknown op {op!r}")
         return None
 
+    def _bias_requests(self, udp: socket.socket, most: int = 8) -> None:
+        """The fake Pi's side of a bias request (sensor_packet.py): one the adapter may send (signed
+        with a rising stamp when there is a key) is logged; anything else is refused. The emulated
+        sensors read the true forces either way: the adapter subtracts its own bias."""
+        for _ in range(most):
+            try:
+                data, sender = udp.recvfrom(256)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:
+                continue
+            request = parse_bias_request(data, self.sensor_key)
+            if isinstance(request, str):
+                self.refuse("sensor", f"a datagram from {sender[0]}:{sender[1]} that is no bias request ({request})")
+                continue
+            sensor, stamp = request
+            if self.sensor_key and stamp <= self._bias_stamps.get(sensor, -1):
+                self.refuse("sensor", f"a replayed bias request for sensor {sensor}")
+                continue
+            self._bias_stamps[sensor] = stamp
+            with self.lock:
+                self.controller._event(f"bias requested for sensor {sensor}")
+
     def drop_link(self, seconds: float) -> None:
         """Close every client connection and refuse new ones for `seconds` (a pulled cable)."""
         with self.lock:
@@ -588,6 +612,7 @@ class Emulator:
         gc.freeze()
         self.note(f"serving on {self.options.host} (port base {self.options.port_base})")
         udp = self._udp
+        udp.setblocking(False)  # bias requests are read between readings, never waited for
         period = self.controller.period
         sensor_every = max(1, round(self.options.frequency / self.options.sensor_rate))
         seq, tick = 0, 0
@@ -623,6 +648,8 @@ class Emulator:
                         udp.sendto(data, self.sensor_target)
                     except OSError:
                         pass
+                if readings:
+                    self._bias_requests(udp)
                 tick += 1
                 if parent is not None and tick % 250 == 0 and not _alive(parent):
                     break

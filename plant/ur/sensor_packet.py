@@ -111,3 +111,19 @@ def read_key_file(path) -> bytes:
         return bytes.fromhex(text)
     except ValueError:
         raise ValueError(f"{path} holds something other than hex digits") from None
+
+
+def parse_bias_request(data: bytes, key: bytes | None) -> tuple[int, int] | str:
+    """(sensor, stamp) of a bias request (stamp 0 unsigned), or why it is refused."""
+    if key:
+        if len(data) == len(BIAS_MAGIC) + 1 and data.startswith(BIAS_MAGIC):
+            return UNSIGNED
+        if len(data) != BIAS.size + MAC_SIZE or not data.startswith(SIGNED_BIAS_MAGIC):
+            return MALFORMED
+        if not hmac.compare_digest(mac(key, data[:BIAS.size]), data[BIAS.size:]):
+            return BAD_MAC
+        _, sensor, stamp = BIAS.unpack(data[:BIAS.size])
+        return sensor, stamp
+    if len(data) != len(BIAS_MAGIC) + 1 or not data.startswith(BIAS_MAGIC):
+        return MALFORMED
+    return data[-1], 0

@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import ipaddress
 import os
+import socket
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -116,6 +118,21 @@ def test_a_signed_stream_drives_the_adapter_and_an_unsigned_one_does_not(tmp_pat
             path = _drive(plant, 300)
             assert plant.report() == {}
         assert path[-1] > 0.005  # the signed readings were read
+        log = [what for _, what in em.control.state()["log"]]
+        assert "bias requested for sensor 0" in log and "bias requested for sensor 1" in log, log[-10:]
+        from proactive_hri.plant.ur.sensor_packet import pack_bias_request
+
+        forger = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            for data in (pack_bias_request(1), pack_bias_request(1, 2**40, b"a key of sixteen bytes")):
+                forger.sendto(data, (host, 5006))  # the emulated Pi's port: an unsigned and a mis-signed request
+            refused = lambda: em.control.state()["refused"].get("sensor", 0)  # noqa: E731
+            deadline = time.monotonic() + 5
+            while refused() < 2 and time.monotonic() < deadline:
+                time.sleep(0.01)
+            assert refused() == 2
+        finally:
+            forger.close()
         other = tmp_path / "other.key"
         other.write_text(os.urandom(32).hex())
         other.chmod(0o600)

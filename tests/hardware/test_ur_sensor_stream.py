@@ -228,3 +228,15 @@ def test_no_second_socket_can_bind_the_receivers_port(stream):
             thief.bind(stream.to)  # it would take the stream: readings for the adapter would go to it
     finally:
         thief.close()
+
+
+@given(st.integers(0, 255), st.integers(0, 2**64 - 1), keys, st.binary(max_size=80))
+def test_bias_requests_parse_only_as_sent(sensor, stamp, key, junk):
+    data = packet.pack_bias_request(sensor, stamp, key)
+    assert packet.parse_bias_request(data, key) == (sensor, stamp if key else 0)
+    result = packet.parse_bias_request(junk, key)
+    if not isinstance(result, str):
+        assert packet.pack_bias_request(*result, key) == junk
+    if key:
+        assert packet.parse_bias_request(packet.pack_bias_request(sensor), key) == packet.UNSIGNED
+        assert packet.parse_bias_request(data[:-1] + bytes([data[-1] ^ 1]), key) == packet.BAD_MAC
