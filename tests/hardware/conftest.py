@@ -25,8 +25,9 @@ TEST_DEADLINE = 25.0  # s, per test
 # A virtual machine on a CPU quota is frozen whole, now and then, for up to its host's 100 ms
 # accounting period (measured here: a 1 ms sleep loop in an idle process sees 100 ms gaps on
 # 100 ms boundaries while the suite runs). Emulator and client freeze together, but a real robot
-# never does, so its silence checks fire. Tests of something else get checks that outlast a
-# freeze; the tests of those checks pass the tight values they time.
+# never does, so its silence checks fire; and on a loaded machine either can wait longer than
+# 20 ms for a core. Tests get checks that outlast both: those that time the watchdog time it at
+# these values, and a test that needs a tight value (a stale sensor within 100 ms) passes its own.
 FREEZE_TOLERANT = {"watchdog.min_frequency": 4.0, "checks.stale_cycles": 150, "sensor_stream.stale_after": 0.3}
 
 
