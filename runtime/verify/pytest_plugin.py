@@ -14,7 +14,14 @@
         properties_hold(HARD, trace)         # every property of the file, as `proactive verify` checks them
 
 `trial_of(props_or_chart, scenario)` runs the scenario as `proactive verify` runs it and returns its
-`Trace`; `properties_hold(props, trace)` fails with every violated property, one line each.
+`Trace`; `properties_hold(props, trace)` fails with every violated property, one line each. A test
+per property, sharing its trials as the command does:
+
+    @pytest.mark.parametrize("name", [p.name for p in HARD.properties])
+    @seed(0)                                 # the same scenarios for every property
+    @given(scenario=scenarios(HARD))
+    def test_each(name, scenario, property_holds):
+        property_holds(HARD, name, scenario)
 
 A trial takes 20-300 ms (more on a busy machine), so hypothesis's default deadline of 200 ms
 fails good properties at random, and each such failure makes hypothesis re-run and shrink (what
@@ -31,7 +38,7 @@ from hypothesis import HealthCheck, reject, settings
 from proactive_hri.statecharts.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace
-from .runner import OUT, refused, trace_of
+from .runner import OUT, outcomes, refused, trace_of
 from .scenario import Scenario, run_scenario
 from .signals import Trace
 
@@ -73,3 +80,18 @@ def trial_of():
 def properties_hold():
     """`properties_hold(props, trace)`: assert every property of the file on one trace."""
     return assert_properties
+
+
+@pytest.fixture(scope="session")
+def property_holds():
+    """`property_holds(props, name, scenario)`: assert one property of the file on the scenario's trial.
+
+    As `proactive verify` does, a trial is run once per scenario and checked against every property
+    of its file, the results kept: a test parametrized over the file's properties with one `@seed`
+    draws the same scenarios for each, so its trials are run once, not once per property."""
+
+    def check(props: PropertyFile, name: str, scenario: Scenario) -> None:
+        result = outcomes(props, scenario, OUT.resolve())[name]
+        assert not isinstance(result, Violation), f"{name}: {result.line()}"
+
+    return check

@@ -126,7 +126,7 @@ def refused(exc: SourceError) -> bool:
     return (exc.key or "").startswith("partner")
 
 
-def _outcomes(pf: PropertyFile, scenario: Scenario, out: Path) -> dict:
+def outcomes(pf: PropertyFile, scenario: Scenario, out: Path) -> dict:
     """name -> Violation | None | 'n/a' for every property of the file, once per scenario and process."""
     key = (str(pf.path), str(pf.chart), scenario.key())
     cached = _CACHE.get(key)
@@ -170,7 +170,7 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
     @given(pf.space.strategy())
     def search(scenario):
         counts["trials"] += 1
-        result = _outcomes(pf, scenario, out_dir)[name]
+        result = outcomes(pf, scenario, out_dir)[name]
         if result != "n/a" and not failure:
             counts["examples"] += 1
         if progress:

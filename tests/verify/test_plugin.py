@@ -61,3 +61,54 @@ def test_a_profile_loaded_before_the_plugin_is_kept(tmp_path):
     (tmp_path / "test_probe.py").write_text(PROBE)
     out = pytest_in(tmp_path, "-s", "test_probe.py")
     assert out.returncode == 0 and "PROFILE mine 0:00:00.200000" in out.stdout, out.stdout + out.stderr
+
+
+PER_PROPERTY_PROPS = """behaviour: kcg
+given:
+  robot_goal: [g1, g2, g3]
+  partner: {kind: human, commitment: none, subject: typical}
+  seed: [0, 65535]
+  duration: 8
+properties:
+  force_within_F_max:
+    always: F_act <= F_max + 1e-9
+  force_small:
+    always: F_act <= LIMIT
+"""
+
+PER_PROPERTY_TEST = """from pathlib import Path
+
+import pytest
+from hypothesis import given, seed, settings
+
+from proactive_hri.runtime.verify import load_properties, runner, scenarios
+
+CLAIMS = load_properties(Path(__file__).with_name("claims.props.yaml"))
+
+
+@pytest.mark.parametrize("name", [p.name for p in CLAIMS.properties])
+@settings(max_examples=10)
+@seed(0)
+@given(scenario=scenarios(CLAIMS))
+def test_each(name, scenario, property_holds):
+    property_holds(CLAIMS, name, scenario)
+
+
+def test_zz_the_properties_shared_their_trials():
+    print("TRIALS", len(runner._CACHE))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("limit, wanted", [("1e9", "3 passed"), ("0.5", "1 failed, 2 passed")], ids=["good", "broken"])
+def test_a_test_per_property_shares_its_trials_and_fails_alone(tmp_path, limit, wanted):
+    (tmp_path / "conftest.py").write_text(CONFTEST)
+    (tmp_path / "claims.props.yaml").write_text(PER_PROPERTY_PROPS.replace("LIMIT", limit))
+    (tmp_path / "test_claims.py").write_text(PER_PROPERTY_TEST)
+    out = pytest_in(tmp_path, "-s", "test_claims.py")
+    assert wanted in out.stdout, out.stdout + out.stderr
+    trials = int(re.search(r"TRIALS (\d+)", out.stdout).group(1))
+    if limit == "1e9":
+        assert 1 <= trials <= 10  # one trial per scenario, not one per scenario and property (about 20)
+    else:
+        assert "test_each[force_small]" in out.stdout and "force_small: t = " in out.stdout
