@@ -31,6 +31,7 @@ import os
 import pickle
 import queue
 import signal
+import socket
 import sys
 import threading
 import time
@@ -346,25 +347,34 @@ def probe_scheduler(address: str, timeout: float) -> None:
 
     try:
         scheme, location = parse_address(address)
-        if scheme in ("tcp", "tls"):
-            parse_host_port(location)
+        host_port = parse_host_port(location) if scheme in ("tcp", "tls") else None
     except (ValueError, TypeError) as exc:
         raise ExecutorError(f"--scheduler {address!r}: not a scheduler address, e.g. tcp://127.0.0.1:8786 ({exc})") from None
+    if host_port is not None:  # nothing listening is told apart from a listener that never answers
+        try:
+            socket.create_connection(host_port, timeout=timeout).close()
+        except OSError as exc:
+            raise ExecutorError(f"cannot reach the Dask scheduler at {address!r}: {exc.strerror or exc}") from None
+
+    class Silent(Exception):
+        """Connected, and no answer within the timeout."""
 
     async def identity():
-        comm = await connect(address, timeout=timeout)
+        try:  # connect's own timeout does not bound its handshake: a silent listener holds it
+            comm = await asyncio.wait_for(connect(address, timeout=timeout), 2 * timeout)
+        except (asyncio.TimeoutError, TimeoutError):
+            raise Silent from None
         try:
-            await comm.write({"op": "identity", "reply": True})
-            return await comm.read()
+            await asyncio.wait_for(comm.write({"op": "identity", "reply": True}), timeout)
+            return await asyncio.wait_for(comm.read(), timeout)
+        except (asyncio.TimeoutError, TimeoutError):
+            raise Silent from None
         finally:
             comm.abort()
 
-    async def bounded():
-        return await asyncio.wait_for(identity(), timeout)
-
     try:
-        answer = asyncio.run(bounded())
-    except (asyncio.TimeoutError, TimeoutError):
+        answer = asyncio.run(identity())
+    except Silent:
         raise ExecutorError(f"--scheduler {address!r}: no Dask scheduler answered within {timeout:g} s "
                             "(is something else listening there?)") from None
     except Exception as exc:  # noqa: BLE001 - refused, reset, unreadable: one line for every way it fails
