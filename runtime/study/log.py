@@ -32,8 +32,8 @@ import hashlib
 import json
 import os
 import stat
-from dataclasses import dataclass, field
 from collections.abc import Collection, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 
 RESULTS = "results.jsonl"
@@ -172,7 +172,8 @@ def check_log(path: Path, planned: Collection[str] | Mapping[str, dict] | None =
     """Verify a results file line by line; `planned`: the trial ids a row may name (None: any), or
     a mapping from each to the fields its row must hold, as JSON gives them back."""
     check = LogCheck()
-    refuse_special(path)
+    if path.exists() and not path.is_file():  # a FIFO would block the read; only the owner's appends need more
+        raise LogError(f"{path} is not a regular file; remove it or choose another --out")
     if not path.exists():
         return check
     data = path.read_bytes()

@@ -163,3 +163,19 @@ def test_a_name_the_terminal_cannot_show_is_escaped_not_a_traceback(tmp_path):
     done = proactive("run", trial, env={**os.environ, "PYTHONIOENCODING": "ascii"})
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("essai_\\xe9_\\xfc: ") and "Traceback" not in done.stderr
+
+
+def test_a_read_only_verify_out_is_found_before_the_search(tmp_path, monkeypatch, capsys):
+    import proactive_hri.runtime.verify.runner as verify_runner
+
+    read_only = tmp_path / "ro"
+    read_only.mkdir()
+    if os.geteuid() == 0:  # root may write anywhere: answer as the kernel answers a user for a 0555 folder
+        real = os.access
+        monkeypatch.setattr(os, "access", lambda path, mode: False if Path(path) == read_only and mode & os.W_OK
+                            else real(path, mode))
+    else:
+        read_only.chmod(0o555)
+    monkeypatch.setattr(verify_runner, "verify", lambda *a, **k: pytest.fail("the search started"))
+    assert cli_main.main(["verify", "hard", "--out", str(read_only), "--examples", "1"]) == 2
+    assert capsys.readouterr().err.strip() == f"proactive verify: --out {read_only}: cannot write in {str(read_only)!r}"
