@@ -52,3 +52,14 @@ def test_the_recorded_intent_is_a_goal_name(tmp_path):
     with (tmp_path / "t.csv").open() as f:
         intents = {row["intent"] for row in csv.DictReader(f)}
     assert "g3" in intents and "none" in intents and intents <= {"none", "g1", "g2", "g3"}
+
+
+def test_the_lock_step_engine_keeps_the_same_time_base():
+    from proactive_hri.runtime.trial import run_trials
+
+    results = run_trials(SIM_TRIALS, record=False, narrowest=2)  # every simulated trial together, in lock-step
+    for path, result in zip(SIM_TRIALS, results):
+        assert not isinstance(result, BaseException), (path, result)
+        summary = result.summary()
+        assert all(0.0 <= t <= summary["duration_s"] for t, _, _ in summary["transitions"]), (path.stem, summary)
+        assert result.outcome.class_ == summary["class"]
