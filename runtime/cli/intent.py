@@ -14,7 +14,7 @@ from pathlib import Path
 
 from .errors import UserError
 from .kinds import expect_kind
-from .outputs import distinct, image_formats, own_folder, writable_file, writable_folder
+from .outputs import distinct, image_formats, own_folder, writable_file
 
 DATA = Path("out/intent/dataset")
 MODEL = Path("out/intent/model.json")
