@@ -119,6 +119,9 @@ def vocabulary(chart: str, as_json: bool) -> int:
 
     spec = None
     if chart:
+        from .kinds import expect_kind
+
+        expect_kind(chart, "chart", "vocabulary --properties", "--properties")
         try:
             spec = chart_spec(str(chart_path(chart)))
         except LookupError as exc:

@@ -3,8 +3,11 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
 from proactive_hri.statecharts.expressions import BUILTINS, LITERALS
@@ -115,3 +118,34 @@ def test_properties_text_names_every_signal_and_a_missing_chart_is_one_line():
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 2 and out.stdout == "" and len(out.stderr.splitlines()) == 1
     assert "unknown behaviour 'no_such_chart'" in out.stderr
+
+
+KINDS_OF_FILE = {"trial": "trial: t\nbehaviour: kcg\n", "study": "study: s\npopulation: population\n"
+                 "trials_per_subject: 1\nroles: []\n", "properties": "behaviour: kcg\nproperties: {}\n",
+                 "list": "- a\n- b\n", "empty": ""}
+
+
+@settings(max_examples=25)
+@given(kind=st.sampled_from(sorted(KINDS_OF_FILE)), junk=st.text(max_size=80))
+def test_properties_of_anything_but_a_chart_is_located_lines_and_exit_2(kind, junk):
+    """A file of another kind, or any text at all, as --properties CHART: lines naming it, exit 2, no traceback."""
+    import contextlib
+    import io
+    import tempfile
+
+    from proactive_hri.runtime.cli.main import main
+
+    with tempfile.TemporaryDirectory() as folder:
+        for text in (KINDS_OF_FILE[kind], junk):
+            path = Path(folder) / "x.yaml"
+            path.write_text(text)
+            err, out = io.StringIO(), io.StringIO()
+            with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+                code = main(["vocabulary", "--properties", str(path)])
+            assert code == 2 and out.getvalue() == "", (text, err.getvalue())
+            lines = err.getvalue().splitlines()
+            assert lines and all(line.startswith("proactive vocabulary: ") for line in lines), err.getvalue()
+            if text is KINDS_OF_FILE[kind] and kind in ("trial", "study", "properties"):
+                named = "properties file" if kind == "properties" else f"{kind} config"
+                assert len(lines) == 1 and lines[0].startswith(
+                    f"proactive vocabulary: --properties {path}: this is a {named}, not a chart"), lines
