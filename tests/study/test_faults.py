@@ -393,6 +393,34 @@ def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
     assert comparable(read_rows(target / RESULTS)) == comparable(rows)
 
 
+def test_a_disk_that_fills_at_the_report_keeps_every_row_and_resume_writes_it(clean, tmp_path):
+    """Room for every row but not for the figures: one line, every row verified, the report on resume."""
+    import os
+    import resource
+    import signal
+
+    out, rows = clean
+    limit = max(len((out / name).read_bytes()) for name in (RESULTS, "manifest.json", "report.json", "report.md")) + 1000
+    assert limit < len((out / "outcomes.png").read_bytes())
+
+    def small_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    target = tmp_path / "out"
+    done = subprocess.run([sys.executable, "-m", "proactive_hri", "study", str(SMALL), "--out", str(target),
+                           "--workers", "1", "--quiet"], capture_output=True, text=True, timeout=600,
+                          preexec_fn=small_disk, env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"})
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.strip().endswith(f"cannot write the report: File too large; every trial's row is in "
+                                        f"{target / RESULTS}; make room and run again with --resume"), done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and not (target / "report.md").exists()
+    assert comparable(read_rows(target / RESULTS)) == comparable(rows)
+    resumed = cli(SMALL, "--out", target, "--resume", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert (target / "report.md").exists() and comparable(read_rows(target / RESULTS)) == comparable(rows)
+
+
 def test_a_study_whose_every_trial_raises_writes_its_report_and_exits_1_on_every_run(tmp_path, monkeypatch, capsys):
     """Even with an example named in `examples:` (a trial that raised has no figure to draw)."""
     import proactive_hri.runtime.trial as trial_module
