@@ -361,7 +361,7 @@ def probe_scheduler(address: str, timeout: float) -> None:
 
     async def identity():
         try:  # connect's own timeout does not bound its handshake: a silent listener holds it
-            comm = await asyncio.wait_for(connect(address, timeout=timeout), 2 * timeout)
+            comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout)
         except (asyncio.TimeoutError, TimeoutError):
             raise Silent from None
         try:
