@@ -81,6 +81,7 @@ class StudyConfig:
     _planned: list = field(default_factory=list, init=False, repr=False, compare=False)
     _seeds: list = field(default_factory=list, init=False, repr=False, compare=False)
     _grid: list | None = field(default=None, init=False, repr=False, compare=False)
+    _trials: int | None = field(default=None, init=False, repr=False, compare=False)  # per grid point
 
     def overrides_for(self, role: str, point: tuple = ()) -> LocDict:
         """The overrides that apply to one role's behaviour: unprefixed keys, and keys prefixed by
@@ -167,11 +168,17 @@ class StudyConfig:
     def locate(self, trial: str) -> tuple[int, int] | None:
         """(grid point, index) of the trial of that id, or None if the study has none."""
         g, _, index = str(trial).partition("-")
-        if not (g.isdigit() and index.isdigit() and f"{int(g):02d}-{int(index):03d}" == trial):
+        if not (g.isdigit() and index.isdigit()):
             return None
-        if int(g) >= len(self.grid()) or int(index) >= sum(r["trials"] for r in self.roles):
+        g, index = int(g), int(index)
+        if f"{g:02d}-{index:03d}" != trial or g >= len(self.grid()) or index >= self._per_point():
             return None
-        return int(g), int(index)
+        return g, index
+
+    def _per_point(self) -> int:
+        if self._trials is None:
+            self._trials = sum(r["trials"] for r in self.roles)
+        return self._trials
 
     def task_by_id(self, trial: str) -> Task | None:
         """The planned trial of that id, or None if the study has none."""

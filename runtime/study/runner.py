@@ -151,9 +151,10 @@ def batches(tasks: list, workers: int, largest: int = SHARE) -> list[list]:
 
 
 class Planned(Mapping):
-    """Trial id -> what the plan fixed for it (its task's fields, as JSON gives them back): what
-    `check_log` holds each row to, so a row of another seed under the same id is refused. Made
-    per row asked for, the plan read only as far as the rows reach."""
+    """Trial id -> what the plan fixed for it (its task's fields): what `check_log` holds each row
+    to, so a row of another seed under the same id is refused. Made per row asked for, the plan
+    read only as far as the rows reach. (A sweep's values are YAML's plain numbers, strings, lists
+    and mappings, which equal what JSON gives back.)"""
 
     def __init__(self, config: StudyConfig):
         self.config = config
@@ -162,7 +163,7 @@ class Planned(Mapping):
         task = self.config.task_by_id(trial)
         if task is None:
             raise KeyError(trial)
-        return json.loads(json.dumps(task.to_dict()))
+        return task.to_dict()
 
     def __contains__(self, trial) -> bool:
         return isinstance(trial, str) and self.config.locate(trial) is not None

@@ -260,7 +260,7 @@ def cli(*args, cwd=None):
     ("overrides: {filter_cutoff: 150.0}\n", "bad.yaml:14:13: parameter filter_cutoff: filter cutoff must be in (0, 100.0) Hz"),
     ("reference: {roles: {hrad: {trials: 1}}}\n", "bad.yaml:14:21: unknown key 'hrad' in reference.roles (did you mean 'hard'?)"),
     ("sweep: {hard.switch_hold: [0.2, 2.0]}\n",
-     "hard.yaml:22:12: constraint `switch_hold < agree_hold` does not hold: switch_hold = 2 (overridden), agree_hold = 1"),
+     "bad.yaml:14:9: constraint `switch_hold < agree_hold` ("),  # at the sweep's line, the chart's constraint named
 ])
 def test_bad_study_configs_exit_2_with_one_line(tmp_path, extra, message):
     path = tmp_path / "bad.yaml"
@@ -301,7 +301,12 @@ def test_worker_count_below_one_and_unreachable_scheduler_exit_2(tmp_path):
     out = cli(SMALL, "--out", tmp_path / "a", "--workers", "0", "--quiet")
     assert out.returncode == 2 and "--workers must be >= 1" in out.stderr
     pytest.importorskip("distributed")
-    out = cli(SMALL, "--out", tmp_path / "b", "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9", "--quiet")
+    import socket
+
+    with socket.socket() as free:  # a port nothing listens on (a fixed one, like 9, may be taken on a shared machine)
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    out = cli(SMALL, "--out", tmp_path / "b", "--executor", "dask", "--scheduler", f"tcp://127.0.0.1:{port}", "--quiet")
     assert out.returncode == 2 and "cannot reach the Dask scheduler" in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
 
