@@ -34,6 +34,7 @@ import numpy as np
 from . import rtde_wire as wire
 from .sensor_packet import pack_reading, parse_bias_request, read_key_file
 from .sim_controller import SimController
+from .twin import PARTICIPANT_ARGS, make_twin, participant_arg
 
 RTDE_PORT, DASHBOARD_PORT, SCRIPT_PORT, CONTROL_PORT = 30004, 29999, 30003, 30100
 SENSOR_IDS = (0, 1)  # the tray's robot-side and human-side sensors
@@ -65,6 +66,7 @@ class EmulatorOptions:
     quiet: bool = True
     allow_remote: bool = False  # serve (and stream sensors to) a non-loopback address
     faults: tuple = ()  # names from FAULTS
+    twin: dict | None = None  # the simulated tray and participant (twin.py): population, subject, seed, tray
     parent_pid: int | None = None  # exit when this process is gone (a killed test run leaves no server)
 
     def port(self, standard: int) -> int:
@@ -355,9 +357,17 @@ OPS = {
     "pause_sensor": {"seconds": lambda v: _finite(v, "seconds", 0.0, 3600.0)},
     "drop_link": {"seconds": lambda v: _finite(v, "seconds", 0.0, 60.0)},
     "set_pose": {"pose": lambda v: _vector6(v, "pose", 100.0)},
+    "participant": {name: (lambda v, name=name: _participant_arg(name, v)) for name in PARTICIPANT_ARGS},
 }
-REQUIRED = {"set_tcp_force": ("wrench",), "set_sensor": ("sensor", "wrench"), "sensor_stream": ("target",),
+REQUIRED = {"participant": ("commitment",), "set_tcp_force": ("wrench",), "set_sensor": ("sensor", "wrench"), "sensor_stream": ("target",),
             "pause_sensor": ("seconds",), "set_pose": ("pose",)}
+
+
+def _participant_arg(name: str, value):
+    try:
+        return participant_arg(name, value)
+    except ValueError as exc:
+        raise BadRequest(str(exc)) from None
 
 
 def parse_request(line: bytes) -> dict:
@@ -411,6 +421,7 @@ class Emulator:
         self._stop = threading.Event()
         self._servers: list[_Server] = []
         self.overruns = 0
+        self.twin = make_twin(options.twin, options.sensor_rate) if options.twin is not None else None
 
     # ---- bookkeeping used by the handlers ----
     def refuse(self, port: str, why: str) -> None:
@@ -516,6 +527,7 @@ class Emulator:
                     "log": c.log[-50:], "overruns": self.overruns,
                     "link_dropped": not self.accepting(), "refused": dict(self.refused),
                     "sensor_target": list(self.sensor_target) if self.sensor_target else None,
+                    "twin": self.twin.state() if self.twin is not None else None,
                 }
             if op == "set_tcp_force":
                 c.external_wrench = np.array(request["wrench"], dtype=float)
@@ -540,6 +552,13 @@ class Emulator:
             elif op == "set_pose":
                 c.pose = np.array(request["pose"], dtype=float)
                 c.speed = np.zeros(6)
+            elif op == "participant":
+                if self.twin is None:
+                    raise BadRequest("participant: this emulator has no twin (start it with --partner human)")
+                try:
+                    return {"participant": self.twin.assign(**{k: v for k, v in request.items() if k != "op"})}
+                except ValueError as exc:
+                    raise BadRequest(f"participant: {exc}"[:300]) from None
             elif op == "shutdown":
                 self._stop.set()
                 return {"shutdown": True}
@@ -623,6 +642,8 @@ class Emulator:
                 deadline += period
                 with self.lock:
                     self.controller.tick()
+                    # The twin's tray, once a participant holds it, makes the wrenches and the readings' rate.
+                    fresh = self.twin.step(self.controller, self.sensor_wrenches) if self.twin is not None else None
                     sessions = [s for s in self.sessions if s.started and s.output_struct is not None]
                     packages = []
                     for session in sessions:
@@ -634,7 +655,8 @@ class Emulator:
                                 self.refuse("rtde", f"an output recipe that cannot be sent ({exc})")
                                 _shut(session.sock)
                     readings = []
-                    if self.sensor_target and tick % sensor_every == 0 and time.monotonic() >= self.sensor_paused_until:
+                    due = tick % sensor_every == 0 if fresh is None else fresh
+                    if self.sensor_target and due and time.monotonic() >= self.sensor_paused_until:
                         readings = [pack_reading(i, seq, self.controller.t, w, self.sensor_key)
                                     for i, w in self.sensor_wrenches.items()]
                         seq += 1
@@ -740,6 +762,8 @@ def check_options(options: EmulatorOptions) -> None:
         value = getattr(options, name)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
             raise ValueError(f"{name} {value!r} must be a positive number")
+    if options.twin is not None:
+        make_twin(options.twin, options.sensor_rate)  # ValueError naming what is wrong
 
 
 def parse_version(text: str) -> tuple:
