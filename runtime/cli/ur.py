@@ -22,13 +22,83 @@ def add_emulator_arguments(p) -> None:
     from proactive_hri.plant.ur.emulator import add_arguments
 
     add_arguments(p)
+    p.add_argument("--partner", default="none", metavar="KIND",
+                   help="human: the emulator carries the simulated tray and a simulated participant (the twin), "
+                        "whose goal and commitment each trial's `participant` control request sets; none (default): "
+                        "no tray, wrenches only as the control port sets them")
+    p.add_argument("--population", default=None, metavar="NAME",
+                   help="the twin's population: a file in specs/humans/ by name, or a path (default: population)")
+    p.add_argument("--subject", default=None, metavar="N",
+                   help="the twin's participant when a request names none: a subject of the population, or typical")
+    p.add_argument("--seed", default=None, metavar="S", help="the seed when a request names none (default 0)")
+    p.add_argument("--sensor-noise", default=None, metavar="N",
+                   help="the twin's sensor noise: std per force channel of each reading, N (default 0)")
+    p.add_argument("--sensor-torque-noise", default=None, metavar="NM",
+                   help="the twin's sensor noise on each torque reading, N m (default 0)")
+
+
+def twin_options(args) -> dict | None:
+    """The `twin` emulator option the flags ask for (the population loaded and checked here:
+    plant/ reads no files), or None without `--partner human`; UserError (one line) otherwise."""
+    from pathlib import Path
+
+    twin_flags = [f for f, v in (("--population", args.population), ("--subject", args.subject),
+                                 ("--seed", args.seed), ("--sensor-noise", args.sensor_noise),
+                                 ("--sensor-torque-noise", args.sensor_torque_noise)) if v is not None]
+    if args.partner not in ("none", "human"):
+        raise _user_error(ValueError(f"--partner expects human or none, got {args.partner!r}"))
+    if args.partner == "none":
+        if twin_flags:
+            raise _user_error(ValueError(f"{twin_flags[0]} needs --partner human"))
+        return None
+    from proactive_hri.statecharts.source import SourceError
+
+    from ..partner_files import load_population
+
+    try:
+        population = load_population(args.population or "population", Path.cwd(), None, key="--population")
+    except SourceError as exc:  # a missing file, or a bad entry at its file:line:col
+        raise _user_error(exc) from None
+    twin = {"population": _plain(population.spec)}
+    if args.subject is not None:
+        twin["subject"] = "typical" if args.subject == "typical" else _number("--subject", args.subject, int, 0,
+                                                                               population.size - 1)
+    if args.seed is not None:
+        if not args.seed.isdigit() or int(args.seed) >= 2 ** 63:
+            raise _user_error(ValueError(f"--seed expects an integer from 0 to 2^63 - 1, got {args.seed!r}"))
+        twin["seed"] = int(args.seed)
+    tray = {}
+    for flag, key, value in (("--sensor-noise", "sensor_noise", args.sensor_noise),
+                             ("--sensor-torque-noise", "sensor_torque_noise", args.sensor_torque_noise)):
+        if value is not None:
+            tray[key] = _number(flag, value, float, 0.0, 100.0)
+    if tray:
+        twin["tray"] = tray
+    return twin
+
+
+def _plain(value):
+    """A loaded YAML tree as plain JSON values: the emulator's options cross to its process as JSON."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if value is None or isinstance(value, bool):
+        return value
+    if isinstance(value, int):
+        return int(value)
+    if isinstance(value, float):
+        return float(value)
+    return str(value)
 
 
 def run_emulator(args) -> int:
-    from proactive_hri.plant.ur.emulator import options_from_args, serve_checked
+    from proactive_hri.plant.ur.emulator import check_options, options_from_args, serve_checked
 
     try:
         options = options_from_args(args)
+        options.twin = twin_options(args)
+        check_options(options)
     except ValueError as exc:
         raise _user_error(exc) from None
     return serve_checked(options)
