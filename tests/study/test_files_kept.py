@@ -313,3 +313,12 @@ def test_ids_of_other_studies_are_not_planned():
     for trial in ("00-006", "01-000", "0-1", "00-01", "00-0001", "x", "", "-", "00--01", "٠٠-٠٠١"):
         assert config.locate(trial) is None and trial not in Planned(config)
     assert config.task_by_id("00-005") == config.tasks()[5]
+
+
+def test_rows_of_a_sweep_with_nested_values_are_the_plans_after_json(tmp_path):
+    text = SMALL.read_text() + "sweep:\n  common.F_C: [20, 30.5]\n  kcg.kcg_odds: [{weak: 1.0, medium: 0.0, strong: 0.0}]\n"
+    config = parse_study_config(text, SMALL)
+    path = tmp_path / RESULTS
+    path.write_text("".join(json.dumps(seal({**t.to_dict(), "error": None})) + "\n" for t in config.tasks()))
+    check = check_log(path, Planned(parse_study_config(text, SMALL)))
+    assert not check.rejected and len(check.rows) == 12
