@@ -73,6 +73,8 @@ def _dataset_folder(name: str, flag: str, protocol) -> None:
     and the protocol is not one of the files collect writes there."""
     folder = own_folder(name, flag, "dataset.json", "an intent dataset")
     distinct({flag: folder / "protocol.yaml"}, {"PROTOCOL": protocol})
+    if (folder / "trials").is_symlink() or (folder / "trials").exists() and not (folder / "trials").is_dir():
+        raise UserError(f"{flag} {name}: its trials is not a folder of collect's own (a symlink or a file); remove it")
     trials = (folder / "trials").resolve()
     if trials in Path(protocol).resolve().parents:
         raise UserError(f"{flag} {name}: the protocol {protocol} is in {trials}, which collect replaces")

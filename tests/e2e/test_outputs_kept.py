@@ -179,3 +179,15 @@ def test_a_read_only_verify_out_is_found_before_the_search(tmp_path, monkeypatch
     monkeypatch.setattr(verify_runner, "verify", lambda *a, **k: pytest.fail("the search started"))
     assert cli_main.main(["verify", "hard", "--out", str(read_only), "--examples", "1"]) == 2
     assert capsys.readouterr().err.strip() == f"proactive verify: --out {read_only}: cannot write in {str(read_only)!r}"
+
+
+def test_collect_never_empties_a_trials_folder_reached_through_a_symlink(tmp_path, capsys):
+    data, kept = tmp_path / "data", tmp_path / "kept"
+    data.mkdir()
+    kept.mkdir()
+    (data / "dataset.json").write_text("{}")  # a dataset folder, whose trials/ collect replaces
+    (kept / "mine.yaml").write_text("mine")
+    (data / "trials").symlink_to(kept)
+    assert cli_main.main(["intent", "collect", "--out", str(data), "--quiet"]) == 2
+    assert "its trials is not a folder of collect's own" in capsys.readouterr().err
+    assert (kept / "mine.yaml").read_text() == "mine"
