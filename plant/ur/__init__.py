@@ -1,19 +1,18 @@
 """The UR10e adapter: a `Plant` over ur_rtde, its force sources and frames, and a loopback
-emulator of the UR controller. ur_rtde is imported only when a `UrPlant` is made."""
+emulator of the UR controller. ur_rtde is imported only when a `UrPlant` is made, and the
+hardware config (whose YAML reader brings the statecharts package) only when asked for: the
+emulator's own process needs neither, and a loaded machine makes a test wait for its start."""
 
-from .config import HardwareConfig, HardwareConfigError, HardwareError, check_limits, load_hardware_config
+from importlib import import_module
 
-__all__ = ["HardwareConfig", "HardwareConfigError", "HardwareError", "check_limits", "load_hardware_config",
-           "UrPlant", "UrFault", "make_ur_plant"]
+_MODULES = {"HardwareConfig": "config", "HardwareConfigError": "config", "HardwareError": "config",
+            "check_limits": "config", "load_hardware_config": "config",
+            "UrPlant": "plant", "UrFault": "plant", "make_ur_plant": "factory"}
+
+__all__ = list(_MODULES)
 
 
 def __getattr__(name):
-    if name in ("UrPlant", "UrFault"):
-        from . import plant
-
-        return getattr(plant, name)
-    if name == "make_ur_plant":
-        from .factory import make_ur_plant
-
-        return make_ur_plant
-    raise AttributeError(name)
+    if name not in _MODULES:
+        raise AttributeError(name)
+    return getattr(import_module(f".{_MODULES[name]}", __name__), name)

@@ -169,7 +169,10 @@ def test_dropped_link_stops_the_arm(emu):
                              stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
     try:
         assert child.stdout.readline().strip() == "moving"
-        emu.control.request("drop_link", seconds=0.5)
+        # Down far longer than the watchdog: it, not a stop sent once the link is back, stops the
+        # arm, however slowly a loaded machine lets the emulated controller's clock run.
+        down = 8 * WATCHDOG
+        emu.control.request("drop_link", seconds=down)
         out, _ = child.communicate(timeout=10)
         dropped = _events(emu, "link dropped")[-1]
         if child.returncode == 0:
@@ -182,7 +185,7 @@ def test_dropped_link_stops_the_arm(emu):
         watchdog = _wait(lambda: _events(emu, "program stopped: watchdog"))
         assert watchdog and watchdog[-1] - dropped <= WATCHDOG + 0.05  # plus writes taken in as the link dropped
         assert _wait(lambda: max(map(abs, emu.control.state()["speed"])) == 0.0)
-        _wait(lambda: not emu.control.state()["link_dropped"], timeout=1.0)
+        _wait(lambda: not emu.control.state()["link_dropped"], timeout=down + 1.0)
     finally:
         if child.poll() is None:
             child.kill()
