@@ -274,7 +274,7 @@ def _check(args) -> int:
 
 
 def _add_diagram(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE", help="a behaviour spec")
+    p.add_argument("file", metavar="CHART", help="a chart: a name (`hard`, found as verify finds it) or a path to one")
     p.add_argument("--format", choices=("mermaid", "dot", "svg", "png"), default="mermaid")
     p.add_argument("-o", "--output", metavar="OUT", help="write here instead of stdout")
 
@@ -282,9 +282,14 @@ def _add_diagram(p: argparse.ArgumentParser) -> None:
 def _diagram(args) -> int:
     from proactive_hri import statecharts
 
-    from ..charts import search_path
+    from ..charts import resolve, search_path
     from ..control.vocabulary import ROBOT_VOCABULARY
 
+    if not Path(args.file).exists():  # a chart by name, along the search path every command uses
+        try:
+            args.file = str(resolve(args.file, Path.cwd()))
+        except LookupError as exc:
+            raise UserError(str(exc)) from None
     expect_kind(args.file, "chart", "diagram")
     if args.output not in (None, "-"):
         writable_file(args.output, "-o")

@@ -99,7 +99,7 @@ def command(name: str, chart: Path, behaviour: str, files: dict, root: Path) -> 
                   "--json"],
         "verify": ["verify", behaviour, "--properties", files["props"], "--examples", "3", "--database", "",
                    "--no-plot", "--out", root / "counterexamples", "--json"],
-        "diagram": ["diagram", chart, "--format", "mermaid"],
+        "diagram": ["diagram", behaviour, "--format", "mermaid"],  # a name, as verify takes it
     }[name]
 
 
