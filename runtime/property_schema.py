@@ -118,3 +118,20 @@ def subject_problems(given, relative_to: Path) -> list[SourceError]:
     return [SourceError(f"given.partner.subject: population {population.name!r} has subjects 0 to "
                         f"{population.size - 1}, not {s}", at(i), key="given.partner.subject")
             for i, s in numbered if s >= population.size]
+
+
+def goal_problems(spec, n_goals: int) -> list[SourceError]:
+    """A goal literal of the chart beyond the scenarios' layout (g999 with three goals), at the chart's line:
+    every trial would refuse it."""
+    from proactive_hri import statecharts
+
+    from .control.vocabulary import ROBOT_VOCABULARY  # imported here: the vocabulary is the runtime's, below this
+
+    try:
+        chart = statecharts.compile(spec, ROBOT_VOCABULARY)
+    except SourceError:
+        return []  # the chart's own problems are its check's, reported when its trials are built
+    if chart.max_goal is None or chart.max_goal < n_goals:
+        return []
+    return [SourceError(f"goal g{chart.max_goal + 1} is not a goal of the scenarios' layout (it has g1 to g{n_goals})",
+                        chart.goal_literals[chart.max_goal], key="given.goals")]

@@ -31,7 +31,7 @@ from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_y
 from .. import charts
 from .scenario import ScenarioSpace, chart_spec
 from ..schemas import PROPERTIES
-from ..property_schema import FORMS, subject_problems
+from ..property_schema import FORMS, goal_problems, subject_problems
 from .signals import (OTHER_OUTCOMES, PARTNER_EVENTS, PARTNER_KINDS, ROW_SIGNALS, SCENARIO_FUNCTIONS, SCENARIO_NAMES,
                       TRIAL_SIGNALS, ChartShape, Trace, chart_shape, env_of, vocabulary_for)
 
@@ -201,6 +201,7 @@ def load_properties(path: str | Path, chart: str | Path | None = None) -> Proper
     shape = chart_shape(spec)
     space = ScenarioSpace(tree.get("given"), spec.parameters, tree.where)
     problems: list[SourceError] = list(space.problems) + subject_problems(tree.get("given"), path.parent)
+    problems += goal_problems(spec, space.n_goals)
 
     vocab = vocabulary_for(spec.parameters)
     symbols = {name: Symbol("input", d.type, key=name, origin="signal") for name, d in vocab.inputs.items()}

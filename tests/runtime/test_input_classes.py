@@ -338,3 +338,16 @@ def test_a_trial_limit_just_past_the_robots_is_shown_with_the_digits_that_differ
     assert len(errors) == 1 and "exceeds this limit" in errors[0], errors
     shown = re.search(r"the trial's speed (\S+) exceeds this limit \((\S+)\)", errors[0])
     assert float(shown[1]) == speed and shown[1] != shown[2]
+
+
+@SETTINGS
+@given(goal=st.integers(1, 999))
+def test_a_goal_literal_beyond_the_scenarios_layout_is_refused_by_a_properties_check(tmp_path, goal):
+    (tmp_path / "mine.yaml").write_text(
+        "statechart: mine\nuses: common\nparameters:\n  robot_goal: null\ninitial: a\nstates:\n  a:\n"
+        f"    enter: aim(g{goal})\n    transitions:\n      - {{to: done, after: 2}}\n  done: {{final: true}}\n")
+    path = tmp_path / "mine.props.yaml"
+    path.write_text("behaviour: mine.yaml\nproperties:\n  p:\n    at_end: final\n")
+    errors = check_file(path)[1]
+    assert bool(errors) == (goal > 3), errors
+    assert all("mine.yaml:8:" in e and f"goal g{goal} is not a goal" in e for e in errors), errors
