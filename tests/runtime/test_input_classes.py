@@ -343,6 +343,8 @@ def test_a_trial_limit_just_past_the_robots_is_shown_with_the_digits_that_differ
 @SETTINGS
 @given(goal=st.integers(1, 999))
 def test_a_goal_literal_beyond_the_scenarios_layout_is_refused_by_a_properties_check(tmp_path, goal):
+    tmp_path = tmp_path / f"g{goal}"  # a folder per example: verify keeps a loaded chart per path
+    tmp_path.mkdir(exist_ok=True)
     (tmp_path / "mine.yaml").write_text(
         "statechart: mine\nuses: common\nparameters:\n  robot_goal: null\ninitial: a\nstates:\n  a:\n"
         f"    enter: aim(g{goal})\n    transitions:\n      - {{to: done, after: 2}}\n  done: {{final: true}}\n")
