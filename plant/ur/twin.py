@@ -18,8 +18,9 @@ partner, with the plant's random stream seeded as a simulated trial of that seed
 first child of `SeedSequence(seed)`, runtime/trial.py): the same seed gives the same participant.
 The participant's clock starts (the grasp-now beep) when the adapter arms the UR watchdog, the
 last step of its reset, after it has biased the sensors with no hand on the tray; each later
-arming (the next trial) starts the assigned participant afresh. Until then the twin holds still
-and leaves the emulator's wrenches alone.
+arming (the next trial) starts the assigned participant afresh. When the program ends (the trial
+is over, or the arm was stopped) the participant lets go: both sensors and the TCP force read
+zero. Until a participant holds the tray the twin leaves the emulator's wrenches alone.
 """
 
 from __future__ import annotations
@@ -56,8 +57,10 @@ class Twin:
         self.population.values(subject)  # a subject the population does not have: refused now, not at a trial
         self.assignment: dict | None = None
         self.world: TrayWorld | None = None
+        self.last_world: TrayWorld | None = None
         self.trials = 0  # participants started
         self._armed = False
+        self._release = False  # zero the wrenches at the next step: the participant let go
         self._force_t = -1.0
 
     # ---- the experimenter's card ----
@@ -68,7 +71,9 @@ class Twin:
                       "seed": self.seed if seed is None else seed}
         self._make_world(assignment)  # checks it
         self.assignment = assignment
-        self.world = None  # starts at the next arming of the watchdog
+        if self.world is not None:  # a participant holding the tray lets go
+            self._let_go()
+        self.world = None  # starts at the next arming of the watchdog (at once if it is armed)
         self._armed = False
         return dict(assignment)
 
@@ -89,13 +94,24 @@ class Twin:
         the tray (the emulator's own wrenches and sensor rate apply)."""
         armed = controller.program_running and controller.watchdog is not None
         if armed and not self._armed and self.assignment is not None:
+            if self.world is not None:
+                self._let_go()
             self.world = self._make_world(self.assignment)
             self.world.reset(Pose())  # the task origin: where the adapter anchors the tray at reset
             self._force_t = -1.0
             self.trials += 1
+        elif self._armed and not armed and self.world is not None:
+            # The program ended (the trial is over, or the arm was stopped): the participant lets go,
+            # so that the next trial's biases are taken with no hand on the tray.
+            self._let_go()
         self._armed = armed
         world = self.world
         if world is None:
+            if self._release:
+                self._release = False
+                for i in sensors:
+                    sensors[i] = np.zeros(6)
+                controller.external_wrench = np.zeros(6)
             return None
         speed = controller.speed
         vx, vy = self.c0 * speed[0] + self.s0 * speed[1], -self.s0 * speed[0] + self.c0 * speed[1]
@@ -116,17 +132,24 @@ class Twin:
         self._force_t = sample.force_t
         return fresh
 
+    def _let_go(self) -> None:
+        """The participant lets go of the tray: the wrenches read zero from the next step on; the
+        world's last state is kept for `state`."""
+        self.world.close()  # its pymunk space emptied now, not by the collector (see TrayWorld._clear)
+        self.last_world, self.world, self._release = self.world, None, True
+
     def state(self) -> dict:
-        """What the control port's `state` says of the twin."""
-        world = self.world
-        out = {"assignment": self.assignment, "trials": self.trials, "running": world is not None}
+        """What the control port's `state` says of the twin: the assignment, and the tray and
+        participant of the running trial, or else of the last one."""
+        world = self.world or self.last_world
+        out = {"assignment": self.assignment, "trials": self.trials, "running": self.world is not None}
         if world is not None:
             sample = world.read()
             partner = world.partner
             on = self.goals.at_goal(sample.pose.x, sample.pose.y)
             out.update(t=sample.t, pose=list(sample.pose), mode=partner.mode,
                        on_goal=None if on is None else self.goals.names[on],
-                       events=[list(e) for e in partner.events[-20:]])
+                       events=[list(e) for e in partner.events])
         return out
 
 
