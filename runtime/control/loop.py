@@ -214,9 +214,11 @@ class ControlLoop:
         record_every = self.recorder.every if self.recorder is not None else 1
         idle2 = self.idle_force * self.idle_force
         # A recogniser is a pure function of its sample, so a reading nothing reads need not be
-        # computed: recorded, every reading is (the rows hold it); unrecorded, only those an HLC
-        # tick reads before the next replaces it (1 in 5 at 250 Hz under a 50 Hz HLC).
-        every_reading = rows is not None
+        # computed in the loop: only those an HLC tick reads before the next replaces it (1 in 5 at
+        # 250 Hz under a 50 Hz HLC). Recorded, the rows hold every reading: with every period
+        # recorded, the rest are computed from the rows once the run ends (Recorder.fill_readings).
+        every_reading = rows is not None and record_every != 1
+        first_row = len(rows) if rows is not None else 0
         n_steps = int(round(duration / dt))
         end = None
         if resume is None:
@@ -300,6 +302,8 @@ class ControlLoop:
                 if end is None:
                     end = LoopEnd("abort", t, k, grasp_t, safety.reason, math.sqrt(peak2))
                 break
+        if rows is not None and not every_reading:
+            self.recorder.fill_readings(first_row, recognizer, self.rates)
         self.k, self.commanded = k, commanded
         if end is None:
             end = LoopEnd("timeout" if grasp_t is not None else "no-grasp", k * dt, k, grasp_t, safety.reason,

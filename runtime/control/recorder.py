@@ -88,6 +88,32 @@ class Recorder:
     def state_names(self) -> list[str]:
         return [self.states[int(i)] for i in self.column("state")]
 
+    def fill_readings(self, first: int, recognizer, rates) -> None:
+        """The recogniser's readings the scalar loop skipped (those no HLC tick reads), computed
+        from rows `first` on -- rows of consecutive periods, the first at a period the loop
+        computed or was handed its reading -- with the inputs the loop would have passed, so the
+        rows hold what a loop computing every reading would have recorded, bit for bit."""
+        rows, extras = self._rows, self.extras
+        t_col, intent_col = COLUMNS.index("t"), COLUMNS.index("intent")
+        x, fh, fstr = COLUMNS.index("x"), COLUMNS.index("FH_x"), COLUMNS.index("Fstr_x")
+        scored = hasattr(recognizer, "last_scores")
+        intent_every, hlc_every = rates.intent_every, rates.hlc_every
+        shift = len(extras) - len(rows)  # rows handed over as a block (the engine's) have no extras
+        held = None  # (intent, scores) of a skipped reading, until the next reading
+        for i in range(first, len(rows)):
+            row = rows[i]
+            k = round(row[t_col] * rates.control)  # the row's period (t = k / control rate)
+            if k % intent_every == 0:
+                phase = k % hlc_every
+                if phase == 0 or phase > hlc_every - intent_every:  # the loop computed it
+                    held = None
+                    continue
+                intent = recognizer(row[fh:fh + 3], row[x:x + 3], row[x + 3:x + 6], row[fstr:fstr + 3])
+                held = (-1 if intent is None else intent, recognizer.last_scores if scored else None)
+            if held is not None:
+                rows[i] = (*row[:intent_col], held[0], row[intent_col + 1])
+                extras[i + shift] = (*extras[i + shift][:2], held[1])
+
     def write(self, path: str | Path, happenings=(), metadata=None) -> Path:
         """The recording, in the format the suffix names: `.mcap` (every channel, `happenings` (t,
         topic, JSON object) and `metadata` records), else CSV (the rows alone)."""
