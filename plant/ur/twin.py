@@ -97,8 +97,7 @@ class Twin:
             if self.world is not None:
                 self._let_go()
             self.world = self._make_world(self.assignment)
-            self.world.reset(Pose())  # the task origin: where the adapter anchors the tray at reset
-            self._force_t = -1.0
+            self._force_t = self.world.reset(Pose()).force_t  # the task origin: where the adapter anchors the tray
             self.trials += 1
         elif self._armed and not armed and self.world is not None:
             # The program ended (the trial is over, or the arm was stopped): the participant lets go,

@@ -1,0 +1,263 @@
+"""The emulator's twin (plant/ur/twin.py): the simulated tray and participant stepped in the
+emulated controller's period, its wrenches driven by the adapter's own speedL commands.
+
+The first tests step a `Twin` against a bare `SimController` (no network, deterministic). The
+others run whole trials through the real runtime, ur_rtde and an emulator carrying a twin, on
+its own loopback address: a rehearsal trial ends on a goal, and shipped pairings run on the
+simulated plant and on the twin end in the same outcome class and goal (not bit-identical: the
+twin runs in real time over RTDE and UDP). Only the class and the goal are compared, never
+timing; the silence checks are FREEZE_TOLERANT, as in every whole-trial test here.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, _skip_reason, free_udp_port
+
+ROOT = Path(__file__).resolve().parents[2]
+TRIALS = ROOT / "specs" / "trials"
+TWIN_HOST = os.environ.get("PROACTIVE_UR_TWIN_HOST", "127.0.0.43")  # apart from conftest's emulator
+PAIRINGS = sorted(p.stem for p in TRIALS.glob("*_vs_*.yaml"))  # every shipped human pairing
+QUICK = ("hard_vs_soft_same", "soft_vs_none")  # two in the default suite (the abort test runs a third)
+STOPPED = ("abort", "stalemate")  # classes where the tray was stopped: where it came to rest is no outcome
+
+
+def population_spec() -> dict:
+    from proactive_hri.runtime.cli.ur import _plain
+    from proactive_hri.runtime.partner_files import load_population
+
+    return _plain(load_population("population", ROOT, None).spec)
+
+
+# ---------------------------------------------------------------- the twin alone
+
+
+class Arm:
+    """A SimController whose program runs, as ur_rtde's control script leaves it."""
+
+    def __init__(self):
+        from proactive_hri.plant.ur.sim_controller import SimController
+
+        self.c = SimController()
+        self.c.start_program("")
+        self.sensors = {0: np.zeros(6), 1: np.zeros(6)}
+
+    def arm_watchdog(self):
+        self.c.watchdog = ("input_int_register_0", 50.0)
+        self.c.input_times["input_int_register_0"] = self.c.t
+
+    def run(self, twin, periods: int) -> list:
+        out = []
+        for _ in range(periods):
+            self.c.tick()
+            self.c.input_times["input_int_register_0"] = self.c.t  # a client that kicks every period
+            fresh = twin.step(self.c, self.sensors)
+            out.append((fresh, self.sensors[0].copy(), self.sensors[1].copy(), self.c.external_wrench.copy()))
+        return out
+
+
+@pytest.fixture(scope="module")
+def spec():
+    return population_spec()
+
+
+def test_the_participant_starts_when_the_watchdog_is_armed_and_reads_at_200_hz(spec):
+    from proactive_hri.plant.ur.twin import make_twin
+
+    twin = make_twin({"population": spec}, 200.0)
+    arm = Arm()
+    twin.assign("hard", "g1", subject=3, seed=7)
+    assert all(fresh is None for fresh, *_ in arm.run(twin, 250))  # the bias phase: nobody holds the tray
+    assert not arm.sensors[1].any()
+    arm.arm_watchdog()
+    steps = arm.run(twin, 1000)  # 2 s with the arm held still
+    assert sum(fresh for fresh, *_ in steps) == 400  # the tray's own 200 Hz latch, not the loop's 500
+    _, robot, human, tcp = steps[-1]
+    assert np.hypot(*human[:2]) > 1.0  # the hand grasped and pushes
+    # The arm holds the tray still: the robot's push on it balances the hand's, and the TCP feels it.
+    np.testing.assert_allclose(robot[:2], -human[:2], atol=1e-6)
+    np.testing.assert_allclose(tcp[:2], human[:2], atol=1e-6)
+    assert twin.state()["events"][1][1] == "grasp"
+
+
+def test_the_same_seed_gives_the_same_participant(spec):
+    from proactive_hri.plant.ur.twin import make_twin
+
+    def readings(seed):
+        twin = make_twin({"population": spec, "tray": {"sensor_noise": 0.2}}, 200.0)
+        arm = Arm()
+        arm.arm_watchdog()
+        twin.assign("soft", "g3", subject=1, seed=seed)
+        return np.array([h for _, _, h, _ in arm.run(twin, 600)])
+
+    same, again, other = readings(7), readings(7), readings(8)
+    np.testing.assert_array_equal(same, again)
+    assert not np.array_equal(same, other)
+
+
+def test_the_grip_follows_the_tcp_and_the_participant_lets_go_when_the_program_ends(spec):
+    from proactive_hri.plant.ur.twin import make_twin
+
+    twin = make_twin({"population": spec}, 200.0)
+    arm = Arm()
+    twin.assign("none", subject="typical", seed=1)
+    arm.arm_watchdog()
+    arm.c.speed_target = np.array([0.1, 0.0, 0, 0, 0, 0.0])
+    arm.c.speeding, arm.c.speed_acceleration = True, 1.0
+    arm.run(twin, 500)
+    x, y, _ = twin.state()["pose"]  # the tray centre in the task frame
+    assert x == pytest.approx(arm.c.pose[0] - 0.6, abs=1e-6) and y == pytest.approx(0.0, abs=1e-3)
+    arm.c.stop_program("stopScript")
+    assert arm.run(twin, 1)[0][0] is None
+    assert not arm.sensors[0].any() and not arm.sensors[1].any() and not arm.c.external_wrench.any()
+    assert twin.state()["running"] is False and twin.trials == 1
+
+
+@pytest.mark.parametrize("config, why", [
+    ({}, "missing 'population'"),
+    ({"population": {}}, "missing key"),
+    ({"population": "x", "colour": 1}, "unknown key 'colour'"),
+    ({"seed": -1, "population": "x"}, "seed must be an integer"),
+])
+def test_a_bad_twin_option_is_one_line(config, why):
+    from proactive_hri.plant.ur.twin import make_twin
+
+    if config.get("population") == "x":
+        config = {**config, "population": population_spec()}
+    with pytest.raises(ValueError, match=why) as exc:
+        make_twin(config, 200.0)
+    assert "\n" not in str(exc.value)
+
+
+@pytest.mark.parametrize("request_, why", [
+    ({"goal": "g1"}, "missing 'commitment'"),
+    ({"commitment": "stubborn", "goal": "g1"}, "commitment"),
+    ({"commitment": "hard", "goal": "g7"}, "g7"),
+    ({"commitment": "hard"}, "needs a goal"),
+    ({"commitment": "none", "goal": "g1"}, "has no goal"),
+    ({"commitment": "soft", "goal": "g1", "subject": 99}, "subject"),
+    ({"commitment": "soft", "goal": "g1", "seed": -3}, "seed"),
+    ({"commitment": "soft", "goal": "g1", "seed": True}, "seed"),
+    ({"commitment": "soft", "goal": "g1", "card": 1}, "unknown argument 'card'"),
+])
+def test_the_participant_request_is_checked(spec, request_, why):
+    import json
+
+    from proactive_hri.plant.ur.emulator import BadRequest, Emulator, EmulatorOptions, parse_request
+
+    emulator = Emulator(EmulatorOptions(host=TWIN_HOST, twin={"population": spec}))  # no servers: control() only
+    with pytest.raises(BadRequest, match=why):
+        emulator.control(parse_request(json.dumps({"op": "participant", **request_}).encode()))
+    assert emulator.twin.assignment is None  # nothing half-assigned
+
+
+def test_an_emulator_without_a_twin_refuses_a_participant():
+    from proactive_hri.plant.ur.emulator import BadRequest, Emulator, EmulatorOptions
+
+    with pytest.raises(BadRequest, match="--partner human"):
+        Emulator(EmulatorOptions(host=TWIN_HOST)).control({"op": "participant", "commitment": "none"})
+
+
+# ---------------------------------------------------------------- whole trials on the twin
+
+
+@pytest.fixture(scope="module")
+def twin_emulator(spec):
+    reason = _skip_reason(TWIN_HOST)
+    if reason:
+        pytest.skip(reason)
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
+
+    port = free_udp_port()
+    em = EmulatorProcess(EmulatorOptions(host=TWIN_HOST, sensor_target=("127.0.0.1", port),
+                                         twin={"population": spec})).start()
+    em.sensor_port = port
+    try:
+        yield em
+    finally:
+        em.stop()
+
+
+def on_the_twin(em, config, participant: dict):
+    """`config` run on the emulated UR10e, `participant` handed to the twin first (the card);
+    the result judged as a simulated trial is, with the participant it was assigned and its events."""
+    from proactive_hri.plant.ur import UrFault
+    from proactive_hri.runtime.outcome import Outcome, judgement
+    from proactive_hri.runtime.trial import run_trial
+
+    em.control.request("participant", **participant)
+    config.plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": TWIN_HOST,
+                    "overrides": {"sensor_stream.port": em.sensor_port, "sensor_stream.source.host": TWIN_HOST,
+                                  **FREEZE_TOLERANT}}
+    config.partner = None  # on the UR the partner is whoever holds the handle: here, the twin
+    config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
+    try:
+        result = run_trial(config)
+    except UrFault as fault:
+        pytest.fail(f"{fault}; emulator log: {em.control.state()['log'][-8:]}")
+    twin = em.control.state()["twin"]
+    config.partner = {"kind": "human", **{k: v for k, v in participant.items() if k in ("commitment", "goal")}}
+    result.partner_events = [tuple(e) for e in twin["events"]]
+    result.outcome = Outcome(str(result.outcome), *judgement(result))
+    return result
+
+
+def pairing(em, name: str):
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.trial import run_trial
+
+    sim = run_trial(load_trial_config(TRIALS / f"{name}.yaml"))
+    config = load_trial_config(TRIALS / f"{name}.yaml")
+    p = config.partner
+    participant = {"commitment": p["commitment"], "goal": p.get("goal"), "subject": p.get("subject", "typical"),
+                   "seed": config.seed}
+    return sim, on_the_twin(em, config, participant)
+
+
+def same_outcome(sim, twin) -> None:
+    got = (twin.outcome.class_, twin.summary()["goal_reached"])
+    want = (sim.outcome.class_, sim.summary()["goal_reached"])
+    assert want[0] is not None, sim.outcome.reason
+    if want[0] in STOPPED:
+        assert got[0] == want[0], (twin.summary(), sim.summary())
+    else:
+        assert got == want, (twin.summary(), sim.summary())
+
+
+@pytest.mark.hardware
+def test_a_rehearsal_trial_against_the_twin_ends_on_a_goal(twin_emulator):
+    from proactive_hri.runtime.config import load_trial_config
+
+    config = load_trial_config(TRIALS / "ur10e_soft.yaml")
+    result = on_the_twin(twin_emulator, config, {"commitment": "soft", "goal": "g3", "subject": 1, "seed": 3})
+    summary = result.summary()
+    assert summary["outcome"] != "no-grasp" and summary["goal_reached"] in ("g1", "g3"), summary
+    state = twin_emulator.control.state()
+    assert state["twin"]["on_goal"] == summary["goal_reached"]
+    assert not state["program_running"] and max(map(abs, state["speed"])) < 0.05  # the arm stopped
+
+
+@pytest.mark.hardware
+def test_a_hard_participant_pushing_past_f_abort_aborts_on_the_twin(twin_emulator):
+    sim, twin = pairing(twin_emulator, "hard_vs_hard_diff")
+    assert sim.outcome.class_ == "abort" and twin.outcome.class_ == "abort", twin.summary()
+    assert twin.summary()["safety"] == "behaviour abort"  # the chart's abort (stretch > F_abort), not a fault
+    assert twin.end.peak_stretch > twin.parameters["F_abort"]
+
+
+@pytest.mark.hardware
+@pytest.mark.parametrize("name", QUICK)
+def test_a_pairing_ends_alike_on_the_sim_and_on_the_twin(twin_emulator, name):
+    same_outcome(*pairing(twin_emulator, name))
+
+
+@pytest.mark.slow
+@pytest.mark.hardware
+@pytest.mark.parametrize("name", [n for n in PAIRINGS if n not in QUICK])
+def test_every_pairing_ends_alike_on_the_sim_and_on_the_twin(twin_emulator, name):
+    same_outcome(*pairing(twin_emulator, name))
