@@ -296,7 +296,7 @@ class ControlLoop:
                     force.ref_x, force.ref_y, fax, fay,
                     -1 if intent is None else intent, self.state,
                 ))
-                extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None))
+                extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None, force_t))
             k += 1
             if stop:
                 if end is None:

@@ -41,7 +41,8 @@ class Recorder:
         self.every = every
         self._rows: list[tuple] = []
         self._block: np.ndarray | None = None  # rows handed over as an array, before `_rows`
-        self.extras: list[tuple] = []  # per scalar-loop row: (raw robot wrench, raw human wrench, scores or None)
+        self.extras: list[tuple] = []  # per scalar-loop row: (raw robot wrench, raw human wrench, scores or None,
+        #                                the raw readings' time on the plant's clock)
         self.states: list[str] = []
         self._state_index: dict[str, int] = {}
         self._data: np.ndarray | None = None
@@ -112,7 +113,8 @@ class Recorder:
                 held = (-1 if intent is None else intent, recognizer.last_scores if scored else None)
             if held is not None:
                 rows[i] = (*row[:intent_col], held[0], row[intent_col + 1])
-                extras[i + shift] = (*extras[i + shift][:2], held[1])
+                extra = extras[i + shift]
+                extras[i + shift] = (extra[0], extra[1], held[1], *extra[3:])
 
     def write(self, path: str | Path, happenings=(), metadata=None) -> Path:
         """The recording, in the format the suffix names: `.mcap` (every channel, `happenings` (t,
@@ -128,20 +130,21 @@ class Recorder:
 
     def columns(self) -> dict:
         """Every recorded quantity by name, one value per row: COLUMNS, the raw wrenches
-        (`FRraw_x`, ..., `FHraw_tz`) and `scores` (rows x goals; NaN before the first reading)."""
+        (`FRraw_x`, ..., `FHraw_tz`) and their reading's time `force_t` (s, the plant's clock), and
+        `scores` (rows x goals; NaN before the first reading)."""
         data = self.data
         if len(self.extras) != len(data):
             raise ValueError("the raw wrenches and the recogniser's scores are recorded by the scalar loop only "
                              f"({len(self.extras)} of {len(data)} rows have them)")
         out = {name: data[:, i] for i, name in enumerate(COLUMNS)}
         out["intent"] = out["intent"].astype(np.int64)
-        raw = np.array([(*r, *h) for r, h, _ in self.extras], dtype=float).reshape(-1, 6)
-        for i, name in enumerate(("FRraw_x", "FRraw_y", "FRraw_tz", "FHraw_x", "FHraw_y", "FHraw_tz")):
+        raw = np.array([(*e[0], *e[1], e[3]) for e in self.extras], dtype=float).reshape(-1, 7)
+        for i, name in enumerate(("FRraw_x", "FRraw_y", "FRraw_tz", "FHraw_x", "FHraw_y", "FHraw_tz", "force_t")):
             out[name] = raw[:, i]
-        widths = {len(s) for _, _, s in self.extras if s is not None}
+        widths = {len(e[2]) for e in self.extras if e[2] is not None}
         if len(widths) == 1:
             (width,) = widths
-            out["scores"] = np.array([s if s is not None else (math.nan,) * width for _, _, s in self.extras], dtype=float)
+            out["scores"] = np.array([e[2] if e[2] is not None else (math.nan,) * width for e in self.extras], dtype=float)
         else:  # a recogniser without scores (or none yet)
             out["scores"] = None
         return out

@@ -5,6 +5,8 @@ per happening. Where a standard ROS 2 message fits, the channel is that message 
 definition as the schema), so Foxglove and ROS 2 tools read it as they read a bag; the rest are
 JSON with a JSON Schema. The README's channel table is this table (a test holds them equal).
 
+A stamped message's header stamp is the period's time (its log time), except a raw wrench's: the
+time of the sensor reading it holds, on the plant's clock (what a replay feeds the filter with).
 Planar quantities go into 3D messages as the plane z = 0: a force (fx, fy) with a torque tz about
 z, a twist (vx, vy) with wz, a pose (x, y) with the yaw as a quaternion about z.
 """
@@ -43,6 +45,7 @@ class Channel:
     doc: str
     columns: tuple[str, ...] = ()  # periodic: the recorded columns the message is made of, in order
     fields: dict | None = None  # JSON: property -> JSON Schema of its value
+    stamp: str | None = None  # the column its header stamp comes from (default: the period's time, its log time)
 
     @property
     def encoding(self) -> str:
@@ -72,11 +75,11 @@ PERIODIC = (
     Channel("/robot/cmd_twist", "geometry_msgs/msg/TwistStamped", "500 Hz", "m/s, rad/s",
             "the twist commanded to the robot's grip (after the safety supervisor)", ("cmd_vx", "cmd_vy", "cmd_wz")),
     Channel("/wrench/robot/raw", "geometry_msgs/msg/WrenchStamped", "500 Hz", "N, N m",
-            "the robot-side sensor's latest reading F_R^S, unfiltered (held between readings)",
-            ("FRraw_x", "FRraw_y", "FRraw_tz")),
+            "the robot-side sensor's latest reading F_R^S, unfiltered (held between readings); stamped with the reading's time",
+            ("FRraw_x", "FRraw_y", "FRraw_tz"), stamp="force_t"),
     Channel("/wrench/human/raw", "geometry_msgs/msg/WrenchStamped", "500 Hz", "N, N m",
-            "the human's wrench on the tray F_H, unfiltered (held between readings)",
-            ("FHraw_x", "FHraw_y", "FHraw_tz")),
+            "the human's wrench on the tray F_H, unfiltered (held between readings); stamped with the reading's time",
+            ("FHraw_x", "FHraw_y", "FHraw_tz"), stamp="force_t"),
     Channel("/wrench/robot/filtered", "geometry_msgs/msg/WrenchStamped", "500 Hz", "N, N m",
             "F_R^S through the low-pass filter", ("FR_x", "FR_y", "FR_tz")),
     Channel("/wrench/human/filtered", "geometry_msgs/msg/WrenchStamped", "500 Hz", "N, N m",

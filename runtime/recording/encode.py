@@ -64,6 +64,12 @@ def _texts(values: np.ndarray) -> list[str]:
     return list(chain.from_iterable(map(repeat, texts, runs)))
 
 
+def _stamp_ns(seconds: np.ndarray) -> np.ndarray:
+    """Seconds as a stamp's ns (not finite or before 0: 0)."""
+    s = np.where(np.isfinite(seconds), seconds, 0.0)
+    return np.clip(np.rint(s * 1e9), 0, 2**31 * 1e9 - 1).astype(np.int64)
+
+
 def json_texts(channel: Channel, cols: list) -> list[str]:
     """One JSON text per period: one format per message, of texts made column by column."""
     if channel.topic == "/intent":
@@ -111,7 +117,12 @@ def periodic_chunk(columns: dict, ns: np.ndarray, seq: np.ndarray, channel_ids: 
     for c, at, size in zip(channels, starts, sizes):
         block[:, at + 11:at + HEAD] = stamp
         if c.encoding == "cdr":
-            block[:, at + HEAD + 4:at + HEAD + 12] = sec_nsec
+            if c.stamp is None:
+                block[:, at + HEAD + 4:at + HEAD + 12] = sec_nsec
+            else:
+                own = _stamp_ns(columns[c.stamp])
+                _put(block, at + HEAD + 4, own // 1_000_000_000, "<i4")
+                _put(block, at + HEAD + 8, own % 1_000_000_000, "<u4")
             doubles = _doubles(c, [columns[name] for name in c.columns])
             _put(block, at + DOUBLES_AT, np.stack(doubles, axis=1), "<f8")
         else:
@@ -159,6 +170,8 @@ def check_layout() -> None:
             continue
         values = [np.array([v]) for v in (0.25, -1.5, 0.75)]
         columns = dict(zip(c.columns, values))
+        if c.stamp is not None:
+            columns[c.stamp] = np.array([3.002])  # its own stamp, here the period's
         ns = np.array([3_002_000_000], np.int64)
         records, _ = periodic_chunk(columns, ns, np.zeros(1, np.int64), {c.topic: 1}, (c,))
         ours = records[HEAD:cdr_size(c)]

@@ -60,7 +60,7 @@ class Recording:
                                      f"{PERIODIC[0].topic} {n}: not one message per period")
         ns = self.log_times[PERIODIC[0].topic]
         out: dict = {"t_s": ns / 1e9}
-        for c in PERIODIC:
+        for j, c in enumerate(PERIODIC):
             if c.encoding == "cdr":
                 values = self._doubles(c.topic, N_DOUBLES[c.schema], n)
                 if c.schema.endswith("PoseStamped"):
@@ -69,6 +69,8 @@ class Recording:
                     columns = [values[:, 0], values[:, 1], values[:, 5]]
                 for name, col in zip(c.columns, columns):
                     out[f"{name}_{column_unit(name)}"] = col
+                if c.stamp is not None and (j + 1 == len(PERIODIC) or PERIODIC[j + 1].stamp != c.stamp):
+                    out[f"{c.stamp}_s"] = self._stamps(c.topic, n)  # after the last channel it stamps
             elif c.topic == "/intent":
                 objs = self.messages(c.topic)
                 out["intent"] = [o["intent"] for o in objs]
@@ -90,6 +92,13 @@ class Recording:
             states.append(current)
         out["state"] = states
         return out
+
+    def _stamps(self, topic: str, n: int) -> np.ndarray:
+        """The header stamps of a stamped channel, in s."""
+        raw = np.frombuffer(b"".join(self._data[topic]), np.uint8).reshape(n, -1)
+        sec = raw[:, 4:8].copy().view("<i4").reshape(n).astype(np.int64)
+        nsec = raw[:, 8:12].copy().view("<u4").reshape(n).astype(np.int64)
+        return (sec * 1_000_000_000 + nsec) / 1e9
 
     def _doubles(self, topic: str, count: int, n: int) -> np.ndarray:
         data = self._data[topic]

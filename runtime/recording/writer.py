@@ -29,7 +29,8 @@ def write_recording(path: str | Path, columns: dict, sparse: list[tuple[float, s
     JSON object) of each happening; `metadata`: record name -> string map."""
     check_layout()
     path = Path(path)
-    missing = [name for c in PERIODIC for name in c.columns if name not in columns and name != "scores"]
+    missing = [name for c in PERIODIC for name in (*c.columns, *([c.stamp] if c.stamp else []))
+               if name not in columns and name != "scores"]
     if missing:
         raise ValueError(f"the recording lacks the columns {', '.join(missing)}")
     ns = nanoseconds(columns["t"])

@@ -100,7 +100,12 @@ def test_the_mcap_reader_finds_the_documented_channels_and_a_message_per_period(
         assert len(messages) == periods, topic  # one message per 500 Hz period
         log = np.array([m[0] for m in messages])
         assert log.tolist() == [k * 2_000_000 for k in range(periods)]  # every period, on the loop's clock
-        assert [m[1] * 10**9 + m[2] for m in messages] == log.tolist() and {m[3] for m in messages} == {"task"}
+        stamps = np.array([m[1] * 10**9 + m[2] for m in messages])
+        assert {m[3] for m in messages} == {"task"}
+        if topic.endswith("/raw"):  # the reading's time: the 200 Hz sensor's, never after the period
+            assert np.all(np.diff(stamps) >= 0) and np.all(stamps <= log) and 0.3 < len(set(stamps)) / periods < 0.5
+        else:
+            assert stamps.tolist() == log.tolist()
     for topic, prefix in (("/wrench/robot/filtered", "FR"), ("/wrench/human/filtered", "FH")):
         got = np.array([m[4:] for m in decoded[topic]])
         want = values[:, [names.index(f"{prefix}_{a}") for a in ("x", "y", "tz")]]

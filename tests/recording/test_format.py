@@ -20,6 +20,7 @@ def recordings(draw):
     n = draw(st.integers(1, 40))
     columns = {name: draw(hnp.arrays(np.float64, n, elements=FLOATS)) for name in NAMES}
     columns["t"] = np.arange(n) / 500.0
+    columns["force_t"] = np.maximum.accumulate(draw(hnp.arrays(np.float64, n, elements=st.floats(0, 3600))))
     columns["yaw"] = draw(hnp.arrays(np.float64, n, elements=st.floats(-3.1, 3.1)))
     goals = draw(st.integers(1, 5))
     columns["intent"] = draw(hnp.arrays(np.int64, n, elements=st.integers(-1, goals - 1)))
@@ -50,6 +51,7 @@ def test_what_is_written_is_read(tmp_path_factory, drawn):
         if name.startswith(("Fact", "Fref", "Fstr")):
             want = np.where(np.isfinite(want), want, np.nan)
         assert all(same(a, b) for a, b in zip(got.tolist(), want.tolist())), name
+    assert np.allclose(table["force_t_s"], columns["force_t"], rtol=0, atol=1e-9)  # a stamp's ns
     yaw = table["yaw_rad"]  # through the quaternion: the same angle
     assert np.allclose(np.cos(yaw), np.cos(columns["yaw"]), atol=1e-12)
     assert np.allclose(np.sin(yaw), np.sin(columns["yaw"]), atol=1e-12)
@@ -66,7 +68,7 @@ def test_what_is_written_is_read(tmp_path_factory, drawn):
 def whole(tmp_path_factory):
     n = 1500  # two chunks
     columns = {name: np.sin(np.arange(n) * (i + 1)) for i, name in enumerate(NAMES + ["yaw"])}
-    columns.update(t=np.arange(n) / 500.0, intent=np.zeros(n, np.int64), scores=np.ones((n, 3)))
+    columns.update(t=np.arange(n) / 500.0, force_t=np.arange(n) / 500.0, intent=np.zeros(n, np.int64), scores=np.ones((n, 3)))
     path = tmp_path_factory.mktemp("whole") / "w.mcap"
     write_recording(path, columns, [(0.0, "/hlc/state", {"state": "a"})], {"config": {"k": "v"}})
     read_recording(path).table()  # whole, it reads
