@@ -261,3 +261,70 @@ def test_a_pairing_ends_alike_on_the_sim_and_on_the_twin(twin_emulator, name):
 @pytest.mark.parametrize("name", [n for n in PAIRINGS if n not in QUICK])
 def test_every_pairing_ends_alike_on_the_sim_and_on_the_twin(twin_emulator, name):
     same_outcome(*pairing(twin_emulator, name))
+
+
+LINK_DROP_CHILD = r"""
+import json, sys
+from proactive_hri.plant.ur import UrFault, UrPlant
+from proactive_hri.runtime.config import load_trial_config
+from proactive_hri.runtime.trial import run_trial
+config_path, plant = sys.argv[1], json.loads(sys.argv[2])
+real_reset = UrPlant.reset
+def reset(self, start):
+    sample = real_reset(self, start)
+    print("reset", flush=True)
+    return sample
+UrPlant.reset = reset
+config = load_trial_config(config_path)
+config.plant, config.partner = plant, None
+config.overrides["sensor_timeout"] = plant["overrides"]["sensor_stream.stale_after"]
+try:
+    result = run_trial(config)
+    print("ended", result.summary()["outcome"], flush=True)
+except UrFault as fault:
+    print("fault", fault.kind, flush=True)
+"""
+
+
+@pytest.mark.hardware
+def test_a_link_drop_mid_trial_on_the_twin_stops_the_arm(twin_emulator):
+    """The trial runs in a child process (ur_rtde has been seen to crash in speedL when the link
+    dies mid-call, see test_ur_emulator); the arm must stop by the adapter's fault or the watchdog."""
+    import json
+    import subprocess
+    import sys
+    import time
+
+    em = twin_emulator
+    em.control.request("participant", commitment="hard", goal="g3", subject=2, seed=5)
+    plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": TWIN_HOST,
+             "overrides": {"sensor_stream.port": em.sensor_port, "sensor_stream.source.host": TWIN_HOST,
+                           **FREEZE_TOLERANT}}
+    child = subprocess.Popen([sys.executable, "-c", LINK_DROP_CHILD, str(TRIALS / "ur10e_kcg.yaml"),
+                              json.dumps(plant)], stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
+    try:
+        assert child.stdout.readline().strip() == "reset"
+        deadline = time.monotonic() + 10.0
+        while em.control.state()["twin"]["mode"] in ("wait", "hold") and time.monotonic() < deadline:
+            time.sleep(0.05)  # until the participant leads: the arm is moving with the tray
+        down = 8 / FREEZE_TOLERANT["watchdog.min_frequency"]  # far longer than the watchdog
+        em.control.request("drop_link", seconds=down)
+        out, _ = child.communicate(timeout=15)
+        if child.returncode == 0:
+            assert any(line.split()[:2] in (["fault", "link"], ["fault", "stale_timestamp"])
+                       for line in out.splitlines()), out
+        else:
+            assert child.returncode < 0, out  # killed by a signal inside ur_rtde, not a Python error
+        deadline = time.monotonic() + down + 2.0
+        state = em.control.state()
+        while (state["program_running"] or max(map(abs, state["speed"])) > 0.0) and time.monotonic() < deadline:
+            time.sleep(0.05)
+            state = em.control.state()
+        assert not state["program_running"] and max(map(abs, state["speed"])) == 0.0, state["log"][-6:]
+        assert state["twin"]["running"] is False  # the program ended: the participant let go
+        while em.control.state()["link_dropped"] and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait(5)
