@@ -950,6 +950,8 @@ def serve_checked(options: EmulatorOptions, announce: bool = True) -> int:
         return 2
     if announce:
         faults = f"; faults: {', '.join(options.faults)}" if options.faults else ""
+        if options.twin is not None:
+            faults += "; a simulated participant holds the tray (set one per trial: the `participant` request)"
         print(f"ur-emulator: serving a UR {options.robot_model} (controller {'.'.join(map(str, options.version))}) "
               f"on {options.host}; control port {options.port(CONTROL_PORT)}{faults}; Ctrl-C to stop", flush=True)
     try:

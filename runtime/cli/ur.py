@@ -53,16 +53,21 @@ def twin_options(args) -> dict | None:
         return None
     from proactive_hri.statecharts.source import SourceError
 
-    from ..partner_files import load_population
+    from ..partner_files import load_population, population_path
+    from .kinds import expect_kind
 
+    name = args.population or "population"
+    expect_kind(population_path(name, Path.cwd()), "population", "ur-emulator --partner human", "--population")
     try:
-        population = load_population(args.population or "population", Path.cwd(), None, key="--population")
+        population = load_population(name, Path.cwd(), None, key="--population")
     except SourceError as exc:  # a missing file, or a bad entry at its file:line:col
         raise _user_error(exc) from None
     twin = {"population": _plain(population.spec)}
     if args.subject is not None:
-        twin["subject"] = "typical" if args.subject == "typical" else _number("--subject", args.subject, int, 0,
-                                                                               population.size - 1)
+        if args.subject != "typical" and not (args.subject.isdigit() and int(args.subject) < population.size):
+            raise _user_error(ValueError(f"--subject expects typical or a subject from 0 to {population.size - 1} "
+                                         f"of population {population.name!r}, got {args.subject!r}"))
+        twin["subject"] = args.subject if args.subject == "typical" else int(args.subject)
     if args.seed is not None:
         if not args.seed.isdigit() or int(args.seed) >= 2 ** 63:
             raise _user_error(ValueError(f"--seed expects an integer from 0 to 2^63 - 1, got {args.seed!r}"))

@@ -328,3 +328,45 @@ def test_a_link_drop_mid_trial_on_the_twin_stops_the_arm(twin_emulator):
         if child.poll() is None:
             child.kill()
             child.wait(5)
+
+
+# ---------------------------------------------------------------- the command's flags
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--partner", "robot"], "--partner expects human or none"),
+    (["--subject", "3"], "--subject needs --partner human"),
+    (["--partner", "human", "--population", "nope"], "no population file"),
+    (["--partner", "human", "--population", "specs/trials/kcg.yaml"], "this is a trial config, not a population"),
+    (["--partner", "human", "--subject", "10"], "--subject expects typical or a subject from 0 to 9"),
+    (["--partner", "human", "--seed", "-1"], "--seed"),
+    (["--partner", "human", "--sensor-noise", "nan"], "--sensor-noise"),
+    (["--partner", "human", "--host", "192.0.2.1"], "not a loopback address"),
+])
+def test_a_bad_twin_flag_is_one_line_exit_2(args, words):
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", "import sys; from proactive_hri.runtime.cli.main import main; sys.exit(main())",
+                             "ur-emulator", *args],
+                            capture_output=True, text=True, timeout=20, cwd=ROOT)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert lines[0].startswith("proactive ur-emulator: ") and words in lines[0], lines[0]
+
+
+def test_the_twin_flags_become_options_the_emulator_process_takes():
+    import argparse
+    import json
+
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, check_options
+    from proactive_hri.runtime.cli.ur import add_emulator_arguments, twin_options
+
+    parser = argparse.ArgumentParser()
+    add_emulator_arguments(parser)
+    args = parser.parse_args(["--partner", "human", "--subject", "4", "--seed", "9", "--sensor-noise", "0.2"])
+    twin = json.loads(json.dumps(twin_options(args)))  # as it crosses to the emulator's process
+    assert (twin["subject"], twin["seed"], twin["tray"]) == (4, 9, {"sensor_noise": 0.2})
+    check_options(EmulatorOptions(host=TWIN_HOST, twin=twin))
+    assert twin_options(parser.parse_args([])) is None
