@@ -2,8 +2,10 @@
 (runtime/recording/, every channel) or, as an export, CSV (the rows' columns).
 
 The scalar loop appends rows as tuples (one append per period), turned into a numpy array once,
-at the end, and beside each row the period's raw wrenches and the recogniser's scores (`extras`:
-references to objects the period made anyway); the lock-step engine hands its rows over as one
+at the end, and beside each row the period's raw wrenches, their reading's time and the
+recogniser's scores (`extras`: references to objects the period made anyway); the readings the
+loop skips because no HLC tick reads them are computed from the rows after its periods
+(`fill_readings`). The lock-step engine hands its rows over as one
 array (`add_block`), which stays an array until someone asks for the tuples. Nothing is encoded
 during the trial: the recording is written from the rows after it.
 """
@@ -115,6 +117,7 @@ class Recorder:
                 rows[i] = (*row[:intent_col], held[0], row[intent_col + 1])
                 extra = extras[i + shift]
                 extras[i + shift] = (extra[0], extra[1], held[1], *extra[3:])
+        self._data = None  # an array made before is of the rows as they were
 
     def write(self, path: str | Path, happenings=(), metadata=None) -> Path:
         """The recording, in the format the suffix names: `.mcap` (every channel, `happenings` (t,
