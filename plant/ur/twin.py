@@ -58,6 +58,7 @@ class Twin:
         self.assignment: dict | None = None
         self.world: TrayWorld | None = None
         self.last_world: TrayWorld | None = None
+        self._next: TrayWorld | None = None  # the assigned participant's world, not yet started
         self.trials = 0  # participants started
         self._armed = False
         self._release = False  # zero the wrenches at the next step: the participant let go
@@ -69,7 +70,7 @@ class Twin:
         assignment = {"commitment": commitment, "goal": goal,
                       "subject": self.subject if subject is None else subject,
                       "seed": self.seed if seed is None else seed}
-        self._make_world(assignment)  # checks it
+        self._next = self._make_world(assignment)  # checks it; built now, not inside a controller period
         self.assignment = assignment
         if self.world is not None:  # a participant holding the tray lets go
             self._let_go()
@@ -96,7 +97,7 @@ class Twin:
         if armed and not self._armed and self.assignment is not None:
             if self.world is not None:
                 self._let_go()
-            self.world = self._make_world(self.assignment)
+            self.world, self._next = self._next or self._make_world(self.assignment), None
             self._force_t = self.world.reset(Pose()).force_t  # the task origin: where the adapter anchors the tray
             self.trials += 1
         elif self._armed and not armed and self.world is not None:
