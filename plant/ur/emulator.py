@@ -359,8 +359,8 @@ OPS = {
     "set_pose": {"pose": lambda v: _vector6(v, "pose", 100.0)},
     "participant": {name: (lambda v, name=name: _participant_arg(name, v)) for name in PARTICIPANT_ARGS},
 }
-REQUIRED = {"participant": ("commitment",), "set_tcp_force": ("wrench",), "set_sensor": ("sensor", "wrench"), "sensor_stream": ("target",),
-            "pause_sensor": ("seconds",), "set_pose": ("pose",)}
+REQUIRED = {"set_tcp_force": ("wrench",), "set_sensor": ("sensor", "wrench"), "sensor_stream": ("target",),
+            "pause_sensor": ("seconds",), "set_pose": ("pose",), "participant": ("commitment",)}
 
 
 def _participant_arg(name: str, value):

@@ -157,6 +157,7 @@ def make_twin(config: Mapping, sensor_rate: float) -> Twin:
     """The twin an emulator's `twin` option describes; ValueError (one line) for a bad one."""
     if not isinstance(config, Mapping):
         raise ValueError(f"twin: expected a mapping, got {type(config).__name__}")
+    # x_axis_yaw and goals: as the hardware config's task_frame.x_axis_yaw and the trials' goals (default 0, the paper's)
     unknown = sorted(set(config) - {"population", "subject", "seed", "tray", "x_axis_yaw", "goals"})
     if unknown:
         raise ValueError(f"twin: unknown key {unknown[0]!r}")
@@ -165,7 +166,10 @@ def make_twin(config: Mapping, sensor_rate: float) -> Twin:
     seed = config.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 63:
         raise ValueError(f"twin: seed must be an integer in [0, 2^63), got {seed!r}")
-    return Twin(sensor_rate=sensor_rate, **config)
+    try:
+        return Twin(sensor_rate=sensor_rate, **config)
+    except TypeError as exc:  # a goal layout or tray value of the wrong type
+        raise ValueError(f"twin: {exc}") from None
 
 
 def participant_arg(name: str, value):
