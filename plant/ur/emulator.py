@@ -678,11 +678,8 @@ class Emulator:
                 delay = deadline - time.perf_counter()
                 if delay > 0:
                     time.sleep(delay)
-                elif delay < -period:
-                    # Late (descheduled): go on from now. Running the missed periods back to back
-                    # would let controller time outrun real time, and the watchdog fire on a client
-                    # that wrote less than 1 / min_frequency ago (measured: after 13 ms of a 20 ms one).
-                    self.overruns += delay < -10 * period
+                elif delay < -10 * period:
+                    self.overruns += 1
                     deadline = time.perf_counter()
         except KeyboardInterrupt:
             pass
