@@ -233,10 +233,10 @@ def same_outcome(sim, twin) -> None:
 def test_a_rehearsal_trial_against_the_twin_ends_on_a_goal(twin_emulator):
     from proactive_hri.runtime.config import load_trial_config
 
-    config = load_trial_config(TRIALS / "ur10e_soft.yaml")
-    result = on_the_twin(twin_emulator, config, {"commitment": "soft", "goal": "g3", "subject": 1, "seed": 3})
+    config = load_trial_config(TRIALS / "ur10e_kcg.yaml")  # the robot's goal is g2: the card says so too
+    result = on_the_twin(twin_emulator, config, {"commitment": "soft", "goal": "g2", "subject": 1, "seed": 3})
     summary = result.summary()
-    assert summary["outcome"] != "no-grasp" and summary["goal_reached"] in ("g1", "g3"), summary
+    assert summary["outcome"] == "nominal" and summary["goal_reached"] == "g2", summary
     state = twin_emulator.control.state()
     assert state["twin"]["on_goal"] == summary["goal_reached"]
     assert not state["program_running"] and max(map(abs, state["speed"])) < 0.05  # the arm stopped
