@@ -183,7 +183,7 @@ def twin_emulator(spec):
         em.stop()
 
 
-def on_the_twin(em, config, participant: dict):
+def on_the_twin(em, config, participant: dict, overrides: dict | None = None):
     """`config` run on the emulated UR10e, `participant` handed to the twin first (the card);
     the result judged as a simulated trial is, with the participant it was assigned and its events."""
     from proactive_hri.plant.ur import UrFault
@@ -193,7 +193,7 @@ def on_the_twin(em, config, participant: dict):
     em.control.request("participant", **participant)
     config.plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": TWIN_HOST,
                     "overrides": {"sensor_stream.port": em.sensor_port, "sensor_stream.source.host": TWIN_HOST,
-                                  **FREEZE_TOLERANT}}
+                                  **FREEZE_TOLERANT, **(overrides or {})}}
     config.partner = None  # on the UR the partner is whoever holds the handle: here, the twin
     config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
     try:
@@ -207,7 +207,7 @@ def on_the_twin(em, config, participant: dict):
     return result
 
 
-def pairing(em, name: str):
+def pairing(em, name: str, overrides: dict | None = None):
     from proactive_hri.runtime.config import load_trial_config
     from proactive_hri.runtime.trial import run_trial
 
@@ -216,7 +216,7 @@ def pairing(em, name: str):
     p = config.partner
     participant = {"commitment": p["commitment"], "goal": p.get("goal"), "subject": p.get("subject", "typical"),
                    "seed": config.seed}
-    return sim, on_the_twin(em, config, participant)
+    return sim, on_the_twin(em, config, participant, overrides)
 
 
 def same_outcome(sim, twin) -> None:
@@ -261,6 +261,13 @@ def test_a_pairing_ends_alike_on_the_sim_and_on_the_twin(twin_emulator, name):
 @pytest.mark.parametrize("name", [n for n in PAIRINGS if n not in QUICK])
 def test_every_pairing_ends_alike_on_the_sim_and_on_the_twin(twin_emulator, name):
     same_outcome(*pairing(twin_emulator, name))
+
+
+@pytest.mark.slow
+@pytest.mark.hardware
+def test_the_ur_tcp_force_drives_a_pairing_on_the_twin_as_the_tray_sensor_does(twin_emulator):
+    """The robot-side wrench from the UR's own TCP force (RTDE) instead of the tray's sensor 0."""
+    same_outcome(*pairing(twin_emulator, "hard_vs_soft_same", {"forces.robot": {"source": "ur_tcp", "sign": 1.0}}))
 
 
 LINK_DROP_CHILD = r"""
