@@ -26,7 +26,7 @@ TAKERS = {
     "trial": ("run", "check"),
     "study": ("study", "check", "bench --study"),
     "properties": ("verify --properties", "check"),
-    "population": ("check", "a trial's partner.population"),
+    "population": ("check", "a trial's partner.population", "ur-emulator --population"),
     "hardware": ("run --hardware", "check"),
     "protocol": ("intent collect", "check"),
     "intent model": ("intent evaluate --model", "check"),
@@ -37,6 +37,10 @@ TAKERS = {
 
 def _a(noun: str) -> str:
     return f"a{'n' if noun[0] in 'aeiou' else ''} {noun}"
+
+
+def _file(noun: str) -> str:
+    return noun if noun.endswith("file") else f"{noun} file"
 
 
 def _takers(kind: str, command: str) -> str:
@@ -57,7 +61,9 @@ def expect_kind(name: str | Path, wanted: str, command: str, flag: str | None = 
     what = NAMES[wanted]
     blame = f"{flag} {name}" if flag else str(name)
     if path.is_dir():
-        raise UserError(f"{blame}: is a folder, not {_a(what)} ({command} takes {_a(what)} file)")
+        raise UserError(f"{blame}: is a folder, not {_a(what)} ({command} takes {_a(_file(what))})")
+    if path.exists() and not path.is_file():  # a FIFO would block the read; a device is no config
+        raise UserError(f"{blame}: is not a regular file ({command} takes {_a(_file(what))})")
     if not path.is_file():
         return
     try:

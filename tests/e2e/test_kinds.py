@@ -2,6 +2,7 @@
 wanted and which commands take what it got (as `proactive check` tells kinds apart)."""
 
 import itertools
+import os
 
 import pytest
 import yaml
@@ -80,6 +81,16 @@ def test_a_folder_is_one_line(command, capsys, tmp_path):
     folder.mkdir()
     err = one_line(argv(folder, tmp_path / "out"), capsys)
     assert "is a folder" in err and NAMES[wanted] in err, err
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=[c[0] for c in COMMANDS])
+def test_a_fifo_is_one_line_and_never_read(command, capsys, tmp_path):
+    """A FIFO where a file goes would block the read forever: it is refused before anything opens it."""
+    called, wanted, argv = command
+    fifo = tmp_path / "thing.yaml"
+    os.mkfifo(fifo)
+    err = one_line(argv(fifo, tmp_path / "out"), capsys)
+    assert "is not a regular file" in err and NAMES[wanted] in err and "file file" not in err, err
 
 
 NOT_A_MAPPING = st.one_of(
