@@ -29,7 +29,7 @@ run: $(RUN_STAMP)
 	$(BIN)/proactive study specs/studies/paper.yaml --resume
 
 test: $(TEST_STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
 
 bench: $(RUN_STAMP)
 	$(BIN)/proactive bench

@@ -48,3 +48,14 @@ def load(path: str | Path, overrides=None, *, require_bound: bool = True, search
     """A chart file loaded as a `Spec`, its `uses`/`include` found along `search` (default: `search_path()`)."""
     return statecharts.load(Path(path), overrides, require_bound=require_bound,
                             search=search_path() if search is None else search)
+
+
+def chart_files(spec) -> list[str]:
+    """The files a loaded chart came from: its own, its libraries' and its included charts' (in that
+    order, a library reached twice listed twice)."""
+    files = [spec.file]
+    for lib in spec.uses:
+        files += chart_files(lib)
+    for include in spec.includes():
+        files += chart_files(include.spec)
+    return files

@@ -12,6 +12,7 @@ import hashlib
 import json
 from pathlib import Path
 
+from ..charts import chart_files
 from ..version import version
 
 
@@ -19,13 +20,6 @@ def _json(value) -> str:
     return json.dumps(value, sort_keys=True, default=str, allow_nan=False)
 
 
-def _chart_files(spec) -> list[str]:
-    files = [spec.file]
-    for lib in spec.uses:
-        files += _chart_files(lib)
-    for include in spec.includes():
-        files += _chart_files(include.spec)
-    return list(dict.fromkeys(files))
 
 
 def _text(path) -> str | None:
@@ -52,7 +46,7 @@ def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[
     config = result.config
     charts = {}
     if result.chart is not None:
-        for file in _chart_files(result.chart.spec):
+        for file in dict.fromkeys(chart_files(result.chart.spec)):
             entry = _file(file)
             charts[entry.pop("file")] = entry
     model = None  # the recogniser's model: replay must decide as the trial did

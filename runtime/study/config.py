@@ -27,6 +27,7 @@ from proactive_hri.statecharts.source import LocDict, Where, parse_yaml, read_so
 from proactive_hri.statecharts import fields
 from proactive_hri.statecharts.language import COMMITMENTS
 
+from ..charts import chart_files
 from ..config import ConfigError, chart_search, copy_located, resolve_behaviour, unknown_key_error
 from ..partner_files import load_population
 from ..schemas import MAX_STUDY_TRIALS, MAX_SWEEP_POINTS, STUDY, STUDY_NAME
@@ -122,7 +123,7 @@ class StudyConfig:
             for point in self.grid():
                 spec = statecharts.load(path, overrides=self.overrides_for(role, point), require_bound=False,
                                         search=self.search)
-                files += _chart_files(spec)
+                files += chart_files(spec)
                 lda |= spec.parameters.get("intent_lda", True) is not False
         files.append(population_path(self.population, self.path.parent))
         if lda:
@@ -429,16 +430,6 @@ def _chart_names(spec) -> set[str]:
     for include in spec.includes():
         names |= _chart_names(include.spec)
     return names
-
-
-def _chart_files(spec) -> list[str]:
-    """The files a loaded chart came from: its own, its libraries' and its included charts'."""
-    files = [spec.file]
-    for lib in spec.uses:
-        files += _chart_files(lib)
-    for include in spec.includes():
-        files += _chart_files(include.spec)
-    return files
 
 
 def success_goals(rules) -> dict[str, frozenset]:

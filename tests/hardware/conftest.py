@@ -101,3 +101,48 @@ def ur_config(emu):
         return load_hardware_config(EMULATOR_CONFIG, values)
 
     return make
+
+
+@pytest.fixture
+def kcg_with_a_person(emu, monkeypatch):
+    """`kcg_with_a_person.run()`: the shipped KCG trial on the module's emulator (silence checks
+    that outlast a frozen machine: a whole trial through the runtime is the point, not their 20 ms), and
+    a person who pushes 6 N toward g2 once the plant has reset (its bias is taken then), however long
+    that takes (`.config` to change it first). An adapter stop fails the test with what the emulated
+    controller saw."""
+    import threading
+    from types import SimpleNamespace
+
+    from proactive_hri.plant.ur import UrFault, UrPlant
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.trial import run_trial
+
+    reset_done = threading.Event()
+    real_reset = UrPlant.reset
+
+    def reset(self, start):
+        sample = real_reset(self, start)
+        reset_done.set()
+        return sample
+
+    monkeypatch.setattr(UrPlant, "reset", reset)
+    config = load_trial_config(EMULATOR_CONFIG.parents[1] / "trials" / "ur10e_kcg.yaml")
+    config.plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": HOST,
+                    "overrides": {"sensor_stream.port": emu.sensor_port, "sensor_stream.source.host": HOST,
+                                  **FREEZE_TOLERANT}}
+    config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]  # the runtime's own age check
+    config.duration = 10.0
+
+    def person():
+        reset_done.wait(20)
+        emu.control.request("set_sensor", sensor=1, wrench=[6.0, 0, 0, 0, 0, 0])  # pushes toward g2
+
+    def run():
+        emu.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)  # no hand on the tray before the reset
+        threading.Thread(target=person, daemon=True).start()
+        try:
+            return run_trial(config)
+        except UrFault as fault:
+            pytest.fail(f"{fault}; emulator log: {emu.control.state()['log'][-8:]}")
+
+    return SimpleNamespace(config=config, run=run)

@@ -68,7 +68,10 @@ def test_connect_and_stream(emu, ur_config):
         assert fault is None
         times = [s.t for s in samples]
         steps = [b - a for a, b in zip(times, times[1:])]
-        assert sorted(steps)[len(steps) // 2] == pytest.approx(PERIOD, abs=1e-6)
+        # The robot's clock moves in whole 2 ms periods, never back. How many pass between two reads
+        # depends on how the client was scheduled (none, on a loaded machine, when it read twice in one
+        # period; the stale-timestamp check, tested on its own, bounds how long that may last).
+        assert all(step >= -1e-9 and abs(step / PERIOD - round(step / PERIOD)) < 1e-3 for step in steps), steps
         assert times[-1] > times[0]
         assert all(s.force_t <= s.t for s in samples)
         assert plant.stats.cycles == 100

@@ -40,8 +40,10 @@ while time.monotonic() < deadline:
 """
 
 
-def _drive(plant, cycles: int) -> list:
-    """The admittance on both tray forces, as a trial's loop closes it; the TCP's x, cycle by cycle."""
+def _drive(plant, cycles: int, until: float = float("inf")) -> list:
+    """The admittance on both tray forces, as a trial's loop closes it; the TCP's x, cycle by cycle,
+    until the TCP has gone `until` along x (a loaded machine's slow cycles let the robot's own clock,
+    and so the arm, run on between them: a push driven for a fixed count could leave the workspace)."""
     from proactive_hri.plant.ur import UrFault
 
     v, path = 0.0, []
@@ -53,6 +55,8 @@ def _drive(plant, cycles: int) -> list:
             plant.command(Twist(v, 0.0, 0.0))
             plant.step(PERIOD)
             path.append(sample.pose.x)
+            if sample.pose.x > until:
+                break
     except UrFault as fault:
         pytest.fail(f"the adapter stopped: {fault}")
     return path
@@ -94,7 +98,7 @@ def test_the_same_push_from_the_sensor_moves_the_arm(emu, ur_config):
     with UrPlant(ur_config()) as plant:
         plant.reset(Pose())
         emu.control.request("set_sensor", sensor=1, wrench=[25.0, 0, 0, 0, 0, 0])
-        path = _drive(plant, 500)
+        path = _drive(plant, 500, until=0.05)
     assert path[-1] > 0.05
 
 
@@ -142,49 +146,16 @@ def test_a_signed_stream_drives_the_adapter_and_an_unsigned_one_does_not(tmp_pat
         assert not em.control.state()["program_running"]
 
 
-def test_a_whole_trial_with_a_forger_reaches_the_persons_goal_and_counts_the_forgeries(emu, monkeypatch):
+def test_a_whole_trial_with_a_forger_reaches_the_persons_goal_and_counts_the_forgeries(emu, kcg_with_a_person):
     """The audit's trial: KCG on the emulated UR10e, the person pushing 6 N toward g2, a forger
     sending 25 N toward g3 throughout. The trial ends on g2 as without the forger, and its summary
     counts the forged datagrams."""
-    import threading
-
-    from proactive_hri.plant.ur import UrFault, UrPlant
-    from proactive_hri.runtime.config import load_trial_config
-    from proactive_hri.runtime.trial import run_trial
-
-    from .conftest import FREEZE_TOLERANT
-
-    reset_done = threading.Event()
-    real_reset = UrPlant.reset
-
-    def reset(self, start):
-        sample = real_reset(self, start)
-        reset_done.set()
-        return sample
-
-    monkeypatch.setattr(UrPlant, "reset", reset)
-    config = load_trial_config(emu.config_path.parents[1] / "trials" / "ur10e_kcg.yaml")
-    config.plant = {"kind": "ur", "hardware": str(emu.config_path), "host": emu.host,
-                    "overrides": {"sensor_stream.port": emu.sensor_port, "sensor_stream.source.host": emu.host,
-                                  **FREEZE_TOLERANT}}
-    config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
-    config.duration = 10.0
-
-    def person():
-        reset_done.wait(20)
-        emu.control.request("set_sensor", sensor=1, wrench=[6.0, 0, 0, 0, 0, 0])
-
-    emu.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)
-    threading.Thread(target=person, daemon=True).start()
     child = subprocess.Popen([sys.executable, "-c", FORGER.replace("[25.0 if sensor == 1 else 0.0, 0,",
                                                                    "[0.0, 25.0 if sensor == 1 else 0.0,"),
                               "127.0.0.1", str(emu.sensor_port), emu.host], stdout=subprocess.PIPE, text=True)
     try:
         assert child.stdout.readline().strip() == "forging"
-        try:
-            result = run_trial(config)
-        except UrFault as fault:
-            pytest.fail(f"{fault}; emulator log: {emu.control.state()['log'][-8:]}")
+        result = kcg_with_a_person.run()
     finally:
         child.kill()
         child.wait(5)
