@@ -29,7 +29,7 @@ run: $(RUN_STAMP)
 	$(BIN)/proactive study specs/studies/paper.yaml --resume
 
 test: $(TEST_STAMP)
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -n 2 --dist loadgroup $(PYTEST_ARGS)
 
 bench: $(RUN_STAMP)
 	$(BIN)/proactive bench
