@@ -46,9 +46,10 @@ class Violation:
     t: float  # s, on the loop's clock
     row: int
     message: str
+    grasp_t: float = 0.0  # s, the grasp on the loop's clock: what a trial's JSON and plot count from
 
     def line(self) -> str:
-        return f"t = {self.t:.3f} s: {self.message}"
+        return f"t = {self.t - self.grasp_t:.3f} s after the grasp: {self.message}"
 
 
 @dataclass
@@ -82,7 +83,8 @@ class Property:
             cursor.i = i
             shown = ", ".join(f"{n} = {_show(cursor[n], n in GOAL_SIGNALS)}" for n in self.names)
             state = trace.state_names[trace.state_ids[i]]
-            return Violation(self.name, t[i], i, f"{what} (in {state}{'; ' + shown if shown else ''})")
+            return Violation(self.name, t[i], i, f"{what} (in {state}{'; ' + shown if shown else ''})",
+                             trace.values["grasp_t"])
 
         if self.form == "at_end":
             cursor.i = rows - 1

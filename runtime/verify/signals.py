@@ -66,6 +66,7 @@ TRIAL_SIGNALS = (
     InputDecl("peak_stretch", "number", "N", "The largest |F_str| after the grasp."),
     InputDecl("seed", "number", doc="The trial's seed."),
 )
+_GOAL_VALUES = {d.name for d in TRIAL_SIGNALS if d.type == "goal"}  # held as indices, -1 for none
 
 # Per-trial values a `where:` may read: the scenario, not what the trial came to.
 SCENARIO_NAMES = {"robot_goal", "partner_goal", "partner_errs", "time_limit", "seed"}
@@ -235,8 +236,12 @@ class Trace:
         return self.arrays[name]
 
     def value(self, name: str):
-        """A per-trial value: scenario, chart or subject parameter, outcome."""
-        return self.values[name]
+        """A per-trial value: scenario, chart or subject parameter, outcome; a goal by its name
+        (`g1`, ..., None for none), as every file and output writes it."""
+        value = self.values[name]
+        if name in _GOAL_VALUES and isinstance(value, (int, float)) and not isinstance(value, bool):
+            return None if value < 0 else f"g{int(value) + 1}"
+        return value
 
     @property
     def states(self) -> list[str]:

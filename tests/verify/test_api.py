@@ -15,7 +15,8 @@ def test_a_trace_has_typed_signals_and_values():
                                                   "population": "population", "subject": "typical"}, seed=3)
     trace = run_scenario(scenario, "hard")
     assert trace.t.shape == trace.stretch.shape == trace.F_act.shape and trace.tick.dtype == bool
-    assert trace.value("robot_goal") == 0 == trace.value("partner_goal")
+    assert trace.value("robot_goal") == "g1" == trace.value("partner_goal")  # goals by name, as files write them
+    assert trace.values["robot_goal"] == 0  # held as an index
     assert trace.value("F_abort") == 32.0 and trace.value("v_max_x") == 0.5
     assert np.array_equal(trace.in_state("negotiate"), np.array([s.startswith("negotiate") for s in trace.states]))
     assert trace.summary()["seed"] == 3
