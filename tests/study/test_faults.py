@@ -364,24 +364,27 @@ def test_a_killed_worker_is_one_line_keeps_the_finished_rows_and_resume_complete
     assert comparable(read_rows(out / RESULTS)) == comparable(paper_rows)
 
 
-def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
-    """A file size limit (RLIMIT_FSIZE, with SIGXFSZ ignored so that the write fails with EFBIG, as
-    on a full disk) lets the manifest and two rows through; the third row's write fails."""
+def _study_on_a_small_disk(target, limit: int) -> subprocess.CompletedProcess:
+    """The small study into `target` with no file allowed past `limit` bytes (RLIMIT_FSIZE, with
+    SIGXFSZ ignored so that the write fails with EFBIG, as on a full disk)."""
     import os
     import resource
     import signal
-
-    out, rows = clean
-    limit = len((out / "manifest.json").read_bytes()) + 2000
 
     def small_disk():
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
-    target = tmp_path / "out"
-    done = subprocess.run([sys.executable, "-m", "proactive_hri", "study", str(SMALL), "--out", str(target),
+    return subprocess.run([sys.executable, "-m", "proactive_hri", "study", str(SMALL), "--out", str(target),
                            "--workers", "1", "--quiet"], capture_output=True, text=True, timeout=600,
                           preexec_fn=small_disk, env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"})
+
+
+def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
+    """A file size limit that lets the manifest and two rows through: the third row's write fails."""
+    out, rows = clean
+    target = tmp_path / "out"
+    done = _study_on_a_small_disk(target, limit=len((out / "manifest.json").read_bytes()) + 2000)
     kept = read_rows(target / RESULTS)
     assert done.returncode == 2, done.stderr
     assert done.stderr.strip() == (f"proactive study: {target / RESULTS}: cannot write a finished trial's row: File too "
@@ -395,22 +398,11 @@ def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
 
 def test_a_disk_that_fills_at_the_report_keeps_every_row_and_resume_writes_it(clean, tmp_path):
     """Room for every row but not for the figures: one line, every row verified, the report on resume."""
-    import os
-    import resource
-    import signal
-
     out, rows = clean
     limit = max(len((out / name).read_bytes()) for name in (RESULTS, "manifest.json", "report.json", "report.md")) + 1000
     assert limit < len((out / "outcomes.png").read_bytes())
-
-    def small_disk():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-
     target = tmp_path / "out"
-    done = subprocess.run([sys.executable, "-m", "proactive_hri", "study", str(SMALL), "--out", str(target),
-                           "--workers", "1", "--quiet"], capture_output=True, text=True, timeout=600,
-                          preexec_fn=small_disk, env={**os.environ, "PYTHONDONTWRITEBYTECODE": "1"})
+    done = _study_on_a_small_disk(target, limit)
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
     assert done.stderr.strip().endswith(f"cannot write the report: File too large; every trial's row is in "
                                         f"{target / RESULTS}; make room and run again with --resume"), done.stderr
