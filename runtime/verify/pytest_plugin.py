@@ -28,6 +28,7 @@ fails good properties at random, and each such failure makes hypothesis re-run a
 made this route several times slower than the command). Unless a hypothesis profile was chosen
 (`--hypothesis-profile`, or `settings.load_profile` before this plugin loads), the plugin loads
 the `proactive` profile: hypothesis's defaults without a deadline or the too-slow health check.
+On a CI machine hypothesis loads its own `ci` profile, which has neither either; it is kept.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ settings.register_profile(PROFILE, deadline=None, suppress_health_check=[HealthC
 
 
 def pytest_configure(config):
+    # "default" is what hypothesis loads when nobody chose; its "ci" (loaded by itself on CI machines) is kept.
     chosen = config.getoption("hypothesis_profile", None) or settings.get_current_profile_name() != "default"
     if not chosen:
         settings.load_profile(PROFILE)

@@ -17,8 +17,16 @@ from proactive_hri.runtime.verify import pytest_plugin
 CONFTEST = 'pytest_plugins = ["proactive_hri.runtime.verify.pytest_plugin"]\n'
 
 
-def pytest_in(folder: Path, *args):
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST_", "HYPOTHESIS"))}
+# The variables by which hypothesis knows it runs on a CI machine (and then loads its `ci` profile).
+CI_VARIABLES = ("CI", "__TOX_ENVIRONMENT_VARIABLE_ORIGINAL_CI", "TF_BUILD", "bamboo.buildKey", "BUILDKITE", "CIRCLECI",
+                "CIRRUS_CI", "CODEBUILD_BUILD_ID", "GITHUB_ACTIONS", "GITLAB_CI", "HEROKU_TEST_RUN_ID", "TEAMCITY_VERSION")
+
+
+def pytest_in(folder: Path, *args, env_extra=None):
+    """pytest in `folder` as on a developer's machine (not a CI one), unless `env_extra` says otherwise."""
+    env = {k: v for k, v in os.environ.items()
+           if not k.startswith(("PYTEST_", "HYPOTHESIS")) and k not in CI_VARIABLES}
+    env.update(env_extra or {})
     return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *args], cwd=folder,
                           capture_output=True, text=True, timeout=600, env=env)
 
@@ -52,6 +60,14 @@ def test_the_plugin_takes_its_profile_only_when_none_was_chosen(tmp_path, args, 
     (tmp_path / "test_probe.py").write_text(PROBE)
     out = pytest_in(tmp_path, "-s", "test_probe.py", *args)
     assert out.returncode == 0 and wanted in out.stdout, out.stdout + out.stderr
+
+
+def test_on_a_ci_machine_hypothesis_s_own_ci_profile_is_kept(tmp_path):
+    # hypothesis loads `ci` by itself there; it has no deadline either, and derandomizes as CI wants.
+    (tmp_path / "conftest.py").write_text(CONFTEST)
+    (tmp_path / "test_probe.py").write_text(PROBE)
+    out = pytest_in(tmp_path, "-s", "test_probe.py", env_extra={"CI": "true"})
+    assert out.returncode == 0 and "PROFILE ci None" in out.stdout, out.stdout + out.stderr
 
 
 def test_a_profile_loaded_before_the_plugin_is_kept(tmp_path):
