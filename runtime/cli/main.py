@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import errno
+import importlib
 import json
 import os
 import re
@@ -21,6 +22,7 @@ from proactive_hri.statecharts.source import SourceError, Where
 from . import baseline as baseline_cli
 from . import export as export_cli
 from . import intent as intent_cli
+from . import session as session_cli
 from . import ur as ur_cli
 from . import verify as verify_cli
 from ..study.executors import cpu_count
@@ -203,6 +205,7 @@ def _add_study(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address for --executor dask")
     p.add_argument("--json", action="store_true", help="print the report as one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    session_cli.add_session_options(p)
 
 
 class _Terminated(KeyboardInterrupt):
@@ -233,6 +236,8 @@ def _run_study(args) -> int:
 
     expect_kind(args.config, "study", "study")
     config = load_study_config(args.config)
+    if session_cli.on_the_robot(args, config):
+        return session_cli.run_session(args, config)
     out = Path(args.out) if args.out else Path("out") / f"{config.name}-{inputs_of(config).digest[:8]}"
     with StudyRun(config, out, args.workers, args.executor, args.scheduler, args.resume, not args.quiet) as run:
         try:
@@ -343,6 +348,14 @@ def _schema(args) -> int:
     return 0
 
 
+def _lazy(module: str, name: str):
+    """A function of the command module `runtime/cli/<module>.py`, imported when first called."""
+    def call(*args):
+        return getattr(importlib.import_module(f"{__package__}.{module}"), name)(*args)
+
+    return call
+
+
 COMMANDS = {
     "run": (_add_run, _run, "run one trial from its config and print the outcome"),
     "bench": (_add_bench, _bench, "measure the loop's speed"),
@@ -359,6 +372,10 @@ COMMANDS = {
     "verify": (verify_cli.add_arguments, verify_cli.run,
                "let hypothesis try to break a behaviour's properties over the plant; failures shrunk to trial configs"),
     "intent": (intent_cli.add_arguments, intent_cli.run, "collect data for, train and evaluate the intent recogniser"),
+    "replay": (_lazy("replay", "add_arguments"), _lazy("replay", "run"),
+               "feed a recorded trial through a chart, open-loop, and show where it would have decided otherwise"),
+    "view": (_lazy("view", "add_arguments"), _lazy("view", "run"),
+             "watch a recording in a browser: the chart's active state, the forces and the tray, with play and seek"),
     "ur-emulator": (ur_cli.add_emulator_arguments, ur_cli.run_emulator,
                     "serve a loopback UR controller (RTDE, dashboard, script ports) for ur_rtde, without a robot"),
     "ur-bench": (ur_cli.add_bench_arguments, ur_cli.run_bench,
