@@ -31,12 +31,45 @@ def cdr_size(channel: Channel) -> int:
     return DOUBLES_AT + 8 * N_DOUBLES[channel.schema]
 
 
+def yaw_of(z, w) -> np.ndarray:
+    """The yaw of a quaternion about z, as the reader computes it (the writer checks it gives the yaw back)."""
+    return 2 * np.arctan2(np.ascontiguousarray(z, dtype=float), np.ascontiguousarray(w, dtype=float))
+
+
+# Steps, in units in the last place of (z, w), tried in turn on a quaternion whose yaw does not read back.
+_NUDGES = [(dz, dw) for reach in (1, 2, 3) for dz in range(-reach, reach + 1) for dw in range(-reach, reach + 1)
+           if max(abs(dz), abs(dw)) == reach]
+
+
+def _step(x: np.ndarray, ulps: int) -> np.ndarray:
+    for _ in range(abs(ulps)):
+        x = np.nextafter(x, np.inf if ulps > 0 else -np.inf)
+    return x
+
+
+def yaw_quaternion(yaw) -> tuple[np.ndarray, np.ndarray]:
+    """(z, w) of the yaw about z, chosen among the floats a few ulps from (sin, cos) of yaw/2 so that
+    `yaw_of` reads the very yaw back (sin and cos alone miss it by an ulp one time in ten): a replay
+    feeds the loop the tray's yaw bit for bit. Still a unit quaternion to within 1e-15."""
+    yaw = np.asarray(yaw, dtype=float)
+    z, w = np.sin(yaw / 2), np.cos(yaw / 2)
+    off = np.flatnonzero(yaw_of(z, w) != yaw)
+    for dz, dw in _NUDGES:
+        if not len(off):
+            break
+        zz, ww = _step(z[off], dz), _step(w[off], dw)
+        hit = yaw_of(zz, ww) == yaw[off]
+        z[off[hit]], w[off[hit]] = zz[hit], ww[hit]
+        off = off[~hit]
+    return z, w  # a non-finite yaw stays as sin and cos make it
+
+
 def _doubles(channel: Channel, cols: list[np.ndarray]) -> list[np.ndarray]:
     """A planar quantity as its 3D message's float64s, in the message's order."""
     a, b, c = cols
     zero = np.zeros_like(a)
     if channel.schema == "geometry_msgs/msg/PoseStamped":  # position; the yaw as a quaternion about z
-        return [a, b, zero, zero, zero, np.sin(c / 2), np.cos(c / 2)]
+        return [a, b, zero, zero, zero, *yaw_quaternion(c)]
     return [a, b, zero, zero, zero, c]  # (force, torque) or (linear, angular)
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .channels import PERIODIC, SPARSE, column_unit
-from .encode import DOUBLES_AT, HEAD, N_DOUBLES
+from .encode import DOUBLES_AT, HEAD, N_DOUBLES, yaw_of
 
 
 class RecordingError(Exception):
@@ -64,7 +64,7 @@ class Recording:
             if c.encoding == "cdr":
                 values = self._doubles(c.topic, N_DOUBLES[c.schema], n)
                 if c.schema.endswith("PoseStamped"):
-                    columns = [values[:, 0], values[:, 1], 2 * np.arctan2(values[:, 5], values[:, 6])]
+                    columns = [values[:, 0], values[:, 1], yaw_of(values[:, 5], values[:, 6])]
                 else:
                     columns = [values[:, 0], values[:, 1], values[:, 5]]
                 for name, col in zip(c.columns, columns):
