@@ -279,31 +279,33 @@ BATCH = 1024  # trials running at once in a lock-step batch at most: as they end
 NARROWEST = 48  # fewer trials than this run the scalar loop, one by one: the engine's fixed cost per period is more than they save
 
 
-def run_trial(config: TrialConfig | str | Path, record: bool = True, record_every: int = 1) -> TrialResult:
+def run_trial(config: TrialConfig | str | Path, record: bool = True, record_every: int = 1,
+              observer=None) -> TrialResult:
     """Run one trial (a batch of one). `record_every`: keep one control period in that many
     (studies record at the HLC rate, 1 in 10: states change only on HLC ticks, so dwell times
-    stay exact)."""
-    (result,) = run_trials([config], record, record_every)
+    stay exact). `observer`: the loop's (ControlLoop.observer), e.g. a live view's publisher."""
+    (result,) = run_trials([config], record, record_every, observer=observer)
     if isinstance(result, BaseException):
         raise result
     return result
 
 
 def run_trials(configs: list, record: bool = True, record_every: int = 1, batch: int = BATCH,
-               narrowest: int = NARROWEST, on_result=None) -> list[TrialResult | Exception]:
+               narrowest: int = NARROWEST, on_result=None, observer=None) -> list[TrialResult | Exception]:
     """Run trials together: simulated trials that share their rates, goals and filter order
     advance in lock-step, `batch` running at once, the next taking a lane as one ends
     (runtime/control/lockstep.py); a group of fewer than `narrowest` (a group of one at least), and a trial on another plant (the UR), runs the scalar
     loop (ControlLoop), trial by trial. A trial's result does not depend on which trials share its
     batch, nor on which loop ran it. One entry per config, in order: its result, or the exception
-    it raised (the others still run); `on_result(i, entry)` hears of each as soon as it is known."""
+    it raised (the others still run); `on_result(i, entry)` hears of each as soon as it is known.
+    With an `observer` (ControlLoop.observer, called with each recorded row) every trial runs the scalar loop."""
     if batch < 1:
         raise ValueError(f"batch must be >= 1, got {batch}")
     with uncollected():  # a collection would walk the pooled machine engines and the results again and again
-        return _run_trials(configs, record, record_every, batch, narrowest, on_result)
+        return _run_trials(configs, record, record_every, batch, narrowest, on_result, observer)
 
 
-def _run_trials(configs, record, record_every, batch, narrowest, on_result) -> list:
+def _run_trials(configs, record, record_every, batch, narrowest, on_result, observer=None) -> list:
     results: list = [None] * len(configs)
 
     def known(i: int, entry) -> None:
@@ -325,8 +327,9 @@ def _run_trials(configs, record, record_every, batch, narrowest, on_result) -> l
                 known(i, exc)
                 continue
             loop.recorder = Recorder(record_every) if record else None
+            loop.observer = observer
             built[i] = (config, spec, layout, robot_goal, plant, loop)
-            key = batch_key(loop) if isinstance(plant, TrayWorld) else ("alone", i)
+            key = batch_key(loop) if isinstance(plant, TrayWorld) and observer is None else ("alone", i)
             groups.setdefault(key, []).append(i)
     finally:
         _READ = None

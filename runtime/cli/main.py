@@ -38,6 +38,11 @@ def _add_run(p: argparse.ArgumentParser) -> None:
                    help="record the trial: FILE.mcap every channel, config and outcome (MCAP); FILE.csv the rows as CSV")
     p.add_argument("--json", action="store_true", help="print the outcome as one JSON object")
     p.add_argument("--seed", type=int, help="override the config's seed (an integer >= 0)")
+    p.add_argument("--live", metavar="[HOST:]PORT",
+                   help="watch the trial in a browser at http://HOST:PORT/ (HOST 127.0.0.1 unless given; PORT 0: any free one)")
+    p.add_argument("--allow-remote", action="store_true", help="with --live: let HOST be an address other than loopback")
+    p.add_argument("--pace", metavar="X", help="with --live, a simulated trial: X simulated seconds per second "
+                                               "(default 1, real time; 0: as fast as it runs)")
     ur_cli.add_run_options(p)
 
 
@@ -72,17 +77,45 @@ def _run(args) -> int:
     if args.plot:
         writable_file(args.plot, "--plot", image_formats())
     distinct({"--record": args.record, "--plot": args.plot}, {"CONFIG": args.config, "--hardware": args.hardware})
+    pace = _live_flags(args)
     overrides = {"seed": args.seed} if args.seed is not None else None
     config = ur_cli.apply_run_options(args, load_trial_config(args.config, overrides))
+    robot = config.plant.get("kind") == "ur"
+    if robot and args.pace is not None:
+        raise UserError("--pace: a robot trial runs on the robot's own clock")
     if args.record:
         export_cli.check_record(args.record, round(config.duration * 500))  # room for the longest trial at 500 Hz
+    if args.dry_run and args.live is not None:
+        raise UserError("--live: a dry run moves nothing to watch")
+    view = publisher = None
+    if args.live is not None:
+        from ..live import LiveError, LiveView, parse_address
+
+        try:
+            view = LiveView(*parse_address(args.live), allow_remote=args.allow_remote)
+        except LiveError as exc:
+            raise UserError(str(exc)) from None
+        publisher = view.attach(config, robot=robot, pace=pace)
+        print(f"live view: {view.url}" + (" (its Stop button is a convenience, not a safety function)" if robot else ""),
+              file=sys.stderr, flush=True)
     try:
         if args.dry_run:
             return ur_cli.dry_run_trial(config)
-        result = run_trial(config, record=bool(args.plot or args.record))
+        result = run_trial(config, record=bool(args.plot or args.record or view), observer=publisher)
     except UrFault as exc:  # the adapter already stopped the arm (speedStop, script stopped)
+        _live_end(view, publisher, {"stopped": f"the robot stopped: {exc}"})
         print(f"proactive run: the robot stopped: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C, or the page's Stop button (which interrupts as Ctrl-C does)
+        if view is None:
+            raise
+        from_page = view.stop_requested.is_set()
+        _live_end(view, publisher, {"stopped": "from the live page" if from_page else "interrupted (Ctrl-C)"})
+        if not from_page:
+            raise
+        print("proactive run: stopped from the live page", file=sys.stderr)
+        return 130
+    _live_end(view, publisher, result.summary())
     unrecorded = None
     if args.record:
         from ..recording.metadata import trial_record
@@ -115,6 +148,33 @@ def _run(args) -> int:
         print(unrecorded, file=sys.stderr)
         return 1
     return 0
+
+
+def _live_flags(args) -> float:
+    """The pace `run --live` runs a simulated trial at (--pace, default 1), its flags checked."""
+    if args.live is None:
+        for flag, value in (("--pace", args.pace), ("--allow-remote", args.allow_remote or None)):
+            if value is not None:
+                raise UserError(f"{flag}: needs --live")
+        return 0.0
+    if args.pace is None:
+        return 1.0
+    try:
+        pace = float(args.pace)
+    except ValueError:
+        pace = float("nan")
+    if not 0 <= pace <= 1e6:  # NaN fails too
+        raise UserError(f"--pace: expects a number from 0 (no pacing) to 1e6 simulated seconds per second, got {args.pace!r}")
+    return pace
+
+
+def _live_end(view, publisher, outcome: dict) -> None:
+    """Tell the live page how the trial ended, give it a moment to hear it, and close the server."""
+    if view is None:
+        return
+    publisher.finish(outcome)
+    view.wait_for_pages(3.0)
+    view.close()
 
 
 def _add_bench(p: argparse.ArgumentParser) -> None:

@@ -147,6 +147,9 @@ class ControlLoop:
         self.k = 0
         self.commanded = (0.0, 0.0, 0.0)  # the last twist commanded, m/s, m/s, rad/s
         self.clock = clock or Clock()
+        # Called with each recorded row and the recorder (its `states` name the row's state) as the
+        # period ends: a live view's publisher. It must return at once; the loop never waits on it.
+        self.observer = None
 
     def begin(self) -> None:
         """A run starts with no machine and no grasp, in the state the recorder calls "waiting for grasp"."""
@@ -212,6 +215,7 @@ class ControlLoop:
         extras = self.recorder.extras if self.recorder is not None else None
         scored = hasattr(recognizer, "last_scores")  # the recording keeps the LDA's scores too
         record_every = self.recorder.every if self.recorder is not None else 1
+        observe = self.observer if rows is not None else None
         idle2 = self.idle_force * self.idle_force
         # A recogniser is a pure function of its sample, so a reading nothing reads need not be
         # computed in the loop: only those an HLC tick reads before the next replaces it (1 in 5 at
@@ -297,6 +301,8 @@ class ControlLoop:
                     -1 if intent is None else intent, self.state,
                 ))
                 extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None, force_t))
+                if observe is not None:
+                    observe(rows[-1], self.recorder)
             k += 1
             if stop:
                 if end is None:
