@@ -22,8 +22,8 @@ from pathlib import Path
 from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
 from proactive_hri.plant.ur import config as ur_bounds  # the stop bounds and their reasons live with the loader
 from proactive_hri.plant.tray import TrayParams
-from proactive_hri.statecharts.fields import (AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, Tagged,
-                                json_schema)
+from proactive_hri.statecharts.fields import (AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Provenance, Str,
+                                              Tagged, json_schema)
 
 from .paths import specs_dir
 
@@ -185,14 +185,15 @@ STUDY = Map("a study: a population, role assignments, repeats and sweeps, expand
     "examples": ListOf("trial ids to re-run with a recording for the report's figures",
                        Str(pattern=r"[0-9]{2,}-[0-9]{3,}", max_length=20), max_items=100, nullable=True),
     "reference": REFERENCE,
+    "practice": Int("practice trials each subject runs first on the robot, recorded but not counted (a simulated "
+                    "study runs none: its partners do not learn)", minimum=0, maximum=100),
 }, required=("population", "trials_per_subject", "roles"))
 
 
 def _entry(name: str) -> Tagged:
     d = DECLARED[name]
     value = Num(unit=d.unit)
-    common = {"unit": Str(f"must be {d.unit!r}", enum=(d.unit,)), "source": Str("where the value comes from: "
-              "paper, HH, KocHHI, lit, assumption (with the reason)", max_length=2000)}
+    common = {"unit": Str(f"must be {d.unit!r}", enum=(d.unit,)), "source": Provenance("where the value comes from")}
     bounds = {"low": value, "high": value}
 
     def dist(name_, **keys):

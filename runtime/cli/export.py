@@ -37,11 +37,17 @@ def check_record(name: str, periods: int) -> None:
     """`run --record NAME`: a format the suffix names, a folder it can be written in, and room on
     its disk for `periods` recorded periods; one line before the trial otherwise."""
     path = writable_file(name, "--record", RECORD_FORMATS)
+    short = too_little_room(path, periods)
+    if short:
+        raise UserError(f"--record {name}: {short}")
+
+
+def too_little_room(path: Path, periods: int) -> str | None:
+    """Why a recording of `periods` periods may not fit on `path`'s disk, or None."""
     need = periods * BYTES_PER_PERIOD[path.suffix.lower().lstrip(".")]
     free = shutil.disk_usage(path.parent if str(path.parent) else ".").free
-    if free < need:
-        raise UserError(f"--record {name}: {free / 1e6:.1f} MB free on its disk, a trial of {periods} periods "
-                        f"may need {need / 1e6:.1f} MB")
+    return f"{free / 1e6:.1f} MB free on its disk, a trial of {periods} periods may need {need / 1e6:.1f} MB" \
+        if free < need else None
 
 
 def run(args) -> int:

@@ -11,7 +11,6 @@ import errno
 import importlib
 import json
 import os
-import re
 import signal
 import sys
 from pathlib import Path
@@ -46,9 +45,6 @@ def _add_run(p: argparse.ArgumentParser) -> None:
     ur_cli.add_run_options(p)
 
 
-HOST = re.compile(r"[A-Za-z0-9]([A-Za-z0-9.:-]{0,251}[A-Za-z0-9])?")  # a host name, an IPv4 or an IPv6 address
-
-
 def checked_flag(flag: str, declared, value) -> None:
     """A flag's value checked by the declaration of the config key it replaces, and blamed on the flag."""
     problems = fields.check(declared, value, Where(flag, 1, 1))
@@ -60,15 +56,13 @@ def _run(args) -> int:
     from proactive_hri.plant.ur import UrFault  # stdlib-only until a UrPlant is made
 
     from ..config import load_trial_config
-    from ..schemas import TRIAL, UR_PLANT
+    from ..schemas import TRIAL
     from ..trial import run_trial
 
     if args.seed is not None:
         checked_flag("--seed", TRIAL.fields["seed"], args.seed)
     if args.host is not None:
-        checked_flag("--host", UR_PLANT.fields["host"], args.host)
-        if not HOST.fullmatch(args.host):
-            raise UserError(f"--host: needs a host name or an IP address (letters, digits, '.', ':', '-'), got {args.host!r}")
+        ur_cli.check_host("--host", args.host)
     expect_kind(args.config, "trial", "run")
     if args.hardware:
         expect_kind(args.hardware, "hardware", "run --hardware", "--hardware")
@@ -330,12 +324,15 @@ def _add_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("files", nargs="+", metavar="FILE",
                    help="configs of any kind (charts, trials, studies, populations, hardware, intent protocols and "
                         "models) or folders of them")
+    p.add_argument("--sources", action="store_true",
+                   help="instead, where each number and rule comes from: item, value, class, source, per chart and population")
+    p.add_argument("--json", action="store_true", help="with --sources, the table as one JSON object")
 
 
 def _check(args) -> int:
     from . import check
 
-    return check.run(args.files)
+    return check.run(args.files, sources=args.sources, as_json=args.json)
 
 
 def _add_diagram(p: argparse.ArgumentParser) -> None:

@@ -9,6 +9,7 @@ Hardware problems before anything moves are `HardwareError`s (ValueError): one l
 
 from __future__ import annotations
 
+import re
 import sys
 
 def _user_error(exc: Exception):
@@ -113,7 +114,9 @@ def run_emulator(args) -> int:
 def add_bench_arguments(p) -> None:
     from proactive_hri.plant.ur.bench import MAX_RUNS, MAX_SECONDS
 
-    p.add_argument("--seconds", default="10", help=f"how long to run the 500 Hz loop (default 10, at most {MAX_SECONDS:g})")
+    p.add_argument("--seconds", default="10",
+                   help=f"how long to run the 500 Hz loop (default 10, at most {MAX_SECONDS:g}); then as long again of "
+                        "UR trials (2 s each at most), unrecorded and recorded alternately: what recording costs a cycle")
     p.add_argument("--link-drop", metavar="N", default=None,
                    help=f"instead: kill the emulator mid-trial N times (at most {MAX_RUNS}) and time the adapter's stop")
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
@@ -143,7 +146,12 @@ def run_bench(args) -> int:
         raise _user_error(exc) from None
     divert()
     try:
-        figures = run_link_drop_bench(runs) if runs else run_ur_bench(seconds)
+        if runs:
+            figures = run_link_drop_bench(runs)
+        else:
+            from ..bench.record import ur_record_figures
+
+            figures = {**run_ur_bench(seconds), **ur_record_figures(seconds)}
     except UrFault as fault:
         print(f"proactive ur-bench: the robot stopped: {fault}", file=sys.stderr)
         return 1
@@ -156,6 +164,23 @@ def run_bench(args) -> int:
 
 
 # ---- proactive run --plant ur ----
+HOST = re.compile(r"[A-Za-z0-9]([A-Za-z0-9.:-]{0,251}[A-Za-z0-9])?")  # a host name, an IPv4 or an IPv6 address
+
+
+def check_host(flag: str, host: str) -> None:
+    """`host` as the hardware config's `robot.host` declares it, and a host name or an address; else one line."""
+    from proactive_hri.statecharts import fields
+    from proactive_hri.statecharts.source import Where
+
+    from ..schemas import UR_PLANT
+
+    problems = fields.check(UR_PLANT.fields["host"], host, Where(flag, 1, 1))
+    if problems:
+        raise _user_error(ValueError(f"{flag}: {problems[0].message}"))
+    if not HOST.fullmatch(host):
+        raise _user_error(ValueError(f"{flag}: needs a host name or an IP address (letters, digits, '.', ':', '-'), "
+                                     f"got {host!r}"))
+
 def add_run_options(p) -> None:
     p.add_argument("--plant", choices=("sim", "ur"), help="override the config's plant kind")
     p.add_argument("--host", help="the UR's address (with --plant ur, or a config whose plant is ur)")

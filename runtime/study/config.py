@@ -77,6 +77,7 @@ class StudyConfig:
     success_goals: dict[str, dict] = field(default_factory=dict)  # robot role -> commitment -> where a success may end
     reference: dict = field(default_factory=dict)  # published numbers to show beside the study's (`reference:`)
     search: tuple = ()  # where charts given by name are looked for after the study's folder (runtime/charts.py)
+    practice: int = 0  # practice trials per subject on the robot (`practice_tasks`); none in simulation
     _tasks: list | None = field(default=None, init=False, repr=False, compare=False)  # `tasks`, once planned
     _planner: Iterator | None = field(default=None, init=False, repr=False, compare=False)  # `_plan`, as far as read
     _planned: list = field(default_factory=list, init=False, repr=False, compare=False)
@@ -217,6 +218,34 @@ class StudyConfig:
             else:
                 human_goal = robot_goal
             yield subject, robot, human, robot_goal, human_goal
+
+    def subject_tasks(self, subject: int) -> list[Task]:
+        """Subject `subject`'s planned trials (grid point 0), in the study's order: one session on the robot."""
+        per = self.trials_per_subject
+        return [self._task(0, self.grid()[0], index) for index in range(subject * per, (subject + 1) * per)]
+
+    def practice_tasks(self, subject: int) -> list[Task]:
+        """The subject's `practice` trials, ids `pSS-KKK`: the roles with trials taken in turn, goals and seeds
+        drawn as the plan draws them, from a stream of the study's seed and the subject's own, apart from the
+        plan's (practice changes no planned trial)."""
+        rng = np.random.default_rng(np.random.SeedSequence([self.seed, 1, subject]))
+        roles = [r for r in self.roles if r["trials"] > 0]
+        goals = self.goal_names()
+        tasks = []
+        for k in range(self.practice):
+            role = roles[k % len(roles)]
+            robot_goal = goals[int(rng.integers(len(goals)))] if self.takes_goal[role["robot"]] else None
+            if role["human"] == "none":
+                human_goal = None
+            elif robot_goal is None or rng.random() >= role["different_goals"]:
+                human_goal = robot_goal or goals[int(rng.integers(len(goals)))]
+            else:
+                others = [g for g in goals if g != robot_goal]
+                human_goal = others[int(rng.integers(len(others)))]
+            seed = int(rng.integers(2 ** 63))
+            tasks.append(Task(f"p{subject:02d}-{k:03d}", 0, k, subject, role["robot"], role["human"], robot_goal,
+                              human_goal, seed, self.grid()[0]))
+        return tasks
 
     def goal_names(self) -> list[str]:
         goals = self.trial.get("goals") or {}
@@ -368,7 +397,7 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         subjects=subjects, trials_per_subject=per_subject, seed=seed, roles=parsed_roles,
         different_goals=default_diff, behaviours=behaviours, overrides=dict(raw.get("overrides") or {}), trial=trial,
         sweep=sweep, examples=list(raw.get("examples") or []), reference=_reference(raw, behaviours),
-        search=search,
+        search=search, practice=int(raw.get("practice", 0)),
     )
     check_behaviours(config)
     for i, role in enumerate(roles):

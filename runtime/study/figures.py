@@ -122,14 +122,16 @@ class ReportFigures:
     def _example_job(self, row: dict) -> tuple:
         return ("example", self.config.text, str(self.config.path), row)
 
-    def draw(self, rows: list[dict]) -> None:
-        """Start every figure not drawn yet, from the verified `rows` (beside, `write` waits for them)."""
+    def draw(self, rows: list[dict], examples: bool = True) -> None:
+        """Start every figure not drawn yet, from the verified `rows` (beside, `write` waits for them);
+        without `examples`, no example trial is re-run in simulation (a robot study's trials are the robot's)."""
         reference = plain(self.config.reference or {})
         first = [r for r in rows if r["grid"] == 0]
         summary = summarise_rows(first, list(self.config.behaviours))
         self._jobs = {"outcomes.png": ("outcomes", summary, reference),
                       "dwell.png": ("dwell", first, reference, list(summary["roles"]))}  # the report's order
-        self._jobs.update((example_name(row), self._example_job(row)) for row in pick_examples(self.config, rows))
+        if examples:
+            self._jobs.update((example_name(row), self._example_job(row)) for row in pick_examples(self.config, rows))
         if self._side is None:
             return
         self.worker_free()

@@ -201,27 +201,28 @@ def read_rows(path: Path) -> list[dict]:
     return list(check_log(path).rows.values())
 
 
-def repair(folder: Path, check: LogCheck) -> None:
-    """Move rejected lines to results.rejected.jsonl and leave results.jsonl its accepted lines.
-    Only the lock's holder may call this (see the module docstring)."""
+def repair(folder: Path, check: LogCheck, results: str = RESULTS, rejected: str = REJECTED) -> None:
+    """Move rejected lines to results.rejected.jsonl and leave results.jsonl its accepted lines (or
+    those of another log of the folder's, `results`, and its `rejected`). Only the lock's holder may
+    call this (see the module docstring)."""
     if check.tidy:
         return
     if check.rejected:
-        refuse_special(folder / REJECTED)
-        fd = os.open(folder / REJECTED, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        refuse_special(folder / rejected)
+        fd = os.open(folder / rejected, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
         with os.fdopen(fd, "a", encoding="utf-8") as out:
             for r in check.rejected:
                 out.write(json.dumps({"line": r.line, "reason": r.reason, "text": r.text}) + "\n")
             out.flush()
             os.fsync(out.fileno())
-    tmp = folder / (RESULTS + ".tmp")
+    tmp = folder / (results + ".tmp")
     tmp.unlink(missing_ok=True)  # a leftover (or a planted symlink) goes; the new file is made afresh
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
     with os.fdopen(fd, "wb") as out:
         out.write(b"".join(line + b"\n" for line in check.raw))
         out.flush()
         os.fsync(out.fileno())
-    os.replace(tmp, folder / RESULTS)
+    os.replace(tmp, folder / results)
     _sync_dir(folder)
 
 

@@ -99,6 +99,21 @@ def intent_accuracy(result, robot_goal: int | None = None) -> dict[str, int]:
     return score
 
 
+def trial_row(task: Task, result) -> dict:
+    """A finished trial's row: what the plan fixed (the task's fields), then its judged outcome and the
+    recogniser's scores, or the error it raised (a trial that raises is a result too; the study goes on)."""
+    row = task.to_dict()
+    if isinstance(result, SourceError):
+        row["error"] = str(result)
+    elif isinstance(result, Exception):
+        row["error"] = f"{type(result).__name__}: {result}"
+    else:
+        row.update({k: v for k, v in summarise(result).to_dict().items() if k not in row})  # the task's role stays
+        row.update(intent_accuracy(result, None if task.robot_goal is None else int(task.robot_goal[1:]) - 1))
+        row["error"] = None
+    return row
+
+
 def run_tasks(study_text: str, study_path: str, tasks: list[dict], emit=None) -> list[dict]:
     """Trials of a study, run together in lock-step, as rows in the order given; `emit(row)`
     hears of each row as its trial ends. Picklable and self-contained: workers need only the
@@ -110,17 +125,7 @@ def run_tasks(study_text: str, study_path: str, tasks: list[dict], emit=None) ->
     rows: list = [None] * len(tasks)
 
     def done(i: int, result) -> None:
-        spec = specs[i]
-        row = spec.to_dict()
-        if isinstance(result, SourceError):
-            row["error"] = str(result)
-        elif isinstance(result, Exception):  # a trial that raises is a result too; the study goes on
-            row["error"] = f"{type(result).__name__}: {result}"
-        else:
-            row.update({k: v for k, v in summarise(result).to_dict().items() if k not in row})  # the task's role stays
-            row.update(intent_accuracy(result, None if spec.robot_goal is None else int(spec.robot_goal[1:]) - 1))
-            row["error"] = None
-        rows[i] = row
+        rows[i] = row = trial_row(specs[i], result)
         if emit is not None:
             emit(row)
 
@@ -206,6 +211,7 @@ class StudyRun:
     resume: bool = False
     progress: bool = True
     say: Callable[[str], None] = _say  # one line to the user (damaged lines found, warnings)
+    plant: str = "sim"  # whose trials the folder holds: "sim", or "ur" (robot sessions, runtime/study/session.py)
 
     def __post_init__(self):
         self._lock = FolderLock(self.out)
@@ -283,7 +289,7 @@ class StudyRun:
         if not self.resume and ((out / MANIFEST).exists() or (out / RESULTS).exists()):
             raise StudyError(f"{out} already holds a study; pass --resume to continue it, or choose another --out")
         if self.resume and (out / MANIFEST).exists():
-            self._check_inputs(self.inputs, "since this study started")
+            self.check_inputs(self.inputs, "since this study started")
         self._check_inputs_outside(out)
 
     def _check_inputs_outside(self, out: Path) -> None:
@@ -318,7 +324,7 @@ class StudyRun:
         if manifest_path.exists() or results.exists():
             if not self.resume:
                 raise StudyError(f"{self.out} already holds a study; pass --resume to continue it, or choose another --out")
-            self._check_inputs(self.inputs, "since this study started")
+            self.check_inputs(self.inputs, "since this study started")
         check = check_log(results, Planned(self.config))
         self._tell_rejected(check)
         try:
@@ -328,7 +334,7 @@ class StudyRun:
             raise StudyError(f"{exc.filename or self.out}: cannot write: {exc.strerror}") from None
         return Pending(self.config, frozenset(check.rows))
 
-    def _check_inputs(self, inputs: Inputs, when: str) -> None:
+    def check_inputs(self, inputs: Inputs, when: str) -> None:
         """The manifest lists these inputs, or a StudyError naming what changed."""
         try:
             old = json.loads((self.out / MANIFEST).read_text())
@@ -338,6 +344,10 @@ class StudyRun:
             raise StudyError(f"{self.out / MANIFEST} is damaged; start a new --out") from None
         if isinstance(old, dict) and old.get("study") not in (None, self.config.name):
             raise StudyError(f"{self.out} holds the study {old['study']!r}, not {self.config.name!r}; choose another --out")
+        if isinstance(old, dict) and old.get("plant", "sim") != self.plant:
+            raise StudyError(f"{self.out} holds {'a robot' if old.get('plant') == 'ur' else 'a simulated'} study's "
+                             f"trials; {'robot sessions' if self.plant == 'ur' else 'simulated trials'} go to "
+                             "a folder of their own: choose another --out")
         change = inputs.changed_since(old.get("inputs") if isinstance(old, dict) else None, when)
         if change:
             raise StudyError(f"{change}; start a new --out")
@@ -455,7 +465,7 @@ class StudyRun:
         rows = self.verified_rows()
         self._start_figures()
         self._figures.draw(rows)  # beside, while the inputs are checked; written only if they pass
-        self._check_inputs(inputs_of(self.config), "while this study ran")  # every trial read them again
+        self.check_inputs(inputs_of(self.config), "while this study ran")  # every trial read them again
         try:
             return write_report(self.config, rows, self.out, self._figures.write(), self.inputs.digest)
         except OSError as exc:
