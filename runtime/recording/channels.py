@@ -112,7 +112,8 @@ CHANNELS = PERIODIC + SPARSE
 # Metadata records (name -> what it holds; every value a string, JSON where it is structured).
 METADATA = {
     "config": "the trial as it ran: its config file's text, the chart's name, every parameter resolved, "
-              "each chart file reached with its sha256 and text, seed, partner, plant, goals, proactive's version",
+              "each chart file reached with its sha256 and text, seed, partner, plant, goals, the force sensor's rate "
+              "the filter was designed for, proactive's version",
     "outcome": "the trial's summary, as `proactive run --json` prints it",
 }
 

@@ -36,6 +36,22 @@ def _file(path) -> dict:
             "text": text}
 
 
+def _sensor_rate(result) -> float | None:
+    """The rate the trial's force filter was designed for: the result's own if it carries one, else a
+    simulated tray's (from its config); None when unknown (a replay then reads it from the stamps)."""
+    rate = getattr(result, "sensor_rate", None)
+    config = result.config
+    if rate is None and config is not None and (config.plant or {}).get("kind", "sim") == "sim":
+        from proactive_hri.plant.errors import PlantConfigError
+        from proactive_hri.plant.tray import TrayParams
+
+        try:
+            rate = TrayParams(**dict((config.plant or {}).get("tray") or {})).sensor_rate
+        except (TypeError, ValueError, PlantConfigError):  # (the trial ran with it: never, but a record is no place to fail)
+            rate = None
+    return None if rate is None else float(rate)
+
+
 def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[str, str]]]:
     """(happenings, metadata) of a trial's recording."""
     happenings = [(t, "/hlc/transition", {"source": a, "target": b}) for t, a, b in result.trace]
@@ -65,6 +81,9 @@ def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[
         "intent_model": _json(model),
         "proactive_version": version(),
     }
+    rate = _sensor_rate(result)
+    if rate is not None:
+        meta_config["sensor_rate_hz"] = repr(rate)  # the filter's design: a replay designs the same one
     if config is not None:
         meta_config.update({
             "config_file": str(config.path),

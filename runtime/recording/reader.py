@@ -93,6 +93,22 @@ class Recording:
         out["state"] = states
         return out
 
+    def planar(self, topic: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One periodic ROS 2 channel of ours decoded alone: (log times in s, values (periods, 3) in
+        its columns' order, header stamps in s). A replay reads only the channels it feeds."""
+        c = next((c for c in PERIODIC if c.topic == topic and c.encoding == "cdr"), None)
+        if c is None:
+            raise KeyError(topic)
+        n = self.counts.get(topic, 0)
+        if topic not in self.channels:
+            raise RecordingError(f"{self.path}: no channel {topic} ({c.doc})")
+        values = self._doubles(topic, N_DOUBLES[c.schema], n)
+        if c.schema.endswith("PoseStamped"):
+            planar = np.stack([values[:, 0], values[:, 1], yaw_of(values[:, 5], values[:, 6])], axis=1)
+        else:
+            planar = values[:, [0, 1, 5]]
+        return self.log_times[topic] / 1e9, planar, self._stamps(topic, n) if n else np.zeros(0)
+
     def _stamps(self, topic: str, n: int) -> np.ndarray:
         """The header stamps of a stamped channel, in s."""
         raw = np.frombuffer(b"".join(self._data[topic]), np.uint8).reshape(n, -1)
