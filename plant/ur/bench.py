@@ -16,6 +16,7 @@ from __future__ import annotations
 import socket
 import statistics
 import time
+from contextlib import contextmanager
 
 from ..protocol import Pose, Twist
 from .beeps import Beeper
@@ -82,6 +83,21 @@ def run_ur_bench(seconds: float = 10.0, mass: float = 10.0, damping: float = 50.
         "ur_missed_cycles_per_min": round(stats.missed / (elapsed / 60.0), 1),
         "ur_emulator_overruns": emulator_overruns,
     }
+
+
+@contextmanager
+def bench_emulator(hosts: tuple | None = None):
+    """An emulator on the first free address of `hosts` (default BENCH_HOSTS), streaming both tray
+    sensors to a free local port: yields (emulator, its host, the hardware overrides that point the
+    emulator's config at it)."""
+    hosts = hosts or BENCH_HOSTS
+    host = next((h for h in hosts if ports_free(h) is None), None)
+    if host is None:
+        raise RuntimeError(f"no free loopback address for the UR emulator among {', '.join(hosts)}")
+    sensor_port = _free_udp_port()
+    with EmulatorProcess(EmulatorOptions(host=host, sensor_target=("127.0.0.1", sensor_port))) as emulator:
+        yield emulator, host, {"robot.host": host, "sensor_stream.port": sensor_port,
+                               "sensor_stream.source.host": host}
 
 
 # ---- link drop: the emulator killed mid-trial ----
