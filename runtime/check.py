@@ -4,7 +4,10 @@ A chart is loaded, compiled and linted; a trial config is checked and built (its
 with the trial's overrides, its population loaded, a simulated plant assembled — a UR plant's
 hardware config is checked, and nothing connects); a study config is expanded and every
 behaviour it uses compiled; a population, a hardware config, an intent protocol and an intent
-model (`.json`) are loaded. Every problem is one `file:line:col: message` line; exit 2 if any.
+model (`.json`) are loaded. Every problem is one `file:line:col: message` line; exit 2 if any. A
+shipped chart's parameter or transition without a `source:` is a warning. `sources_of` gives the
+rows of `proactive check --sources`: each parameter and transition of a chart, each parameter of
+a population, with its value and where it comes from.
 """
 
 from __future__ import annotations
@@ -12,11 +15,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from proactive_hri.plant.errors import PlantConfigError
-from proactive_hri.statecharts import fields
+from proactive_hri.statecharts import fields, provenance
 from proactive_hri.statecharts.lint import lint
+from proactive_hri.statecharts.loader import load
 from proactive_hri.statecharts.source import SourceError, Where, load_yaml
 
 from .charts import search_path
+from .paths import behaviours_dir, specs_dir
 from .control.vocabulary import ROBOT_VOCABULARY
 from .schemas import HARDWARE, kind_of
 
@@ -57,6 +62,12 @@ def own_output(path: Path, tree) -> str | None:
     if known is None or not isinstance(tree, dict) or not known[0] <= set(tree):
         return None
     return known[1]
+
+
+def shipped(path: Path) -> bool:
+    """A chart or population proactive ships: each of its parameters and transitions names its source."""
+    resolved = path.resolve()
+    return any(resolved.is_relative_to(folder) for folder in (behaviours_dir(), specs_dir() / "humans"))
 
 
 def _problems_of(exc: SourceError) -> list[str]:
@@ -146,7 +157,7 @@ def check_file(path: Path) -> tuple[str, list[str], list[str]]:
         return own, [], []
     kind = kind_of(tree)
     if kind == "chart":
-        diagnostics = lint(path, ROBOT_VOCABULARY, search=search_path())
+        diagnostics = lint(path, ROBOT_VOCABULARY, search=search_path(), require_sources=shipped(path))
         return kind, [str(d) for d in diagnostics if d.severity == "error"], \
             [str(d) for d in diagnostics if d.severity != "error"]
     if kind == "JSON schema":
@@ -161,4 +172,23 @@ def check_file(path: Path) -> tuple[str, list[str], list[str]]:
         return kind, _problems_of(exc), []
     except PlantConfigError as exc:  # a plant or partner refusing a value the declarations passed
         return kind, [f"{path}: {exc}"], []
+    return kind, [], []
+
+
+def sources_of(path: Path) -> tuple[str, list[str], list[provenance.Row]]:
+    """(kind, error lines, rows of the sources table) of one file; only charts and populations have rows."""
+    try:
+        tree = load_yaml(path)
+    except SourceError as exc:
+        return "config", _problems_of(exc), []
+    kind = own_output(path, tree) or kind_of(tree) or "config"
+    try:
+        if kind == "chart":
+            return kind, [], provenance.chart_rows(load(path, require_bound=False, search=search_path()))
+        if kind == "population":
+            from .partner_files import population_rows
+
+            return kind, [], population_rows(path)
+    except SourceError as exc:  # a chart's problems come together: the first carries the others
+        return kind, _problems_of(exc) + [other.line() for other in getattr(exc, "others", ())], []
     return kind, [], []

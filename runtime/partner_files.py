@@ -3,7 +3,9 @@
 `partner: {kind: human, population: NAME_OR_PATH, ...}`: a bare name is a population shipped in
 `specs/humans/` (`population` -> specs/humans/population.yaml); a path (with `/` or `.yaml`) is
 relative to the trial config. The file is read with source positions and checked whole, so a
-bad entry is reported at its own `file:line:col`.
+bad entry is reported at its own `file:line:col`. Each entry's `source:` (paper, literature or
+assumption) is read off here: the simulated subjects get it as one line of text, which is all
+they keep of it.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from proactive_hri.plant.humans import HumanConfigError, Population
-from proactive_hri.statecharts import fields
+from proactive_hri.statecharts import fields, provenance
 from proactive_hri.statecharts.source import SourceError, Where, load_yaml
 
 from .config import ConfigError, TrialConfig
@@ -42,14 +44,59 @@ def load_population(name: str, relative_to: Path, where, key: str = "partner.pop
     if version in _POPULATIONS:  # a study loads the same file for every trial
         return _POPULATIONS[version]
     try:
-        tree = load_yaml(path)
-        fields.require(POPULATION, tree, Where(str(path), 1, 1))
+        tree = plain_sources(checked_population(path))
         population = _POPULATIONS[version] = Population(tree, label=f"population {path.stem}")
         return population
     except HumanConfigError as exc:
         raise ConfigError(exc.message, exc.where or where, key=key) from None
     except SourceError:
         raise
+
+
+def checked_population(path: Path):
+    """The population file's tree, checked against its declaration (sources still as written)."""
+    tree = load_yaml(path)
+    fields.require(POPULATION, tree, Where(str(path), 1, 1))
+    return tree
+
+
+def plain_sources(tree):
+    """The population tree with each entry's `source:` as one line of text (`literature: Fitts 1954 ...`),
+    what the simulated subjects take; the tree is changed in place (positions kept) and returned."""
+    for entry in tree["parameters"].values():
+        source = entry.get("source")
+        if isinstance(source, dict):
+            read = provenance.read(source, entry.value_at("source"))[0]
+            entry["source"] = read.line() if read else ""  # an unchecked tree's bad source: the subjects refuse it
+    return tree
+
+
+def population_rows(path: Path) -> list[provenance.Row]:
+    """The sources table of a population file: each parameter, its distribution, where it comes from."""
+    parameters = checked_population(path)["parameters"]
+    rows = []
+    for name, entry in parameters.items():
+        where = parameters.at(name)
+        source = provenance.read(entry["source"], entry.value_at("source"))[0]
+        rows.append(provenance.Row(name, _distribution(entry), source, where))
+    return rows
+
+
+def _distribution(entry) -> str:
+    """`lognormal(median 0.35, gsd 1.25) in [0.2, 0.8] s`, `fixed 0.1 m`."""
+    shown = provenance.value_text
+    keys = [k for k in ("value", "mean", "sd", "median", "gsd") if k in entry]
+    if entry["dist"] == "fixed":
+        text = f"fixed {shown(entry['value'])}"
+    elif entry["dist"] == "uniform":
+        text = f"uniform [{shown(entry['low'])}, {shown(entry['high'])}]"
+    else:
+        text = f"{entry['dist']}({', '.join(f'{k} {shown(entry[k])}' for k in keys)})"
+        if "low" in entry or "high" in entry:
+            low, high = (shown(entry[k]) if k in entry else d for k, d in (("low", "-inf"), ("high", "inf")))
+            text += f" in [{low}, {high}]"
+    unit = entry["unit"]
+    return text + (f" {unit}" if unit not in ("", "1") else "")
 
 
 def resolve_partner_files(config: TrialConfig) -> None:

@@ -3,10 +3,11 @@
 A file kind (a trial config, a study config, ...) is declared once as a tree of fields:
 `Map` of named fields, `Tagged` mappings chosen by a `kind:` key, `Num` (finite only, with a
 unit and bounds), `Int`, `Str` (closed enums, patterns), `Bool`, `Goal` (`g1`...), `ListOf`,
-`AnyOf`, `Free` (any YAML value, still finite and bounded). `check(field, tree)` walks the tree
-the located reader built and returns every problem, each a `SourceError` at its own
-`file:line:col`; `json_schema(field)` is the same declaration for editors. Nothing downstream of a
-check re-checks a type: it may rely on finite numbers, closed enums and known keys.
+`AnyOf`, `Free` (any YAML value, still finite and bounded), `Provenance` (a `source:`).
+`check(field, tree)` walks the tree the located reader built and returns every problem, each a
+`SourceError` at its own `file:line:col`; `json_schema(field)` is the same declaration for
+editors. Nothing downstream of a check re-checks a type: it may rely on finite numbers, closed
+enums and known keys.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import math
 import re
 from dataclasses import KW_ONLY, dataclass, field
 
+from . import provenance
 from .source import SourceError, Where, is_number, shown
 
 GOAL_PATTERN = r"^g[1-9][0-9]{0,2}$"  # g1 ... g999: goals are named as in the paper
@@ -356,6 +358,21 @@ class Free(Field):
             elif isinstance(item, list):
                 item_at = getattr(item, "at", None)
                 stack.extend((child, item_at(i) if item_at else where, f"{sub}[{i}]") for i, child in enumerate(item))
+
+
+@dataclass(frozen=True)
+class Provenance(Field):
+    """A `source:`: {paper: <quote>, section: <section>}, {literature: <citation>} or {assumption: <why>}."""
+
+    def expected(self) -> str:
+        return provenance.FORMS
+
+    def _check(self, value, at, path, problems):
+        problems += [_problem(p.key or path, p.message.removeprefix(f"{p.key}: "), p.where, p.hint)
+                     for p in provenance.read(value, at, path)[1]]
+
+    def _schema(self):
+        return provenance.schema()
 
 
 def check(declared: Field, tree, where: Where | None = None) -> list[SourceError]:

@@ -14,7 +14,8 @@ CHART_KEYS = {
     "statechart": "Name of the chart (an identifier); other files refer to it by file name.",
     "doc": "What this chart does.",
     "uses": "Parameter libraries (files without states, e.g. common) whose parameters this chart inherits.",
-    "parameters": "Named values: numbers, booleans, tables of numbers (odds, per-axis gains) or lists of names. null = required.",
+    "parameters": "Named values: numbers, booleans, tables of numbers (odds, per-axis gains) or lists of names. null = required. "
+                  "A value with its source is written {value: ..., source: ...}.",
     "initial": "The state entered first.",
     "states": "The top-level states, by name.",
     "outcomes": "How a trial is judged: rules tried in order, the first whose conditions hold gives the class and reason.",
@@ -40,6 +41,12 @@ TRANSITION_KEYS = {
     "when": "Guard: a boolean expression over inputs, parameters and declared functions.",
     "after": "Timer in seconds (a number or parameter) measured from the entry of the state that owns the transition.",
     "doc": "Why this transition exists.",
+    "source": "Where the rule comes from: {paper: <quote>, section: <section>}, {literature: <citation>} or {assumption: <why>}.",
+}
+
+PARAMETER_KEYS = {  # a parameter written as a declaration rather than as its bare value
+    "value": "The value: a number, boolean, goal, table of numbers, list of names, or null (required).",
+    "source": "Where the value comes from: {paper: <quote>, section: <section>}, {literature: <citation>} or {assumption: <why>}.",
 }
 
 OUTCOME_KEYS = {
@@ -62,7 +69,7 @@ OUTCOME_GOALS = ("robot", "human", "any", "none")
 COMMITMENTS = ("hard", "soft", "none")
 
 REQUIRED = {"chart": ("statechart",), "state": (), "transition": ("to",), "outcome": ("class", "reason"),
-            "constraint": ("check",)}
+            "constraint": ("check",), "parameter": ("value",)}
 
 IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]*")  # plain ASCII, matched whole (`$` would let "idle\n" through)
 RESERVED = frozenset({"none", "true", "false", "and", "or", "not", "itself"})

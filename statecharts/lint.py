@@ -9,7 +9,8 @@ classes, goals or commitments in `outcomes:`, rules that class a trial success o
 ended in a final state entered with a stopping action (it was stopped, not carried: an abort or a
 stalemate), unknown states in `tags:`, constraints that are not boolean, name inputs or do not hold.
 Warnings: states that can never reach a final state; a chart without a reachable final state;
-parameters a chart declares but never uses; final states some trial would match no outcome rule in.
+parameters a chart declares but never uses; final states some trial would match no outcome rule in;
+with `require_sources`, parameters and transitions without a `source:`.
 """
 
 from __future__ import annotations
@@ -17,15 +18,18 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+from . import provenance
 from .compiler import compile as compile_spec
 from .loader import load
 from .model import Diagnostic, Spec, SpecError
 from .source import SourceError
 
 
-def lint(path_or_spec, vocabulary, overrides=None, search=()) -> list[Diagnostic]:
+def lint(path_or_spec, vocabulary, overrides=None, search=(), require_sources: bool = False) -> list[Diagnostic]:
     """Diagnostics for one chart file (or an already loaded `Spec`), errors first, in line order.
-    `search`: where `uses`/`include` look for charts by name after the file's own folder."""
+    `search`: where `uses`/`include` look for charts by name after the file's own folder.
+    `require_sources`: warn of every parameter and transition of the file without a `source:` (the
+    shipped charts keep theirs complete; a user's chart need not)."""
     if isinstance(path_or_spec, Spec):
         spec = path_or_spec
     else:
@@ -33,8 +37,11 @@ def lint(path_or_spec, vocabulary, overrides=None, search=()) -> list[Diagnostic
             spec = load(Path(path_or_spec), overrides, require_bound=False, search=search)
         except SourceError as exc:  # a chart's rules are reported together: the first carries the others
             return [Diagnostic.of(e) for e in (exc, *getattr(exc, "others", ()))]
+    unsourced = [Diagnostic("warning", where, message, "say where it comes from: {paper: ..., section: ...}, "
+                            "{literature: ...} or {assumption: ...}")
+                 for where, message in provenance.missing(provenance.chart_rows(spec))] if require_sources else []
     if spec.is_library:
-        return []  # a parameter library: its values were checked on load
+        return unsourced  # a parameter library: its values were checked on load
     try:
         chart = compile_spec(spec, vocabulary)
     except SpecError as exc:
@@ -42,6 +49,7 @@ def lint(path_or_spec, vocabulary, overrides=None, search=()) -> list[Diagnostic
     warnings = list(chart.warnings)
     warnings += unused_parameters(spec)
     warnings += never_true_guards(chart)
+    warnings += unsourced
     return sorted(warnings, key=lambda d: (d.where.file, d.where.line, d.where.col) if d.where else ("", 0, 0))
 
 

@@ -14,8 +14,9 @@ import re
 from pathlib import Path
 
 from .expressions import MAX_NUMBER, is_goal_literal, parse_action, parse_expr, type_of_value
+from . import provenance
 from .language import (CHART_KEYS, COMMITMENTS, CONSTRAINT_KEYS, GOAL_WORD, OUTCOME_CLASSES, OUTCOME_GOALS,
-                       OUTCOME_KEYS, RESERVED, STATE_KEYS, TRANSITION_KEYS, did_you_mean, valid_name)
+                       OUTCOME_KEYS, PARAMETER_KEYS, RESERVED, STATE_KEYS, TRANSITION_KEYS, did_you_mean, valid_name)
 from .model import Constraint, Include, OutcomeRule, Param, Spec, SpecError, State, Transition
 from .search import ChartNotFound, find_chart, shown
 from .source import LocDict, LocList, SourceError, Where, finite_number, parse_yaml, read_source
@@ -180,8 +181,17 @@ class _Loader:
         for pname, value in params.items():
             where = params.at(pname)
             _check_name("parameter", pname, where)
-            spec.params[pname] = Param(pname, plain_value(value, params.value_at(pname), pname), where, spec.name,
-                                       comment=self.comment(where), required=value is None)
+            value_where, source = params.value_at(pname), None
+            if _is_declaration(value):
+                check_keys(value, PARAMETER_KEYS, f"parameter {pname!r}")
+                if "value" not in value:
+                    raise SpecError(f"parameter {pname!r} has a `source` but no `value`", value.where, key=pname,
+                                    hint="write {value: ..., source: ...}")
+                source = _source(value["source"], value.at("source"), f"{pname}.source") if "source" in value else None
+                value, value_where = value["value"], value.value_at("value")
+            spec.params[pname] = Param(pname, plain_value(value, value_where, pname), where, spec.name,
+                                       comment=self.comment(where) or self.comment(value_where),
+                                       required=value is None, source=source)
 
     def comment(self, where: Where) -> str:
         lines = self.texts.get(where.file, [])
@@ -338,6 +348,8 @@ class _Loader:
             if not isinstance(target, str):
                 raise SpecError(f"`to` names a state, got {_type_name(target)}", item.at("to"), key="to")
             t = Transition(target, item.where, item.at("to"), doc=self.text(item, "doc"))
+            if "source" in item:
+                t.source = _source(item["source"], item.at("source"), "source")
             if "when" in item:
                 t.when = parse_expr(item["when"], item.value_at("when"))
             if "after" in item:
@@ -377,6 +389,21 @@ def _mappings(node: LocDict, key: str, list_doc: str, what: str, item_doc: str, 
             raise SpecError(f"{what} is a mapping {item_doc}", items.at(i), hint=f"got {_type_name(item)}")
         check_keys(item, allowed, what)
         yield items.at(i), item
+
+
+def _is_declaration(value) -> bool:
+    """`{value: ..., source: ...}` rather than a bare value (so a table has no entry named value or source)."""
+    return isinstance(value, LocDict) and bool(value.keys() & PARAMETER_KEYS.keys())
+
+
+def _source(value, where: Where, path: str):
+    """The checked `source:` at `where`; its first problem raised, the others carried with it."""
+    source, problems = provenance.read(value, where, path)
+    if problems:
+        errors = [SpecError(p.message, p.where, key=p.key, hint=p.hint) for p in problems]
+        errors[0].others = errors[1:]
+        raise errors[0]
+    return source
 
 
 def _word(value, where: Where, key: str, choices) -> str:

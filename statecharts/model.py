@@ -9,6 +9,7 @@ from __future__ import annotations
 import ast
 from dataclasses import dataclass, field
 
+from .provenance import Source
 from .source import SourceError, Where
 
 
@@ -80,6 +81,7 @@ class Param:
     required: bool = False
     bound_by: str = ""  # "override" or "with" once bound from outside
     override_where: Where | None = None  # the override line that set it (errors about its value point there)
+    source: Source | None = None  # where the value comes from (`{value: ..., source: ...}`); metadata only
 
 
 @dataclass
@@ -90,6 +92,7 @@ class Transition:
     when: Expr | None = None
     after: Expr | None = None
     doc: str = ""
+    source: Source | None = None  # where the rule comes from; metadata only
 
 
 @dataclass

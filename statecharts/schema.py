@@ -11,8 +11,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from . import provenance
 from .language import (CHART_KEYS, COMMITMENTS, CONSTRAINT_KEYS, OUTCOME_CLASSES, OUTCOME_GOALS, OUTCOME_KEYS,
-                       STATE_KEYS, TRANSITION_KEYS)
+                       PARAMETER_KEYS, STATE_KEYS, TRANSITION_KEYS)
 
 SCHEMA_PATH = Path(__file__).with_name("schema.json")
 NAME = "^[A-Za-z][A-Za-z0-9_]*$"
@@ -70,7 +71,9 @@ def schema() -> dict:
         "when": {"$ref": "#/definitions/expression"},
         "after": {"$ref": "#/definitions/expression"},
         "doc": text,
+        "source": {"$ref": "#/definitions/source"},
     }
+    parameter_types = {"value": {"$ref": "#/definitions/value"}, "source": {"$ref": "#/definitions/source"}}
     return {
         "$schema": "http://json-schema.org/draft-07/schema#",
         "$id": "https://github.com/proactive/statecharts/schema.json",
@@ -96,13 +99,21 @@ def schema() -> dict:
             "actions": actions,
             "expression": expression,
             "parameter": {
+                "description": "A value, or a declaration {value: ..., source: ...} that says where it comes from.",
+                "oneOf": [{"$ref": "#/definitions/value"},
+                          {"type": "object", "additionalProperties": False, "required": ["value"],
+                           "properties": _described(PARAMETER_KEYS, parameter_types)}],
+            },
+            "value": {
                 "description": "A number, boolean, goal (g1, g2, ..., none), table of numbers ({weak: 0.8, ...}), "
                                "list of names, or null (required: bound by an override or `with`).",
                 "oneOf": [{"type": "number"}, {"type": "boolean"}, {"type": "null"},
                           {"type": "string", "pattern": "^(g[1-9][0-9]{0,2}|none)$"},
-                          {"type": "object", "additionalProperties": {"type": "number"}},
+                          {"type": "object", "additionalProperties": {"type": "number"},
+                           "propertyNames": {"not": {"enum": sorted(PARAMETER_KEYS)}}},
                           {"type": "array", "items": {"type": ["string", "number"]}}],
             },
+            "source": provenance.schema(),
         },
     }
 

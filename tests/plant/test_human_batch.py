@@ -18,6 +18,7 @@ from proactive_hri.plant.humans import HumanPartner, Population
 from proactive_hri.plant.humans.batch import HumanBatch, batchable
 from proactive_hri.plant.protocol import Pose, Twist, Wrench
 from proactive_hri.statecharts.source import load_yaml
+from proactive_hri.runtime.partner_files import plain_sources  # the sources as the runtime hands a population on
 
 from .conftest import POPULATION
 
@@ -30,7 +31,7 @@ def _bits(a) -> bytes:
 
 
 def _subjects(n: int):
-    population = Population(load_yaml(POPULATION))
+    population = Population(plain_sources(load_yaml(POPULATION)))
     subjects = []
     for i in range(n):
         values = population.values(i % population.size)

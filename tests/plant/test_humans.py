@@ -27,6 +27,7 @@ from proactive_hri.plant.humans import (
 from proactive_hri.plant.protocol import Pose, Twist, Wrench, ZERO_WRENCH
 from proactive_hri.plant.tray import TrayParams
 from proactive_hri.statecharts.source import load_yaml, parse_yaml
+from proactive_hri.runtime.partner_files import plain_sources  # the sources as the runtime hands a population on
 
 ROOT = Path(__file__).resolve().parents[2]
 POPULATION = ROOT / "specs" / "humans" / "population.yaml"
@@ -37,7 +38,7 @@ DT = 0.002
 
 @pytest.fixture(scope="module")
 def population() -> Population:
-    return Population(load_yaml(POPULATION))
+    return Population(plain_sources(load_yaml(POPULATION)))
 
 
 def typical(population, **changes) -> HumanParams:
@@ -200,17 +201,16 @@ def test_population_has_ten_documented_subjects(population):
     for name in DECLARED:
         entry = raw["parameters"][name]
         assert entry["unit"] == DECLARED[name].unit
-        kind = entry["source"].split(":")[0].split(" (")[0]
-        assert kind in {"paper", "HH", "KocHHI", "lit", "assumption", "model discretisation"}, name
+        assert len(entry["source"]) == 1 and set(entry["source"]) <= {"paper", "literature", "assumption"}, name
 
 
 def test_subjects_are_deterministic_and_independent_of_population_size():
-    raw = load_yaml(POPULATION)
+    raw = plain_sources(load_yaml(POPULATION))
     a = Population(raw)
     bigger = dict(raw)
     bigger["size"] = 20
     b = Population(bigger)
-    assert a.values(3) == b.values(3) == Population(load_yaml(POPULATION)).values(3)
+    assert a.values(3) == b.values(3) == Population(plain_sources(load_yaml(POPULATION))).values(3)
     assert a.values(3) != a.values(4)
 
 
@@ -228,7 +228,7 @@ def _human(config, goals=LAYOUT):
 
 
 def _config(**changes):
-    config = {"kind": "human", "commitment": "soft", "goal": "g2", "population": load_yaml(POPULATION), "subject": 0}
+    config = {"kind": "human", "commitment": "soft", "goal": "g2", "population": plain_sources(load_yaml(POPULATION)), "subject": 0}
     config.update(changes)
     return {k: v for k, v in config.items() if v is not None}
 
@@ -265,7 +265,7 @@ def test_bad_value_in_a_population_file_is_located():
         "swap_prob:\n    {dist: uniform, low: 0.0, high: 0.06,", "swap_prob:\n    {dist: uniform, low: 0.0, high: 1.6,"
     )
     assert "high: 1.6" in text
-    spec = parse_yaml(text, "pop.yaml")
+    spec = plain_sources(parse_yaml(text, "pop.yaml"))
     with pytest.raises(HumanConfigError) as info:
         Population(spec)
     line = next(i for i, l in enumerate(text.splitlines(), 1) if l.startswith("  swap_prob:"))
@@ -275,31 +275,32 @@ def test_bad_value_in_a_population_file_is_located():
 
 def test_population_entry_without_a_source_is_rejected():
     text = POPULATION.read_text()
-    spec = parse_yaml(text, "pop.yaml")
+    spec = plain_sources(parse_yaml(text, "pop.yaml"))
     del spec["parameters"]["damping"]["source"]
     with pytest.raises(HumanConfigError, match="damping.source"):
         Population(spec)
 
 
 def test_population_unit_must_match_the_model():
-    spec = parse_yaml(POPULATION.read_text(), "pop.yaml")
+    spec = plain_sources(parse_yaml(POPULATION.read_text(), "pop.yaml"))
     spec["parameters"]["stiffness"]["unit"] = "N/mm"
     with pytest.raises(HumanConfigError, match="must be 'N/m'"):
         Population(spec)
 
 
-SOURCE_KINDS = ("paper", "HH", "KocHHI", "lit", "assumption", "model discretisation")
+SOURCE_KINDS = ("paper", "literature", "assumption")
 
 
 def test_every_population_source_is_of_a_known_kind():
-    """Each entry names where its value comes from: the paper, the authors' human-human study, the Koc
-    HHI dataset, the literature (by author and year, or title), or says it is an assumption."""
+    """Each entry names where its value comes from: the paper, the literature (the authors' human-human
+    study and the Koc HHI dataset included; by author and year, or title), or says it is an assumption."""
     raw = load_yaml(POPULATION)
     for name in DECLARED:
         source = raw["parameters"][name]["source"]
-        assert source.split(":")[0].split(" (")[0].strip() in SOURCE_KINDS, (name, source)
-        if source.startswith("lit"):
-            assert any(ch.isdigit() for ch in source), (name, "a literature source names its year")
+        (kind, text), = [(k, v) for k, v in source.items() if k != "section"]
+        assert kind in SOURCE_KINDS, (name, source)
+        if kind == "literature":
+            assert any(ch.isdigit() for ch in text), (name, "a literature source names its year")
 
 
 def test_subjects_look_at_multiples_of_the_perception_period_whenever_they_grasp(population):

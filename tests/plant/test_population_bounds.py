@@ -13,8 +13,9 @@ from hypothesis import strategies as st
 from proactive_hri.plant.humans import HumanConfigError, Population
 from proactive_hri.plant.humans.params import DECLARED
 from proactive_hri.statecharts.source import load_yaml
+from proactive_hri.runtime.partner_files import plain_sources  # the sources as the runtime hands a population on
 
-SHIPPED = load_yaml(Path(__file__).resolve().parents[2] / "specs" / "humans" / "population.yaml")
+SHIPPED = plain_sources(load_yaml(Path(__file__).resolve().parents[2] / "specs" / "humans" / "population.yaml"))
 
 
 def _plain(tree):

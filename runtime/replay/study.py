@@ -1,0 +1,206 @@
+"""A study folder replayed through another chart or parameters: which trials would have decided
+otherwise, per role and pairing, and where.
+
+A folder with `recordings/<trial id>.mcap` (a robot study's sessions, or anything that left
+recordings there) replays each recording. A simulated study folder holds no recordings: each of its
+verified trials is run again, recorded (a trial is deterministic by its seed; its outcome is
+checked against its row), and that recording is replayed.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import tempfile
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from proactive_hri.statecharts.source import LocDict, SourceError
+
+from ..charts import load as load_chart
+from ..charts import resolve as resolve_chart
+from ..config import trial_config_from
+from ..recording.metadata import trial_record
+from ..study.config import load_study_config
+from ..study.inputs import inputs_of
+from ..study.log import RESULTS, LogError, check_log
+from .driver import config_rate, prepare, run_replay
+from .recorded import ReplayError, read
+
+MANIFEST = "manifest.json"
+RECORDINGS = "recordings"
+_KEPT = ("id", "robot_role", "human", "robot_goal", "human_goal", "subject", "seed")
+
+
+@dataclass
+class FolderReplay:
+    folder: Path
+    behaviour: str | None
+    overrides: dict
+    rows: list = field(default_factory=list)  # per trial: the plan's fields, then the replay's summary (`replay`)
+    source: str = "re-run"  # "recordings": replayed from DIR/recordings; "re-run": run again from the plan, recorded
+
+
+def _study(folder: Path):
+    """The study config the folder's manifest names (as written, else relative to the folder), checked
+    against the manifest's digest: a replay of a study whose files changed would replay other trials."""
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text())
+    except (OSError, ValueError):
+        raise ReplayError(f"{folder}: not a study folder (no readable {MANIFEST}, no {RECORDINGS}/)") from None
+    named = Path(str(manifest.get("config", "")))
+    path = next((p for p in (named, folder / named, folder / named.name) if p.is_file()), None)
+    if path is None:
+        raise ReplayError(f"{folder}: its study config {named} is not found (looked as written, and in the folder)")
+    config = load_study_config(path)
+    digest = inputs_of(config).digest
+    if manifest.get("digest") != digest:
+        raise ReplayError(f"{folder}: the study's files changed since it ran (digest {digest}, the folder's "
+                          f"{manifest.get('digest')}): its trials would not run again as they ran")
+    return config
+
+
+def _trial_config(study, trial_id: str):
+    task = study.task_by_id(trial_id)
+    if task is None:
+        raise ReplayError(f"{study.path}: plans no trial {trial_id}")
+    return task, trial_config_from(study.trial_raw(task), study.path)
+
+
+def _charts_reached(path: Path, search) -> set[str]:
+    """The names of the charts a chart file reaches: its own, its libraries', its included charts'."""
+    specs, names = [load_chart(path, require_bound=False, search=search)], set()
+    while specs:
+        spec = specs.pop()
+        names.add(spec.name)
+        specs += list(spec.uses) + [inc.spec for inc in spec.includes()]
+    return names
+
+
+def _for_trial(overrides, behaviour, config):
+    """The overrides that concern one trial of a folder: bare ones always, `chart.parameter` ones
+    only where the trial's chart reaches that chart (`hard.ramp_up` leaves the soft trials alone)."""
+    if not overrides:
+        return overrides
+    chart = resolve_chart(behaviour, Path.cwd()) if behaviour else config.behaviour_path
+    try:
+        reached = _charts_reached(chart, config.search)
+    except SourceError:
+        return overrides  # the replay's own load says what is wrong
+    mine = LocDict({k: v for k, v in overrides.items() if "." not in str(k) or str(k).split(".")[0] in reached
+                    or str(k).split(".")[0] not in _known_charts(config)})
+    mine.where, mine.key_where = overrides.where, dict(overrides.key_where)
+    return mine
+
+
+def _known_charts(config) -> set[str]:
+    """Chart names along the trial's search path: what a `name.` prefix may mean besides a table's entry."""
+    from proactive_hri.statecharts.search import charts_in
+
+    return set(charts_in([config.behaviour_path.parent, *config.search]))
+
+
+def _all_used(overrides, asked) -> None:
+    for key in overrides or {}:
+        if not any(key in mine for mine in asked):
+            raise ReplayError(f"--overrides {key}: no trial of the folder runs a chart that reaches "
+                              f"{str(key).split('.')[0]!r}")
+
+
+def _row(task, row: dict | None, replay) -> dict:
+    out = {k: (row or {}).get(k, getattr(task, k, None) if task is not None else None) for k in _KEPT}
+    out.update(replay.summary())
+    return out
+
+
+def replay_folder(folder: Path, behaviour: str | None, overrides) -> FolderReplay:
+    report = FolderReplay(folder, behaviour, {str(k): v for k, v in (overrides or {}).items()})
+    recordings = folder / RECORDINGS
+    if recordings.is_dir():
+        report.source = "recordings"
+        study = _study(folder) if (folder / MANIFEST).exists() else None
+        files = sorted(recordings.glob("*.mcap"))
+        if not files:
+            raise ReplayError(f"{recordings}: holds no recordings (.mcap)")
+        for file in files:
+            recorded = read(file)
+            task = config = None
+            if study is not None and study.task_by_id(file.stem) is not None:
+                task, config = _trial_config(study, file.stem)
+            report.rows.append(_row(task, None, run_replay(recorded, behaviour, overrides, config=config)))
+        return report
+    study = _study(folder)
+    try:
+        check = check_log(folder / RESULTS)
+    except LogError as exc:
+        raise ReplayError(str(exc)) from None
+    rows = [row for row in check.rows.values() if not row.get("error")]
+    if not rows:
+        raise ReplayError(f"{folder}: no verified trial rows in {RESULTS} to replay")
+    from ..trial import run_trials
+
+    planned = [_trial_config(study, row["id"]) for row in rows]
+    asked = [_for_trial(overrides, behaviour, config) for _, config in planned]
+    _all_used(overrides, asked)
+    for (_, config), mine in zip(planned, asked):  # the chart and overrides, checked on every trial before any runs
+        prepare(None, behaviour, mine, config, config_rate(config))
+    # The scalar loop, recording every period: what a replay reads (the lock-step engine records no raw wrenches).
+    results = run_trials([config for _, config in planned], record=True, record_every=1, narrowest=10**9)
+    with tempfile.TemporaryDirectory(prefix="proactive-replay-") as scratch:
+        for row, (task, config), result, mine in zip(rows, planned, results, asked):
+            if isinstance(result, BaseException):
+                raise ReplayError(f"{folder}: trial {row['id']} does not run again: {result}")
+            again = {k: result.summary().get(k) for k in ("outcome", "duration_s")}
+            if again != {k: row.get(k) for k in again}:
+                raise ReplayError(f"{folder}: trial {row['id']} ran again to {again}, its row says "
+                                  f"{ {k: row.get(k) for k in again} }: not the trial that ran")
+            path = Path(scratch) / f"{row['id']}.mcap"
+            result.recorder.write(path, *trial_record(result))
+            recorded = read(path)
+            recorded.path = Path(f"{folder}/{row['id']}")  # what the user knows it by
+            report.rows.append(_row(task, row, run_replay(recorded, behaviour, mine, config=config)))
+            path.unlink()
+    return report
+
+
+def _changed(row: dict) -> bool:
+    return row["replay"]["divergence"] is not None
+
+
+def _outcome_changed(row: dict) -> bool:
+    recorded = row["replay"]["recorded"] or {}
+    return (recorded.get("outcome"), recorded.get("class")) != (row.get("outcome"), row.get("class"))
+
+
+def table_lines(report: FolderReplay) -> list[str]:
+    """The table: per robot role and human commitment, the trials, how many decided otherwise, how
+    many ended otherwise, when the first divergence came (median, s from the grasp) and where."""
+    from .driver import LIMIT
+
+    groups: dict = {}
+    for row in report.rows:
+        groups.setdefault((row.get("robot_role"), row.get("human")), []).append(row)
+    asked = (f"through {report.behaviour}" if report.behaviour else "through each trial's own chart") + (
+        " with " + " ".join(f"{k}={json.dumps(v)}" for k, v in report.overrides.items()) if report.overrides else "")
+    changed = sum(map(_changed, report.rows))
+    lines = [f"{report.folder}: {len(report.rows)} trials replayed {asked} "
+             f"({'from their recordings' if report.source == 'recordings' else 'each run again from its seed, recorded'}); "
+             f"{changed} would have decided differently",
+             "",
+             f"{'robot role':<12} {'human':<6} {'trials':>6} {'decided otherwise':>17} {'ended otherwise':>15} "
+             f"{'F_ref otherwise':>15} {'diverged at (s)':>15}  where (recorded -> replay)"]
+    for (role, human), rows in sorted(groups.items(), key=lambda kv: (str(kv[0][0]), str(kv[0][1]))):
+        diverged = [r for r in rows if _changed(r)]
+        times = [r["replay"]["divergence"]["t_s"] for r in diverged if r["replay"]["divergence"]]
+        where = Counter(f"{r['replay']['divergence']['recorded_state']} -> {r['replay']['divergence']['replayed_state']}"
+                        for r in diverged if r["replay"]["divergence"])
+        said = ", ".join(f"{w} ({n})" for w, n in where.most_common(3)) or "-"
+        at = f"{statistics.median(times):.2f}" if times else "-"
+        forced = sum(1 for r in rows if (r["replay"]["first_difference"].get("Fref") or {}).get("period") is not None)
+        lines.append(f"{str(role):<12} {str(human):<6} {len(rows):>6} {len(diverged):>17} "
+                     f"{sum(map(_outcome_changed, rows)):>15} {forced:>15} {at:>15}  {said}")
+    if changed:
+        lines += ["", f"limit: {LIMIT}"]
+    return lines
+
