@@ -159,9 +159,6 @@ def run_session(args, config) -> int:
     hardware = args.hardware or plant.get("hardware") or DEFAULT_HARDWARE
     if args.hardware:
         expect_kind(args.hardware, "hardware", "study --hardware", "--hardware")
-    from proactive_hri.plant.ur.native_output import divert
-
-    divert()  # ur_rtde's console chatter goes to a log, not between the cards
     out = Path(args.out) if args.out else Path("out") / f"{config.name}-{inputs_of(config).digest[:8]}-ur"
     angles = dict(zip(config.goal_names(), ((config.trial.get("goals") or {}).get("angles_deg") or (-40, 0, 40))))
     console = TerminalConsole(yes=args.yes, goal_angles=angles)
@@ -170,6 +167,9 @@ def run_session(args, config) -> int:
         runner = RobotTrials(config, host, hardware, args.participant == "emulated", unattended=args.yes)
         with Session(config, out, subject, runner, console, resume=args.resume) as session:
             session.open()
+            from proactive_hri.plant.ur.native_output import divert
+
+            divert()  # ur_rtde's console chatter goes to a log, not between the cards (after every check of the flags)
             try:
                 how = session.run()
             except KeyboardInterrupt as exc:

@@ -53,7 +53,8 @@ def _hard_deadline(request):
     if request.node.get_closest_marker("hardware") is None:
         yield
         return
-    faulthandler.dump_traceback_later(TEST_DEADLINE, exit=True)
+    longer = request.node.get_closest_marker("deadline")  # a whole session of trials: @pytest.mark.deadline(120)
+    faulthandler.dump_traceback_later(longer.args[0] if longer else TEST_DEADLINE, exit=True)
     try:
         yield
     finally:

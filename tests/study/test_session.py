@@ -239,3 +239,46 @@ def test_a_second_session_needs_resume(study, tmp_path):
     run(config, out, Console("start", "quit"), Runner())
     with pytest.raises(StudyError, match="--resume"):
         Session(config, out, 1, Runner(), Console()).open()
+
+
+# ---------------------------------------------------------------- the console and the command's flags
+
+
+def test_the_console_reads_keys_asks_a_reason_and_takes_the_end_of_input_for_a_quit():
+    import io
+
+    from proactive_hri.runtime.cli.console import TerminalConsole
+
+    out = io.StringIO()
+    console = TerminalConsole(goal_angles={"g1": -40.0}, stdin=io.StringIO("x\nr\n\nr\nshe slipped\ns\n"), stdout=out)
+    console.card({"trial": "00-004", "practice": False, "subject": 0, "of": "2 of 4", "commitment": "soft",
+                  "goal": "g1", "robot_role": "hard", "robot_goal": "g2", "attempt": 2})
+    assert console.choose(("start", "repeat", "quit")) == Choice("repeat", "she slipped")
+    assert console.choose(("start", "quit")) == Choice("start")
+    assert console.choose(("start", "quit")) == Choice("quit")  # no more input
+    text = out.getvalue()
+    assert "g1 (-40 deg)" in text and "SOFT" in text and "robot hard, its goal g2" in text and "attempt 2" in text
+    assert "not a key here: 'x'" in text and "repeat needs a reason" in text
+    assert TerminalConsole(yes=True).choose(("repeat", "done", "quit")) == Choice("done")
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--plant", "ur", "--host", "127.0.0.1"], "--subject: a session on the robot is one subject's"),
+    (["--plant", "ur", "--host", "127.0.0.1", "--subject", "2"], "--subject: expects a subject from 0 to 1"),
+    (["--plant", "ur", "--host", "127.0.0.1", "--subject", "-1"], "--subject: expects a subject from 0 to 1"),
+    (["--plant", "ur", "--subject", "0"], "--host: a session on the robot needs the UR's address"),
+    (["--plant", "ur", "--host", "bad host!", "--subject", "0"], "--host:"),
+    (["--plant", "ur", "--host", "127.0.0.1", "--subject", "0", "--executor", "dask"], "--executor/--scheduler"),
+    (["--subject", "0"], "--subject: for a session on the robot (--plant ur)"),
+    (["--yes"], "--yes: for a session on the robot"),
+    (["--plant", "ur", "--host", "127.0.0.50", "--subject", "0", "--participant", "emulated"],
+     "--participant emulated: no UR emulator's control port at 127.0.0.50"),
+])
+def test_a_bad_session_flag_is_one_line_and_writes_nothing(study, tmp_path, capsys, flags, message):
+    from proactive_hri.runtime.cli.main import main
+
+    config = study()
+    code = main(["study", str(config.path), "--out", str(tmp_path / "robot"), *flags])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "robot").exists()

@@ -1,0 +1,144 @@
+"""A robot study's session, run as an experimenter runs it -- `proactive study CONFIG --plant ur ...`
+in a process of its own -- against the twin on loopback (`--participant emulated --yes`): the
+emulated UR10e carrying the simulated tray, the card of each trial handed to the simulated
+participant. A 4-trial study of subject 0 gives 4 verified rows with `plant: ur`, 4 MCAP recordings
+with a wrench message in every recorded 500 Hz period, and a report; killed mid-trial and resumed,
+it ends with the same 4 rows, none duplicated."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, _skip_reason, free_udp_port
+from .test_ur_twin import population_spec
+
+HOST = os.environ.get("PROACTIVE_UR_SESSION_HOST", "127.0.0.47")  # apart from the other modules' emulators
+
+STUDY = """study: rehearsal
+doc: four trials of subject 0 on the twin
+population: population
+trials_per_subject: 4
+seed: 5
+roles:
+  - {robot: hard, human: soft, trials: 1, different_goals: 0.0}
+  - {robot: soft, human: soft, trials: 1, different_goals: 1.0}
+  - {robot: soft, human: none, trials: 1}
+  - {robot: follower, human: hard, trials: 1}
+overrides: {sensor_timeout: %(stale)s}   # the runtime's own age check, as tolerant as the adapter's here
+trial:
+  limits: {duration: 15.0}
+"""
+
+
+@pytest.fixture(scope="module")
+def twin():
+    reason = _skip_reason(HOST)
+    if reason:
+        pytest.skip(reason)
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
+
+    port = free_udp_port()
+    em = EmulatorProcess(EmulatorOptions(host=HOST, sensor_target=("127.0.0.1", port),
+                                         twin={"population": population_spec()})).start()
+    em.sensor_port = port
+    try:
+        yield em
+    finally:
+        em.stop()
+
+
+@pytest.fixture
+def folder(tmp_path, twin):
+    """A folder outside the checkout with the study and a hardware config pointed at the twin."""
+    hardware = yaml.safe_load(EMULATOR_CONFIG.read_text())
+    hardware["robot"]["host"] = HOST
+    hardware["sensor_stream"]["port"] = twin.sensor_port
+    hardware["sensor_stream"]["source"]["host"] = HOST
+    hardware["sensor_stream"]["stale_after"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
+    hardware["watchdog"]["min_frequency"] = FREEZE_TOLERANT["watchdog.min_frequency"]
+    hardware["checks"]["stale_cycles"] = FREEZE_TOLERANT["checks.stale_cycles"]
+    (tmp_path / "twin.yaml").write_text(yaml.safe_dump(hardware, sort_keys=False))
+    (tmp_path / "rehearsal.yaml").write_text(STUDY % {"stale": FREEZE_TOLERANT["sensor_stream.stale_after"]})
+    return tmp_path
+
+
+def session(folder: Path, *extra: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "proactive_hri", "study", "rehearsal.yaml", "--plant", "ur", "--host", HOST,
+         "--hardware", "twin.yaml", "--subject", "0", "--participant", "emulated", "--yes", "--out", "robot", *extra],
+        cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def events(out: Path) -> list[dict]:
+    log = out / "session.jsonl"
+    return [json.loads(line) for line in log.read_text().splitlines() if line.endswith("}")] if log.exists() else []
+
+
+def check_recording(path: Path) -> None:
+    """Readable by the `mcap` package; a wrench message in every period the loop recorded, 2 ms apart."""
+    from mcap.reader import make_reader
+
+    stamps: dict[str, list[int]] = {}
+    with open(path, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages():
+            stamps.setdefault(channel.topic, []).append(message.log_time)
+    periods = stamps["/tray/pose"]
+    assert len(periods) > 500  # a trial of more than a second
+    for topic in ("/wrench/robot/raw", "/wrench/human/raw", "/wrench/robot/filtered", "/wrench/human/filtered"):
+        assert stamps[topic] == periods, topic  # one message per recorded period, at its time
+    steps = {b - a for a, b in zip(periods, periods[1:])}
+    assert all(step % 2_000_000 == 0 and step > 0 for step in steps), sorted(steps)[:5]  # whole 500 Hz periods
+
+
+def check_rows(out: Path, config_path: Path) -> dict:
+    from proactive_hri.runtime.study.config import load_study_config
+    from proactive_hri.runtime.study.log import check_log
+    from proactive_hri.runtime.study.runner import Planned
+
+    config = load_study_config(config_path)
+    check = check_log(out / "results.jsonl", Planned(config))
+    assert not check.rejected, check.rejected
+    assert list(check.rows) == [t.id for t in config.subject_tasks(0)]
+    for row in check.rows.values():
+        assert row["plant"] == "ur" and row["host"] == HOST and row["participant"] == "emulated", row
+        assert row["error"] is None and row["class"] is not None, row  # judged by the card's partner
+        check_recording(out / row["recording"])
+    return check.rows
+
+
+@pytest.mark.hardware
+@pytest.mark.deadline(240)
+def test_a_session_on_the_twin_killed_mid_trial_and_resumed_ends_with_every_row_once(folder):
+    out = folder / "robot"
+    first = session(folder)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and sum(e["event"] == "begin" for e in events(out)) < 2:
+            assert first.poll() is None, first.communicate()
+            time.sleep(0.05)
+        time.sleep(1.0)  # the second trial under way: the arm moves with the tray
+        first.send_signal(signal.SIGKILL)
+        first.wait(10)
+    finally:
+        if first.poll() is None:
+            first.kill()
+    assert [e["event"] for e in events(out)][-1] == "begin"  # killed mid-trial, its end never logged
+    resumed = session(folder, "--resume")
+    stdout, stderr = resumed.communicate(timeout=180)
+    assert resumed.returncode == 0, stdout + stderr
+    rows = check_rows(out, folder / "rehearsal.yaml")
+    assert "session of subject 0: done; 4 of 4 planned trials counted" in stdout, stdout
+    interrupted = [e for e in events(out) if e["event"] == "interrupted"]
+    assert len(interrupted) == 1 and "killed" in interrupted[0]["reason"]
+    assert rows[interrupted[0]["trial"]]["attempt"] == 2  # the killed trial ran again, once
+    report = (out / "report.md").read_text()
+    assert "robot" in report.lower() and (out / "report.json").is_file()
