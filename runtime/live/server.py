@@ -188,6 +188,8 @@ class _Handler(BaseHTTPRequestHandler):
                 self._json({"mode": (view.scene or {}).get("mode"), **(source.snapshot() if source else {"t": 0.0})})
             elif url.path == "/recording" and hasattr(view.source, "everything"):
                 self._json(view.source.everything())
+            elif url.path == "/favicon.ico":
+                self._send(b"", "image/x-icon", HTTPStatus.NO_CONTENT)
             elif url.path == "/events":
                 self._events()
             else:

@@ -11,8 +11,11 @@ const $ = (id) => document.getElementById(id);
 let F = {}; // field name -> index in a frame
 let svgNodes = {}; // state path -> its <g> in the chart's SVG
 
+let shownIndex = -1; // the state change the chart shows
+
 function reset() {
-  P.frames = []; P.changes = []; P.outcome = null; P.shown = []; P.now = 0; P.playing = false;
+  P.scene = null; P.frames = []; P.changes = []; P.outcome = null; P.shown = []; P.now = 0; P.playing = false;
+  shownIndex = -1;
   $("outcome").hidden = true; $("outcome").dataset.ended = "0"; $("outcome").className = "";
 }
 
@@ -83,12 +86,19 @@ function highlight(state) {
   if (P.shown[P.shown.length - 1] !== state) P.shown.push(state);
 }
 
+function follow(c) {
+  // Forward, every state change up to `c` is shown in order (a slow frame or a backlog skips none);
+  // back (a seek), the state at that time.
+  if (c > shownIndex) for (let i = shownIndex + 1; i <= c; i++) highlight(P.changes[i][1]);
+  else if (c < shownIndex) highlight(c >= 0 ? P.changes[c][1] : null);
+  shownIndex = c;
+}
+
 function render() {
   if (!P.scene) return;
   const n = lastAtOrBefore(P.frames, P.now, (f) => f[F.t]) + 1;
   const c = lastAtOrBefore(P.changes, P.now, (ch) => ch[0]);
-  const state = c >= 0 ? P.changes[c][1] : null;
-  if ($("state").dataset.state !== (state || "")) highlight(state);
+  follow(c);
   $("time").textContent = `t = ${P.now.toFixed(2)} s`;
   const last = n > 0 ? P.frames[n - 1] : null;
   $("intent").textContent = `recognised intent: ${last ? last[F.intent] : "-"}` + (P.dropped ? ` · frames dropped: ${P.dropped}` : "");
@@ -209,11 +219,8 @@ function live() {
   es.onmessage = (e) => {
     const m = JSON.parse(e.data);
     for (const f of m.frames) P.frames.push(f);
-    for (const ch of m.changes) {
-      P.changes.push(ch);
-      P.now = Math.max(P.now, ch[0]); highlight(ch[1]); // every change shown, in order, even in a backlog
-    }
-    if (P.frames.length) P.now = Math.max(P.now, P.frames[P.frames.length - 1][F.t]);
+    for (const ch of m.changes) { P.changes.push(ch); P.now = Math.max(P.now, ch[0]); }
+    if (P.frames.length) P.now = Math.max(P.now, P.frames[P.frames.length - 1][0]); // a frame's time comes first
     if (m.outcome) P.outcome = m.outcome;
     P.dropped = m.dropped;
     $("status").textContent = "connected";
@@ -231,17 +238,16 @@ async function player() {
   const rec = await (await fetch("recording")).json();
   P.frames = rec.frames; P.changes = rec.changes; P.outcome = rec.outcome;
   P.now = 0; render();
-  let wall = null;
-  const tick = (ms) => {
+  let wall = performance.now();
+  setInterval(() => { // ~30 Hz; a late tick (a hidden tab, a busy machine) moves on by 0.25 s of wall time at most
+    const ms = performance.now();
     if (P.playing) {
-      if (wall !== null) P.now = Math.min(duration(), P.now + P.speed * (ms - wall) / 1000);
+      P.now = Math.min(duration(), P.now + P.speed * Math.min(0.25, (ms - wall) / 1000));
       if (P.now >= duration()) { P.playing = false; $("play").textContent = "Play"; }
       render();
     }
     wall = ms;
-    requestAnimationFrame(tick);
-  };
-  requestAnimationFrame(tick);
+  }, 33);
   $("play").onclick = () => {
     if (!P.playing && P.now >= duration()) P.now = 0;
     P.playing = !P.playing; $("play").textContent = P.playing ? "Pause" : "Play";
