@@ -372,7 +372,7 @@ class Provenance(Field):
                      for p in provenance.read(value, at, path)[1]]
 
     def _schema(self):
-        return provenance.schema()
+        return provenance.schema(described=False)
 
 
 def check(declared: Field, tree, where: Where | None = None) -> list[SourceError]:

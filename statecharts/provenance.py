@@ -90,13 +90,14 @@ def _text(text, where: Where, path: str, quote: bool) -> list[SourceError]:
     return []
 
 
-def schema() -> dict:
-    """The JSON Schema of a source (one definition, shared by charts and populations)."""
+def schema(described: bool = True) -> dict:
+    """The JSON Schema of a source (charts: one definition; a population repeats it in every entry,
+    so there without the keys' descriptions)."""
     text = {"type": "string", "minLength": 1, "maxLength": MAX_TEXT}
 
     def form(*keys):
         return {"type": "object", "additionalProperties": False, "required": list(keys),
-                "properties": {key: {**text, "description": KEYS[key]} for key in keys}}
+                "properties": {key: {**({"description": KEYS[key]} if described else {}), **text} for key in keys}}
 
     return {"description": "Where this comes from: the paper (a quoted sentence and its section), the literature "
                            "(a citation), or an assumption (why).",
