@@ -8,14 +8,20 @@ worker no longer needs draws it while the last trials run. Only the outcome and 
 which need every row, are left for the end. The study process itself never imports matplotlib
 then. Figures come back as PNG bytes and are written with the report, so a folder never holds
 figures of a study that has not finished.
+
+An example's trial, re-run to draw it, is recorded in full (every 500 Hz period, as `run --record`
+writes it); its MCAP comes back with the PNG and is written with the report, to
+`recordings/<trial id>.mcap`.
 """
 
 from __future__ import annotations
 
 import io
+import tempfile
 from pathlib import Path
 
 from ..config import trial_config_from
+from ..recording.metadata import trial_record
 from ..trial import run_trial
 from .config import StudyConfig
 from .executors import SideProcess
@@ -55,12 +61,21 @@ def expected_examples(config: StudyConfig) -> set[str]:
     return set(first.values())
 
 
+RECORDINGS = "recordings"  # the examples' recordings, a folder of the study's
+
+
 def example_name(row: dict) -> str:
     return f"example_{row['robot_role']}_vs_{row['human']}_{row['id']}.png"
 
 
-def draw_figure(kind: str, *args) -> bytes:
-    """One figure of the report, as PNG bytes (picklable, for a worker process)."""
+def recording_name(row: dict) -> str:
+    """Where an example's recording goes, in the study's folder."""
+    return f"{RECORDINGS}/{row['id']}.mcap"
+
+
+def draw_figure(kind: str, *args) -> bytes | tuple[bytes, bytes]:
+    """One figure of the report, as PNG bytes (picklable, for a worker process); an example's
+    as (PNG bytes, the MCAP bytes of its trial's recording)."""
     from . import plots
     from .runner import _study  # the study's parsed config, cached in this process
 
@@ -77,6 +92,9 @@ def draw_figure(kind: str, *args) -> bytes:
         task = config.task_by_id(row["id"])
         result = run_trial(trial_config_from(config.trial_raw(task), config.path), record=True)
         plots.example_plot(result, row, png)
+        with tempfile.TemporaryDirectory(prefix="proactive-example-") as scratch:  # the writer needs a file
+            path = result.recorder.write(Path(scratch) / "trial.mcap", *trial_record(result))
+            return png.getvalue(), path.read_bytes()
     return png.getvalue()
 
 
@@ -99,6 +117,7 @@ class ReportFigures:
         self._free = False
         self._jobs: dict[str, tuple] = {}  # figure name: its job, started by `draw`
         self._keys: dict[str, tuple] = {}  # figure name: the key of its job in the side process
+        self.recordings: list[str] = []  # the examples' recordings `write` wrote, in the report's order
 
     def start(self) -> None:
         if self._side is not None:
@@ -142,10 +161,18 @@ class ReportFigures:
                 self._side.submit(name, draw_figure, *job)
 
     def write(self) -> list[str]:
-        """The figures `draw` started, written; their paths in the report's order."""
+        """The figures `draw` started, written, and the examples' recordings (`recordings`); the
+        figures' paths in the report's order."""
+        self.recordings = []
         for name, job in self._jobs.items():
-            png = draw_figure(*job) if self._side is None else self._side.result(self._keys[name])
+            drawn = draw_figure(*job) if self._side is None else self._side.result(self._keys[name])
+            png, recording = drawn if isinstance(drawn, tuple) else (drawn, None)
             write_atomic(self.out / name, png)
+            if recording is not None:
+                path = self.out / recording_name(job[-1])
+                path.parent.mkdir(exist_ok=True)
+                write_atomic(path, recording)
+                self.recordings.append(str(path))
         return [str(self.out / name) for name in self._jobs]
 
     def close(self) -> None:

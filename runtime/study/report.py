@@ -312,10 +312,11 @@ def _sweep(summaries: list[tuple[dict, dict]]) -> list[str]:
 
 
 def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows: int | None = None,
-             digest: str | None = None, passive_test: float | None = None) -> str:
+             digest: str | None = None, passive_test: float | None = None, *, recordings: list[str] = ()) -> str:
     """`summaries`: (sweep point, summary) per grid point; `rows`: how many verified rows they count;
     `digest`: of every input of the study (runtime/study/inputs.py), else of the study file;
-    `passive_test`: the intent model's accuracy on its simulated passive test set."""
+    `passive_test`: the intent model's accuracy on its simulated passive test set; `recordings`: the
+    example trials' recordings (runtime/study/figures.py)."""
     reference = config.reference or {}
     label = reference.get("label", "reference")
     lines = [f"# Study {config.name}", "", config.raw.get("doc", "") or "", "",
@@ -338,7 +339,16 @@ def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows:
             lines += [f"**{s['errors']} trials raised errors**; see the rows with an `error` in results.jsonl.", ""]
     if plots:
         lines += ["## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots] + [""]
+    if recordings:
+        lines += ["The example trials, re-run to draw their figures, are recorded in full (every 500 Hz period, MCAP, "
+                  "as `run --record` records a trial; `proactive export` reads them): "
+                  + ", ".join(f"[{_relative(p)}]({_relative(p)})" for p in recordings) + ".", ""]
     return "\n".join(lines)
+
+
+def _relative(path: str) -> str:
+    """A file of the study's folder as the report names it: from the folder (`recordings/00-001.mcap`)."""
+    return f"{Path(path).parent.name}/{Path(path).name}"
 
 
 def plain(value):
@@ -352,8 +362,10 @@ def write_atomic(path: Path, content: str | bytes) -> None:
     os.replace(tmp, path)
 
 
-def write_report(config, rows: list[dict], out: Path, plots: list[str], digest: str | None = None) -> dict:
-    """report.json and report.md from `rows`: verified, one per planned trial (the runner's job)."""
+def write_report(config, rows: list[dict], out: Path, plots: list[str], digest: str | None = None, *,
+                 recordings: list[str] = ()) -> dict:
+    """report.json and report.md from `rows`: verified, one per planned trial (the runner's job);
+    `recordings`: the example trials' recordings, in `out`."""
     points = config.grid()
     roles = list(config.behaviours)
     summaries = []
@@ -362,6 +374,9 @@ def write_report(config, rows: list[dict], out: Path, plots: list[str], digest: 
                                                       getattr(config, "success_goals", None))))
     report = {"study": config.name, "digest": digest or config.digest, "rows": len(rows),
               "reference": plain(config.reference or {}), "points": [{"sweep": p, "summary": s} for p, s in summaries]}
+    if recordings:
+        report["recordings"] = [_relative(p) for p in recordings]
     write_atomic(out / "report.json", json.dumps(report, indent=2) + "\n")
-    write_atomic(out / "report.md", markdown(config, summaries, plots, len(rows), digest, passive_test_accuracy()))
+    write_atomic(out / "report.md", markdown(config, summaries, plots, len(rows), digest, passive_test_accuracy(),
+                                             recordings=recordings))
     return report

@@ -31,7 +31,7 @@ from ..outcome import summarise
 from ..trial import BATCH, build, run_trials
 from .config import StudyConfig, Task, parse_study_config
 from .executors import Executor, SideProcessError, cpu_count, make_executor
-from .figures import ReportFigures, pick_examples
+from .figures import RECORDINGS, ReportFigures, pick_examples
 from .inputs import Inputs, inputs_of
 from .log import LOCK, REJECTED, RESULTS, Appender, FolderLock, check_log, repair
 from .progress import Progress
@@ -279,6 +279,9 @@ class StudyRun:
             if (out / name).is_symlink() or (out / name).exists() and not (out / name).is_file():
                 raise StudyError(f"--out {out}: {name} is not a file of this study's "
                                  "(a symlink, a folder or a device); remove it or choose another --out")
+        if (out / RECORDINGS).is_symlink() or (out / RECORDINGS).exists() and not (out / RECORDINGS).is_dir():
+            raise StudyError(f"--out {out}: {RECORDINGS} is not a folder of this study's (a symlink or a file); "
+                             "remove it or choose another --out")
         if not out.is_dir():
             return
         theirs = sorted(p.name for p in out.iterdir() if p.name not in (LOCK, RESULTS + ".tmp"))
@@ -299,7 +302,8 @@ class StudyRun:
                                               "report.json", "outcomes.png", "dwell.png")}
         for path in (self.config.path, *self.config.dependency_files()):
             path = Path(path).resolve()
-            if path in written or path.parent == folder and path.name.startswith("example_"):
+            if (path in written or path.parent == folder and path.name.startswith("example_")
+                    or path.parent == folder / RECORDINGS):
                 raise StudyError(f"--out {out}: {path} is an input of the study and one of the files it writes; "
                                  "choose another --out")
 
@@ -467,7 +471,9 @@ class StudyRun:
         self._figures.draw(rows)  # beside, while the inputs are checked; written only if they pass
         self.check_inputs(inputs_of(self.config), "while this study ran")  # every trial read them again
         try:
-            return write_report(self.config, rows, self.out, self._figures.write(), self.inputs.digest)
+            plots = self._figures.write()
+            return write_report(self.config, rows, self.out, plots, self.inputs.digest,
+                                recordings=self._figures.recordings)
         except OSError as exc:
             raise StudyError(f"{exc.filename or self.out}: cannot write the report: {exc.strerror}; every trial's row "
                              f"is in {self.out / RESULTS}; make room and run again with --resume") from None
