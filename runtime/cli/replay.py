@@ -75,6 +75,8 @@ def _recording(args, source: Path) -> int:
         from ..replay.resimulate import resimulate
 
         simulated = resimulate(replay)
+        if simulated is None and not args.json:
+            print("--resimulate: the replay decided as recorded throughout; nothing to simulate")
     if args.plot:
         from ..replay.plot import plot_replay
 
@@ -110,11 +112,15 @@ def _outcome(summary: dict) -> str:
             + (f"; {verdict}" if verdict else "") + (f": {summary.get('reason')}" if summary.get("reason") else ""))
 
 
+SIGNALS = {"Fref": "F_ref", "Fact": "F_act", "Fstr": "the stretch", "intent": "the intent"}
+
+
 def describe(replay, simulated=None) -> list[str]:
     """The replay in lines, as the terminal shows it."""
     from ..replay import LIMIT
 
     rec = replay.recorded
+    dt = 1.0 / float(replay.result.parameters.get("control_rate", 500.0))
     summary = replay.result.summary()
     start = replay.result.grasp_s
     periods = len(replay.states)
@@ -122,10 +128,15 @@ def describe(replay, simulated=None) -> list[str]:
     if rec.external or rec.states is None:
         lines.append("(a recording without decisions to compare: the replay's timeline only)")
     elif replay.faithful:
-        same = [name for name, k in replay.signals.items() if k is None]
+        same = [SIGNALS.get(name, name) for name, k in replay.signals.items() if k is None]
+        differ = [f"{SIGNALS.get(name, name)} from period {k} ({k * dt - start:.3f} s)"
+                  for name, k in replay.signals.items() if k is not None]
         forces = f"; {', '.join(same)} equal bit for bit in every period" if same else ""
-        lines.append(f"faithful: the {len(rec.transitions)} recorded transitions again, at the same periods, "
-                     f"and the same state in every period{forces}")
+        asked = replay.asked.get("behaviour") is not None or replay.asked.get("overrides")
+        lines.append(f"{'decided as recorded' if asked else 'faithful'}: the {len(rec.transitions)} recorded "
+                     f"transitions again, at the same periods, and the same state in every period{forces}")
+        if differ:
+            lines.append(f"  but differ: {', '.join(differ)}")
     else:
         d = replay.divergence
         if d is not None:

@@ -46,6 +46,7 @@ class Replay:
     signals: dict = field(default_factory=dict)  # name -> first period it differs from the recording (None: equal)
     asked: dict = field(default_factory=dict)  # the chart and overrides the replay was asked for
     notes: list = field(default_factory=list)  # what the user should know (a changed intent model, ...)
+    again: tuple = ()  # (behaviour, overrides, config) as asked: what a resimulation builds the runtime from again
 
     @property
     def faithful(self) -> bool:
@@ -199,4 +200,5 @@ def run_replay(recorded: Recorded, behaviour: str | None = None, overrides=None,
             signals["intent"] = k if k is not None else (None if len(mine) == len(theirs) else n)
     asked = {"behaviour": behaviour, "overrides": {str(k): v for k, v in (overrides or {}).items()}}
     notes = [n for n in (_model_note(recorded),) if n]
-    return Replay(recorded, result, states, divergence, transitions_equal, signals, asked, notes)
+    return Replay(recorded, result, states, divergence, transitions_equal, signals, asked, notes,
+                  (behaviour, overrides, config))
