@@ -35,6 +35,7 @@ from .scene import scene_of_trial
 
 STREAM_RATE = 20.0  # Hz: how often a stream sends what is new
 SEND_TIMEOUT = 20.0  # s a send may block before the server gives up on that client
+STREAM_BUFFER = 32 * 1024  # bytes a stream may have in flight: past that a page that stops reading drops frames, never queues seconds of them
 PAGE_FILES = {"/": ("index.html", "text/html; charset=utf-8"), "/page.js": ("page.js", "text/javascript; charset=utf-8"),
               "/page.css": ("page.css", "text/css; charset=utf-8")}
 STOP_HEADER = "X-Proactive-Stop"  # a plain form on another site cannot set it: only this page's button stops
@@ -215,6 +216,7 @@ class _Handler(BaseHTTPRequestHandler):
         """The stream: a `scene` event for each trial (and first), then `data:` batches of what is new,
         from the trial's first frame the ring still holds."""
         view = self.view
+        self.connection.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, STREAM_BUFFER)
         self.send_response(HTTPStatus.OK)
         self.send_header("Content-Type", "text/event-stream")
         self.send_header("Cache-Control", "no-store")

@@ -203,6 +203,7 @@ function showOutcome(o) {
   const box = $("outcome");
   if (!o) { box.hidden = true; box.dataset.ended = "0"; return; }
   box.hidden = false; box.dataset.ended = "1";
+  if (P.scene.robot) { $("stop").disabled = true; $("stop").textContent = "Trial ended"; }
   if (o.stopped) { box.className = "stopped"; box.textContent = `Trial stopped: ${o.stopped}`; return; }
   box.className = o.class || "";
   box.textContent = `Outcome: ${o.outcome}` + (o.class ? ` (${o.class}${o.reason ? ": " + o.reason : ""})` : "")
