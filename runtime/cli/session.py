@@ -27,6 +27,9 @@ def add_session_options(p) -> None:
                    help="person (default): the console shows each card to the participant; emulated: each card "
                         "goes to the UR emulator's twin over its control port (rehearsals, tests)")
     p.add_argument("--yes", action="store_true", help="with --plant ur: start each trial without waiting for a key")
+    p.add_argument("--live", metavar="[HOST:]PORT", help="with --plant ur: every trial of the session on a live page "
+                   "(loopback unless --allow-remote), with a Stop button (a convenience, not a safety function)")
+    p.add_argument("--allow-remote", action="store_true", help="with --live: let HOST be an address other than loopback")
     p.add_argument("--compare", metavar="SIMDIR", help="a simulated study's folder of the same plan: its figures "
                                                        "in a column beside this study's")
 
@@ -39,7 +42,8 @@ def on_the_robot(args, config) -> bool:
     if not robot:
         given = [flag for flag, value in (("--host", args.host), ("--hardware", args.hardware),
                                           ("--subject", args.subject), ("--participant", args.participant),
-                                          ("--yes", args.yes)) if value]
+                                          ("--yes", args.yes), ("--live", args.live),
+                                          ("--allow-remote", args.allow_remote)) if value]
         if given:
             raise UserError(f"{given[0]}: for a session on the robot (--plant ur)")
     return robot
@@ -48,12 +52,13 @@ def on_the_robot(args, config) -> bool:
 class RobotTrials:
     """Runs a study's planned trials on the UR (`session.TrialRunner`)."""
 
-    def __init__(self, config, host: str, hardware: str, emulated: bool, unattended: bool):
+    def __init__(self, config, host: str, hardware: str, emulated: bool, unattended: bool, view=None):
         from proactive_hri.runtime.study.session import file_digest
         from proactive_hri.plant.ur.factory import hardware_path
 
         self.config, self.host, self.hardware = config, host, hardware
         self.unattended = unattended
+        self.view = view  # a LiveView (runtime/live), or None
         self.control = None
         self._where = {"host": host, "hardware": file_digest(hardware_path(hardware)),
                        "participant": "emulated" if emulated else "person"}
@@ -89,15 +94,24 @@ class RobotTrials:
         if self.control is not None:
             self.control.request("participant", commitment=task.human, goal=task.human_goal,
                                  subject=task.subject, seed=task.seed % 2 ** 63)
+        publisher = self.view.attach(config, robot=True) if self.view is not None else None
         try:
-            result = run_trial(config, record=True)
+            result = run_trial(config, record=True, observer=publisher)
         except UrFault as fault:  # the adapter already stopped the arm
+            self._live_end(publisher, {"stopped": f"the robot stopped: {fault}"})
             raise Interrupted(f"the robot stopped: {fault}", stop_session=self.unattended) from None
+        except KeyboardInterrupt:  # Ctrl-C ends the session; the page's Stop button, only the trial
+            from_page = self.view is not None and self.view.stop_requested.is_set()
+            self._live_end(publisher, {"stopped": "from the live page" if from_page else "interrupted (Ctrl-C)"})
+            if not from_page:
+                raise
+            raise Interrupted("stopped from the live page", stop_session=self.unattended) from None
         events = self.control.state()["twin"]["events"] if self.control is not None else []
         config.partner = {"kind": "human", "commitment": task.human,  # the card: what the rules judge the trial by
                           **({"goal": task.human_goal} if task.human_goal else {})}
         result.partner_events = [tuple(e) for e in events]
         result.outcome = Outcome(str(result.outcome), *judgement(result))
+        self._live_end(publisher, result.summary())
         try:
             result.recorder.write(recording, *trial_record(result))
             recorded = True
@@ -106,9 +120,15 @@ class RobotTrials:
             recorded = False
         return trial_row(task, result), recorded
 
+    def _live_end(self, publisher, outcome: dict) -> None:
+        if publisher is not None:
+            publisher.finish(outcome)
+
     def close(self) -> None:
         if self.control is not None:
             self.control.close()
+        if self.view is not None:
+            self.view.close()
 
 
 def _twin_control(host: str):
@@ -162,9 +182,10 @@ def run_session(args, config) -> int:
     out = Path(args.out) if args.out else Path("out") / f"{config.name}-{inputs_of(config).digest[:8]}-ur"
     angles = dict(zip(config.goal_names(), ((config.trial.get("goals") or {}).get("angles_deg") or (-40, 0, 40))))
     console = TerminalConsole(yes=args.yes, goal_angles=angles)
+    view = _live_view(args)
     runner = None
     try:
-        runner = RobotTrials(config, host, hardware, args.participant == "emulated", unattended=args.yes)
+        runner = RobotTrials(config, host, hardware, args.participant == "emulated", unattended=args.yes, view=view)
         with Session(config, out, subject, runner, console, resume=args.resume) as session:
             session.open()
             from proactive_hri.plant.ur.native_output import divert
@@ -183,6 +204,8 @@ def run_session(args, config) -> int:
     finally:
         if runner is not None:
             runner.close()
+        elif view is not None:
+            view.close()
     left = len(session.pending())
     print(f"session of subject {subject}: {how}; {len(session.rows())} of {config.trial_count()} planned trials "
           f"counted in {out / 'results.jsonl'}" + (f", {left} of this subject's still to run: continue with --resume"
@@ -190,6 +213,22 @@ def run_session(args, config) -> int:
     if report:
         print(f"report: {out / 'report.md'}")
     return 1 if how == "stopped" else 0
+
+
+def _live_view(args):
+    """The session's live page (`--live`), started once for every trial, or None."""
+    if args.live is None:
+        if args.allow_remote:
+            raise UserError("--allow-remote: needs --live")
+        return None
+    from ..live import LiveError, LiveView, parse_address
+
+    try:
+        view = LiveView(*parse_address(args.live), allow_remote=args.allow_remote)
+    except LiveError as exc:
+        raise UserError(str(exc)) from None
+    print(f"live view: {view.url} (its Stop button is a convenience, not a safety function)", file=sys.stderr, flush=True)
+    return view
 
 
 def _report(args, config, out: Path, session) -> dict | None:

@@ -115,16 +115,40 @@ def check_rows(out: Path, config_path: Path) -> dict:
     return check.rows
 
 
+def free_tcp_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def live_state(port: int) -> dict | None:
+    import urllib.request
+
+    try:
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/state", timeout=1.0) as answer:
+            return json.loads(answer.read())
+    except OSError:
+        return None
+
+
 @pytest.mark.hardware
 @pytest.mark.deadline(240)
 def test_a_session_on_the_twin_killed_mid_trial_and_resumed_ends_with_every_row_once(folder):
     out = folder / "robot"
-    first = session(folder)
+    port = free_tcp_port()
+    first = session(folder, "--live", f"127.0.0.1:{port}")
+    times = []
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and sum(e["event"] == "begin" for e in events(out)) < 2:
             assert first.poll() is None, first.communicate()
+            state = live_state(port)
+            if state and state["signals"]:
+                times.append(state["t"])
             time.sleep(0.05)
+        assert len(set(times)) > 3, times  # the live page followed the trial: its time advanced
         time.sleep(1.0)  # the second trial under way: the arm moves with the tray
         first.send_signal(signal.SIGKILL)
         first.wait(10)
