@@ -298,7 +298,8 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
     loop (ControlLoop), trial by trial. A trial's result does not depend on which trials share its
     batch, nor on which loop ran it. One entry per config, in order: its result, or the exception
     it raised (the others still run); `on_result(i, entry)` hears of each as soon as it is known.
-    With an `observer` (ControlLoop.observer, called with each recorded row) every trial runs the scalar loop."""
+    With an `observer` (ControlLoop.observer, called every `observer.every` periods with the period's
+    row, recorded or not) every trial runs the scalar loop."""
     if batch < 1:
         raise ValueError(f"batch must be >= 1, got {batch}")
     with uncollected():  # a collection would walk the pooled machine engines and the results again and again
@@ -327,7 +328,7 @@ def _run_trials(configs, record, record_every, batch, narrowest, on_result, obse
                 known(i, exc)
                 continue
             loop.recorder = Recorder(record_every) if record else None
-            loop.observer = observer
+            loop.observer, loop.observe_every = observer, getattr(observer, "every", 1)
             built[i] = (config, spec, layout, robot_goal, plant, loop)
             key = batch_key(loop) if isinstance(plant, TrayWorld) and observer is None else ("alone", i)
             groups.setdefault(key, []).append(i)

@@ -95,7 +95,7 @@ def _run(args) -> int:
     try:
         if args.dry_run:
             return ur_cli.dry_run_trial(config)
-        result = run_trial(config, record=bool(args.plot or args.record or view), observer=publisher)
+        result = run_trial(config, record=bool(args.plot or args.record), observer=publisher)
     except UrFault as exc:  # the adapter already stopped the arm (speedStop, script stopped)
         _live_end(view, publisher, {"stopped": f"the robot stopped: {exc}"})
         print(f"proactive run: the robot stopped: {exc}", file=sys.stderr)

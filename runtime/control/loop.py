@@ -147,9 +147,11 @@ class ControlLoop:
         self.k = 0
         self.commanded = (0.0, 0.0, 0.0)  # the last twist commanded, m/s, m/s, rad/s
         self.clock = clock or Clock()
-        # Called with each recorded row and the recorder (its `states` name the row's state) as the
-        # period ends: a live view's publisher. It must return at once; the loop never waits on it.
+        # Called with every `observe_every`-th period's row (COLUMNS, as a recorder keeps it; the last
+        # period's too) and this loop, recorded or not: a live view's publisher. It must return at
+        # once; the loop never waits on it.
         self.observer = None
+        self.observe_every = 1
 
     def begin(self) -> None:
         """A run starts with no machine and no grasp, in the state the recorder calls "waiting for grasp"."""
@@ -215,7 +217,7 @@ class ControlLoop:
         extras = self.recorder.extras if self.recorder is not None else None
         scored = hasattr(recognizer, "last_scores")  # the recording keeps the LDA's scores too
         record_every = self.recorder.every if self.recorder is not None else 1
-        observe = self.observer if rows is not None else None
+        observe, observe_every = self.observer, self.observe_every
         idle2 = self.idle_force * self.idle_force
         # A recogniser is a pure function of its sample, so a reading nothing reads need not be
         # computed in the loop: only those an HLC tick reads before the next replaces it (1 in 5 at
@@ -293,16 +295,19 @@ class ControlLoop:
             advance(dt)
 
             stop = end is not None or (tripped and safety.at_rest(t))
-            if rows is not None and (k % record_every == 0 or stop):
-                rows.append((
+            recorded = rows is not None and (k % record_every == 0 or stop)
+            if recorded or observe is not None and (k % observe_every == 0 or stop):
+                row = (
                     t, x, y, yaw, twist[0], twist[1], twist[2], vx, vy, wz,
                     frx, fry, frt, fhx, fhy, fht, str_x, str_y, str_t,
                     force.ref_x, force.ref_y, fax, fay,
                     -1 if intent is None else intent, self.state,
-                ))
-                extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None, force_t))
+                )
+                if recorded:
+                    rows.append(row)
+                    extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None, force_t))
                 if observe is not None:
-                    observe(rows[-1], self.recorder)
+                    observe(row, self)
             k += 1
             if stop:
                 if end is None:

@@ -82,6 +82,7 @@ def _base(mode: str, name: str, behaviour: str, parameters: dict, goals: dict, p
         "tray": {"length": float(tray.get("length", 0.61)), "width": float(tray.get("width", 0.31))},
         "lines": {k: float(parameters[k]) for k in LINES if isinstance(parameters.get(k), (int, float))},
         "control_rate": float(parameters.get("control_rate", 500.0)),
+        "hlc_rate": float(parameters.get("hlc_rate", 50.0)),
     }
     scene.update(chart_part(chart) if chart is not None else
                  {"chart": behaviour, "svg": None, "svg_missing": "the chart could not be compiled again",

@@ -120,7 +120,7 @@ class LiveView:
         """A new trial on the page: its scene from `config` (a TrialConfig), and its publisher (`pace`:
         simulated seconds per wall-clock second, 0 for none; a robot's trial runs on the robot's clock)."""
         scene = scene_of_trial(config, robot)
-        publisher = Publisher(scene["control_rate"], 0.0 if robot else pace)
+        publisher = Publisher(scene["control_rate"], 0.0 if robot else pace, scene["hlc_rate"])
         self.show(scene, publisher)
         return publisher
 

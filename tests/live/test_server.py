@@ -47,29 +47,37 @@ def _post(url: str, headers=None):
         return exc.code, json.loads(exc.read())
 
 
-class _Recorder:
-    def __init__(self, states):
-        self.states = states
+class _Loop:
+    """What the publisher reads of the loop: its machine (None before the grasp), whose `leaf` is the state."""
+
+    def __init__(self):
+        self.machine = None
+
+    def enter(self, leaf):
+        self.machine = type("Machine", (), {"leaf": leaf})()
 
 
-def _row(t: float, state: int) -> tuple:
+def _row(t: float) -> tuple:
     values = [0.0] * len(COLUMNS)
     values[0] = t
     values[COLUMNS.index("FH_x")], values[COLUMNS.index("FH_y")] = 3.0, 4.0
-    values[COLUMNS.index("intent")], values[COLUMNS.index("state")] = 1, state
+    values[COLUMNS.index("intent")] = 1
     return tuple(values)
 
 
 # ---- the publisher ----
 def test_a_reader_that_falls_behind_loses_frames_never_periods():
     """The ring holds RING_SECONDS of frames: a reader that comes back later is told how many it
-    missed; the publisher saw every period and every state change."""
-    pub = Publisher(control_rate=500.0)
-    recorder = _Recorder(["waiting for grasp", "a.b"])
+    missed; the publisher saw every state change."""
+    pub = Publisher(control_rate=500.0, hlc_rate=50.0)
+    assert pub.every == 10
+    loop = _Loop()
     periods = int((RING_SECONDS + 10) * 500)
-    for k in range(periods):
-        pub(_row(k / 500, 0 if k < 1000 else 1), recorder)
-    assert pub.periods == periods
+    for k in range(0, periods, pub.every):
+        if k == 1000:
+            loop.enter("a.b")
+        pub(_row(k / 500), loop)
+    assert pub.periods == periods - pub.every + 1
     assert pub.transitions() == [(0.0, "waiting for grasp"), (2.0, "a.b")]
     frames, after, dropped = pub.frames_after(0)
     assert len(frames) == RING_SECONDS * FRAME_RATE and dropped == pub.seq - len(frames) == 10 * FRAME_RATE
@@ -79,14 +87,18 @@ def test_a_reader_that_falls_behind_loses_frames_never_periods():
     assert last["F_H"] == 5.0 and last["intent"] == "g2" and last["state"] == "a.b"
 
 
-def test_finish_publishes_the_last_period_and_the_outcome():
+def test_the_publisher_falls_on_every_hlc_tick():
+    assert Publisher(500.0, hlc_rate=50.0).every == 10
+    assert Publisher(500.0, hlc_rate=100.0).every == 5
+    assert Publisher(1000.0, hlc_rate=40.0).every == 5  # gcd(20, 25)
+    assert Publisher(500.0).every == 10
+
+
+def test_finish_gives_the_outcome():
     pub = Publisher(control_rate=500.0)
-    recorder = _Recorder(["s"])
-    for k in range(13):
-        pub(_row(k / 500, 0), recorder)
-    assert [f[0] for f in pub.frames_after(0)[0]] == [0.0, 0.02]
+    pub(_row(0.0), _Loop())
+    assert pub.snapshot()["outcome"] is None and pub.snapshot()["state"] == "waiting for grasp"
     pub.finish({"outcome": "nominal"})
-    assert [f[0] for f in pub.frames_after(0)[0]] == [0.0, 0.02, 0.024]
     assert pub.snapshot()["outcome"] == {"outcome": "nominal"} and pub.ended.is_set()
 
 

@@ -1,0 +1,229 @@
+"""What watching costs a trial: `proactive bench --live` (simulated) and part of `proactive ur-bench`.
+
+Simulated (`live_figures`): the `soft_vs_soft_diff` trial under `--pace 0` (no pacing), run in turn
+without a page (unrecorded, as `run` runs it, and recorded, as `run --record` does), with a live
+view and no client, with a client that connects and never reads, and with a client that reads
+every frame (another process); the real-time factor (simulated s per wall s) of each, medians over
+the repeats, and each against the run without a page; and the publisher's own cost per period.
+
+On the robot (`ur_live_figures`): the shipped UR trial on the loopback emulator through the real
+ur_rtde client, recorded, without and with the publisher, and with a client reading the stream; the
+adapter's Python work per 500 Hz cycle (wall time between two `waitPeriod`s, what the robot's period
+must hold, any wait for the interpreter's lock included), medians and p99 over every cycle.
+"""
+
+from __future__ import annotations
+
+import math
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+
+from ..config import load_trial_config
+from ..control.recorder import COLUMNS, Recorder
+from ..paths import specs_dir
+from .frames import Publisher
+from .server import LiveView
+
+TRIAL = "soft_vs_soft_diff.yaml"
+READER = ("import socket, sys\n"
+          "s = socket.create_connection(('127.0.0.1', int(sys.argv[1])))\n"
+          "s.sendall(b'GET /events HTTP/1.1\\r\\nHost: 127.0.0.1\\r\\n\\r\\n')\n"
+          "while s.recv(65536):\n    pass\n")
+
+
+def _reader(port: int) -> subprocess.Popen:
+    """A client in its own process that reads the stream as fast as it comes (as a browser does)."""
+    return subprocess.Popen([sys.executable, "-c", READER, str(port)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _stalled(port: int) -> socket.socket:
+    """A client that asks for the stream and never reads it."""
+    s = socket.socket()
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 2048)
+    s.connect(("127.0.0.1", port))
+    s.sendall(b"GET /events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+    return s
+
+
+def _streams(view: LiveView, n: int, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while sum(c.open for c in view.clients) < n and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
+def _timed(config, **kw) -> tuple[float, float, object]:
+    """(wall s, this thread's CPU s, result) of one trial."""
+    from ..trial import run_trial
+
+    wall, cpu = time.perf_counter(), time.thread_time()
+    result = run_trial(config, **kw)
+    return time.perf_counter() - wall, time.thread_time() - cpu, result
+
+
+class _Loop:
+    machine = None
+
+
+def publisher_us(calls: int = 100_000) -> float:
+    """CPU us of one publisher's call (the loop makes one every `every` periods), on a trial's row."""
+    pub, loop = Publisher(500.0), _Loop()
+    row = (0.0,) * (len(COLUMNS) - 2) + (-1, 0)
+    start = time.thread_time()
+    for _ in range(calls):
+        pub(row, loop)
+    return (time.thread_time() - start) / calls * 1e6
+
+
+def live_figures(repeat: int = 5) -> dict:
+    config = load_trial_config(specs_dir() / "trials" / TRIAL)
+    _timed(config)  # warm-up: imports, the chart's engine class
+    modes = ("unrecorded", "recorded", "live, no client", "live, a client that never reads", "live, a client reading")
+    walls, cpus = {m: [] for m in modes}, {m: [] for m in modes}
+    simulated = periods = None
+    with LiveView() as view:
+        for _ in range(repeat):
+            for mode in modes:
+                extra, reader = {}, None
+                if mode.startswith("live"):
+                    extra["observer"] = view.attach(config, pace=0.0)
+                    if "never" in mode:
+                        reader = _stalled(view.port)
+                    elif "reading" in mode:
+                        reader = _reader(view.port)
+                    _streams(view, 0 if reader is None else 1)
+                wall, cpu, result = _timed(config, record=mode == "recorded", **extra)
+                if "observer" in extra:
+                    extra["observer"].finish(result.summary())
+                if isinstance(reader, socket.socket):
+                    reader.close()
+                elif reader is not None:
+                    view.wait_for_pages(2.0)
+                    reader.kill()
+                    reader.wait()
+                simulated, periods = result.end.t, result.end.steps
+                walls[mode].append(wall)
+                cpus[mode].append(cpu)
+    median = statistics.median
+    rtf = {m: simulated / median(walls[m]) for m in modes}
+    figures = {"live trial": TRIAL, "live trial, periods": periods}
+    for m in modes:
+        figures[f"live real-time factor, {m}"] = round(rtf[m], 1)
+    for m in modes[1:]:
+        figures[f"live real-time factor, {m}, against unrecorded"] = round(rtf[m] / rtf["unrecorded"], 3)
+        if m.startswith("live"):
+            figures[f"live real-time factor, {m}, against recorded"] = round(rtf[m] / rtf["recorded"], 3)
+    for m in modes:
+        figures[f"live loop CPU us per period, {m}"] = round(median(cpus[m]) / periods * 1e6, 2)
+    call = publisher_us()
+    figures["live publisher's call, us"] = round(call, 3)
+    figures["live publisher, us per period"] = round(call / Publisher(500.0).every, 3)
+    return figures
+
+
+# ---- on the robot ----
+class _Work:
+    """The adapter's own stats per cycle, gathered over trials."""
+
+    def __init__(self):
+        self.works: list[float] = []
+        self.periods: list[float] = []
+
+
+def _ur_trial(config, emulator, observer, push):
+    """One UR trial on the emulator as `run` runs it, a person pushing once the plant has reset:
+    (the adapter's Python work per cycle, its periods, the result or the exception that ended it)."""
+    from ..trial import _run_alone, build
+
+    spec, layout, robot_goal, plant, loop = build(config)
+    loop.recorder, loop.observer = Recorder(), observer
+    reset, reset_done = plant.reset, threading.Event()
+
+    def reset_then_push(start):
+        sample = reset(start)
+        reset_done.set()
+        return sample
+
+    def person():
+        if reset_done.wait(30):
+            emulator.control.request("set_sensor", sensor=1, wrench=push)
+
+    plant.reset = reset_then_push
+    emulator.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)
+    hand = threading.Thread(target=person, daemon=True)
+    hand.start()
+    result = _run_alone(config, spec, layout, robot_goal, plant, loop)
+    reset_done.set()
+    hand.join()
+    return list(plant.stats.works), list(plant.stats.periods), result
+
+
+def ur_live_figures(seconds: float = 10.0, hosts: tuple | None = None) -> dict:
+    """What publishing costs the adapter's 500 Hz loop: UR trials (recorded, as `run --live` runs
+    them) in rounds of three -- no publisher, the publisher with no client, the publisher with a
+    client reading the stream -- `seconds` of them in all. Keys prefixed `ur_live_`."""
+    from proactive_hri.plant.ur.bench import EMULATOR_CONFIG, bench_emulator
+    from proactive_hri.plant.ur.factory import hardware_path
+    from proactive_hri.plant.ur.plant import UrFault
+
+    from ..bench.record import UR_PUSH, UR_TOLERANT, UR_TRIAL, UR_TRIAL_MAX
+
+    config = load_trial_config(specs_dir() / "trials" / UR_TRIAL)
+    rounds = max(1, math.ceil(seconds / (3 * UR_TRIAL_MAX)))
+    config.duration = seconds / (3 * rounds)
+    modes = ("without publisher", "publisher, no client", "publisher, a client reading")
+    work = {m: _Work() for m in modes}
+    ends: dict = {}
+    sent = published = 0
+    with bench_emulator(hosts) as (emulator, host, overrides), LiveView() as view:
+        config.plant = {"kind": "ur", "hardware": str(hardware_path(EMULATOR_CONFIG)), "host": host,
+                        "overrides": {**{k: v for k, v in overrides.items() if k != "robot.host"}, **UR_TOLERANT}}
+        config.overrides["sensor_timeout"] = UR_TOLERANT["sensor_stream.stale_after"]
+        for _ in range(rounds):
+            for mode in modes:
+                publisher = reader = None
+                if mode != "without publisher":
+                    publisher = view.attach(config, robot=True)
+                    if "reading" in mode:
+                        reader = _reader(view.port)
+                        _streams(view, 1)
+                works, periods, result = _ur_trial(config, emulator, publisher, UR_PUSH)
+                if isinstance(result, UrFault):  # (a loaded machine can starve the watchdog) its cycles count
+                    ending = f"stopped: {result.kind}"
+                elif isinstance(result, BaseException):
+                    raise RuntimeError(f"the UR trial failed: {result}") from result
+                else:
+                    ending = str(result.outcome)
+                ends[ending] = ends.get(ending, 0) + 1
+                if publisher is not None:
+                    publisher.finish({"outcome": ending})
+                if reader is not None:
+                    view.wait_for_pages(2.0)
+                    client = view.clients[-1]
+                    sent, published = sent + client.sent, published + publisher.seq
+                    reader.kill()
+                    reader.wait()
+                work[mode].works.extend(works)
+                work[mode].periods.extend(periods)
+    if not all(work[m].works for m in modes):
+        raise RuntimeError(f"no UR trial ran in every mode (endings: {ends})")
+
+    def q(values, p):
+        ordered = sorted(values)
+        return ordered[min(len(ordered) - 1, int(p * len(ordered)))]
+
+    median = statistics.median
+    figures = {"ur_live_trial": UR_TRIAL, "ur_live_trials": 3 * rounds, "ur_live_trial_endings": ends}
+    base = median(work[modes[0]].works)
+    for m in modes:
+        key = m.replace(", ", "_").replace(" ", "_")
+        figures[f"ur_live_python_work_{key}_median_us"] = round(1e6 * median(work[m].works), 1)
+        figures[f"ur_live_python_work_{key}_p99_us"] = round(1e6 * q(work[m].works, 0.99), 1)
+        figures[f"ur_live_loop_period_{key}_p99_ms"] = round(1e3 * q(work[m].periods, 0.99), 3)
+    figures["ur_live_cost_per_cycle_no_client_us"] = round(1e6 * (median(work[modes[1]].works) - base), 1)
+    figures["ur_live_cost_per_cycle_client_reading_us"] = round(1e6 * (median(work[modes[2]].works) - base), 1)
+    figures["ur_live_frames_sent_of_published"] = f"{sent} of {published}"
+    return figures
