@@ -360,7 +360,7 @@ OPS = {
     "participant": {name: (lambda v, name=name: _participant_arg(name, v)) for name in PARTICIPANT_ARGS},
 }
 REQUIRED = {"set_tcp_force": ("wrench",), "set_sensor": ("sensor", "wrench"), "sensor_stream": ("target",),
-            "pause_sensor": ("seconds",), "set_pose": ("pose",), "participant": ("commitment",)}
+            "pause_sensor": ("seconds",), "set_pose": ("pose",)}  # a participant's `commitment`: checked by the twin
 
 
 def _participant_arg(name: str, value):

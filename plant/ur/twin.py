@@ -32,6 +32,7 @@ import numpy as np
 
 from ..goals import GoalLayout
 from ..humans import Population, make_human
+from ..partners import make_partner
 from ..protocol import Pose, Twist
 from ..tray import TrayParams, TrayWorld
 
@@ -65,11 +66,23 @@ class Twin:
         self._force_t = -1.0
 
     # ---- the experimenter's card ----
-    def assign(self, commitment: str, goal: str | None = None, subject=None, seed: int | None = None) -> dict:
-        """The next trial's participant; ValueError (one line) for one the population cannot give."""
-        assignment = {"commitment": commitment, "goal": goal,
+    def assign(self, commitment: str | None = None, goal: str | None = None, subject=None, seed: int | None = None,
+               kind: str = "human", profile: list | None = None) -> dict:
+        """The next trial's participant: a simulated human of the population (`commitment`, `goal`,
+        `subject`), or a scripted partner pushing toward `goal` with a force `profile` ([t s, N]
+        points, as a trial config's `partner: {kind: scripted}`); ValueError (one line) for one that
+        cannot be made."""
+        if kind == "human" and commitment is None:
+            raise ValueError("missing 'commitment'")
+        if kind == "human" and profile is not None:
+            raise ValueError("a profile is for kind scripted")
+        if kind == "scripted" and (commitment is not None or subject is not None):
+            raise ValueError("a scripted participant has a goal and a profile, no commitment or subject")
+        assignment = {"kind": kind, "commitment": commitment, "goal": goal,
                       "subject": self.subject if subject is None else subject,
                       "seed": self.seed if seed is None else seed}
+        if kind == "scripted":
+            assignment["profile"] = profile
         self._next = self._make_world(assignment)  # checks it; built now, not inside a controller period
         self.assignment = assignment
         if self.world is not None:  # a participant holding the tray lets go
@@ -79,11 +92,15 @@ class Twin:
         return dict(assignment)
 
     def _make_world(self, assignment: dict) -> TrayWorld:
-        config = {"kind": "human", "commitment": assignment["commitment"], "population": self.population,
-                  "subject": assignment["subject"]}
-        if assignment["goal"] is not None:
-            config["goal"] = assignment["goal"]
-        partner = make_human(config, self.goals, self.tray)
+        if assignment["kind"] == "scripted":
+            partner = make_partner({"kind": "scripted", "goal": assignment["goal"], "profile": assignment["profile"]},
+                                   self.goals, self.tray)
+        else:
+            config = {"kind": "human", "commitment": assignment["commitment"], "population": self.population,
+                      "subject": assignment["subject"]}
+            if assignment["goal"] is not None:
+                config["goal"] = assignment["goal"]
+            partner = make_human(config, self.goals, self.tray)
         rng = np.random.default_rng(np.random.SeedSequence(assignment["seed"]).spawn(2)[0])
         return TrayWorld(self.tray, self.goals, partner, rng)
 
@@ -147,7 +164,7 @@ class Twin:
             sample = world.read()
             partner = world.partner
             on = self.goals.at_goal(sample.pose.x, sample.pose.y)
-            out.update(t=sample.t, pose=list(sample.pose), mode=partner.mode,
+            out.update(t=sample.t, pose=list(sample.pose), mode=getattr(partner, "mode", "scripted"),
                        on_goal=None if on is None else self.goals.names[on],
                        events=[list(e) for e in partner.events])
         return out
@@ -183,12 +200,22 @@ def participant_arg(name: str, value):
         return value
     if name == "seed" and isinstance(value, int) and not isinstance(value, bool) and 0 <= value < 2 ** 63:
         return value
+    if name == "kind" and value in ("human", "scripted"):
+        return value
+    if name == "profile" and isinstance(value, list) and 0 < len(value) <= 1000 and all(
+            isinstance(p, list) and len(p) == 2 and all(_finite(v) for v in p) for p in value):
+        return value
     expected = {"commitment": "hard, soft or none", "goal": "a goal name (g1, ...) or null",
-                "subject": "an integer or 'typical'", "seed": "an integer in [0, 2^63)"}[name]
+                "subject": "an integer or 'typical'", "seed": "an integer in [0, 2^63)",
+                "kind": "human or scripted", "profile": "a list of at most 1000 [t s, force N] pairs of finite numbers"}[name]
     raise ValueError(f"participant: {name} must be {expected}, got {value!r}"[:200])
 
 
-PARTICIPANT_ARGS = ("commitment", "goal", "subject", "seed")
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+PARTICIPANT_ARGS = ("commitment", "goal", "subject", "seed", "kind", "profile")
 
 
 __all__ = ["Twin", "make_twin", "participant_arg", "PARTICIPANT_ARGS", "TRAY_KEYS"]

@@ -22,7 +22,7 @@ from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, _skip_reason, free_udp_p
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = ROOT / "specs" / "trials"
 TWIN_HOST = os.environ.get("PROACTIVE_UR_TWIN_HOST", "127.0.0.43")  # apart from conftest's emulator
-PAIRINGS = sorted(p.stem for p in TRIALS.glob("*_vs_*.yaml"))  # every shipped human pairing
+PAIRINGS = sorted(p.stem for p in TRIALS.glob("*.yaml") if not p.stem.startswith("ur10e"))  # every shipped sim pairing
 QUICK = ("hard_vs_soft_same", "soft_vs_none")  # two in the default suite (the abort test runs a third)
 STOPPED = ("abort", "stalemate")  # classes where the tray was stopped: where it came to rest is no outcome
 
@@ -144,6 +144,13 @@ def test_a_bad_twin_option_is_one_line(config, why):
     ({"commitment": "soft", "goal": "g1", "seed": -3}, "seed"),
     ({"commitment": "soft", "goal": "g1", "seed": True}, "seed"),
     ({"commitment": "soft", "goal": "g1", "card": 1}, "unknown argument 'card'"),
+    ({"kind": "robot", "goal": "g1"}, "kind must be human or scripted"),
+    ({"kind": "scripted", "goal": "g1", "profile": [[0.0, -3.0]]}, "forces must be >= 0"),
+    ({"kind": "scripted", "goal": "g1", "profile": [[0.0, float("nan")]]}, "profile must be"),
+    ({"kind": "scripted", "goal": "g1", "profile": [[1.0, 3.0], [0.5, 3.0]]}, "must not decrease"),
+    ({"kind": "scripted", "goal": "g9", "profile": [[0.0, 3.0]]}, "g9"),
+    ({"kind": "scripted", "commitment": "hard", "goal": "g1", "profile": [[0.0, 3.0]]}, "no commitment"),
+    ({"commitment": "hard", "goal": "g1", "profile": [[0.0, 3.0]]}, "profile is for kind scripted"),
 ])
 def test_the_participant_request_is_checked(spec, request_, why):
     import json
@@ -191,6 +198,9 @@ def on_the_twin(em, config, participant: dict, overrides: dict | None = None):
     from proactive_hri.runtime.trial import run_trial
 
     em.control.request("participant", **participant)
+    judged_by = ({"kind": "scripted", "goal": participant["goal"], "profile": participant["profile"]}
+                 if participant.get("kind") == "scripted" else
+                 {"kind": "human", **{k: v for k, v in participant.items() if k in ("commitment", "goal")}})
     config.plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": TWIN_HOST,
                     "overrides": {"sensor_stream.port": em.sensor_port, "sensor_stream.source.host": TWIN_HOST,
                                   **FREEZE_TOLERANT, **(overrides or {})}}
@@ -201,7 +211,7 @@ def on_the_twin(em, config, participant: dict, overrides: dict | None = None):
     except UrFault as fault:
         pytest.fail(f"{fault}; emulator log: {em.control.state()['log'][-8:]}")
     twin = em.control.state()["twin"]
-    config.partner = {"kind": "human", **{k: v for k, v in participant.items() if k in ("commitment", "goal")}}
+    config.partner = judged_by
     result.partner_events = [tuple(e) for e in twin["events"]]
     result.outcome = Outcome(str(result.outcome), *judgement(result))
     return result
@@ -214,8 +224,12 @@ def pairing(em, name: str, overrides: dict | None = None):
     sim = run_trial(load_trial_config(TRIALS / f"{name}.yaml"))
     config = load_trial_config(TRIALS / f"{name}.yaml")
     p = config.partner
-    participant = {"commitment": p["commitment"], "goal": p.get("goal"), "subject": p.get("subject", "typical"),
-                   "seed": config.seed}
+    if p["kind"] == "scripted":  # the twin's scripted participant: the same goal and force profile
+        participant = {"kind": "scripted", "goal": p["goal"], "profile": [list(point) for point in p["profile"]],
+                       "seed": config.seed}
+    else:
+        participant = {"commitment": p["commitment"], "goal": p.get("goal"), "subject": p.get("subject", "typical"),
+                       "seed": config.seed}
     return sim, on_the_twin(em, config, participant, overrides)
 
 
