@@ -7,8 +7,9 @@ statechart: follower
 doc: Follow passively while perceiving the human's intent; then carry the tray to the most likely goal (KCG).
 uses: common
 parameters:
-  perceive_time: 1.0   # s of non-idle intent evidence before choosing a goal: the paper's timer threshold, which
-                       # "emulate[s] the open-loop behavior of the human" (chosen: about two human reaction times, T_transient x 5)
+  perceive_time:
+    value: 1.0           # s of non-idle intent evidence before choosing a goal: the paper's timer threshold
+    source: {assumption: "the paper's timer threshold 'is designed to emulate the open-loop behavior of the human to have enough time to perceive the partner's intent' (Follower) and has no value: 5 x T_transient, a few human reaction times of evidence"}
 tags:        # what the dwell statistics count
   perception: [perceive]
 outcomes:    # paper: the tray must end on the human's goal (a human with no goal: the one it chose, any if it never chose)
@@ -22,12 +23,20 @@ states:
     doc: Human intent perception block. F_ref = 0 (passive admittance, the robot follows) while the recogniser's output accumulates.
     enter: [release, reset_intent]
     during: [drop_intent_after_idle(action_gap), accumulate_intent]
+    source: {paper: "The human intent perception block accumulates the output of the intent recognizer", section: Follower}
     transitions:
       - to: commit
         when: evidence_time >= perceive_time and likely_goal != none
         doc: the timer threshold is met; select the most likely goal
-      - {to: on_goal_site, when: at_any_goal(), doc: the human carried the tray onto a goal site before the robot chose one}
-      - {to: stalemate, after: stalemate_time, doc: "nobody leads: no intent to perceive within stalemate_time"}
+        source: {paper: "The human intent perception block accumulates the output of the intent recognizer, and when the timer threshold is met it switches to KCG by selecting the most likely goal.", section: Follower}
+      - to: on_goal_site
+        when: at_any_goal()
+        doc: the human carried the tray onto a goal site before the robot chose one
+        source: {paper: "The third beep was played when the object reached one of the goal locations.", section: Hardware Setup}
+      - to: stalemate
+        after: stalemate_time
+        doc: "nobody leads: no intent to perceive within stalemate_time"
+        source: {assumption: "not in the paper: with nobody leading there is no intent to perceive, and the Follower stops after stalemate_time rather than wait forever"}
   commit:
     doc: KCG toward the goal perceived as most likely when the threshold was met (bound on entry). A misread or a
       changed human goal still ends, in Forced Termination.

@@ -34,6 +34,7 @@ STATE_KEYS = {
     "final": "true: the machine is done here (unless an enclosing state has a way out).",
     "include": "Another chart, inlined as this compound state; its final states become this state's.",
     "with": "Bindings of the included chart's parameters to expressions of this chart (evaluated on entry).",
+    "source": "Where the rule this state implements comes from (optional): {paper: ..., section: ...}, {literature: ...} or {assumption: ...}.",
 }
 
 TRANSITION_KEYS = {

@@ -187,7 +187,7 @@ class _Loader:
                 if "value" not in value:
                     raise SpecError(f"parameter {pname!r} has a `source` but no `value`", value.where, key=pname,
                                     hint="write {value: ..., source: ...}")
-                source = _source(value["source"], value.at("source"), f"{pname}.source") if "source" in value else None
+                source = _source(value["source"], value.value_at("source"), f"{pname}.source") if "source" in value else None
                 value, value_where = value["value"], value.value_at("value")
             spec.params[pname] = Param(pname, plain_value(value, value_where, pname), where, spec.name,
                                        comment=self.comment(where) or self.comment(value_where),
@@ -300,6 +300,8 @@ class _Loader:
                             hint=f"got {_type_name(node)}; an empty state is written `{name}: {{}}`")
         check_keys(node, STATE_KEYS, f"state {name!r}")
         state = State(name, where, doc=self.text(node, "doc"))
+        if "source" in node:
+            state.source = _source(node["source"], node.value_at("source"), "source")
         final = node.get("final", False)
         if not isinstance(final, bool):
             raise SpecError(f"`final` is true or false, got {final!r}", node.at("final"), key="final")
@@ -349,7 +351,7 @@ class _Loader:
                 raise SpecError(f"`to` names a state, got {_type_name(target)}", item.at("to"), key="to")
             t = Transition(target, item.where, item.at("to"), doc=self.text(item, "doc"))
             if "source" in item:
-                t.source = _source(item["source"], item.at("source"), "source")
+                t.source = _source(item["source"], item.value_at("source"), "source")
             if "when" in item:
                 t.when = parse_expr(item["when"], item.value_at("when"))
             if "after" in item:

@@ -145,6 +145,7 @@ class State:
     exit: list[ActionCall] = field(default_factory=list)
     final: bool = False
     include: Include | None = None
+    source: Source | None = None  # where the rule the state implements comes from, if it says; metadata only
 
     def __repr__(self) -> str:
         return f"<State {self.name} at {self.where}>"

@@ -50,7 +50,7 @@ def read(value, where: Where, path: str = "source") -> tuple[Source | None, list
     """The `Source` written as `value` at `where`, or (None, its problems)."""
     if not isinstance(value, dict):
         return None, [SourceError(f"{path}: needs {FORMS}, got {shown(value)}", where, key=path,
-                                  hint='e.g. {assumption: "chosen: ..."}' if isinstance(value, str) else None)]
+                                  hint='a mapping, e.g. {assumption: "why"}' if isinstance(value, str) else None)]
     key_at = getattr(value, "at", lambda key: where)
     value_at = getattr(value, "value_at", key_at)
     problems = []
@@ -141,13 +141,15 @@ def value_text(value) -> str:
 
 
 def chart_rows(spec) -> list[Row]:
-    """The parameters the chart's own file declares and the transitions of its own states (an included
-    chart's are its own file's), in file order."""
+    """The parameters the chart's own file declares, the transitions of its own states (an included
+    chart's are its own file's) and the states that name the source of their rule, in file order."""
     rows = [Row(name, value_text(p.value), p.source, p.where)
             for name, p in spec.params.items() if p.origin == spec.name]
     stack = [(name, state) for name, state in spec.states.items()]
     while stack:
         path, state = stack.pop(0)
+        if state.source:
+            rows.append(Row(f"{path} (state)", "", state.source, state.where))
         for t in state.transitions:
             parts = [f"after {t.after.text}"] if t.after else []
             parts += [f"when {t.when.text}"] if t.when else []

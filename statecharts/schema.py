@@ -65,6 +65,7 @@ def schema() -> dict:
         "final": {"type": "boolean"},
         "include": {"type": "string"},
         "with": {"type": "object", "additionalProperties": {"$ref": "#/definitions/expression"}},
+        "source": {"$ref": "#/definitions/source"},
     }
     transition_types = {
         "to": {"type": "string"},

@@ -13,7 +13,8 @@ from proactive_hri.runtime.paths import behaviours_dir
 pytestmark = pytest.mark.slow
 
 PROPS = behaviours_dir() / "hard.props.yaml"
-ABORT = "      - {to: abort, when: stretch > F_abort, doc: the human overpowers the robot (stretch force above the safety threshold)}\n"
+ABORT = next(line for line in (behaviours_dir() / "hard.yaml").read_text().splitlines(keepends=True)
+             if line.startswith("      - {to: abort, when: stretch > F_abort"))  # the negotiation's, with its source
 PROPERTY = "aborts_exactly_when_stretch_crosses_F_abort"
 
 
