@@ -296,7 +296,8 @@ class ControlLoop:
 
             stop = end is not None or (tripped and safety.at_rest(t))
             recorded = rows is not None and (k % record_every == 0 or stop)
-            if recorded or observe is not None and (k % observe_every == 0 or stop):
+            observed = observe is not None and (k % observe_every == 0 or stop)
+            if recorded or observed:
                 row = (
                     t, x, y, yaw, twist[0], twist[1], twist[2], vx, vy, wz,
                     frx, fry, frt, fhx, fhy, fht, str_x, str_y, str_t,
@@ -306,7 +307,7 @@ class ControlLoop:
                 if recorded:
                     rows.append(row)
                     extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None, force_t))
-                if observe is not None:
+                if observed:
                     observe(row, self)
             k += 1
             if stop:

@@ -23,7 +23,7 @@ import threading
 import time
 
 from ..config import load_trial_config
-from ..control.recorder import COLUMNS, Recorder
+from ..control.recorder import COLUMNS
 from ..paths import specs_dir
 from .frames import Publisher
 from .server import LiveView
@@ -108,14 +108,12 @@ def live_figures(repeat: int = 5) -> dict:
                 walls[mode].append(wall)
                 cpus[mode].append(cpu)
     median = statistics.median
-    rtf = {m: simulated / median(walls[m]) for m in modes}
-    figures = {"live trial": TRIAL, "live trial, periods": periods}
+    figures = {"live trial": TRIAL, "live trial, periods": periods, "live repeats": repeat}
     for m in modes:
-        figures[f"live real-time factor, {m}"] = round(rtf[m], 1)
-    for m in modes[1:]:
-        figures[f"live real-time factor, {m}, against unrecorded"] = round(rtf[m] / rtf["unrecorded"], 3)
-        if m.startswith("live"):
-            figures[f"live real-time factor, {m}, against recorded"] = round(rtf[m] / rtf["recorded"], 3)
+        figures[f"live real-time factor, {m}"] = round(simulated / median(walls[m]), 1)
+    for m in modes[1:]:  # each run against the unrecorded run just before it: a loaded machine's drift cancels
+        ratios = [base / wall for base, wall in zip(walls["unrecorded"], walls[m])]
+        figures[f"live real-time factor, {m}, against unrecorded (median of pairs)"] = round(median(ratios), 3)
     for m in modes:
         figures[f"live loop CPU us per period, {m}"] = round(median(cpus[m]) / periods * 1e6, 2)
     call = publisher_us()
@@ -125,21 +123,57 @@ def live_figures(repeat: int = 5) -> dict:
 
 
 # ---- on the robot ----
-class _Work:
-    """The adapter's own stats per cycle, gathered over trials."""
+class _TimedObserver:
+    """The publisher, each call timed on the wall clock in the loop's thread: a wait for the
+    interpreter's lock while a server thread holds it counts, as it costs the loop."""
 
-    def __init__(self):
-        self.works: list[float] = []
-        self.periods: list[float] = []
+    def __init__(self, publisher: Publisher):
+        self.publisher, self.every, self.calls = publisher, publisher.every, []
+
+    def __call__(self, row, loop) -> None:
+        start = time.perf_counter_ns()
+        self.publisher(row, loop)
+        self.calls.append(time.perf_counter_ns() - start)
+
+
+class _LoopCpu:
+    """The loop's own CPU time per cycle on a plant: from `step`'s return to the next `step`, less
+    the time inside `read` and `command` (ur_rtde's calls, whose socket noise would hide the rest)."""
+
+    def __init__(self, plant):
+        self.cycles: list[float] = []
+        self._read, self._command, self._step = plant.read, plant.command, plant.step
+        self._since, self._inside = None, 0.0
+        plant.read, plant.command, plant.step = self.read, self.command, self.step
+
+    def read(self):
+        start = time.thread_time()
+        sample = self._read()
+        self._inside += time.thread_time() - start
+        return sample
+
+    def command(self, twist) -> None:
+        start = time.thread_time()
+        self._command(twist)
+        self._inside += time.thread_time() - start
+
+    def step(self, dt: float) -> None:
+        now = time.thread_time()
+        if self._since is not None:
+            self.cycles.append(now - self._since - self._inside)
+        self._step(dt)
+        self._since, self._inside = time.thread_time(), 0.0
 
 
 def _ur_trial(config, emulator, observer, push):
     """One UR trial on the emulator as `run` runs it, a person pushing once the plant has reset:
-    (the adapter's Python work per cycle, its periods, the result or the exception that ended it)."""
+    (the adapter's Python work per cycle, the loop's own CPU per cycle, the result or the exception
+    that ended it)."""
     from ..trial import _run_alone, build
 
     spec, layout, robot_goal, plant, loop = build(config)
-    loop.recorder, loop.observer = Recorder(), observer
+    loop.recorder = None  # as `run --live` without --record runs it
+    loop.observer, loop.observe_every = observer, getattr(observer, "every", 1)
     reset, reset_done = plant.reset, threading.Event()
 
     def reset_then_push(start):
@@ -152,19 +186,28 @@ def _ur_trial(config, emulator, observer, push):
             emulator.control.request("set_sensor", sensor=1, wrench=push)
 
     plant.reset = reset_then_push
+    cpu = _LoopCpu(plant)
     emulator.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)
     hand = threading.Thread(target=person, daemon=True)
     hand.start()
     result = _run_alone(config, spec, layout, robot_goal, plant, loop)
     reset_done.set()
     hand.join()
-    return list(plant.stats.works), list(plant.stats.periods), result
+    return list(plant.stats.works), cpu.cycles, result
+
+
+def _q(values, p: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(p * len(ordered)))]
 
 
 def ur_live_figures(seconds: float = 10.0, hosts: tuple | None = None) -> dict:
-    """What publishing costs the adapter's 500 Hz loop: UR trials (recorded, as `run --live` runs
-    them) in rounds of three -- no publisher, the publisher with no client, the publisher with a
-    client reading the stream -- `seconds` of them in all. Keys prefixed `ur_live_`."""
+    """What publishing costs the adapter's 500 Hz loop: UR trials as `run --live` runs them (the
+    publisher called on every HLC tick, unrecorded) in rounds of three -- no publisher, the publisher
+    with no page, the publisher with a client reading the stream -- `seconds` of them in all. The
+    figures: the publisher's calls timed in the loop (wall, per cycle: their sum over the cycles),
+    the loop's own CPU per cycle and the adapter's Python work per cycle in each mode. Keys
+    prefixed `ur_live_`."""
     from proactive_hri.plant.ur.bench import EMULATOR_CONFIG, bench_emulator
     from proactive_hri.plant.ur.factory import hardware_path
     from proactive_hri.plant.ur.plant import UrFault
@@ -174,8 +217,8 @@ def ur_live_figures(seconds: float = 10.0, hosts: tuple | None = None) -> dict:
     config = load_trial_config(specs_dir() / "trials" / UR_TRIAL)
     rounds = max(1, math.ceil(seconds / (3 * UR_TRIAL_MAX)))
     config.duration = seconds / (3 * rounds)
-    modes = ("without publisher", "publisher, no client", "publisher, a client reading")
-    work = {m: _Work() for m in modes}
+    modes = ("none", "no client", "client")  # no publisher; the publisher, no page; the publisher, a client reading
+    works, cpus, calls, cycles = ({m: [] for m in modes} for _ in range(4))
     ends: dict = {}
     sent = published = 0
     with bench_emulator(hosts) as (emulator, host, overrides), LiveView() as view:
@@ -184,13 +227,13 @@ def ur_live_figures(seconds: float = 10.0, hosts: tuple | None = None) -> dict:
         config.overrides["sensor_timeout"] = UR_TOLERANT["sensor_stream.stale_after"]
         for _ in range(rounds):
             for mode in modes:
-                publisher = reader = None
-                if mode != "without publisher":
-                    publisher = view.attach(config, robot=True)
-                    if "reading" in mode:
+                observer = reader = None
+                if mode != "none":
+                    observer = _TimedObserver(view.attach(config, robot=True))
+                    if mode == "client":
                         reader = _reader(view.port)
                         _streams(view, 1)
-                works, periods, result = _ur_trial(config, emulator, publisher, UR_PUSH)
+                work, cpu, result = _ur_trial(config, emulator, observer, UR_PUSH)
                 if isinstance(result, UrFault):  # (a loaded machine can starve the watchdog) its cycles count
                     ending = f"stopped: {result.kind}"
                 elif isinstance(result, BaseException):
@@ -198,32 +241,31 @@ def ur_live_figures(seconds: float = 10.0, hosts: tuple | None = None) -> dict:
                 else:
                     ending = str(result.outcome)
                 ends[ending] = ends.get(ending, 0) + 1
-                if publisher is not None:
-                    publisher.finish({"outcome": ending})
+                if observer is not None:
+                    observer.publisher.finish({"outcome": ending})
+                    calls[mode].extend(observer.calls)
+                    cycles[mode].append(observer.publisher.periods)
                 if reader is not None:
                     view.wait_for_pages(2.0)
-                    client = view.clients[-1]
-                    sent, published = sent + client.sent, published + publisher.seq
+                    sent, published = sent + view.clients[-1].sent, published + observer.publisher.seq
                     reader.kill()
                     reader.wait()
-                work[mode].works.extend(works)
-                work[mode].periods.extend(periods)
-    if not all(work[m].works for m in modes):
+                works[mode].extend(work)
+                cpus[mode].extend(cpu)
+    if not all(works[m] and cpus[m] for m in modes) or not all(calls[m] for m in modes[1:]):
         raise RuntimeError(f"no UR trial ran in every mode (endings: {ends})")
-
-    def q(values, p):
-        ordered = sorted(values)
-        return ordered[min(len(ordered) - 1, int(p * len(ordered)))]
-
     median = statistics.median
     figures = {"ur_live_trial": UR_TRIAL, "ur_live_trials": 3 * rounds, "ur_live_trial_endings": ends}
-    base = median(work[modes[0]].works)
+    for m in modes[1:]:
+        key = m.replace(" ", "_")
+        figures[f"ur_live_publish_per_cycle_{key}_us"] = round(sum(calls[m]) / 1e3 / sum(cycles[m]), 3)
+        figures[f"ur_live_publisher_call_{key}_median_us"] = round(median(calls[m]) / 1e3, 2)
+        figures[f"ur_live_publisher_call_{key}_p99_us"] = round(_q(calls[m], 0.99) / 1e3, 2)
+        figures[f"ur_live_publisher_call_{key}_max_us"] = round(max(calls[m]) / 1e3, 1)
     for m in modes:
-        key = m.replace(", ", "_").replace(" ", "_")
-        figures[f"ur_live_python_work_{key}_median_us"] = round(1e6 * median(work[m].works), 1)
-        figures[f"ur_live_python_work_{key}_p99_us"] = round(1e6 * q(work[m].works, 0.99), 1)
-        figures[f"ur_live_loop_period_{key}_p99_ms"] = round(1e3 * q(work[m].periods, 0.99), 3)
-    figures["ur_live_cost_per_cycle_no_client_us"] = round(1e6 * (median(work[modes[1]].works) - base), 1)
-    figures["ur_live_cost_per_cycle_client_reading_us"] = round(1e6 * (median(work[modes[2]].works) - base), 1)
+        key = {"none": "no_publisher"}.get(m, m.replace(" ", "_"))
+        figures[f"ur_live_loop_cpu_{key}_median_us"] = round(1e6 * median(cpus[m]), 2)
+        figures[f"ur_live_python_work_{key}_median_us"] = round(1e6 * median(works[m]), 1)
+        figures[f"ur_live_python_work_{key}_p99_us"] = round(1e6 * _q(works[m], 0.99), 1)
     figures["ur_live_frames_sent_of_published"] = f"{sent} of {published}"
     return figures
