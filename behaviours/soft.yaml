@@ -136,7 +136,7 @@ states:
           the present are dropped); switch_hold s of them pick the phase by their vote.
         enter: reset_intent
         during: [drop_intent_after_idle(action_gap), accumulate_intent]
-        source: {assumption: "the perception step before the agreement-disagreement cycle is not in the paper's method; AHG 'invokes the familiar agreement-disagreement cycle' (Soft Goal), so it enters the cycle as negotiate does, and negotiate's step is it is read from a result (Switching Frequency: 'the hard goal controller made one transition in 8 out of 10 cases, and no transitions in the remaining 2 cases', impossible if every conflict must first leave agreement): the cycle enters whichever phase the first sustained readings support"}
+        source: {assumption: "the perception step before the agreement-disagreement cycle is not in the paper's method; AHG 'invokes the familiar agreement-disagreement cycle' (Soft Goal), so it enters the cycle as negotiate does, and negotiate's step is read from a result (Switching Frequency: 'the hard goal controller made one transition in 8 out of 10 cases, and no transitions in the remaining 2 cases', impossible if every conflict must first leave agreement): the cycle enters whichever phase the first sustained readings support"}
         transitions:
           - to: agreement
             when: evidence_time >= switch_hold and likely_goal != none and likely_goal == aimed_goal
