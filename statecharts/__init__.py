@@ -10,8 +10,8 @@ Tools: `lint(path_or_spec, vocabulary)` -> [Diagnostic]; `cli_check`, `cli_diagr
 (what `proactive check|diagram|schema` call); `mermaid(chart)`, `dot(chart)`, `render(chart, fmt)`;
 `bench_chart`, `bench_callable`. One module per concept: source (YAML with positions), language
 (the key tables), model, search (charts by name), loader, expressions, compiler, meaning (tags, outcome rules,
-constraints), analysis, machine, lint, diagram, schema,
-bench, cli.
+constraints), provenance (the `source:` of a parameter, transition or state, and the sources table),
+analysis, machine, lint, diagram, schema, bench, cli.
 """
 
 from .bench import TickTimes, bench_callable, bench_chart
