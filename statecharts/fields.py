@@ -368,8 +368,7 @@ class Provenance(Field):
         return provenance.FORMS
 
     def _check(self, value, at, path, problems):
-        problems += [_problem(p.key or path, p.message.removeprefix(f"{p.key}: "), p.where, p.hint)
-                     for p in provenance.read(value, at, path)[1]]
+        problems += provenance.read(value, at, path)[1]  # each already `path: message`, at its own place
 
     def _schema(self):
         return provenance.schema(described=False)

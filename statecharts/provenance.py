@@ -60,7 +60,7 @@ def read(value, where: Where, path: str = "source") -> tuple[Source | None, list
             problems.append(SourceError(f"{path}: unknown key {shown(key)}", key_at(key), key=f"{path}.{key}",
                                         hint=f"did you mean {close[0]!r}?" if close else f"expected {FORMS}"))
     classes = [key for key in CLASSES if key in value]
-    if len(classes) != 1:
+    if len(classes) > 1 or not (classes or problems):  # a misspelt class is reported as such, once
         got = "none of paper, literature, assumption" if not classes else " and ".join(classes)
         problems.append(SourceError(f"{path}: needs exactly one of paper, literature, assumption, got {got}", where,
                                     key=path, hint=f"write {FORMS}"))

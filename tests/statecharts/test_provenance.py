@@ -157,3 +157,16 @@ def test_a_shipped_chart_compiles_to_the_same_machine_without_its_sources(name, 
     assert statecharts.dot(a) == statecharts.dot(b) and statecharts.mermaid(a) == statecharts.mermaid(b)
     assert [(e.source, e.target, e.after, e.transition.when and e.transition.when.text) for e in a.edges] == \
         [(e.source, e.target, e.after, e.transition.when and e.transition.when.text) for e in b.edges]
+
+
+@pytest.mark.parametrize("text, lines", [
+    ("s: {asumption: x}", ["x.yaml:1:5: s: unknown key 'asumption' (did you mean 'assumption'?)"]),
+    ("s: {paper: '', section: y}", ["x.yaml:1:12: s.paper: an empty quote (quote the sentence)"]),
+    ("s: {literature: Fitts 1954}", []),
+])
+def test_a_declared_file_kind_checks_a_source_the_same_way(text, lines):
+    from proactive_hri.statecharts import fields
+    from proactive_hri.statecharts.source import parse_yaml
+
+    declared = fields.Map(fields={"s": fields.Provenance()})
+    assert [p.line() for p in fields.check(declared, parse_yaml(text, "x.yaml"))] == lines
