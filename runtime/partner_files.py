@@ -63,10 +63,11 @@ def checked_population(path: Path):
 def plain_sources(tree):
     """The population tree with each entry's `source:` as one line of text (`literature: Fitts 1954 ...`),
     what the simulated subjects take; the tree is changed in place (positions kept) and returned."""
-    for entry in tree["parameters"].values():
-        source = entry.get("source")
+    parameters = tree.get("parameters") if isinstance(tree, dict) else None
+    for entry in parameters.values() if isinstance(parameters, dict) else ():
+        source = entry.get("source") if isinstance(entry, dict) else None
         if isinstance(source, dict):
-            read = provenance.read(source, entry.value_at("source"))[0]
+            read = provenance.read(source, getattr(entry, "value_at", lambda key: None)("source"))[0]
             entry["source"] = read.line() if read else ""  # an unchecked tree's bad source: the subjects refuse it
     return tree
 

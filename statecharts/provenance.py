@@ -1,4 +1,4 @@
-"""Where a rule or a number comes from: the `source:` a parameter, a transition or a population entry carries.
+"""Where a rule or a number comes from: the `source:` a parameter, a transition, a state or a population entry carries.
 
 A source is one of three forms, so that a reader can tell what was reproduced from what was assumed:
 
