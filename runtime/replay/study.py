@@ -50,9 +50,11 @@ def _study(folder: Path):
     except (OSError, ValueError):
         raise ReplayError(f"{folder}: not a study folder (no readable {MANIFEST}, no {RECORDINGS}/)") from None
     named = Path(str(manifest.get("config", "")))
-    path = next((p for p in (named, folder / named, folder / named.name) if p.is_file()), None)
+    # As written (relative to where the study ran), then beside the folder and in it.
+    path = next((p for p in (named, folder.parent / named, folder / named.name) if p.is_file()), None)
     if path is None:
-        raise ReplayError(f"{folder}: its study config {named} is not found (looked as written, and in the folder)")
+        raise ReplayError(f"{folder}: its study config {named} is not found (looked as written, beside the folder "
+                          "and in it)")
     config = load_study_config(path)
     digest = inputs_of(config).digest
     if manifest.get("digest") != digest:
@@ -114,22 +116,23 @@ def _row(task, row: dict | None, replay) -> dict:
     return out
 
 
+def _recording_of(folder: Path, row: dict) -> Path | None:
+    """The recording of a row's trial: the one its row names (a robot session's), else
+    `recordings/<id>.mcap` if there is one (a simulated study keeps its examples'), else None."""
+    named = row.get("recording")
+    if named:
+        path = folder / str(named)
+        if not path.is_file():
+            raise ReplayError(f"{folder}: trial {row['id']}'s recording {named} is not there")
+        return path
+    path = folder / RECORDINGS / f"{row['id']}.mcap"
+    return path if path.is_file() else None
+
+
 def replay_folder(folder: Path, behaviour: str | None, overrides) -> FolderReplay:
+    """Every verified trial of the folder replayed: from its recording where it has one, else run again
+    from the plan (a simulated trial), recorded every period, and that recording replayed."""
     report = FolderReplay(folder, behaviour, {str(k): v for k, v in (overrides or {}).items()})
-    recordings = folder / RECORDINGS
-    if recordings.is_dir():
-        report.source = "recordings"
-        study = _study(folder) if (folder / MANIFEST).exists() else None
-        files = sorted(recordings.glob("*.mcap"))
-        if not files:
-            raise ReplayError(f"{recordings}: holds no recordings (.mcap)")
-        for file in files:
-            recorded = read(file)
-            task = config = None
-            if study is not None and study.task_by_id(file.stem) is not None:
-                task, config = _trial_config(study, file.stem)
-            report.rows.append(_row(task, None, run_replay(recorded, behaviour, overrides, config=config)))
-        return report
     study = _study(folder)
     try:
         check = check_log(folder / RESULTS)
@@ -138,30 +141,46 @@ def replay_folder(folder: Path, behaviour: str | None, overrides) -> FolderRepla
     rows = [row for row in check.rows.values() if not row.get("error")]
     if not rows:
         raise ReplayError(f"{folder}: no verified trial rows in {RESULTS} to replay")
-    from ..trial import run_trials
-
     planned = [_trial_config(study, row["id"]) for row in rows]
     asked = [_for_trial(overrides, behaviour, config) for _, config in planned]
     _all_used(overrides, asked)
     for (_, config), mine in zip(planned, asked):  # the chart and overrides, checked on every trial before any runs
         prepare(None, behaviour, mine, config, config_rate(config))
+    recordings = [_recording_of(folder, row) for row in rows]
+    again = [i for i, (row, path) in enumerate(zip(rows, recordings)) if path is None]
+    for i in again:
+        if rows[i].get("plant", "sim") != "sim":
+            raise ReplayError(f"{folder}: trial {rows[i]['id']} ran on the robot and left no recording to replay")
+    from ..trial import run_trials
+
     # The scalar loop, recording every period: what a replay reads (the lock-step engine records no raw wrenches).
-    results = run_trials([config for _, config in planned], record=True, record_every=1, narrowest=10**9)
+    results = dict(zip(again, run_trials([planned[i][1] for i in again], record=True, record_every=1,
+                                         narrowest=10**9)))
     with tempfile.TemporaryDirectory(prefix="proactive-replay-") as scratch:
-        for row, (task, config), result, mine in zip(rows, planned, results, asked):
-            if isinstance(result, BaseException):
-                raise ReplayError(f"{folder}: trial {row['id']} does not run again: {result}")
-            again = {k: result.summary().get(k) for k in ("outcome", "duration_s")}
-            if again != {k: row.get(k) for k in again}:
-                raise ReplayError(f"{folder}: trial {row['id']} ran again to {again}, its row says "
-                                  f"{ {k: row.get(k) for k in again} }: not the trial that ran")
-            path = Path(scratch) / f"{row['id']}.mcap"
-            result.recorder.write(path, *trial_record(result))
+        for i, (row, (task, config), mine) in enumerate(zip(rows, planned, asked)):
+            path = recordings[i]
+            if path is None:
+                path = Path(scratch) / f"{row['id']}.mcap"
+                _write_again(folder, row, results[i], path)
             recorded = read(path)
-            recorded.path = Path(f"{folder}/{row['id']}")  # what the user knows it by
+            if recordings[i] is None:
+                recorded.path = Path(f"{folder}/{row['id']}")  # what the user knows it by
             report.rows.append(_row(task, row, run_replay(recorded, behaviour, mine, config=config)))
-            path.unlink()
+            if recordings[i] is None:
+                path.unlink()
+    report.source = ("recordings" if not again else "re-run" if len(again) == len(rows) else "both")
     return report
+
+
+def _write_again(folder: Path, row: dict, result, path: Path) -> None:
+    """A trial run again, checked against its row, recorded to `path`."""
+    if isinstance(result, BaseException):
+        raise ReplayError(f"{folder}: trial {row['id']} does not run again: {result}")
+    again = {k: result.summary().get(k) for k in ("outcome", "duration_s")}
+    if again != {k: row.get(k) for k in again}:
+        raise ReplayError(f"{folder}: trial {row['id']} ran again to {again}, its row says "
+                          f"{ {k: row.get(k) for k in again} }: not the trial that ran")
+    result.recorder.write(path, *trial_record(result))
 
 
 def _changed(row: dict) -> bool:
@@ -171,6 +190,10 @@ def _changed(row: dict) -> bool:
 def _outcome_changed(row: dict) -> bool:
     recorded = row["replay"]["recorded"] or {}
     return (recorded.get("outcome"), recorded.get("class")) != (row.get("outcome"), row.get("class"))
+
+
+SOURCES = {"recordings": "from their recordings", "re-run": "each run again from its seed, recorded",
+           "both": "from their recordings, the others run again from their seeds, recorded"}
 
 
 def table_lines(report: FolderReplay) -> list[str]:
@@ -185,7 +208,7 @@ def table_lines(report: FolderReplay) -> list[str]:
         " with " + " ".join(f"{k}={json.dumps(v)}" for k, v in report.overrides.items()) if report.overrides else "")
     changed = sum(map(_changed, report.rows))
     lines = [f"{report.folder}: {len(report.rows)} trials replayed {asked} "
-             f"({'from their recordings' if report.source == 'recordings' else 'each run again from its seed, recorded'}); "
+             f"({SOURCES[report.source]}); "
              f"{changed} would have decided differently",
              "",
              f"{'robot role':<12} {'human':<6} {'trials':>6} {'decided otherwise':>17} {'ended otherwise':>15} "
