@@ -10,6 +10,7 @@ trials), the publisher sleeps when the trial runs ahead of the wall clock.
 
 from __future__ import annotations
 
+import itertools
 import math
 import threading
 import time
@@ -52,27 +53,35 @@ class Publisher:
         self.rate = control_rate
         self.pace = pace
         self.ring: deque = deque(maxlen=int(RING_SECONDS * FRAME_RATE))  # (seq, row, state)
-        self.seq = 0  # frames published so far; the next frame's number
-        self.periods = 0  # the last period seen, counted from 1
+        self._count = itertools.count()  # the frames' numbers
         self.changes: list = []  # (t, state) where the state changed, the first frame's included
         self.outcome: dict | None = None  # set once, when the trial ends (`finish`)
         self.ended = threading.Event()
         self._state = None
         self._wall0 = None
-        self._latest = None
 
     def __call__(self, row, loop) -> None:
+        # The loop's thread: references kept, nothing computed or encoded (the server does that).
         machine = loop.machine
-        state = machine.leaf if machine is not None else WAITING
+        state = WAITING if machine is None else machine.leaf
         if state != self._state:  # states change only on HLC ticks, which these calls fall on
             self._state = state
-            self.changes.append((row[_T], state))
-        self._latest = (self.seq, row, state)
-        self.ring.append(self._latest)  # a reference: the server encodes it, not the loop
-        self.seq += 1
-        self.periods = round(row[_T] * self.rate) + 1
+            self.changes.append((row[0], state))
+        self.ring.append((next(self._count), row, state))
         if self.pace > 0:
-            self._wait(row[_T])
+            self._wait(row[0])
+
+    @property
+    def seq(self) -> int:
+        """Frames published so far; the next frame's number."""
+        last = self.ring[-1] if self.ring else None
+        return 0 if last is None else last[0] + 1
+
+    @property
+    def periods(self) -> int:
+        """The last period published, counted from 1 (0: none yet)."""
+        last = self.ring[-1] if self.ring else None
+        return 0 if last is None else round(last[1][_T] * self.rate) + 1
 
     def _wait(self, t: float) -> None:
         """Sleep while simulated time `t` is ahead of the wall clock (scaled by the pace)."""
@@ -105,7 +114,7 @@ class Publisher:
 
     def snapshot(self) -> dict:
         """What /state answers: the trial time, the active states, the latest signals by name, the outcome."""
-        latest = self._latest
+        latest = self.ring[-1] if self.ring else None
         if latest is None:
             return {"t": 0.0, "state": None, "active": [], "signals": None, "periods": 0, "frames": 0,
                     "outcome": self.outcome}

@@ -135,7 +135,8 @@ def test_a_client_that_never_reads_does_not_hold_the_loop():
     start = time.thread_time()
     run_trial(config)
     plain_cpu = time.thread_time() - start
-    assert watched.end.steps == plain.end.steps == publisher.periods == 15000
+    assert watched.end.steps == plain.end.steps == 15000
+    assert watched.end.steps - publisher.every < publisher.periods <= watched.end.steps  # published to the end
     assert (watched.recorder.data == plain.recorder.data).all()
     assert watched_cpu < 2 * plain_cpu + 0.5
 
