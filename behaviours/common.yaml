@@ -70,7 +70,7 @@ parameters:
     source: {assumption: "the paper's second beep 'was automatically triggered when the sensors detected that the human grasped the tray handle' (Hardware Setup) at a threshold it does not give: 1 N, below any hand that holds the handle"}
   idle_force:
     value: 1.5             # N, |F_H| below this is "idle" (no human action)
-    source: {assumption: "the paper: 'The idle state (no human action) was determined by a simple threshold on the magnitude of F_H' (Intent Recognition Training), without its value: 1.5 N, above the grasp threshold, so a hand that only holds the tray reads idle"}
+    source: {assumption: "the paper: 'The idle state (no human action) was determined by a simple threshold on the magnitude of F_H' (Intent Recognition Training), without its value: 1.5 N, above the 1 N grasp threshold, so a light hold that starts the trial still reads idle"}
   action_gap:
     value: 0.5             # s idle that ends the human's action phase, in every perception step
     source: {assumption: "not in the paper's method: a perception step perceives the human's action, so readings an idle spell of action_gap separates from the present (a holding hand's load before the move, whose slow start then idles) are dropped; read from the paper's recogniser, trained on 'an action phase where a participant actively applied force to move the object' (Intent Recognition Training), and its Follower results, where 'the human subject ... actively applied force on the object' (Follower Controller). 0.5 s: longer than the human reaction time (0.2-0.3 s, the paper's T_transient after Murchison 1934), so a moving hand's brief dips below the idle threshold do not end it"}
