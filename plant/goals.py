@@ -6,6 +6,21 @@ import math
 from dataclasses import dataclass, field
 
 from .errors import PlantConfigError
+from .kernel import FLOATS
+
+
+def on_site(x, y, gx, gy, r2):
+    """Whether the point (x, y) is on the site at (gx, gy) of squared radius `r2` (NaN is on none)."""
+    dx, dy = x - gx, y - gy
+    return dx * dx + dy * dy <= r2
+
+
+def direction(gx, gy, x, y, ops):
+    """The unit vector from (x, y) toward (gx, gy); (0, 0) within 1e-9 m of it (NaN stays NaN)."""
+    dx, dy = gx - x, gy - y
+    norm = ops.sqrt(dx * dx + dy * dy)
+    near = norm < 1e-9
+    return ops.div_or_zero(dx, norm, near), ops.div_or_zero(dy, norm, near)
 
 
 @dataclass(frozen=True)
@@ -75,16 +90,11 @@ class GoalLayout:
             return None
         r2 = self.site_radius * self.site_radius
         for i, (gx, gy) in enumerate(self.positions):
-            dx, dy = x - gx, y - gy
-            if dx * dx + dy * dy <= r2:
+            if on_site(x, y, gx, gy, r2):
                 return i
         return None
 
     def direction(self, goal: int, x: float, y: float) -> tuple[float, float]:
         """Unit vector from (x, y) toward the goal; (0, 0) on the goal itself."""
         gx, gy = self.positions[goal]
-        dx, dy = gx - x, gy - y
-        norm = math.sqrt(dx * dx + dy * dy)  # as the lock-step engine computes it, per element
-        if norm < 1e-9:
-            return 0.0, 0.0
-        return dx / norm, dy / norm
+        return direction(gx, gy, x, y, FLOATS)

@@ -10,6 +10,11 @@ robot only follows. F_act is zero while the tray is on any goal site.
 from __future__ import annotations
 
 
+def approach(f, ref, gain):
+    """F_act[k] from F_act[k-1] = `f` and F_ref = `ref` (one component), `gain` = dT / T_transient."""
+    return f + (ref - f) * gain
+
+
 class ActionForce:
     def __init__(self, T_transient: float, F_min: float, F_max: float, dt: float):
         if not T_transient > 0:
@@ -55,6 +60,5 @@ class ActionForce:
         m = self.magnitude if self.goal is not None else 0.0
         self.ref_x, self.ref_y = m * ux, m * uy
         k = self.gain
-        self.fx += (self.ref_x - self.fx) * k
-        self.fy += (self.ref_y - self.fy) * k
-        return self.fx, self.fy
+        self.fx, self.fy = fx, fy = approach(self.fx, self.ref_x, k), approach(self.fy, self.ref_y, k)
+        return fx, fy

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from proactive_hri.plant.kernel import FLOATS
+
 AXES = ("x", "y", "yaw")
 
 
@@ -35,6 +37,20 @@ class AdmittanceGains:
         return cls(*(tuple(float(p[name][axis]) for axis in AXES) for name in ("M", "B", "v_max", "a_max")))
 
 
+def admit(v, f, B, inv, a_max, v_max, dt, ops):
+    """One axis, one period: the velocity after `v` under the total force `f` (F_act + F_R), its
+    acceleration and then itself saturated; `inv` = 1 / (M + dT B)."""
+    acc = (f - B * v) * inv
+    return ops.clip(v + dt * ops.clip(acc, -a_max, a_max), -v_max, v_max)
+
+
+def toward(previous, target, a_max, dt, ops):
+    """From the `previous` command toward `target`, no faster than a_max: the abort ramp scales the
+    twist down, and a scale falling under a moving tray must not add to a_max."""
+    step = a_max * dt
+    return previous + ops.clip(target - previous, -step, step)
+
+
 class Admittance:
     def __init__(self, gains: AdmittanceGains, dt: float):
         if not dt > 0:
@@ -51,27 +67,15 @@ class Admittance:
 
     def step(self, fx: float, fy: float, tz: float) -> tuple[float, float, float]:
         """Advance one period under the total wrench (F_act + F_R); return the saturated twist."""
-        # The three axes written out: this runs every 500 Hz period (a loop over them costs twice as much).
-        (bx, ix, ax, mx), (by, iy, ay, my), (bz, iz, az, mz) = self.axes
+        # The three axes written out: this runs every 500 Hz period (a loop over them costs more).
+        x, y, z = self.axes
         vx, vy, wz = self.velocity
         dt = self.dt
-        acc = (fx - bx * vx) * ix
-        vx += dt * (ax if acc > ax else (-ax if acc < -ax else acc))
-        vx = mx if vx > mx else (-mx if vx < -mx else vx)
-        acc = (fy - by * vy) * iy
-        vy += dt * (ay if acc > ay else (-ay if acc < -ay else acc))
-        vy = my if vy > my else (-my if vy < -my else vy)
-        acc = (tz - bz * wz) * iz
-        wz += dt * (az if acc > az else (-az if acc < -az else acc))
-        wz = mz if wz > mz else (-mz if wz < -mz else wz)
-        self.velocity = twist = (vx, vy, wz)
+        self.velocity = twist = (admit(vx, fx, *x, dt, FLOATS), admit(vy, fy, *y, dt, FLOATS),
+                                 admit(wz, tz, *z, dt, FLOATS))
         return twist
 
     def toward(self, previous: tuple, target: tuple) -> tuple[float, float, float]:
         """From the `previous` command toward `target`, no faster than a_max per axis: the abort
         ramp scales the twist down, and a scale falling under a moving tray must not add to a_max."""
-        out = []
-        for (_, _, a, _), p, g in zip(self.axes, previous, target):
-            step = a * self.dt
-            out.append(p + (step if g - p > step else (-step if g - p < -step else g - p)))
-        return tuple(out)
+        return tuple(toward(p, g, a, self.dt, FLOATS) for (_, _, a, _), p, g in zip(self.axes, previous, target))

@@ -67,13 +67,23 @@ def _design(cutoff_hz: float, sample_rate_hz: float, order: int) -> list[tuple[f
     return sos
 
 
+def cascade(x, state, sections):
+    """One reading `x` through the biquad cascade in transposed direct form II, as `sosfilt` runs
+    it: `sections` (b0, b1, b2, a1, a2) with a0 = 1, `state` their (z0, z1), updated in place."""
+    for (b0, b1, b2, a1, a2), z in zip(sections, state):
+        out = b0 * x + z[0]
+        z[0] = b1 * x - a1 * out + z[1]
+        z[1] = b2 * x - a2 * out
+        x = out
+    return x
+
+
 class WrenchFilter:
     """Filters the three channels of a planar wrench; holds the newest output between readings.
 
     The loop calls `update(t, wrench)` every period; a reading is filtered only when its time
     stamp is new, so a 200 Hz sensor is filtered at 200 Hz and held (zero-order) at 500 Hz.
-    Each channel runs the cascade in transposed direct form II, as `sosfilt` does; the three
-    channels share one pass over the sections (one call per reading, not three).
+    Each channel runs `cascade`.
     """
 
     def __init__(self, sos: list[tuple[float, ...]]):
@@ -81,16 +91,16 @@ class WrenchFilter:
         self.sections = [
             (b0 / a0, b1 / a0, b2 / a0, a1 / a0, a2 / a0) for b0, b1, b2, a0, a1, a2 in sos
         ]
-        self._state = [[0.0] * 6 for _ in sos]  # per section: z0, z1 of F_x, then F_y, then T_z
-        self._cascade = tuple(zip(self.sections, self._state))  # paired once, not per reading
+        self._state = tuple([[0.0, 0.0] for _ in sos] for _ in range(3))  # per channel (F_x, F_y, T_z), per section: z0, z1
         self._last_t = None
         self.value = (0.0, 0.0, 0.0)
 
     def restore(self, state, last_t: float | None, value) -> None:
-        """Take a filter state from elsewhere (the lock-step engine's): per section, z0 and z1 of
-        F_x, F_y and T_z as `_state` holds them; the time and value of the last reading."""
-        for z, section in zip(self._state, state):
-            z[:] = section
+        """Take a filter state from elsewhere (the lock-step engine's): per channel (F_x, F_y, T_z),
+        per section, z0 and z1; the time and value of the last reading."""
+        for mine, theirs in zip(self._state, state):
+            for z, section in zip(mine, theirs):
+                z[:] = section
         self._last_t = last_t
         self.value = tuple(value)
 
@@ -98,16 +108,6 @@ class WrenchFilter:
         if t != self._last_t:
             self._last_t = t
             x, y, r = wrench
-            for (b0, b1, b2, a1, a2), z in self._cascade:
-                ox = b0 * x + z[0]
-                z[0] = b1 * x - a1 * ox + z[1]
-                z[1] = b2 * x - a2 * ox
-                oy = b0 * y + z[2]
-                z[2] = b1 * y - a1 * oy + z[3]
-                z[3] = b2 * y - a2 * oy
-                orz = b0 * r + z[4]
-                z[4] = b1 * r - a1 * orz + z[5]
-                z[5] = b2 * r - a2 * orz
-                x, y, r = ox, oy, orz
-            self.value = (x, y, r)
+            sections, (zx, zy, zr) = self.sections, self._state
+            self.value = (cascade(x, zx, sections), cascade(y, zy, sections), cascade(r, zr, sections))
         return self.value

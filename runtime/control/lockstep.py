@@ -37,13 +37,22 @@ Trials in one batch share their rates and their numbers of goals and filter sect
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
 
 import numpy as np
 
+from proactive_hri.plant.goals import direction, on_site
+from proactive_hri.plant.kernel import ARRAYS
 from proactive_hri.plant.trays import TrayBatch
 
+from ..intent.features import goal_features
+from ..intent.recognizer import score
+from .action_force import approach
+from .admittance import admit, toward
+from .filters import cascade
 from .lane_rows import LaneRows
 from .loop import ControlLoop, LoopEnd, Resume, uncollected
+from .safety import at_rest, finite_sample, ramp, stale
 
 
 JOIN = 8  # trials join at least this many at once (an eighth of a narrower batch, or all that are left): each joining costs its concatenations
@@ -72,9 +81,71 @@ def _rows(m: int, values: list) -> np.ndarray:
     return np.tile(np.array(values, dtype=float), (m, 1))
 
 
-def _clip(v, low, high):
-    """`high if v > high else (low if v < low else v)`, elementwise: the same bits (NaN stays NaN)."""
-    return np.minimum(np.maximum(v, low), high)
+def at_goal(x, y, goals, site2) -> np.ndarray:
+    """GoalLayout.at_goal over the trials: the index of the first goal site (`goals` (2, G, n), their
+    squared radii `site2` (G, n)) the tray centre is on, or -1. (Without its ring test: that only
+    skips the sites of a point outside the ring that holds them all.)"""
+    hit = on_site(x, y, goals[0], goals[1], site2)  # (G, n)
+    site = np.full(len(x), -1)
+    if np.count_nonzero(hit):
+        for g in range(len(hit) - 1, -1, -1):  # the first site hit, as the scalar loop: the last put wins
+            np.putmask(site, hit[g], g)
+    return site
+
+
+@dataclass(slots=True)
+class Lanes:
+    """Every running trial's parameters and state, one column per trial (the trial axis last)."""
+    # the admittance, per axis (3, n); the action force's dT / T_transient, (2, n) as the force it multiplies
+    B: np.ndarray
+    inv: np.ndarray
+    a_max: np.ndarray
+    v_max: np.ndarray
+    force_gain: np.ndarray
+    goals: np.ndarray  # (2, G, n)
+    site2: np.ndarray  # (G, n), as the goals' distances
+    sos: np.ndarray  # (S, 5, 6 channels, n)
+    rec_goals: np.ndarray  # the recogniser's: (2, G, n), weights (F, G, n), intercepts (G, n), idle |F|^2
+    rec_W: np.ndarray
+    rec_b: np.ndarray
+    rec_idle2: np.ndarray
+    idle2: np.ndarray
+    stop_time: np.ndarray
+    stale_after: np.ndarray
+    record_every: np.ndarray
+    lane: np.ndarray  # each column's trial
+    k0: np.ndarray  # the shared period each trial joined at
+    # state
+    velocity: np.ndarray  # (3, n)
+    commanded: np.ndarray  # (3, n)
+    force: np.ndarray  # the action force F_act (2, n)
+    ref: np.ndarray  # its F_ref (2, n)
+    aimed_magnitude: np.ndarray  # (2, n), as F_ref
+    goal: np.ndarray  # the aimed goal, -1: none
+    aim: np.ndarray  # its position (2, n)
+    z: np.ndarray  # the filters' state: (sections, (z0, z1), 6 channels: the robot's F_x, F_y, T_z, the human's, n)
+    filtered: np.ndarray  # (6, n)
+    last_force_t: np.ndarray
+    intent: np.ndarray
+    human_active: np.ndarray
+    peak2: np.ndarray
+    state: np.ndarray  # the recorded state's index (ControlLoop.state)
+    rec_slot: np.ndarray  # its block of rows (lane_rows.py) and the rows in it
+    rec_fill: np.ndarray
+    grasped: np.ndarray
+    tripped_at: np.ndarray  # NaN: not tripped
+    n_steps: np.ndarray
+    last_k: np.ndarray  # its last period (shared index)
+
+    def join(self, other: "Lanes") -> None:
+        """`other`'s trials join as the last columns."""
+        for f in fields(self):
+            setattr(self, f.name, np.concatenate([getattr(self, f.name), getattr(other, f.name)], axis=-1))
+
+    def keep(self, keep: np.ndarray) -> None:
+        """Only the columns where `keep` is True stay."""
+        for f in fields(self):
+            setattr(self, f.name, getattr(self, f.name)[..., keep])
 
 
 class LockStep:
@@ -91,7 +162,7 @@ class LockStep:
         self.width = len(self.loops) if width is None else max(1, int(width))
         self.rates = loops[0].rates
         self.plant = TrayBatch([loop.plant for loop in loops[:self.width]])
-        self.a = self._arrays(self.loops[:self.width], 0)
+        self.lanes = self._arrays(self.loops[:self.width], 0)
         n = len(self.loops)
         self.ends: list[LoopEnd | BaseException | None] = [None] * n
         self.lap = None  # lap(part): charge the time since the last lap to `part` (runtime/bench/batch.py)
@@ -100,9 +171,8 @@ class LockStep:
         self.periods = 0
 
     @staticmethod
-    def _arrays(loops: list[ControlLoop], first: int) -> dict:
-        """The parameters and starting state of `loops` (lanes first, first + 1, ...), by name, the
-        trial axis last."""
+    def _arrays(loops: list[ControlLoop], first: int) -> Lanes:
+        """The parameters and starting state of `loops` (lanes first, first + 1, ...)."""
         n = len(loops)
         axes = _last(np.array([loop.admittance.axes for loop in loops]).reshape(n, 3, 4))  # (3 axes, (B, inv, a_max, v_max), n)
         forces = [loop.interface.force for loop in loops]
@@ -112,17 +182,16 @@ class LockStep:
         G = len(loops[0].interface.layout.positions) if loops else 0
         goal = np.array([-1 if f.goal is None else f.goal for f in forces], dtype=np.int64)
         goals = _last(np.array([lay.positions for lay in layouts], dtype=float).reshape(n, G, 2).transpose(0, 2, 1))
-        return dict(  # every trial's parameters and state, by name, one column per running trial
+        return Lanes(
             B=axes[:, 0], inv=axes[:, 1], a_max=axes[:, 2], v_max=axes[:, 3],
-            neg_a_max=-axes[:, 2], neg_v_max=-axes[:, 3],
-            force_gain=_rows(2, [f.gain for f in forces]),  # (2, n), as the action force it multiplies
-            goals=goals,  # (2, G, n)
-            site2=_rows(G, [lay.site_radius * lay.site_radius for lay in layouts]),  # (G, n), as the goals' distances
-            sos=np.ascontiguousarray(np.broadcast_to(sections[:, :, None], (*sections.shape[:2], 6, n))),  # (S, 5, 6 channels, n)
-            rec_goals=_last(np.array([r.goals for r in rec], dtype=float).reshape(n, -1, 2).transpose(0, 2, 1)),  # (2, G, n)
+            force_gain=_rows(2, [f.gain for f in forces]),
+            goals=goals,
+            site2=_rows(G, [lay.site_radius * lay.site_radius for lay in layouts]),
+            sos=np.ascontiguousarray(np.broadcast_to(sections[:, :, None], (*sections.shape[:2], 6, n))),
+            rec_goals=_last(np.array([r.goals for r in rec], dtype=float).reshape(n, -1, 2).transpose(0, 2, 1)),
             rec_W=_last(np.array([r.model.coef for r in rec], dtype=float).reshape(n, len(rec[0].goals) if rec else 0, -1)
-                        .transpose(0, 2, 1)),  # (F, G, n)
-            rec_b=_last(np.array([r.model.intercept for r in rec], dtype=float).reshape(n, -1)),  # (G, n)
+                        .transpose(0, 2, 1)),
+            rec_b=_last(np.array([r.model.intercept for r in rec], dtype=float).reshape(n, -1)),
             rec_idle2=np.array([r.idle_force * r.idle_force for r in rec], dtype=float),
             idle2=np.array([loop.idle_force * loop.idle_force for loop in loops], dtype=float),
             stop_time=np.array([loop.safety.stop_time for loop in loops], dtype=float),
@@ -130,19 +199,17 @@ class LockStep:
             record_every=np.array([loop.recorder.every if loop.recorder is not None else 0 for loop in loops],
                                   dtype=np.int64),
             lane=np.arange(first, first + n),
-            k0=np.zeros(n, dtype=np.int64),  # the shared period each trial joined at
-            # state
+            k0=np.zeros(n, dtype=np.int64),
             velocity=np.zeros((3, n)), commanded=_last(np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3)),
-            force=np.zeros((2, n)), ref=np.zeros((2, n)),  # the action force F_act and its F_ref
-            aimed_magnitude=_rows(2, [0.0 if f.goal is None else f.magnitude for f in forces]),  # (2, n), as F_ref
+            force=np.zeros((2, n)), ref=np.zeros((2, n)),
+            aimed_magnitude=_rows(2, [0.0 if f.goal is None else f.magnitude for f in forces]),
             goal=goal, aim=_aimed_at(goals, goal),
-            # the filters' state (sections, (z0, z1), 6 channels: the robot's F_x, F_y, T_z, then the human's, n)
             z=np.zeros((sections.shape[0], 2, 6, n)), filtered=np.zeros((6, n)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
-            state=np.zeros(n, dtype=np.int64),  # the recorded state's index (ControlLoop.state)
-            rec_slot=np.zeros(n, dtype=np.int64), rec_fill=np.zeros(n, dtype=np.int64),  # its block of rows (lane_rows.py)
+            state=np.zeros(n, dtype=np.int64),
+            rec_slot=np.zeros(n, dtype=np.int64), rec_fill=np.zeros(n, dtype=np.int64),
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan),
-            n_steps=np.zeros(n, dtype=np.int64), last_k=np.zeros(n, dtype=np.int64),  # its last period (shared index)
+            n_steps=np.zeros(n, dtype=np.int64), last_k=np.zeros(n, dtype=np.int64),
         )
 
     def run(self, durations: list[float], on_end=None) -> list[LoopEnd | BaseException]:
@@ -157,7 +224,7 @@ class LockStep:
         return self.ends
 
     def _fail(self, row: int, exc: BaseException) -> None:
-        lane = int(self.a["lane"][row])
+        lane = int(self.lanes.lane[row])
         if self.ends[lane] is None:
             self.ends[lane] = exc
         self._failed[row] = True
@@ -165,20 +232,20 @@ class LockStep:
     def _begin(self, first: int, last: int, k: int) -> None:
         """Trials first..last-1 (their arrays and trays in place) start at period `k`; those with
         nothing to run end at once, as ControlLoop.run."""
-        a = self.a
+        a = self.lanes
         n = last - first
-        rows = slice(len(a["lane"]) - n, None)
-        a["n_steps"][rows] = [int(round(d / self.rates.dt)) for d in self._durations[first:last]]
-        a["k0"][rows] = k
-        a["last_k"][rows] = k + a["n_steps"][rows] - 1
+        rows = slice(len(a.lane) - n, None)
+        a.n_steps[rows] = [int(round(d / self.rates.dt)) for d in self._durations[first:last]]
+        a.k0[rows] = k
+        a.last_k[rows] = k + a.n_steps[rows] - 1
         for loop in self.loops[first:last]:
             loop.begin()
-        a["state"][rows] = [loop.state for loop in self.loops[first:last]]
-        a["rec_slot"][rows] = self._rows.join(n)
+        a.state[rows] = [loop.state for loop in self.loops[first:last]]
+        a.rec_slot[rows] = self._rows.join(n)
         self._failed = np.concatenate([self._failed, np.zeros(n, dtype=bool)])
-        self._lanes = a["lane"].tolist()
-        empty = a["n_steps"] <= 0
-        empty[:len(a["lane"]) - n] = False
+        self._lanes = a.lane.tolist()
+        empty = a.n_steps <= 0
+        empty[:len(a.lane) - n] = False
         if np.count_nonzero(empty):
             for row in np.flatnonzero(empty).tolist():
                 lane = self._lanes[row]
@@ -195,15 +262,12 @@ class LockStep:
         if last <= first:
             return
         self._next = last
-        new = self._arrays(self.loops[first:last], first)
-        a = self.a
-        for name, value in a.items():
-            a[name] = np.concatenate([value, new[name]], axis=-1)
+        self.lanes.join(self._arrays(self.loops[first:last], first))
         self.plant.admit([loop.plant for loop in self.loops[first:last]])
         self._begin(first, last, k)
 
     def _run(self, durations: list[float]) -> None:
-        a = self.a
+        a = self.lanes
         self._durations = list(durations)
         dt = self.rates.dt
         intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
@@ -220,7 +284,7 @@ class LockStep:
         self._unread = None  # the last reading's inputs while it is not recognised (_catch_up)
         self._failed = np.zeros(0, dtype=bool)
         self._lanes = []
-        n0 = len(a["lane"])
+        n0 = len(a.lane)
         self._next = n0
         self._begin(0, n0, 0)
         k = 0
@@ -234,7 +298,7 @@ class LockStep:
                         break
                     k += align - k % align  # nothing running: on to the next period new trials may join at
                     continue
-                local = k - a["k0"]  # each trial's own period
+                local = k - a.k0  # each trial's own period
                 self.lanes_run += len(self._lanes)
                 self.periods += 1
                 self._step(k, local, local * dt, dt, intent_every, hlc_every)
@@ -245,33 +309,31 @@ class LockStep:
 
     def _step(self, k: int, local: np.ndarray, t: np.ndarray, dt: float, intent_every: int, hlc_every: int) -> None:
         """One period: `k` the shared period (its phases every trial's), `local` and `t` each trial's own."""
-        a, plant, loops = self.a, self.plant, self.loops
+        a, plant, loops = self.lanes, self.plant, self.loops
         lanes = self._lanes
         n = len(lanes)
         pose, twist, force_t = plant.pose, plant.twist, plant.force_t  # (3, n), (3, n), (n,)
         x, y = pose[0], pose[1]
 
         # The safety supervisor's check of the sample (SafetySupervisor.sample_ok), then the 200 Hz filter.
-        new_reading = force_t != a["last_force_t"]
+        new_reading = force_t != a.last_force_t
         r, h = plant.robot_wrench, plant.human_wrench
         largest = np.abs(np.concatenate([pose, twist, r, h])).max()  # NaN if any is NaN
         if not largest < 1e300:  # some sum of a sample's twelve numbers may not be finite: the supervisor's own sums
-            total = pose[0] + pose[1] + pose[2] + twist[0] + twist[1] + twist[2]
-            wrenches = r[0] + r[1] + r[2] + h[0] + h[1] + h[2]
-            ok = np.isfinite(np.where(new_reading, total + wrenches, total))
+            ok = finite_sample(pose, twist, r, h, new_reading, ARRAYS)
         else:
             ok = None  # every lane's sample is fine
-        stale = t - force_t > a["stale_after"]
-        if ok is not None or np.count_nonzero(stale):
+        old = stale(t, force_t, a.stale_after)
+        if ok is not None or np.count_nonzero(old):
             ok = np.ones(n, dtype=bool) if ok is None else ok
-            for row in np.flatnonzero(~ok | stale).tolist():
+            for row in np.flatnonzero(~ok | old).tolist():
                 safety = loops[lanes[row]].safety
                 tr = float(t[row])
                 if not ok[row]:
                     safety.trip(tr, "non-finite sensor data")
                 else:
                     safety.trip(tr, f"stale force data ({tr - float(force_t[row]):.3f} s old)")
-                a["tripped_at"][row] = safety.tripped_at
+                a.tripped_at[row] = safety.tripped_at
             use = ok & new_reading
         else:
             use = new_reading
@@ -279,34 +341,34 @@ class LockStep:
             self._filter(slice(None), r, h, force_t)
         elif np.count_nonzero(use):
             self._filter(np.flatnonzero(use), r, h, force_t)
-        filtered = a["filtered"]
+        filtered = a.filtered
         frx, fry, frt, fhx, fhy, fht = filtered
         c, s = plant.cos, plant.sin
         swx, swy = filtered[3:5] + filtered[0:2]  # F_H + F_R, x and y
         str_x, str_y, str_t = c * swx + s * swy, c * swy - s * swx, fht + frt  # (-s) a + c b is c b - s a, exactly
         stretch2 = str_x * str_x + str_y * str_y
-        higher = (stretch2 > a["peak2"]) & a["grasped"]
+        higher = (stretch2 > a.peak2) & a.grasped
         if np.count_nonzero(higher):
-            np.putmask(a["peak2"], higher, stretch2)
-        on_goal = self._at_goal(x, y)
+            np.putmask(a.peak2, higher, stretch2)
+        on_goal = at_goal(x, y, a.goals, a.site2)
         lap = self.lap
         if lap:
             lap("laws")
 
         if k % intent_every == 0:
-            a["human_active"] = fhx * fhx + fhy * fhy >= a["idle2"]
+            a.human_active = fhx * fhx + fhy * fhy >= a.idle2
             if self._read[k % len(self._read)]:
-                a["intent"] = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
+                a.intent = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
                 self._unread = None
             else:  # nothing reads it but the last row of a trial coming to rest, or one going alone, before the next
                 # (_catch_up; the filtered forces copied: the next reading is filtered in place)
-                self._unread = (a["lane"], fhx.copy(), fhy.copy(), x, y, twist, str_x, str_y, str_t)
+                self._unread = (a.lane, fhx.copy(), fhy.copy(), x, y, twist, str_x, str_y, str_t)
             if lap:
                 lap("recogniser")
 
         ended = np.zeros(n, dtype=bool)
         if k % hlc_every == 0:
-            aimed = a["goal"] >= 0
+            aimed = a.goal >= 0
             U = self._toward(aimed, pose)  # RobotInterface.speed_to_goal, of the goal aimed before the tick
             speed_to_goal = twist[0] * U[0] + twist[1] * U[1]
             np.putmask(speed_to_goal, ~aimed, 0.0)
@@ -314,46 +376,40 @@ class LockStep:
             if lap:
                 lap("HLC")
 
-        goal = a["goal"]
-        tripped = a["tripped_at"] == a["tripped_at"]  # NaN where not tripped
+        goal = a.goal
+        tripped = a.tripped_at == a.tripped_at  # NaN where not tripped
         any_tripped = bool(np.count_nonzero(tripped))
         U = self._toward((goal >= 0) & ~tripped if any_tripped else goal >= 0, pose)
         # ActionForce.step
-        ref = a["aimed_magnitude"] * U  # |F_ref| (0 without a goal) along the direction
-        force = a["force"] + (ref - a["force"]) * a["force_gain"]
+        ref = a.aimed_magnitude * U  # |F_ref| (0 without a goal) along the direction
+        force = approach(a.force, ref, a.force_gain)
         placed = on_goal >= 0
         if np.count_nonzero(placed):  # on a goal site: no action force
             np.copyto(force, 0.0, where=placed), np.copyto(ref, 0.0, where=placed)
-        a["ref"], a["force"] = ref, force
+        a.ref, a.force = ref, force
         # Admittance.step, per axis
         wrench = filtered[0:3].copy()
         wrench[0:2] += force
-        acc = (wrench - a["B"] * a["velocity"]) * a["inv"]
-        velocity = _clip(a["velocity"] + dt * _clip(acc, a["neg_a_max"], a["a_max"]), a["neg_v_max"], a["v_max"])
-        a["velocity"] = command = velocity
+        velocity = admit(a.velocity, wrench, a.B, a.inv, a.a_max, a.v_max, dt, ARRAYS)
+        a.velocity = command = velocity
         if any_tripped:  # the abort ramp (SafetySupervisor.scale, Admittance.toward)
-            ramp = 1.0 - (t - a["tripped_at"]) / a["stop_time"]
-            scale = ramp
-            np.putmask(scale, ~(ramp > 0.0), 0.0)  # (NaN: 0)
-            previous = a["commanded"]
-            step = a["a_max"] * dt
-            toward = previous + _clip(velocity * scale - previous, -step, step)
-            np.copyto(toward, velocity, where=~tripped)
-            command = toward
-        a["commanded"] = command
+            scale = ramp(t, a.tripped_at, a.stop_time, ARRAYS)  # (NaN: 0)
+            command = toward(a.commanded, velocity * scale, a.a_max, dt, ARRAYS)
+            np.copyto(command, velocity, where=~tripped)
+        a.commanded = command
         if lap:
             lap("laws")
         plant.step(dt, command, self._fail, lap)
 
         # the trials that end this period: the HLC's ends, aborts come to rest, failures; and at their time
-        at_rest = tripped & (t - a["tripped_at"] >= a["stop_time"]) if any_tripped else None
-        stop = ended if at_rest is None else ended | at_rest
+        resting = at_rest(t, a.tripped_at, a.stop_time) if any_tripped else None
+        stop = ended if resting is None else ended | resting
         if np.count_nonzero(self._failed):
             stop = stop | self._failed
-        timeout = a["last_k"] <= k
+        timeout = a.last_k <= k
         every = self._every
         if every is None:  # trials recording at different rates
-            record = (a["record_every"] > 0) & ((local % np.maximum(a["record_every"], 1) == 0) | stop)
+            record = (a.record_every > 0) & ((local % np.maximum(a.record_every, 1) == 0) | stop)
         else:  # all at one rate (0: none records)
             record = None if not every else stop if k % every else np.ones(n, dtype=bool)
         if record is not None and np.count_nonzero(record):
@@ -362,32 +418,31 @@ class LockStep:
             self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, record)
         done = stop | timeout
         if np.count_nonzero(done):
-            self._finish(local, t, dt, done, at_rest, timeout, pose, lanes)
+            self._finish(local, t, dt, done, resting, timeout, pose, lanes)
         if lap:
             lap("recording")
 
     def _go_alone(self, k: int) -> None:
         """The running trials leave the batch and each finishes in its own ControlLoop, from the
         state the arrays hold (its parts take theirs, its plant its tray), as it would have here."""
-        a = self.a
+        a = self.lanes
         if self._unread is not None:  # each goes on with the last reading's intent, as it would have here
             self._catch_up(np.arange(len(self._lanes)))
         worlds = self.plant.hand_back(self.rates.dt)
-        # the filters' state per section, as WrenchFilter holds it: z0 and z1 of each channel in turn,
-        # the robot's F_x, F_y, T_z, then the human's (the engine's z: (sections, (z0, z1), 6 channels, n))
-        z = a["z"]
-        n, sections = z.shape[-1], z.shape[0]
-        columns = zip(self._lanes, worlds, (k - a["k0"]).tolist(), a["filtered"].T.tolist(), a["last_force_t"].tolist(),
-                      a["intent"].tolist(), a["human_active"].tolist(), a["peak2"].tolist(), a["commanded"].T.tolist(),
-                      a["velocity"].T.tolist(), a["force"].T.tolist(), a["ref"].T.tolist(),
-                      z.transpose(3, 0, 2, 1).reshape(n, sections, 12).tolist())
+        # the filters' state per channel (the robot's F_x, F_y, T_z, then the human's), per section, z0 and
+        # z1, as WrenchFilter holds it (the engine's z: (sections, (z0, z1), 6 channels, n))
+        z = a.z
+        columns = zip(self._lanes, worlds, (k - a.k0).tolist(), a.filtered.T.tolist(), a.last_force_t.tolist(),
+                      a.intent.tolist(), a.human_active.tolist(), a.peak2.tolist(), a.commanded.T.tolist(),
+                      a.velocity.T.tolist(), a.force.T.tolist(), a.ref.T.tolist(),
+                      z.transpose(3, 2, 0, 1).tolist())
         for row, (lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, f_act, f_ref, zs) \
                 in enumerate(columns):
             loop = self.loops[lane]
             self._hand_rows(row, lane)
             last_t = None if last_t != last_t else last_t  # NaN: nothing filtered yet
-            loop.robot_filter.restore([section[:6] for section in zs], last_t, filtered[:3])
-            loop.human_filter.restore([section[6:] for section in zs], last_t, filtered[3:])
+            loop.robot_filter.restore(zs[:3], last_t, filtered[:3])
+            loop.human_filter.restore(zs[3:], last_t, filtered[3:])
             loop.admittance.velocity = tuple(velocity)
             force = loop.interface.force
             (force.fx, force.fy), (force.ref_x, force.ref_y) = f_act, f_ref
@@ -409,85 +464,50 @@ class LockStep:
         Every input kept must be that period's own: the pose, twist and stretch are new arrays each
         period, the filtered forces a copy."""
         lanes, fhx, fhy, x, y, twist, str_x, str_y, str_t = self._unread
-        at = rows if lanes is self.a["lane"] else np.searchsorted(lanes, self.a["lane"][rows])
-        self.a["intent"][rows] = self._recognise(rows, fhx[at], fhy[at], x[at], y[at], twist[:, at], str_x[at],
+        at = rows if lanes is self.lanes.lane else np.searchsorted(lanes, self.lanes.lane[rows])
+        self.lanes.intent[rows] = self._recognise(rows, fhx[at], fhy[at], x[at], y[at], twist[:, at], str_x[at],
                                                  str_y[at], str_t[at])
 
     def _toward(self, aimed: np.ndarray, pose: np.ndarray) -> np.ndarray:
         """GoalLayout.direction, x and y rows: the unit vector toward each trial's aimed goal where
-        `aimed`, (0, 0) elsewhere and on the goal itself."""
+        `aimed`, (0, 0) elsewhere."""
         n = len(aimed)
         if not np.count_nonzero(aimed):
             return np.zeros((2, n))
-        D = self.a["aim"] - pose[0:2]
-        DD = D * D
-        norm = np.sqrt(DD[0] + DD[1])
-        toward = aimed & (norm >= 1e-9)
-        U = D / norm
-        if np.count_nonzero(toward) < n:
-            np.copyto(U, 0.0, where=~toward)
+        aim = self.lanes.aim
+        U = np.array(direction(aim[0], aim[1], pose[0], pose[1], ARRAYS))
+        if np.count_nonzero(aimed) < n:
+            np.copyto(U, 0.0, where=~aimed)
         return U
 
     def _filter(self, rows, r, h, force_t) -> None:
-        """WrenchFilter.update of both sensors' new readings, in the lanes `rows`: the transposed
-        direct form II, section by section, on the six channels at once."""
-        a = self.a
-        a["last_force_t"][rows] = force_t[rows]
-        value = np.concatenate([r[:, rows], h[:, rows]])  # robot F_x, F_y, T_z, human F_x, F_y, T_z
-        z, sos = a["z"][..., rows], a["sos"][..., rows]  # (views when `rows` is every lane)
-        for j, (b0, b1, b2, a1, a2) in enumerate(sos):
-            out = b0 * value + z[j, 0]
-            z[j, 0] = b1 * value - a1 * out + z[j, 1]
-            z[j, 1] = b2 * value - a2 * out
-            value = out
+        """WrenchFilter.update of both sensors' new readings, in the lanes `rows`: the six channels
+        (robot F_x, F_y, T_z, human F_x, F_y, T_z) through `cascade` at once."""
+        a = self.lanes
+        a.last_force_t[rows] = force_t[rows]
+        value = np.concatenate([r[:, rows], h[:, rows]])
+        z = a.z[..., rows]  # (a view when `rows` is every lane)
+        a.filtered[:, rows] = cascade(value, z, a.sos[..., rows])
         if not isinstance(rows, slice):
-            a["z"][..., rows] = z
-        a["filtered"][:, rows] = value
-
-    def _at_goal(self, x, y) -> np.ndarray:
-        """GoalLayout.at_goal: the index of the goal site the tray centre is on, or -1. (Without its
-        ring test: that only skips the sites of a point outside the ring that holds them all.)"""
-        a = self.a
-        goals = a["goals"]  # (2, G, n)
-        dx, dy = x - goals[0], y - goals[1]
-        hit = dx * dx + dy * dy <= a["site2"]  # (NaN is on no site)
-        site = np.full(len(x), -1)
-        if np.count_nonzero(hit):
-            for g in range(len(hit) - 1, -1, -1):  # the first site hit, as the scalar loop: the last put wins
-                np.putmask(site, hit[g], g)
-        return site
+            a.z[..., rows] = z
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
-        """LdaRecognizer.__call__ (its generated `scores`), term by term in the same order, of the
-        lanes `rows` (fx ... str_t theirs)."""
-        a = self.a
-        goals, W = a["rec_goals"][..., rows], a["rec_W"][..., rows]  # (2, G, n), (F, G, n)
-        dx, dy = goals[0] - x, goals[1] - y
-        norm = np.sqrt(dx * dx + dy * dy)
-        near = norm < 1e-9
-        f = (fx * dx + fy * dy) / norm
-        v = (twist[0] * dx + twist[1] * dy) / norm
-        p = f * v
-        if np.count_nonzero(near):  # within 1e-9 m of a goal: that goal's features are 0
-            f, v, p = np.where(near, 0.0, f), np.where(near, 0.0, v), np.where(near, 0.0, p)
-        features = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[2]])])  # (F, n)
-        # b_j + (w_j0 x_0 + w_j1 x_1 + ...): the products, then their sum feature by feature, left to
-        # right as the generated scorer adds them (never a reduction, which may pair them).
-        terms = W * features[:, None]
-        total = terms[0]
-        for term in terms[1:]:
-            total = total + term
-        scores = a["rec_b"][:, rows] + total  # (G, n)
+        """LdaRecognizer.__call__ of the lanes `rows` (fx ... str_t theirs): `goal_features` of every
+        goal, `score`, the best goal or idle."""
+        a = self.lanes
+        goals = a.rec_goals[..., rows]  # (2, G, n)
+        f, v, p = goal_features(fx, fy, twist[0], twist[1], x, y, goals[0], goals[1], ARRAYS)  # (G, n) each
+        scores = score(a.rec_b[:, rows], a.rec_W[..., rows], [*f, *v, *p, str_x, str_y, str_t, twist[2]])  # (G, n)
         check = scores[0]
-        for score in scores[1:]:
-            check = check + score
+        for s in scores[1:]:
+            check = check + s
         finite = np.isfinite(check)
         if np.count_nonzero(finite) < len(finite):
             for row in np.arange(len(self._lanes))[rows][~finite].tolist():
                 recognizer = self.loops[self._lanes[row]].recognizer
                 recognizer.safety_flag = True
                 recognizer.nonfinite_samples += 1
-        idle = fx * fx + fy * fy < a["rec_idle2"][rows]
+        idle = fx * fx + fy * fy < a.rec_idle2[rows]
         intent = np.argmax(scores, axis=0)
         np.putmask(intent, ~finite | idle, -1)
         return intent
@@ -495,14 +515,14 @@ class LockStep:
     def _hlc(self, k, t, speed_to_goal, human2, stretch, on_goal, lanes, ended) -> None:
         """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed,
         each column in one assignment (a failed trial's row keeps its values)."""
-        a = self.a
+        a = self.lanes
         parts = self._hlc_parts(lanes)
         failed = self._failed.tolist() if np.count_nonzero(self._failed) else None
-        magnitudes = a["aimed_magnitude"][0].tolist()
-        goals, grasped, states = (a[name].tolist() for name in ("goal", "grasped", "state"))
+        magnitudes = a.aimed_magnitude[0].tolist()
+        goals, grasped, states = a.goal.tolist(), a.grasped.tolist(), a.state.tolist()
         tripped = None  # the rows whose supervisor tripped, with the time it did
-        columns = zip(t.tolist(), k.tolist(), speed_to_goal.tolist(), human2.tolist(), a["intent"].tolist(),
-                      a["human_active"].tolist(), stretch.tolist(), on_goal.tolist(), a["peak2"].tolist())
+        columns = zip(t.tolist(), k.tolist(), speed_to_goal.tolist(), human2.tolist(), a.intent.tolist(),
+                      a.human_active.tolist(), stretch.tolist(), on_goal.tolist(), a.peak2.tolist())
         for row, ((lane, tick, force, loop, safety), (ti, ki, speed, h2, intent, active, st, goal, peak2)) \
                 in enumerate(zip(parts, columns)):
             if failed is not None and failed[row]:
@@ -527,14 +547,14 @@ class LockStep:
                 if tripped is None:
                     tripped = []
                 tripped.append((row, safety.tripped_at))
-        a["aimed_magnitude"][:] = magnitudes
-        a["goal"][:] = goals
-        a["aim"] = _aimed_at(a["goals"], a["goal"])
-        a["grasped"][:] = grasped
-        a["state"][:] = states
+        a.aimed_magnitude[:] = magnitudes
+        a.goal[:] = goals
+        a.aim = _aimed_at(a.goals, a.goal)
+        a.grasped[:] = grasped
+        a.state[:] = states
         if tripped:
             rows, times = zip(*tripped)
-            a["tripped_at"][list(rows)] = times
+            a.tripped_at[list(rows)] = times
 
     def _hlc_parts(self, lanes: list[int]) -> list[tuple]:
         """(lane, its bound `hlc_tick`, its action force, its loop, its safety supervisor) of each
@@ -550,31 +570,31 @@ class LockStep:
 
     def _record(self, t, pose, twist, command, filtered, str_x, str_y, str_t, record) -> None:
         """The recorded row (recorder.COLUMNS) of every trial where `record`, into its block."""
-        a = self.a
+        a = self.lanes
         rows = slice(None) if np.count_nonzero(record) == len(record) else np.flatnonzero(record)
         values = np.concatenate([t[None, rows], pose[:, rows], twist[:, rows], command[:, rows], filtered[:, rows],
-                                 str_x[None, rows], str_y[None, rows], str_t[None, rows], a["ref"][:, rows],
-                                 a["force"][:, rows], a["intent"][None, rows], a["state"][None, rows]])
-        lanes = a["lane"][rows].tolist()
-        a["rec_fill"][rows] = self._rows.write(lanes, a["rec_slot"][rows], a["rec_fill"][rows], values.T)
+                                 str_x[None, rows], str_y[None, rows], str_t[None, rows], a.ref[:, rows],
+                                 a.force[:, rows], a.intent[None, rows], a.state[None, rows]])
+        lanes = a.lane[rows].tolist()
+        a.rec_fill[rows] = self._rows.write(lanes, a.rec_slot[rows], a.rec_fill[rows], values.T)
 
     def _hand_rows(self, row: int, lane: int) -> None:
         """A trial leaving the batch: its recorder takes the rows recorded here."""
-        a = self.a
-        rows = self._rows.take(lane, int(a["rec_slot"][row]), int(a["rec_fill"][row]))
+        a = self.lanes
+        rows = self._rows.take(lane, int(a.rec_slot[row]), int(a.rec_fill[row]))
         recorder = self.loops[lane].recorder
         if recorder is not None:
             recorder.add_block(rows)
 
     def _finish(self, k, t, dt, done, at_rest, timeout, pose, lanes) -> None:
         """The trials that ended this period leave the batch, each with its LoopEnd (as ControlLoop.run)."""
-        a = self.a
+        a = self.lanes
         for row in np.flatnonzero(done).tolist():
             lane = lanes[row]
             loop = self.loops[lane]
             self.last_pose[lane] = tuple(self.plant.pose[:, row].tolist())
-            loop.commanded = tuple(a["commanded"][:, row].tolist())
-            peak = math.sqrt(float(a["peak2"][row]))
+            loop.commanded = tuple(a.commanded[:, row].tolist())
+            peak = math.sqrt(float(a.peak2[row]))
             kr, tr = int(k[row]), float(t[row])
             loop.k = kr + 1
             self._hand_rows(row, lane)
@@ -584,7 +604,7 @@ class LockStep:
             if at_rest is not None and at_rest[row]:
                 self.ends[lane] = LoopEnd("abort", tr, kr + 1, loop.grasp_t, loop.safety.reason, peak)
             else:
-                steps = int(a["n_steps"][row])
+                steps = int(a.n_steps[row])
                 self.ends[lane] = LoopEnd("timeout" if loop.grasp_t is not None else "no-grasp", steps * dt, steps,
                                           loop.grasp_t, loop.safety.reason, peak)
             self._ended(lane)
@@ -595,9 +615,7 @@ class LockStep:
             self.on_end(lane, self.ends[lane], self.last_pose[lane])
 
     def _retire(self, keep: np.ndarray) -> None:
-        a = self.a
-        for name, value in a.items():
-            a[name] = value[..., keep]
+        self.lanes.keep(keep)
         self._failed = self._failed[keep]
         self.plant.retire(keep)
-        self._lanes = a["lane"].tolist()
+        self._lanes = self.lanes.lane.tolist()

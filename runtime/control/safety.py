@@ -5,7 +5,33 @@ tripped, the commanded twist is scaled down linearly to rest over `stop_time`.
 
 from __future__ import annotations
 
-import math
+from proactive_hri.plant.kernel import FLOATS
+
+
+def finite_sample(pose, twist, robot, human, new_reading, ops):
+    """Whether a plant reading may be used: one sum of its numbers (NaN and inf propagate through
+    it), the wrenches only in a new reading (the loop sees each 200 Hz reading two or three times;
+    a bad one is never used, so it need not be checked again)."""
+    total = pose[0] + pose[1] + pose[2] + twist[0] + twist[1] + twist[2]
+    if new_reading is False:  # one trial's held reading: its wrenches were checked when it was new
+        return ops.isfinite(total)
+    return ops.isfinite(ops.where(new_reading, total + (robot[0] + robot[1] + robot[2] + human[0] + human[1] + human[2]),
+                                  total))
+
+
+def stale(t, force_t, stale_after):
+    """Whether the last force reading is too old to use."""
+    return t - force_t > stale_after
+
+
+def ramp(t, tripped_at, stop_time, ops):
+    """The abort ramp's factor on the commanded twist: from 1 when tripped down to 0 over `stop_time`."""
+    return ops.positive(1.0 - (t - tripped_at) / stop_time)
+
+
+def at_rest(t, tripped_at, stop_time):
+    """Whether the abort ramp has come to rest (never before a trip: NaN or no time compares false)."""
+    return t - tripped_at >= stop_time
 
 
 class SafetySupervisor:
@@ -34,15 +60,11 @@ class SafetySupervisor:
         The wrenches are checked only when `new_reading` (the loop sees each 200 Hz reading two
         or three times; a bad one is never used, so it need not be checked again).
         """
-        # One sum instead of separate checks: NaN and inf propagate through it.
-        _, (px, py, pyaw), (vx, vy, wz), r, h, force_t = sample  # unpacked at once: cheaper than by name
-        total = px + py + pyaw + vx + vy + wz
-        if new_reading:
-            total += r[0] + r[1] + r[2] + h[0] + h[1] + h[2]
-        if not math.isfinite(total):
+        _, pose, twist, r, h, force_t = sample  # unpacked at once: cheaper than by name
+        if not finite_sample(pose, twist, r, h, new_reading, FLOATS):
             self.trip(t, "non-finite sensor data")
             return False
-        if t - force_t > self.stale_after:
+        if stale(t, force_t, self.stale_after):
             self.trip(t, f"stale force data ({t - force_t:.3f} s old)")
         return True
 
@@ -50,7 +72,7 @@ class SafetySupervisor:
         """Factor applied to the commanded twist: 1 until tripped, then a ramp to 0."""
         if self.tripped_at is None:
             return 1.0
-        return max(0.0, 1.0 - (t - self.tripped_at) / self.stop_time)
+        return ramp(t, self.tripped_at, self.stop_time, FLOATS)
 
     def at_rest(self, t: float) -> bool:
-        return self.tripped_at is not None and t - self.tripped_at >= self.stop_time
+        return self.tripped_at is not None and at_rest(t, self.tripped_at, self.stop_time)

@@ -3,24 +3,35 @@
 Called by the loop at 250 Hz as `recognizer(human_force, pose, twist, stretch) -> goal | None`.
 It never raises on a sample: non-finite input gives idle (None) and sets `safety_flag`.
 
-The scores are computed by a function generated from the model when the recogniser is built:
-straight-line float arithmetic with the goal positions, weights and intercepts as constants.
-It is `features()` followed by `W x + b`, term by term in the same order (bit-identical, tested),
-at less than half the cost of looping over goals and rows; numpy is slower still for 13
-features and 3 goals (both measured by `proactive bench`, see runtime/intent/README.md).
+The laws are `features.goal_features` and `score` below; the lock-step engine runs both over its
+trials' arrays. One trial's scores are computed by a function generated from the model when the
+recogniser is built: `goal_features` of each goal, then `score` written out straight-line with the
+weights and intercepts as constants (the same terms in the same order: bit-identical, tested), at
+less than half the cost of looping over goals and rows; numpy is slower still for 13 features and
+3 goals (both measured by `proactive bench`, see runtime/intent/README.md).
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from math import isfinite, sqrt
-from operator import mul
+from math import isfinite
 
-from .features import features
+from proactive_hri.plant.kernel import FLOATS
+
+from .features import features, goal_features
 from .model import IntentModel, IntentModelError
 
 GOAL_TOLERANCE = 1e-3  # m: goal positions of the model and the layout must agree this well
+
+
+def score(b, weights, x):
+    """One goal's LDA score: b + (w_0 x_0 + w_1 x_1 + ...), added left to right (as `sum` and the
+    generated scorer add them; never a reduction, which may pair them)."""
+    total = weights[0] * x[0]
+    for w, v in zip(weights[1:], x[1:]):
+        total = total + w * v
+    return b + total
 
 
 class LdaRecognizer:
@@ -75,7 +86,7 @@ class LdaRecognizer:
 
     def decide(self, x) -> int:
         """The goal for a feature vector, ignoring the idle gate (for evaluation)."""
-        scores = [b + sum(map(mul, w, x)) for w, b in self._rows]
+        scores = [score(b, w, x) for w, b in self._rows]
         return scores.index(max(scores))
 
     def probabilities(self) -> list[float] | None:
@@ -92,7 +103,7 @@ class LdaRecognizer:
 @functools.lru_cache(maxsize=16)
 def _compiled_scores(source: str):
     """The function `source` defines, compiled once per process, not once per trial."""
-    namespace = {"sqrt": sqrt}
+    namespace = {"goal_features": goal_features, "FLOATS": FLOATS}
     exec(compile(source, "<scores generated from an intent model>", "exec"), namespace)
     return namespace["scores"]
 
@@ -101,10 +112,8 @@ def _compiled_scores(source: str):
 def scores_source(goals: tuple, rows: tuple) -> str:
     """Python source of `scores(human_force, pose, twist, stretch) -> [score per goal]`.
 
-    Goal i's features, as `features()` computes them: d = goal - tray centre, |d| = sqrt(d.d),
-    f_i = (F.d) / |d|, v_i = (v.d) / |d|, p_i = f_i v_i, all three 0 within 1e-9 m of the goal
-    (NaN input falls through and stays NaN). Each score is b_j + (w_j0 x_0 + w_j1 x_1 + ...), added
-    left to right as `sum` does. Only floats are formatted into it (repr round-trips exactly).
+    Goal i's features from `goal_features`; each score is `score` written out, b_j + (w_j0 x_0 +
+    w_j1 x_1 + ...) added left to right. Only floats are formatted into it (repr round-trips exactly).
     """
     n = len(goals)
     lines = [
@@ -114,16 +123,7 @@ def scores_source(goals: tuple, rows: tuple) -> str:
         "    vx, vy = twist[0], twist[1]",
     ]
     for i, (gx, gy) in enumerate(goals):
-        lines += [
-            f"    dx, dy = {float(gx)!r} - x, {float(gy)!r} - y",
-            "    norm = sqrt(dx * dx + dy * dy)",
-            "    if norm < 1e-9:",
-            f"        f{i} = v{i} = p{i} = 0.0",
-            "    else:",
-            f"        f{i} = (fx * dx + fy * dy) / norm",
-            f"        v{i} = (vx * dx + vy * dy) / norm",
-            f"        p{i} = f{i} * v{i}",
-        ]
+        lines.append(f"    f{i}, v{i}, p{i} = goal_features(fx, fy, vx, vy, x, y, {float(gx)!r}, {float(gy)!r}, FLOATS)")
     x = [f"f{i}" for i in range(n)] + [f"v{i}" for i in range(n)] + [f"p{i}" for i in range(n)]
     x += ["stretch[0]", "stretch[1]", "stretch[2]", "twist[2]"]
     terms = [" + ".join(f"{float(w)!r} * {name}" for w, name in zip(row, x)) for row, _ in rows]

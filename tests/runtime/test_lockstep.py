@@ -3,7 +3,6 @@
 import functools
 import math
 from dataclasses import replace
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -127,9 +126,8 @@ def test_the_engines_goal_site_is_the_layouts(points, distance, radius):
     points = [*points, g, (g[0] + radius, g[1]), (g[0] + radius * (1 + 1e-15), g[1])]
     n = len(points)
     goals = np.array(layout.positions).T[:, :, None] * np.ones(n)  # (2, G, n)
-    engine = SimpleNamespace(a={"goals": goals, "site2": np.full((len(layout.positions), n), radius * radius)})
     x, y = np.array(points).T
-    site = lockstep.LockStep._at_goal(engine, x, y).tolist()
+    site = lockstep.at_goal(x, y, goals, np.full((len(layout.positions), n), radius * radius)).tolist()
     assert site == [-1 if (s := layout.at_goal(px, py)) is None else s for px, py in points]
 
 
