@@ -188,6 +188,8 @@ def _add_bench(p: argparse.ArgumentParser) -> None:
                         "run as `proactive study` runs it")
     p.add_argument("--record", action="store_true",
                    help="what recording a trial costs per 500 Hz period: in the loop, and writing MCAP and CSV after it")
+    p.add_argument("--live", action="store_true",
+                   help="what watching a trial live costs its real-time factor (no page, a page, a client that never reads, one reading)")
     p.add_argument("--verify", metavar="CHART", nargs="?", const="hard",
                    help="time `proactive verify` on a behaviour's shipped properties (200 examples each, default hard) "
                         "and the shrinking of a planted failure")
@@ -203,6 +205,11 @@ def _bench(args) -> int:
         from ..bench.verify import verify_figures
 
         print_figures(verify_figures(args.verify, workers=args.workers), args.json)
+        return 0
+    if args.live:
+        from ..live.bench import live_figures
+
+        print_figures(live_figures(repeat if args.repeat is not None else 9), args.json)
         return 0
     if args.record:
         from ..bench.record import record_figures

@@ -110,10 +110,28 @@ class History:
         return mine[-1] if mine else None
 
 
+# event -> its fields and their types; an event without them (a hand-made line with a good checksum) is not read
+EVENT_FIELDS = {"begin": {"trial": str, "attempt": int}, "end": {"trial": str, "attempt": int, "row": dict},
+                "interrupted": {"trial": str}, "repeat": {"trial": str}, "invalid": {"trial": str},
+                "skip": {"trial": str, "reason": str}, "practice": {"subject": int}}
+
+
+def malformed(event: dict) -> str | None:
+    """Why a session.jsonl row cannot be read as its event, or None."""
+    for name, kind in EVENT_FIELDS.get(event.get("event"), {}).items():
+        value = event.get(name)
+        if not isinstance(value, kind) or isinstance(value, bool):
+            return f"event {event.get('event')!r} without a {kind.__name__} {name!r}"
+    return None
+
+
 def read_history(session_rows: list[dict], counted: dict[str, dict]) -> History:
+    """The history of a folder's sessions; rows `malformed` finds are passed over (`Session.open` says so)."""
     h = History(counted=dict(counted))
     for event in session_rows:
         h.events += 1
+        if malformed(event):
+            continue
         kind, trial = event.get("event"), event.get("trial")
         if kind == "session":
             h.sessions.append({k: event.get(k) for k in ("subject", "start", "host", "hardware", "participant")})
@@ -199,6 +217,10 @@ class Session:
             self._results = Appender(self.out / RESULTS)
         except OSError as exc:
             raise StudyError(f"{exc.filename or self.out}: cannot write: {exc.strerror}") from None
+        for line, event in enumerate(session.rows.values(), start=1):
+            why = malformed(event)
+            if why:
+                self.study.say(f"{self.out / SESSION_LOG}:{line}: {why}; passed over")
         self.history = read_history(list(session.rows.values()), results.rows)
 
     def _event(self, event: str, **fields) -> dict:

@@ -10,6 +10,8 @@ import json
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from proactive_hri.runtime.study.config import load_study_config
 from proactive_hri.runtime.study.log import check_log
@@ -282,3 +284,75 @@ def test_a_bad_session_flag_is_one_line_and_writes_nothing(study, tmp_path, caps
     err = capsys.readouterr().err
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "robot").exists()
+
+
+# ---------------------------------------------------------------- any experimenter, any fault, any death
+
+
+class AnyConsole(Console):
+    """Keys drawn by hypothesis; one the moment does not allow is passed over."""
+
+    def choose(self, allowed):
+        while self.keys:
+            key = self.keys.pop(0)
+            if key == "die":
+                raise Died
+            if key.partition(":")[0] in allowed:
+                name, _, reason = key.partition(":")
+                return Choice(name, reason)
+        return Choice(next(k for k in ("start", "done", "quit") if k in allowed))
+
+
+class OnceRunner(Runner):
+    """A Runner that fails the test if a recording is ever written twice."""
+
+    def run(self, task, recording):
+        assert not recording.exists(), f"{recording} overwritten"
+        return super().run(task, recording)
+
+
+KEYS = st.sampled_from(["start", "repeat:r", "skip:s", "invalid:i", "quit", "die"])
+STEPS = st.sampled_from(["ok", "ok", "fault", "die"])
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(sessions=st.lists(st.tuples(st.lists(KEYS, max_size=8), st.lists(STEPS, max_size=4)), max_size=5))
+def test_whatever_happens_every_trial_ends_counted_once_or_skipped(study, tmp_path_factory, sessions):
+    config, out = study(practice=1), tmp_path_factory.mktemp("any") / "out"
+    planned = {t.id for t in config.subject_tasks(0)}
+    for keys, steps in sessions:
+        try:
+            run(config, out, AnyConsole(*keys), OnceRunner(*steps), resume=out.exists())
+        except Died:
+            pass
+    how, s = run(config, out, AnyConsole(), OnceRunner(), resume=out.exists())  # an unattended session to the end
+    assert how == "done"
+    rows = counted(config, out)
+    skipped = {e["trial"] for e in events(out) if e["event"] == "skip"}
+    assert set(rows) | skipped == planned and not set(rows) & skipped
+    for trial, row in rows.items():
+        voided = {e["attempt"] for e in events(out) if e.get("trial") == trial and e["event"] in ("repeat", "invalid")}
+        ended = [e["attempt"] for e in events(out) if e.get("trial") == trial and e["event"] == "end"]
+        assert row["attempt"] == max(set(ended) - voided)  # the last attempt that ended and was not voided
+        assert (out / row["recording"]).is_file()
+
+
+@pytest.mark.parametrize("event", [
+    {"event": "end", "trial": "00-000", "attempt": 1},  # no row
+    {"event": "begin", "trial": 7, "attempt": 1},
+    {"event": "skip", "trial": "00-000", "reason": None},
+    {"event": "practice", "subject": "zero"},
+    {"event": "begin", "trial": "00-000", "attempt": True},
+])
+def test_a_sealed_but_malformed_session_line_is_passed_over_with_one_line(study, tmp_path, event):
+    from proactive_hri.runtime.study.log import seal
+
+    config, out = study(), tmp_path / "out"
+    run(config, out, Console("quit"), Runner())
+    with open(out / SESSION_LOG, "a") as f:
+        f.write(json.dumps(seal({"id": "event-999999", **event})) + "\n")
+    said = []
+    with Session(config, out, 0, Runner(), Console(), resume=True, say=said.append) as s:
+        s.open()
+        assert s.run() == "done"
+    assert len(said) == 1 and "passed over" in said[0] and len(counted(config, out)) == 3, said
