@@ -302,10 +302,15 @@ def _run_study(args) -> int:
     out = Path(args.out) if args.out else Path("out") / f"{config.name}-{inputs_of(config).digest[:8]}"
     with StudyRun(config, out, args.workers, args.executor, args.scheduler, args.resume, not args.quiet) as run:
         try:
+            compare = None
+            if args.compare:  # checked before any trial runs
+                from ..study.compare import load_compare
+
+                compare = load_compare(config, Path(args.compare))
             run.validate()  # before anything is written to out
             pending = run.prepare()
             run.execute(pending)
-            report = run.finish()
+            report = run.finish(compare)
         except (StudyError, ExecutorError, LogError) as exc:
             raise UserError(str(exc)) from None
         except KeyboardInterrupt as exc:

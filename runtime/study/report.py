@@ -139,75 +139,121 @@ def _ref(text: str, theirs, shown: bool) -> str:
     return f"{text} ({theirs})" if shown else text
 
 
-def _role_table(s: dict, reference: dict, behaviours: dict) -> list[str]:
+SIMULATED = "simulated"  # the label of the comparison column (`--compare SIMDIR`)
+
+
+def _beside(mine: list[str], theirs: list[str] | None) -> list[str]:
+    """Each of this study's cells followed by its simulated one (with `--compare`), else as they are."""
+    if theirs is None:
+        return mine
+    return [cell for pair in zip(mine, theirs) for cell in pair]
+
+
+def _heads(heads: list[str], compared: bool) -> list[str]:
+    return _beside(heads, [f"{h}, {SIMULATED}" for h in heads] if compared else None)
+
+
+def _role_cells(o: dict, p: dict | None) -> list[str]:
+    """A role's row of the outcomes table, `p` its reference (None: none)."""
+    has = p is not None
+
+    def cell(key):
+        mine = str(o[key]) if key in ("trials", "not_judged", "errors") else _pct(o[key], o["trials"])
+        if not has or key in ("not_judged", "errors"):
+            return mine
+        theirs = p.get(key)
+        return _ref(mine, "–" if theirs is None else (str(theirs) if key == "trials" else _pct(theirs, p.get("trials"))), True)
+
+    causes = ", ".join(f"{k} {v}" for k, v in sorted(o["causes"].items())) or "–"
+    if has:
+        causes = _ref(causes, ", ".join(f"{k} {v}" for k, v in (p.get("causes") or {}).items()) or "–", True)
+    return [cell("trials"), cell("success"), cell("failure"), cell("abort"), cell("stalemate"), cell("not_judged"),
+            cell("errors"), causes]
+
+
+def _role_table(s: dict, reference: dict, behaviours: dict, sim: dict | None = None) -> list[str]:
     refs = reference.get("roles") or {}
-    heads = ["trials", "success", "failure", "safety abort", "stalemate", "not judged", "errors", "causes of failure"]
+    heads = _heads(["trials", "success", "failure", "safety abort", "stalemate", "not judged", "errors",
+                    "causes of failure"], sim is not None)
     lines = ["| robot role | chart | " + " | ".join(heads) + " |", "|---" * (len(heads) + 2) + "|"]
     for role, o in s["roles"].items():
-        p = refs.get(role)
-        has = p is not None
-
-        def cell(key):
-            mine = str(o[key]) if key in ("trials", "not_judged", "errors") else _pct(o[key], o["trials"])
-            if not has or key in ("not_judged", "errors"):
-                return mine
-            theirs = p.get(key)
-            return _ref(mine, "–" if theirs is None else (str(theirs) if key == "trials" else _pct(theirs, p.get("trials"))), True)
-
-        causes = ", ".join(f"{k} {v}" for k, v in sorted(o["causes"].items())) or "–"
-        if has:
-            causes = _ref(causes, ", ".join(f"{k} {v}" for k, v in (p.get("causes") or {}).items()) or "–", True)
-        cells = [cell("trials"), cell("success"), cell("failure"), cell("abort"), cell("stalemate"), cell("not_judged"),
-                 cell("errors"), causes]
+        cells = _role_cells(o, refs.get(role))
+        if sim is not None:
+            theirs = sim["roles"].get(role)
+            cells = _beside(cells, _role_cells(theirs, None) if theirs else ["–"] * len(cells))
         lines.append(f"| {role} | {behaviours.get(role, role)} | " + " | ".join(cells) + " |")
     return lines
 
 
-def _not_judged(s: dict) -> list[str]:
+def _not_judged(s: dict, sim: dict | None = None) -> list[str]:
     lines = []
     for role, o in s["roles"].items():
-        for reason, n in o["not_judged_reasons"].items():
-            lines.append(f"- {role}: {n} trials {reason}")
+        theirs = (sim["roles"].get(role) or {}).get("not_judged_reasons", {}) if sim is not None else {}
+        for reason in dict.fromkeys([*o["not_judged_reasons"], *theirs]):
+            lines.append(f"- {role}: {o['not_judged_reasons'].get(reason, 0)} trials {reason}"
+                         + (f" ({SIMULATED}: {theirs.get(reason, 0)})" if sim is not None else ""))
     return (["Not judged:", "", *lines, ""]) if lines else []
 
 
-def _by_human(s: dict) -> list[str]:
-    lines = ["Success by the human's commitment:", "", "| robot role | human: none | human: soft | human: hard |",
-             "|---|---|---|---|"]
+def _by_human_cells(o: dict | None) -> list[str]:
+    if o is None:
+        return ["–"] * len(HUMANS)
+    return [_pct(b["success"], b["trials"]) + f" of {b['trials']}" if b["trials"] else "–"
+            for b in (o["by_human"][h] for h in HUMANS)]
+
+
+def _by_human(s: dict, sim: dict | None = None) -> list[str]:
+    heads = _heads([f"human: {h}" for h in HUMANS], sim is not None)
+    lines = ["Success by the human's commitment:", "", "| robot role | " + " | ".join(heads) + " |",
+             "|---" * (len(heads) + 1) + "|"]
     for role, o in s["roles"].items():
-        cells = [_pct(b["success"], b["trials"]) + f" of {b['trials']}" if b["trials"] else "–"
-                 for b in (o["by_human"][h] for h in HUMANS)]
+        cells = _beside(_by_human_cells(o), None if sim is None else _by_human_cells(sim["roles"].get(role)))
         lines.append(f"| {role} | " + " | ".join(cells) + " |")
     return lines + [""]
 
 
-def _goals_differ(s: dict, reference: dict) -> list[str]:
+def _goals_differ(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
     refs = reference.get("roles") or {}
     rows = []
     for role, o in s["roles"].items():
-        for human, g in o["goals_differ"].items():
+        theirs = (sim["roles"].get(role) or {}).get("goals_differ", {}) if sim is not None else {}
+        for human in dict.fromkeys([*o["goals_differ"], *theirs]):
+            g = o["goals_differ"].get(human)
             p = ((refs.get(role) or {}).get("goals_differ") or {}).get(human)
             has = p is not None
-            rows.append(f"| {role} | {human} | {_ref(str(g['trials']), p and p['trials'], has)} | "
-                        f"{_ref(_pct(g['robot_goal'], g['trials']), p and _pct(p.get('robot_goal'), p['trials']), has)} | "
-                        f"{_ref(_pct(g['human_goal'], g['trials']), p and _pct(p.get('human_goal'), p['trials']), has)} |")
+            cells = ["–"] * 3 if g is None else [
+                _ref(str(g["trials"]), p and p["trials"], has),
+                _ref(_pct(g["robot_goal"], g["trials"]), p and _pct(p.get("robot_goal"), p["trials"]), has),
+                _ref(_pct(g["human_goal"], g["trials"]), p and _pct(p.get("human_goal"), p["trials"]), has)]
+            if sim is not None:
+                t = theirs.get(human)
+                cells = _beside(cells, ["–"] * 3 if t is None else [
+                    str(t["trials"]), _pct(t["robot_goal"], t["trials"]), _pct(t["human_goal"], t["trials"])])
+            rows.append(f"| {role} | {human} | " + " | ".join(cells) + " |")
     if not rows:
         return []
+    heads = _heads(["trials", "robot's goal", "human's goal"], sim is not None)
     return ["## When the goals differed: whose goal won", "",
-            "| robot role | human | trials | robot's goal | human's goal |", "|---|---|---|---|---|", *rows, ""]
+            "| robot role | human | " + " | ".join(heads) + " |", "|---" * (len(heads) + 2) + "|", *rows, ""]
 
 
-def _pairings(s: dict, reference: dict) -> list[str]:
+def _pairing_cells(g: dict | None) -> list[str]:
+    if g is None:
+        return ["–"] * 5
+    return [str(g["trials"]), *(_pct(g[c], g["trials"]) for c in ("success", "failure", "abort", "stalemate"))]
+
+
+def _pairings(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
+    heads = [*_heads(["trials", "success", "failure", "safety abort", "stalemate"], sim is not None), "success at most"]
     lines = ["## Outcomes per pairing, and what bounds them", "",
-             "| robot role | human | goals | trials | success | failure | safety abort | stalemate | success at most |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| robot role | human | goals | " + " | ".join(heads) + " |", "|---" * (len(heads) + 3) + "|"]
     notes = []
     for role, o in s["roles"].items():
+        theirs = {(t["human"], t["goals"]): t for t in (sim["roles"].get(role) or {}).get("pairings", [])} if sim is not None else {}
         for g in o["pairings"]:
             cap = "–" if g["ceiling"] is None else f"**{g['ceiling']}**"
-            lines.append(f"| {role} | {g['human']} | {g['goals']} | {g['trials']} | {_pct(g['success'], g['trials'])} | "
-                         f"{_pct(g['failure'], g['trials'])} | {_pct(g['abort'], g['trials'])} | "
-                         f"{_pct(g['stalemate'], g['trials'])} | {cap} |")
+            cells = _beside(_pairing_cells(g), None if sim is None else _pairing_cells(theirs.get((g["human"], g["goals"]))))
+            lines.append(f"| {role} | {g['human']} | {g['goals']} | " + " | ".join([*cells, cap]) + " |")
         if o.get("success_ceiling") is not None:
             theirs = ((reference.get("roles") or {}).get(role) or {}).get("success")
             notes.append(f"- {role}: success in at most {_pct(o['success_ceiling'], o['trials'])} of its {o['trials']} "
@@ -226,16 +272,25 @@ def _pairings(s: dict, reference: dict) -> list[str]:
     return lines + [""]
 
 
-def _recogniser_lines(s: dict, label: str, theirs: float | None, passive_test: float | None) -> list[str]:
+def _recogniser_cells(o: dict | None) -> list[str]:
     def pct(value):
         return "n/a" if value is None else f"{100 * value:.1f} %"
 
+    if o is None:
+        return ["–"] * 4
+    c = o["recogniser"]
+    return [pct(c["goal_identity"]), str(c["goal_samples"]), pct(c["conflict_detection"]), str(c["conflict_samples"])]
+
+
+def _recogniser_lines(s: dict, label: str, theirs: float | None, passive_test: float | None,
+                      sim: dict | None = None) -> list[str]:
+    heads = _heads(["goal identity", "samples", "conflict detection", "samples"], sim is not None)
     lines = ["## Intent recognition during the study", "",
-             "| robot role | goal identity | samples | conflict detection | samples |", "|---|---|---|---|---|"]
+             "| robot role | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
     for role, o in [*s["roles"].items(), ("all", s)]:
-        c = o["recogniser"]
-        lines.append(f"| {role} | {pct(c['goal_identity'])} | {c['goal_samples']} | {pct(c['conflict_detection'])} | "
-                     f"{c['conflict_samples']} |")
+        other = None if sim is None else (sim if role == "all" else sim["roles"].get(role))
+        cells = _beside(_recogniser_cells(o), None if sim is None else _recogniser_cells(other))
+        lines.append(f"| {role} | " + " | ".join(cells) + " |")
     lines += ["", "Over the samples where the human actively leads toward a goal and the recogniser is not idle. Goal "
               "identity: the recognised goal is the one the human heads for. Conflict detection (trials with a robot "
               "goal): the reading differs from the robot's goal exactly when the human's heading does, which is what "
@@ -267,31 +322,40 @@ def _per_episode(rows: list[dict], tag: str) -> float | None:
     return sum(r["dwell_s"].get(tag, 0.0) for r in counted) / visits if visits else None
 
 
-def _tagged(s: dict, reference: dict) -> list[str]:
+def _tag_cells(o: dict | None, tags: list[str], p: dict) -> list[str]:
+    """A role's time per tag, per trial then per episode, and its switches; `p` its reference ({}: none)."""
+    cells = []
+    for key in ("dwell_s", "episode_s"):
+        ref = p.get(key) or {}
+        for tag in tags:
+            mine = ((o or {}).get(key) or {}).get(tag)
+            text = "–" if mine is None else f"{mine:.2f}"
+            cells.append(_ref(text, ref.get(tag), tag in ref))
+    switches = "–" if o is None or o["switches"] is None else f"{o['switches']:.2f}"
+    cells.append(_ref(switches, p.get("switches"), "switches" in p))
+    return cells
+
+
+def _tagged(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
     refs = reference.get("roles") or {}
-    tags = list(dict.fromkeys(tag for o in s["roles"].values() for tag in o["dwell_s"]))
+    both = [s] if sim is None else [s, sim]
+    tags = list(dict.fromkeys(tag for summary in both for o in summary["roles"].values() for tag in o["dwell_s"]))
     if not tags:
         return []
+    heads = _heads([*(f"{t} s per trial" for t in tags), *(f"{t} s per episode" for t in tags), "switches per trial"],
+                   sim is not None)
     lines = ["## Time in tagged states and switches", "",
              "Per trial: the mean over the role's trials of the seconds each spent in the tag (0 for a trial that "
              "never entered it). Per episode: the seconds in the tag over the number of times it became active, "
              "the mean length of one stay.", "",
-             "| robot role | " + " | ".join(f"{t} s per trial" for t in tags) + " | "
-             + " | ".join(f"{t} s per episode" for t in tags) + " | switches per trial |",
-             "|---" * (2 * len(tags) + 2) + "|"]
+             "| robot role | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
     for role, o in s["roles"].items():
-        if not o["dwell_s"]:
+        other = None if sim is None else sim["roles"].get(role)
+        if not o["dwell_s"] and not (other or {}).get("dwell_s"):
             continue
-        p = refs.get(role) or {}
-        cells = []
-        for key in ("dwell_s", "episode_s"):
-            ref = p.get(key) or {}
-            for tag in tags:
-                mine = (o.get(key) or {}).get(tag)
-                text = "–" if mine is None else f"{mine:.2f}"
-                cells.append(_ref(text, ref.get(tag), tag in ref))
-        switches = "–" if o["switches"] is None else f"{o['switches']:.2f}"
-        cells.append(_ref(switches, p.get("switches"), "switches" in p))
+        cells = _tag_cells(o, tags, refs.get(role) or {})
+        if sim is not None:
+            cells = _beside(cells, _tag_cells(other, tags, {}))
         lines.append(f"| {role} | " + " | ".join(cells) + " |")
     return lines + [""]
 
@@ -299,42 +363,88 @@ def _tagged(s: dict, reference: dict) -> list[str]:
 SWEPT = ("success", "failure", "abort", "stalemate")  # a sweep's columns per role: every class a chart gives
 
 
-def _sweep(summaries: list[tuple[dict, dict]]) -> list[str]:
+def _sweep_cells(s: dict | None, roles: list[str]) -> list[str]:
+    if s is None:
+        return ["–"] * (len(roles) * len(SWEPT) + 1)
+    return [*(_pct(s["roles"][role][kind], s["roles"][role]["trials"]) if role in s["roles"] else "–"
+              for role in roles for kind in SWEPT), str(s["errors"])]
+
+
+def _sweep(summaries: list[tuple[dict, dict]], compare: list[tuple[dict, dict]] | None = None) -> list[str]:
     roles = list(summaries[0][1]["roles"])
-    heads = [f"{role} {kind}" for role in roles for kind in SWEPT]
-    lines = ["## Sweep", "", "| point | " + " | ".join(heads) + " | errors |", "|---" * (len(heads) + 2) + "|"]
-    for point, s in summaries:
+    heads = _heads([*(f"{role} {kind}" for role in roles for kind in SWEPT), "errors"], compare is not None)
+    lines = ["## Sweep", "", "| point | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
+    for i, (point, s) in enumerate(summaries):
         label = ", ".join(f"{k} = {v}" for k, v in point.items())
-        cells = [_pct(s["roles"][role][kind], s["roles"][role]["trials"]) if role in s["roles"] else "–"
-                 for role in roles for kind in SWEPT]
-        lines.append(f"| {label} | " + " | ".join(cells) + f" | {s['errors']} |")
+        cells = _beside(_sweep_cells(s, roles), None if compare is None else _sweep_cells(compare[i][1], roles))
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return lines + [""]
 
 
+def _session_head(session: dict, rows: int) -> list[str]:
+    """A robot study's head: how much of the plan has rows (plainly partial if not all), what was
+    skipped and why, and each session."""
+    planned = session["planned"]
+    lines = [f"**A robot study** (plant `{session.get('plant', 'ur')}`): "
+             + (f"all {planned} planned trials have a row." if rows >= planned else
+                f"{rows} of {planned} planned trials have a row. **Partial**: the other {planned - rows} have none "
+                f"(yet), and every figure below counts only the {rows} that do."), ""]
+    skipped = session.get("skipped") or []
+    if skipped:
+        lines += [f"Skipped ({len(skipped)}, no row):", "",
+                  *(f"- {s['id']}: {s.get('reason') or 'no reason given'}" for s in skipped), ""]
+    sessions = session.get("sessions") or []
+    if sessions:
+        lines += ["| session | subject | start | host | hardware |", "|---|---|---|---|---|",
+                  *(f"| {k} | {s.get('subject', '–')} | {s.get('start', '–')} | {s.get('host', '–')} | "
+                    f"{str(s.get('hardware') or '–')[:12]} |" for k, s in enumerate(sessions, start=1)), ""]
+    return lines
+
+
+def _compare_head(summaries: list[tuple[dict, dict]], compare: list[tuple[dict, dict]]) -> list[str]:
+    mine = sum(s["trials"] for _, s in summaries)
+    theirs = sum(s["trials"] for _, s in compare)
+    line = (f"Beside each figure, in a column labelled *{SIMULATED}*: the same figure over the simulated study's "
+            f"rows of the same {mine} trials (the same trial ids of the same plan).")
+    if theirs < mine:
+        line += f" Only {theirs} of them have a simulated row: the {SIMULATED} column counts those."
+    return [line, ""]
+
+
 def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows: int | None = None,
-             digest: str | None = None, passive_test: float | None = None, *, recordings: list[str] = ()) -> str:
+             digest: str | None = None, passive_test: float | None = None, *, recordings: list[str] = (),
+             compare: list[tuple[dict, dict]] | None = None, session: dict | None = None) -> str:
     """`summaries`: (sweep point, summary) per grid point; `rows`: how many verified rows they count;
     `digest`: of every input of the study (runtime/study/inputs.py), else of the study file;
     `passive_test`: the intent model's accuracy on its simulated passive test set; `recordings`: the
-    example trials' recordings (runtime/study/figures.py)."""
+    example trials' recordings (runtime/study/figures.py); `compare`: the simulated study's
+    (point, summary) over the same trial ids, per grid point, for a column beside each figure;
+    `session`: a robot study's sessions (`write_report`)."""
     reference = config.reference or {}
     label = reference.get("label", "reference")
+    counted = "one per counted trial" if session is not None else "one per planned trial"
     lines = [f"# Study {config.name}", "", config.raw.get("doc", "") or "", "",
              f"Config `{config.path}` ({'inputs digest ' + digest if digest else 'digest ' + config.digest}), seed {config.seed}, "
              f"{config.subjects} subjects × {config.trials_per_subject} trials"
              + (f", {len(summaries)} sweep points" if len(summaries) > 1 else "") + ".",
-             "", *([f"Built from {rows} verified rows of results.jsonl, one per planned trial.", ""] if rows is not None else [])]
+             "", *([f"Built from {rows} verified rows of results.jsonl, {counted}.", ""] if rows is not None else [])]
+    if session is not None:
+        lines += _session_head(session, rows if rows is not None else sum(s["trials"] for _, s in summaries))
     if reference.get("roles") or "intent_accuracy" in reference:
         lines += [f"Numbers in parentheses are the {label}'s" + (f" ({reference['doc']})" if reference.get("doc") else "")
                   + ".", ""]
+    if compare is not None:
+        lines += _compare_head(summaries, compare)
     if len(summaries) > 1:
-        lines += _sweep(summaries)
-    for point, s in summaries:
+        lines += _sweep(summaries, compare)
+    for i, (point, s) in enumerate(summaries):
+        sim = None if compare is None else compare[i][1]
         if len(summaries) > 1:
             lines += [f"## Point: {', '.join(f'{k} = {v}' for k, v in point.items())}", ""]
-        lines += ["## Outcomes per robot role", "", *_role_table(s, reference, config.behaviours), ""]
-        lines += _not_judged(s) + _by_human(s) + _pairings(s, reference) + _goals_differ(s, reference) + _tagged(s, reference)
-        lines += _recogniser_lines(s, label, reference.get("intent_accuracy"), passive_test)
+        lines += ["## Outcomes per robot role", "", *_role_table(s, reference, config.behaviours, sim), ""]
+        lines += (_not_judged(s, sim) + _by_human(s, sim) + _pairings(s, reference, sim) + _goals_differ(s, reference, sim)
+                  + _tagged(s, reference, sim))
+        lines += _recogniser_lines(s, label, reference.get("intent_accuracy"), passive_test, sim)
         if s["errors"]:
             lines += [f"**{s['errors']} trials raised errors**; see the rows with an `error` in results.jsonl.", ""]
     if plots:
@@ -362,21 +472,39 @@ def write_atomic(path: Path, content: str | bytes) -> None:
     os.replace(tmp, path)
 
 
-def write_report(config, rows: list[dict], out: Path, plots: list[str], digest: str | None = None, *,
-                 recordings: list[str] = ()) -> dict:
-    """report.json and report.md from `rows`: verified, one per planned trial (the runner's job);
-    `recordings`: the example trials' recordings, in `out`."""
-    points = config.grid()
+def _summaries(config, rows: list[dict]) -> list[tuple[dict, dict]]:
+    """(sweep point, summary) of `rows` per grid point of the study."""
     roles = list(config.behaviours)
-    summaries = []
-    for g, point in enumerate(points):
-        summaries.append((dict(point), summarise_rows([r for r in rows if r["grid"] == g], roles,
-                                                      getattr(config, "success_goals", None))))
+    return [(dict(point), summarise_rows([r for r in rows if r["grid"] == g], roles,
+                                         getattr(config, "success_goals", None)))
+            for g, point in enumerate(config.grid())]
+
+
+def write_report(config, rows: list[dict], out: Path, plots: list[str], digest: str | None = None, *,
+                 recordings: list[str] = (), compare: list[dict] | None = None, session: dict | None = None) -> dict:
+    """report.json and report.md from `rows`: verified, one per planned trial (the runner's job), or
+    per counted trial of a robot study (`session`: {"plant", "planned", "done", "skipped": [{"id",
+    "reason"}], "sessions": [{"subject", "start", "host", "hardware"}]}: the head says how much of
+    the plan has rows, "partial" if not all, and JSON's `complete`); `recordings`: the example
+    trials' recordings, in `out`; `compare`: a simulated study's verified rows of the same plan
+    (runtime/study/compare.py), whose figures over exactly the trial ids of `rows` go beside each
+    figure, labelled simulated (and in JSON's `compare`)."""
+    summaries = _summaries(config, rows)
     report = {"study": config.name, "digest": digest or config.digest, "rows": len(rows),
               "reference": plain(config.reference or {}), "points": [{"sweep": p, "summary": s} for p, s in summaries]}
     if recordings:
         report["recordings"] = [_relative(p) for p in recordings]
+    if session is not None:
+        report["session"] = plain(session)
+        report["complete"] = len(rows) >= session["planned"]
+    simulated = None
+    if compare is not None:
+        ids = {r["id"] for r in rows}
+        same = [r for r in compare if r["id"] in ids]
+        simulated = _summaries(config, same)
+        report["compare"] = {"label": SIMULATED, "rows": len(same),
+                             "points": [{"sweep": p, "summary": s} for p, s in simulated]}
     write_atomic(out / "report.json", json.dumps(report, indent=2) + "\n")
     write_atomic(out / "report.md", markdown(config, summaries, plots, len(rows), digest, passive_test_accuracy(),
-                                             recordings=recordings))
+                                             recordings=recordings, compare=simulated, session=session))
     return report

@@ -461,9 +461,10 @@ class StudyRun:
         """Rows the report draws an example figure for (`figures.pick_examples`)."""
         return pick_examples(self.config, rows)
 
-    def finish(self) -> dict:
+    def finish(self, compare: list[dict] | None = None) -> dict:
         """Write the report and its figures, once every trial has exactly one verified row. Where
-        a side process draws them (`figures`), the example figures may be drawn already."""
+        a side process draws them (`figures`), the example figures may be drawn already. `compare`:
+        a simulated study's rows of the same plan, beside this study's figures (compare.py)."""
         from .report import write_report
 
         rows = self.verified_rows()
@@ -473,7 +474,7 @@ class StudyRun:
         try:
             plots = self._figures.write()
             return write_report(self.config, rows, self.out, plots, self.inputs.digest,
-                                recordings=self._figures.recordings)
+                                recordings=self._figures.recordings, compare=compare)
         except OSError as exc:
             raise StudyError(f"{exc.filename or self.out}: cannot write the report: {exc.strerror}; every trial's row "
                              f"is in {self.out / RESULTS}; make room and run again with --resume") from None
