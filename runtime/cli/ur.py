@@ -119,6 +119,9 @@ def add_bench_arguments(p) -> None:
                         "UR trials (2 s each at most), unrecorded and recorded alternately: what recording costs a cycle")
     p.add_argument("--link-drop", metavar="N", default=None,
                    help=f"instead: kill the emulator mid-trial N times (at most {MAX_RUNS}) and time the adapter's stop")
+    p.add_argument("--live", action="store_true",
+                   help="also as long again of UR trials without and with the live view's publisher, a client "
+                        "reading its stream or none: what publishing costs a cycle")
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
 
 
@@ -152,6 +155,10 @@ def run_bench(args) -> int:
             from ..bench.record import ur_record_figures
 
             figures = {**run_ur_bench(seconds), **ur_record_figures(seconds)}
+            if args.live:
+                from ..live.bench import ur_live_figures
+
+                figures.update(ur_live_figures(seconds))
     except UrFault as fault:
         print(f"proactive ur-bench: the robot stopped: {fault}", file=sys.stderr)
         return 1

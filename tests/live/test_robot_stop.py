@@ -75,3 +75,24 @@ def test_the_page_stops_a_robot_trial_as_ctrl_c_does(page, tmp_path, artifacts):
     assert err.strip().splitlines()[-1] == "proactive run: stopped from the live page", err
     assert "Traceback" not in err
     assert state["commands"].get(str(SPEED_STOP), 0) >= 1 and not state["program_running"], state
+
+
+def test_ur_bench_times_the_publisher_in_the_500_hz_loop(tmp_path):
+    """`proactive ur-bench --live`: the publisher's calls timed inside the adapter's loop, with a
+    client reading the stream and without, as finite figures (their size is the benchmark's to tell)."""
+    if importlib.util.find_spec("rtde_control") is None:
+        pytest.skip("ur_rtde is not installed (pip install -e '.[test]')")
+    from proactive_hri.plant.ur.emulator import ports_free
+
+    if ports_free(HOST):
+        pytest.skip(f"UR emulator ports unavailable: {ports_free(HOST)}")
+    from proactive_hri.runtime.live.bench import ur_live_figures
+
+    figures = ur_live_figures(seconds=0.9, hosts=(HOST,))
+    assert figures["ur_live_trials"] == 3 and sum(figures["ur_live_trial_endings"].values()) == 3
+    for mode in ("no_client", "client"):
+        for key in (f"ur_live_publish_per_cycle_{mode}_us", f"ur_live_publisher_call_{mode}_median_us",
+                    f"ur_live_loop_cpu_{mode}_median_us", f"ur_live_python_work_{mode}_median_us"):
+            assert isinstance(figures[key], float) and 0 < figures[key] < 1e6, key
+    sent, published = map(int, figures["ur_live_frames_sent_of_published"].split(" of "))
+    assert 0 < published and sent <= published

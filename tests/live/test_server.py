@@ -247,3 +247,14 @@ def test_bad_input_is_one_line(args, line, tmp_path):
     assert run.returncode == 2, (out, err)
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert err.startswith(line.replace("{kcg}", kcg)), err
+
+
+def test_bench_live_gives_every_figure(tmp_path):
+    """`proactive bench --live --repeat 1`: each mode's real-time factor and the publisher's cost."""
+    run = proactive("bench", "--live", "--repeat", "1", "--json", cwd=tmp_path)
+    out, err = run.communicate(timeout=300)
+    assert run.returncode == 0, err
+    figures = json.loads(out)
+    for mode in ("unrecorded", "recorded", "live, no client", "live, a client that never reads", "live, a client reading"):
+        assert figures[f"live real-time factor, {mode}"] > 0, mode
+    assert 0 < figures["live publisher, us per period"] < figures["live publisher's call, us"]
