@@ -62,7 +62,8 @@ def unsupplied(spec, missing: list[str]) -> str | None:
         return None
     for stream in ALWAYS:
         if stream in missing:
-            return f"every chart reads {STREAMS[stream][1]} (the grasp, the goal sites, F_ref's direction)"
+            return (f"the recording holds no {STREAMS[stream][1]} ({STREAMS[stream][0]} in a proactive recording), "
+                    "which every chart reads (the grasp, the filters, the goal sites, F_ref's direction)")
     for name, where in reads(spec):
         lacking = [s for s in NEEDS[name] if s in missing]
         if lacking:
