@@ -60,7 +60,7 @@ def user_folder(root: Path, shipped: Path = behaviours_dir()) -> dict:
     (root / "charts").mkdir(parents=True)
     (root / "charts" / "wary.yaml").write_text(WARY.format(name="wary", include="kcg"))
     hard = (shipped / "hard.yaml").read_text()
-    changed = re.sub(r"^(  agree_hold:) 1\.0 ", r"\1 0.8 ", hard, count=1, flags=re.M)
+    changed = re.sub(r"^(  agree_hold:\n    value:) 1\.0 ", r"\1 0.8 ", hard, count=1, flags=re.M)  # with its source
     assert changed != hard
     (root / "charts" / "myhard.yaml").write_text(changed)
     # On PROACTIVE_CHARTS: wary_env includes careful_kcg, found only in a second folder of it.
