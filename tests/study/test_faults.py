@@ -185,8 +185,8 @@ def test_resume_after_editing_an_input_is_refused_naming_it(own_copy, edit, name
     path = own_copy / edit
     text = path.read_text()
     if edit == "behaviours/common.yaml":
-        assert "F_abort: 32.0" in text
-        text = text.replace("F_abort: 32.0", "F_abort: 31.0")
+        assert "F_abort:\n    value: 32.0" in text
+        text = text.replace("F_abort:\n    value: 32.0", "F_abort:\n    value: 31.0")
     else:
         text += "\n# edited\n"
     path.write_text(text)
