@@ -8,12 +8,15 @@ from pathlib import Path
 
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from proactive_hri import statecharts
 from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
 from proactive_hri.statecharts import SpecError, provenance
 from proactive_hri.statecharts.language import PARAMETER_KEYS
 from proactive_hri.statecharts.schema import schema
+from proactive_hri.statecharts.source import Where
 
 from .conftest import VOCAB
 
@@ -170,3 +173,26 @@ def test_a_declared_file_kind_checks_a_source_the_same_way(text, lines):
 
     declared = fields.Map(fields={"s": fields.Provenance()})
     assert [p.line() for p in fields.check(declared, parse_yaml(text, "x.yaml"))] == lines
+
+
+_SCALARS = st.one_of(st.text(max_size=8), st.sampled_from(["", "  ", "...", '""', "Fitts 1954"]), st.integers(),
+                     st.none())
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.dictionaries(st.sampled_from([*provenance.KEYS, "sorce", "note"]), _SCALARS, max_size=4))
+def test_a_source_is_read_exactly_when_it_is_one_of_the_three_forms(value):
+    """Over any mapping of the form keys (and stray ones) to any scalar: `read` never raises, and returns a
+    Source exactly when there is one class key, `section` goes with paper and only paper, and every text
+    says something; otherwise it lists the problems, each located."""
+    where = Where("x.yaml", 3, 5)
+    source, problems = provenance.read(value, where)
+    classes = [k for k in provenance.CLASSES if k in value]
+    said = all(isinstance(value[k], str) and value[k].strip(" \t\r\n\"'.…") for k in (*classes, "section")
+               if k in value)
+    valid = (set(value) <= set(provenance.KEYS) and len(classes) == 1 and said
+             and ("section" in value) == (classes == ["paper"]))
+    assert (source is not None) == valid and bool(problems) == (not valid)
+    assert all(p.where == where for p in problems)  # a plain mapping: every problem at the source itself
+    if source:
+        assert (source.cls, source.text) == (classes[0], value[classes[0]].strip())
