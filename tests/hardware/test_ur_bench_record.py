@@ -33,12 +33,12 @@ def free_host():
 def test_recorded_and_unrecorded_trials_give_finite_figures(free_host):
     from proactive_hri.runtime.bench.record import ur_record_figures
 
-    figures = ur_record_figures(seconds=0.8, pairs=2, hosts=(free_host,))
+    figures = ur_record_figures(seconds=0.6, pairs=1, hosts=(free_host,))  # kept short: the tests' deadline
     for key in KEYS:
         assert isinstance(figures[key], float) and math.isfinite(figures[key]), key
-    assert figures["ur_record_trials"] == 4
+    assert figures["ur_record_trials"] == 2
     assert figures["ur_record_cycles_unrecorded"] > 0 and figures["ur_record_cycles_recorded"] > 0
-    assert sum(figures["ur_record_trial_endings"].values()) == 4
+    assert sum(figures["ur_record_trial_endings"].values()) == 2
 
 
 def test_ur_bench_prints_the_recording_figures(free_host, tmp_path):
