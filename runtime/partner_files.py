@@ -68,7 +68,7 @@ def plain_sources(tree):
         source = entry.get("source") if isinstance(entry, dict) else None
         if isinstance(source, dict):
             read = provenance.read(source, getattr(entry, "value_at", lambda key: None)("source"))[0]
-            entry["source"] = read.line() if read else ""  # an unchecked tree's bad source: the subjects refuse it
+            entry["source"] = read.line() if read else ""  # an unchecked tree's bad source: Population refuses it
     return tree
 
 

@@ -34,7 +34,8 @@ STATE_KEYS = {
     "final": "true: the machine is done here (unless an enclosing state has a way out).",
     "include": "Another chart, inlined as this compound state; its final states become this state's.",
     "with": "Bindings of the included chart's parameters to expressions of this chart (evaluated on entry).",
-    "source": "Where the rule this state implements comes from (optional): {paper: ..., section: ...}, {literature: ...} or {assumption: ...}.",
+    "source": "Where the rule this state implements comes from (optional): {paper: ..., section: ...}, "
+              "{literature: ...} or {assumption: ...}.",
 }
 
 TRANSITION_KEYS = {
@@ -42,12 +43,14 @@ TRANSITION_KEYS = {
     "when": "Guard: a boolean expression over inputs, parameters and declared functions.",
     "after": "Timer in seconds (a number or parameter) measured from the entry of the state that owns the transition.",
     "doc": "Why this transition exists.",
-    "source": "Where the rule comes from: {paper: <quote>, section: <section>}, {literature: <citation>} or {assumption: <why>}.",
+    "source": "Where the rule comes from: {paper: <quote>, section: <section>}, {literature: <citation>} or "
+              "{assumption: <why>}.",
 }
 
 PARAMETER_KEYS = {  # a parameter written as a declaration rather than as its bare value
     "value": "The value: a number, boolean, goal, table of numbers, list of names, or null (required).",
-    "source": "Where the value comes from: {paper: <quote>, section: <section>}, {literature: <citation>} or {assumption: <why>}.",
+    "source": "Where the value comes from: {paper: <quote>, section: <section>}, {literature: <citation>} or "
+              "{assumption: <why>}.",
 }
 
 OUTCOME_KEYS = {

@@ -187,7 +187,8 @@ class _Loader:
                 if "value" not in value:
                     raise SpecError(f"parameter {pname!r} has a `source` but no `value`", value.where, key=pname,
                                     hint="write {value: ..., source: ...}")
-                source = _source(value["source"], value.value_at("source"), f"{pname}.source") if "source" in value else None
+                if "source" in value:
+                    source = _source(value["source"], value.value_at("source"), f"{pname}.source")
                 value, value_where = value["value"], value.value_at("value")
             spec.params[pname] = Param(pname, plain_value(value, value_where, pname), where, spec.name,
                                        comment=self.comment(where) or self.comment(value_where),

@@ -20,7 +20,8 @@ from .source import SourceError, Where, shown
 
 CLASSES = ("paper", "literature", "assumption")  # the class is the form's key
 KEYS = {
-    "paper": "The paper's sentence that states the rule or the value, quoted (LaTeX markup dropped, `...` for an omission).",
+    "paper": "The paper's sentence that states the rule or the value, quoted (LaTeX markup dropped, `...` for "
+             "an omission).",
     "section": "The paper's section the quoted sentence is in (with `paper:` only).",
     "literature": "A citation: authors, year, where published; an earlier study or a data set counts.",
     "assumption": "Why this value or this rule, where neither the paper nor the literature states it.",
