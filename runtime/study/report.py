@@ -249,10 +249,10 @@ def _pairings(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
              "| robot role | human | goals | " + " | ".join(heads) + " |", "|---" * (len(heads) + 3) + "|"]
     notes = []
     for role, o in s["roles"].items():
-        theirs = {(t["human"], t["goals"]): t for t in (sim["roles"].get(role) or {}).get("pairings", [])} if sim is not None else {}
+        simulated = {(t["human"], t["goals"]): t for t in ((sim or {}).get("roles", {}).get(role) or {}).get("pairings", [])}
         for g in o["pairings"]:
             cap = "–" if g["ceiling"] is None else f"**{g['ceiling']}**"
-            cells = _beside(_pairing_cells(g), None if sim is None else _pairing_cells(theirs.get((g["human"], g["goals"]))))
+            cells = _beside(_pairing_cells(g), None if sim is None else _pairing_cells(simulated.get((g["human"], g["goals"]))))
             lines.append(f"| {role} | {g['human']} | {g['goals']} | " + " | ".join([*cells, cap]) + " |")
         if o.get("success_ceiling") is not None:
             theirs = ((reference.get("roles") or {}).get(role) or {}).get("success")
