@@ -36,19 +36,34 @@ def _file(path) -> dict:
             "text": text}
 
 
-def _sensor_rate(result) -> float | None:
-    """The rate the trial's force filter was designed for: the result's own if it carries one, else a
-    simulated tray's (from its config); None when unknown (a replay then reads it from the stamps)."""
-    rate = getattr(result, "sensor_rate", None)
-    config = result.config
-    if rate is None and config is not None and (config.plant or {}).get("kind", "sim") == "sim":
-        from proactive_hri.plant.errors import PlantConfigError
-        from proactive_hri.plant.tray import TrayParams
+def plant_sensor_rate(plant: dict | None) -> float | None:
+    """The rate a trial's force filter is designed for, from its `plant:` config: a simulated tray's
+    sensor rate, or a UR's slowest force source (the plant's own rule, read off its hardware config;
+    nothing connects); None when it cannot be told (a hardware file changed or gone)."""
+    if not plant:
+        return None
+    plant = dict(plant)
+    try:
+        if plant.get("kind", "sim") == "ur":
+            from types import SimpleNamespace
 
-        try:
-            rate = TrayParams(**dict((config.plant or {}).get("tray") or {})).sensor_rate
-        except (TypeError, ValueError, PlantConfigError):  # (the trial ran with it: never, but a record is no place to fail)
-            rate = None
+            from proactive_hri.plant.ur.factory import load_for_trial
+            from proactive_hri.plant.ur.plant import UrPlant
+
+            return float(UrPlant.sensor_rate.fget(SimpleNamespace(config=load_for_trial(plant))))
+        if plant.get("kind", "sim") == "sim":
+            from proactive_hri.plant.tray import TrayParams
+
+            return float(TrayParams(**dict(plant.get("tray") or {})).sensor_rate)
+    except Exception:  # noqa: BLE001 - a record is no place to fail: the replay then reads the readings' stamps
+        return None
+    return None
+
+
+def _sensor_rate(result) -> float | None:
+    rate = getattr(result, "sensor_rate", None)  # the result's own, should it carry one
+    if rate is None and result.config is not None:
+        rate = plant_sensor_rate(result.config.plant)
     return None if rate is None else float(rate)
 
 

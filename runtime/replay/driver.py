@@ -94,6 +94,14 @@ def sensor_rate(recorded: Recorded) -> float:
             return float(said)
         except ValueError:
             pass
+    try:  # an older recording: its plant config says, if its hardware file still loads
+        from ..recording.metadata import plant_sensor_rate
+
+        rate = plant_sensor_rate(json.loads(recorded.config.get("plant") or "null"))
+    except ValueError:
+        rate = None
+    if rate is not None:
+        return rate
     stamps = np.unique(recorded.force_t)
     steps = np.diff(stamps)
     steps = steps[steps > 0]

@@ -1,0 +1,71 @@
+"""A trial on the (emulated) robot replays as it ran: the UR twin's recording -- its wrenches from the
+UDP sensor stream at the robot's clock, its pose from RTDE -- fed back through the trial's chart
+decides as recorded, period by period. Loopback only, on an address of its own."""
+
+import importlib.util
+import os
+import socket
+from pathlib import Path
+
+import pytest
+
+from proactive_hri.runtime.paths import specs_dir
+
+HOST = os.environ.get("PROACTIVE_UR_REPLAY_HOST", "127.0.0.44")  # apart from the hardware tests' emulators
+EMULATOR_CONFIG = specs_dir() / "hardware" / "ur10e_emulator.yaml"
+FREEZE_TOLERANT = {"watchdog.min_frequency": 4.0, "checks.stale_cycles": 150, "sensor_stream.stale_after": 0.3}
+
+pytestmark = [pytest.mark.hardware, pytest.mark.slow]
+
+
+def _free_udp_port() -> int:
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+@pytest.fixture(scope="module")
+def twin():
+    if importlib.util.find_spec("rtde_control") is None:
+        pytest.skip("ur_rtde is not installed")
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
+    from proactive_hri.runtime.cli.ur import _plain
+    from proactive_hri.runtime.partner_files import load_population
+
+    problem = ports_free(HOST)
+    if problem:
+        pytest.skip(f"UR emulator ports unavailable: {problem}")
+    spec = _plain(load_population("population", specs_dir(), None).spec)
+    port = _free_udp_port()
+    em = EmulatorProcess(EmulatorOptions(host=HOST, sensor_target=("127.0.0.1", port), twin={"population": spec})).start()
+    em.sensor_port = port
+    try:
+        yield em
+    finally:
+        em.stop()
+
+
+def test_a_twin_trial_replays_as_it_ran(twin, tmp_path):
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.recording.metadata import trial_record
+    from proactive_hri.runtime.replay import read, run_replay
+    from proactive_hri.runtime.trial import run_trial
+
+    config = load_trial_config(specs_dir() / "trials" / "ur10e_kcg.yaml")  # KCG toward g2
+    twin.control.request("participant", commitment="soft", goal="g2", subject=1, seed=3)
+    config.plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": HOST,
+                    "overrides": {"sensor_stream.port": twin.sensor_port, "sensor_stream.source.host": HOST,
+                                  **FREEZE_TOLERANT}}
+    config.partner = None  # on the robot the partner is whoever holds the handle: the twin's participant
+    config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
+    result = run_trial(config)
+    path = Path(tmp_path) / "ur.mcap"
+    result.recorder.write(path, *trial_record(result))
+    recorded = read(path)
+    assert float(recorded.config["sensor_rate_hz"]) == 200.0  # the UDP stream's rate, as the adapter filtered it
+    replay = run_replay(recorded)
+    assert replay.faithful, replay.summary()["replay"]
+    assert all(k is None for k in replay.signals.values()), replay.signals
+    assert replay.result.summary()["transitions"] == result.summary()["transitions"]
