@@ -208,5 +208,8 @@ def run_replay(recorded: Recorded, behaviour: str | None = None, overrides=None,
             signals["intent"] = k if k is not None else (None if len(mine) == len(theirs) else n)
     asked = {"behaviour": behaviour, "overrides": {str(k): v for k, v in (overrides or {}).items()}}
     notes = [n for n in (_model_note(recorded),) if n]
+    if not recorded.config.get("sensor_rate_hz") and not recorded.external:
+        notes.append(f"the recording does not say its sensor rate: the filter designed for {rate:g} Hz, "
+                     "read from its plant config or its readings' stamps")
     return Replay(recorded, result, states, divergence, transitions_equal, signals, asked, notes,
                   (behaviour, overrides, config))

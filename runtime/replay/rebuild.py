@@ -79,12 +79,24 @@ def recorded_raw(recorded: Recorded) -> tuple[LocDict, Path]:
         raise ReplayError(f"{recorded.path}: its config record holds no trial config text")
     raw = parse_yaml(text, name)
     if isinstance(raw, LocDict) and "study" in raw:
-        raise ReplayError(f"{recorded.path}: recorded from the study {name} (a study's trial): "
-                          "replay the study's folder, `proactive replay DIR --behaviour CHART`")
+        return _study_trial(recorded, text, Path(name)), Path(name)
     if not isinstance(raw, LocDict):
         raise ReplayError(f"{recorded.path}: its recorded trial config is not a mapping")
     fields.require(TRIAL, raw)
     return raw, Path(name)
+
+
+def _study_trial(recorded: Recorded, text: str, path: Path) -> LocDict:
+    """The trial config of a study's trial (its recording holds the study's text): planned again from
+    the study, found by the trial's name (`<study>-<id>`)."""
+    from ..study.config import parse_study_config
+
+    study = parse_study_config(text, path)
+    name = recorded.config.get("trial", "")
+    task = study.task_by_id(name[len(study.name) + 1:]) if name.startswith(f"{study.name}-") else None
+    if task is None:
+        raise ReplayError(f"{recorded.path}: recorded from the study {path}, which plans no trial {name!r}")
+    return study.trial_raw(task)
 
 
 def _declares(path: Path, name: str, search) -> bool:

@@ -4,7 +4,6 @@ feed, bad flags. And a lab's own ROS 2 bag, mapped, replays as our recording of 
 
 import json
 import shutil
-from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
