@@ -32,9 +32,9 @@ def run(args) -> int:
         raise UserError(str(exc)) from None
     scene = scene_of_recording(recording)
     try:
-        view = LiveView(args.host, int(args.port), allow_remote=args.allow_remote)
+        view = LiveView(args.host, int(args.port), allow_remote=args.allow_remote, flag="--host")
     except LiveError as exc:
-        raise UserError(str(exc).replace("--live", "--host")) from None
+        raise UserError(str(exc)) from None
     view.show(scene, source)
     print(f"viewing {args.recording} at {view.url} (Ctrl-C to stop)", flush=True)
     try:

@@ -88,16 +88,17 @@ class LiveView:
     recording instead. A robot trial's page has a Stop button: pressed, `stop_requested` is set and
     `on_stop` runs (default: the main thread gets a KeyboardInterrupt, as Ctrl-C gives it)."""
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 0, allow_remote: bool = False, on_stop=None):
+    def __init__(self, host: str = "127.0.0.1", port: int = 0, allow_remote: bool = False, on_stop=None,
+                 flag: str = "--live"):
         if not allow_remote and not is_loopback(host):
-            raise LiveError(f"--live: {host} is not a loopback address; the live view listens on 127.0.0.1 "
+            raise LiveError(f"{flag}: {host} is not a loopback address; the live view listens on 127.0.0.1 "
                             "unless --allow-remote is given")
         family = socket.AF_INET6 if ":" in host else socket.AF_INET
         server_class = type("_Server", (_Server,), {"address_family": family})
         try:
             self._server = server_class((host, port), _Handler)
         except OSError as exc:
-            raise LiveError(f"--live: cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+            raise LiveError(f"{flag}: cannot listen on {host}:{port}: {exc.strerror or exc}") from None
         self._server.view = self
         self.host, self.port = host, self._server.server_address[1]
         self.scene: dict | None = None
