@@ -47,7 +47,8 @@ def test_the_live_page_follows_a_simulated_trial(page, tmp_path, artifacts):
     # Every state the trial recorded was highlighted, in the recorded order, and the last is drawn so.
     assert page.evaluate("window.proactive.shown") == _recorded_states(tmp_path / "trial.mcap")
     scene = page.evaluate("window.proactive.scene")
-    assert _leaf_titles(page) == [scene["states"][summary["final_state"]]]
+    if scene["svg"] is not None:  # (without Graphviz the page names the state only)
+        assert _leaf_titles(page) == [scene["states"][summary["final_state"]]]
     assert summary["outcome"] in page.inner_text("#outcome")
     assert f"{summary['duration_s']:.2f} s" in page.inner_text("#outcome")
     # Each transition listed with its time and the guard of the arrow the chart took.

@@ -227,6 +227,30 @@ def test_a_recording_as_the_page_source(tmp_path):
     assert source.snapshot()["state"] == "nominal"
 
 
+def test_a_recordings_chart_is_drawn_from_the_texts_it_holds(tmp_path):
+    """The chart files gone from disk (or changed), the scene compiles the chart from the recording's copies."""
+    import shutil
+
+    from proactive_hri.runtime.live.scene import scene_of_recording
+    from proactive_hri.runtime.recording.metadata import trial_record
+
+    charts = tmp_path / "charts"
+    charts.mkdir()
+    for name in ("kcg.yaml", "common.yaml"):
+        shutil.copy(ROOT / "behaviours" / name, charts / name)
+    trial = tmp_path / "trial.yaml"
+    trial.write_text((TRIALS / "kcg.yaml").read_text().replace("behaviour: kcg", "behaviour: charts/kcg.yaml"))
+    result = run_trial(load_trial_config(trial))
+    path = result.recorder.write(tmp_path / "kcg.mcap", *trial_record(result))
+    on_disk = scene_of_recording(read_recording(path))
+    (charts / "kcg.yaml").write_text((charts / "kcg.yaml").read_text().replace("carry", "haul"))
+    (charts / "common.yaml").unlink()
+    kept = scene_of_recording(read_recording(path))
+    assert kept["states"] == on_disk["states"] and "carry" in kept["states"]
+    assert kept["edges"] == on_disk["edges"] and kept["svg_missing"] == on_disk["svg_missing"]
+    assert kept["config"]["trial"] == "kcg" and kept["mode"] == "recording"
+
+
 # ---- the command line ----
 @pytest.mark.parametrize("args, line", [
     (["run", "{kcg}", "--live", "nonsense"], "proactive run: --live: expects [HOST:]PORT with a port from 0 to 65535, got 'nonsense'"),
