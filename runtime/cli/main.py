@@ -84,7 +84,9 @@ def _run(args) -> int:
     view = publisher = None
     if args.live is not None:
         from ..live import LiveError, LiveView, parse_address
+        from ..partner_files import resolve_partner_files
 
+        resolve_partner_files(config)  # a bad population is one line, before the page's address
         try:
             view = LiveView(*parse_address(args.live), allow_remote=args.allow_remote)
         except LiveError as exc:
@@ -109,6 +111,9 @@ def _run(args) -> int:
             raise
         print("proactive run: stopped from the live page", file=sys.stderr)
         return 130
+    except BaseException:  # any other failure (a config's, the plant's): the page is told, the server closed
+        _live_end(view, publisher, {"stopped": "the trial failed"}, wait=0.0)
+        raise
     _live_end(view, publisher, result.summary())
     unrecorded = None
     if args.record:
@@ -162,12 +167,12 @@ def _live_flags(args) -> float:
     return pace
 
 
-def _live_end(view, publisher, outcome: dict) -> None:
-    """Tell the live page how the trial ended, give it a moment to hear it, and close the server."""
+def _live_end(view, publisher, outcome: dict, wait: float = 3.0) -> None:
+    """Tell the live page how the trial ended, give it `wait` s to hear it, and close the server."""
     if view is None:
         return
     publisher.finish(outcome)
-    view.wait_for_pages(3.0)
+    view.wait_for_pages(wait)
     view.close()
 
 

@@ -9,7 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from proactive_hri.runtime.cli.main import HOST, main
+from proactive_hri.runtime.cli.main import main
+from proactive_hri.runtime.cli.ur import HOST
 from proactive_hri.runtime.paths import specs_dir
 from proactive_hri.runtime.schemas import MAX_SEED
 
