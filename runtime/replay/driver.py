@@ -23,7 +23,7 @@ from proactive_hri.statecharts.source import SourceError
 
 from ..config import TrialConfig
 from ..control.loop import LoopEnd
-from ..control.recorder import Recorder
+from ..control.recorder import Recorder, goal_name
 from ..trial import TrialResult, _result, build  # _result: the one way a loop's end becomes a TrialResult
 from .divergence import Divergence, first_difference, first_divergence, periods_of
 from .inputs import unsupplied
@@ -52,10 +52,6 @@ class Replay:
     def faithful(self) -> bool:
         """Decided as recorded: every period's state and every transition, at the same periods."""
         return self.divergence is None and self.transitions_equal
-
-    @property
-    def rates(self):
-        return self.result.parameters
 
     def summary(self) -> dict:
         """`proactive run --json`'s fields for the replay's trial, plus what the replay found."""
@@ -136,6 +132,33 @@ def _decisions(fref, states) -> list:
     return [(tuple(f), s is None) for f, s in zip(np.asarray(fref).tolist(), states)]
 
 
+def _compare(recorded: Recorded, loop, result, states, idle_force: float, layout):
+    """(the first divergence, whether the transitions are the recorded ones at the same periods, and
+    the first period each recorded signal differs) of a replay against its recording."""
+    recorder, rate = loop.recorder, loop.rates.control
+    # A chart of the recorded shape is compared state by state; another chart, whose states are
+    # named otherwise, by what the robot did: F_ref, and where the trial ended.
+    shaped = all(s in loop.chart.by_path or s == "waiting for grasp" for s in set(recorded.states) if s)
+    mine_fref = np.stack([recorder.column("Fref_x"), recorder.column("Fref_y")], axis=1)
+    decided = None if shaped else (_decisions(recorded.recorded.get("Fref"), recorded.states),
+                                   _decisions(mine_fref, states))
+    divergence = first_divergence(recorded.states, states, recorder.rows, loop.rates.dt, idle_force, layout, decided)
+    transitions_equal = periods_of(recorded.transitions, rate) == periods_of(result.trace, rate)
+    signals = {}
+    for name, cols in (("Fref", ("Fref_x", "Fref_y")), ("Fact", ("Fact_x", "Fact_y")),
+                       ("Fstr", ("Fstr_x", "Fstr_y", "Fstr_tz"))):
+        if name in recorded.recorded:
+            signals[name] = first_difference(recorded.recorded[name],
+                                             np.stack([recorder.column(c) for c in cols], axis=1))
+    if "intent" in recorded.recorded:
+        mine = [goal_name(int(i)) for i in recorder.column("intent")]
+        theirs = recorded.recorded["intent"]
+        n = min(len(mine), len(theirs))
+        k = next((i for i in range(n) if mine[i] != theirs[i]), None)
+        signals["intent"] = k if k is not None else (None if len(mine) == len(theirs) else n)
+    return divergence, transitions_equal, signals
+
+
 def config_rate(config: TrialConfig) -> float:
     """A simulated trial's sensor rate, from its config (what its recording would say)."""
     from proactive_hri.plant.tray import TrayParams
@@ -179,33 +202,10 @@ def run_replay(recorded: Recorded, behaviour: str | None = None, overrides=None,
                       end.safety_reason, end.peak_stretch)
     result = _result(judged, spec, layout, robot_goal, playback, loop, end, playback.read().pose)
     states = loop.recorder.state_names()
-    rows = loop.recorder.rows
-    divergence = None
-    transitions_equal = True
-    signals = {}
+    divergence, transitions_equal, signals = None, True, {}
     if recorded.states is not None:
-        # A chart of the recorded shape is compared state by state; another chart, whose states are
-        # named otherwise, by what the robot did: F_ref, and where the trial ended.
-        shaped = all(s in loop.chart.by_path or s == "waiting for grasp" for s in set(recorded.states) if s)
-        decided = None if shaped else (_decisions(recorded.recorded.get("Fref"), recorded.states),
-                                       _decisions(np.stack([loop.recorder.column("Fref_x"), loop.recorder.column("Fref_y")], axis=1), states))
-        divergence = first_divergence(recorded.states, states, rows, dt, float(spec.parameters["idle_force"]), layout,
-                                      decided)
-        rate_hz = loop.rates.control
-        transitions_equal = periods_of(recorded.transitions, rate_hz) == periods_of(result.trace, rate_hz)
-        for name, cols in (("Fref", ("Fref_x", "Fref_y")), ("Fact", ("Fact_x", "Fact_y")),
-                           ("Fstr", ("Fstr_x", "Fstr_y", "Fstr_tz"))):
-            if name in (recorded.recorded or {}):
-                mine = np.stack([loop.recorder.column(c) for c in cols], axis=1)
-                signals[name] = first_difference(recorded.recorded[name], mine)
-        if "intent" in (recorded.recorded or {}):
-            from ..control.recorder import goal_name
-
-            mine = [goal_name(int(i)) for i in loop.recorder.column("intent")]
-            theirs = recorded.recorded["intent"]
-            n = min(len(mine), len(theirs))
-            k = next((i for i in range(n) if mine[i] != theirs[i]), None)
-            signals["intent"] = k if k is not None else (None if len(mine) == len(theirs) else n)
+        divergence, transitions_equal, signals = _compare(recorded, loop, result, states,
+                                                          float(spec.parameters["idle_force"]), layout)
     asked = {"behaviour": behaviour, "overrides": {str(k): v for k, v in (overrides or {}).items()}}
     notes = [n for n in (_model_note(recorded),) if n]
     if not recorded.config.get("sensor_rate_hz") and not recorded.external:

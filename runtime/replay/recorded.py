@@ -46,7 +46,7 @@ class Recorded:
     states: list | None = None  # the active state's path per period ("waiting for grasp" before the grasp)
     partner_events: list = field(default_factory=list)  # (t, name, detail)
     metadata: dict = field(default_factory=dict)
-    recorded: dict | None = None  # name -> per-period array of what the loop computed (F_ref, F_act, F_str, ...)
+    recorded: dict = field(default_factory=dict)  # name -> per period, what the loop computed (Fref, Fact, Fstr, intent)
     external: bool = False  # read through a channel map: no trial config, no decisions to compare
 
     def __len__(self) -> int:
