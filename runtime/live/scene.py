@@ -62,7 +62,8 @@ def _partner_text(partner) -> str:
     if not partner:
         return "none"
     keys = ("kind", "commitment", "goal", "population", "subject")
-    return ", ".join(f"{k} {partner[k]}" for k in keys if partner.get(k) is not None)
+    named = {k: getattr(partner[k], "name", partner[k]) for k in keys if partner.get(k) is not None}  # a loaded population by name
+    return ", ".join(f"{k} {v}" for k, v in named.items())
 
 
 def _base(mode: str, name: str, behaviour: str, parameters: dict, goals: dict, plant: dict, partner, seed,

@@ -137,6 +137,9 @@ class LiveView:
             time.sleep(0.05)
 
     def close(self) -> None:
+        """Stop serving (every stream ends within a stream period). Idempotent."""
+        if self.closing:
+            return
         self.closing = True
         self._server.shutdown()
         self._server.server_close()
@@ -223,7 +226,7 @@ class _Handler(BaseHTTPRequestHandler):
         self.send_header("Cache-Control", "no-store")
         self.end_headers()
         client = _Client(self.client_address)
-        view.clients.append(client)
+        view.clients = [c for c in view.clients if c.open] + [client]  # (a long session's closed streams go)
         generation, changes, seq = None, 0, 0
         try:
             while not view.closing:

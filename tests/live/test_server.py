@@ -259,13 +259,16 @@ def test_a_recordings_chart_is_drawn_from_the_texts_it_holds(tmp_path):
     (["run", "{kcg}", "--allow-remote"], "proactive run: --allow-remote: needs --live"),
     (["run", "{kcg}", "--live", "0", "--pace", "fast"], "proactive run: --pace: expects a number from 0"),
     (["run", "{kcg}", "--live", "0", "--pace", "-1"], "proactive run: --pace: expects a number from 0"),
+    (["run", "{bad_population}", "--live", "0"], "proactive run: "),
     (["view", "missing.mcap", "--port", "0"], "proactive view: missing.mcap: cannot read it"),
     (["view", "{kcg}", "--port", "0"], "proactive view: {kcg}: not a whole MCAP recording"),
     (["view", "x.mcap", "--port", "http"], "proactive view: --port: expects a port from 0 to 65535, got 'http'"),
 ])
 def test_bad_input_is_one_line(args, line, tmp_path):
     kcg = str(TRIALS / "kcg.yaml")
-    args = [a.replace("{kcg}", kcg) for a in args]
+    bad = tmp_path / "bad_population.yaml"
+    bad.write_text((TRIALS / "soft_vs_soft_diff.yaml").read_text().replace("population: population", "population: nobody"))
+    args = [a.replace("{kcg}", kcg).replace("{bad_population}", str(bad)) for a in args]
     run = proactive(*args, cwd=tmp_path)
     out, err = run.communicate(timeout=60)
     assert run.returncode == 2, (out, err)

@@ -257,6 +257,8 @@ async function player() {
   $("speed").onchange = () => { P.speed = Number($("speed").value); };
 }
 
+$("chart").onclick = () => $("chart").classList.toggle("natural"); // a big chart: fit the width, or its own size
+
 $("stop").onclick = async () => {
   $("stop").disabled = true; $("stop").textContent = "Stopping...";
   try {
