@@ -6,6 +6,7 @@ Parsing and printing only; the replay itself is `runtime/replay/`.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 from .errors import UserError
@@ -152,10 +153,15 @@ def describe(replay, simulated=None) -> list[str]:
     lines.append(f"replay: {_outcome(summary)}")
     cut = None if replay.divergence is None else replay.divergence.t - start
     if summary["transitions"]:
-        lines.append("transitions (s from the grasp" + ("; * after the divergence, counterfactual)" if cut is not None else ")"))
+        lines.append("state timeline (s from the grasp; |F_ref|, |F_act| the chart commanded then"
+                     + ("; * after the divergence, counterfactual)" if cut is not None else ")"))
+        forces = {round(t, 4): (math.hypot(rx, ry), math.hypot(ax, ay)) for t, rx, ry, ax, ay in replay.commanded(1)}
         for t, a, b in summary["transitions"]:
             mark = "*" if cut is not None and t >= cut - 1e-9 else " "
-            lines.append(f"  {mark} {t:7.3f}  {a} -> {b}")
+            ref, act = forces.get(round(t, 4), (math.nan, math.nan))
+            lines.append(f"  {mark} {t:7.3f}  {a} -> {b}   ({ref:.1f} N, {act:.1f} N)")
+    peak = max((math.hypot(ax, ay) for _, _, _, ax, ay in replay.commanded(1)), default=0.0)
+    lines.append(f"  the replay's |F_act| peaked at {peak:.1f} N")
     recorded = rec.summary
     if recorded is not None and not replay.faithful:
         lines.append(f"recorded: {_outcome(recorded)}")

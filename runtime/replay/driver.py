@@ -71,10 +71,22 @@ class Replay:
             "recorded": None if recorded is None else {
                 key: recorded.get(key) for key in ("outcome", "class", "final_state", "goal_reached", "duration_s",
                                                    "transitions")},
+            "commanded": self.commanded(),
             "limit": LIMIT,
             "notes": self.notes,
         }
         return out
+
+    def commanded(self, every: int | None = None) -> list[list[float]]:
+        """[t in s from the grasp, F_ref x, y, F_act x, y in N] of the replay, at each HLC tick (every
+        `every` periods), from the grasp on: the forces the chart would have commanded."""
+        rec = self.result.recorder
+        every = every or round(float(self.result.parameters.get("control_rate", 500.0))
+                               / float(self.result.parameters.get("hlc_rate", 50.0)))
+        start = self.result.grasp_s
+        cols = [rec.column(c) for c in ("t", "Fref_x", "Fref_y", "Fact_x", "Fact_y")]
+        return [[round(cols[0][k] - start, 4), *(round(float(c[k]), 4) for c in cols[1:])]
+                for k in range(0, len(cols[0]), every) if cols[0][k] >= start - 1e-9]
 
     @property
     def _dt(self) -> float:
