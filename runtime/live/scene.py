@@ -12,6 +12,8 @@ import json
 import tempfile
 from pathlib import Path
 
+import yaml
+
 from proactive_hri import statecharts
 from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.statecharts.diagram import DiagramError
@@ -137,6 +139,20 @@ def _chart_from_record(meta: dict):
         return compiled(root)
 
 
+def _recorded_partner(meta: dict):
+    """The partner as the trial's config file wrote it (its population by name), else as recorded."""
+    try:
+        written = yaml.safe_load(meta.get("config_text") or "")
+    except yaml.YAMLError:
+        written = None
+    recorded = json.loads(meta.get("partner") or "null")
+    if isinstance(written, dict) and isinstance(written.get("partner"), dict) and isinstance(recorded, dict):
+        population = written["partner"].get("population")
+        if isinstance(population, str):
+            recorded = {**recorded, "population": population}
+    return recorded
+
+
 def scene_of_recording(recording) -> dict:
     """The scene of a recorded trial (a Recording), from its `config` and `outcome` metadata."""
     meta = recording.metadata.get("config", {})
@@ -144,7 +160,7 @@ def scene_of_recording(recording) -> dict:
     plant = json.loads(meta.get("plant") or "{}") or {"kind": "sim"}
     chart = _chart_from_record(meta)
     scene = _base("recording", meta.get("trial", recording.path.stem), meta.get("behaviour", "?"), parameters,
-                  json.loads(meta.get("goals") or "{}"), plant, json.loads(meta.get("partner") or "null"),
+                  json.loads(meta.get("goals") or "{}"), plant, _recorded_partner(meta),
                   meta.get("seed"), meta.get("robot_goal") or None, chart, False)
     scene["file"] = str(recording.path)
     return scene

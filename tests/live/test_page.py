@@ -98,6 +98,7 @@ def test_a_recording_plays_pauses_seeks_and_changes_speed(page, tmp_path, artifa
         assert page.evaluate("window.proactive.shown") == states
         outcome = json.loads(rec.metadata["outcome"]["summary"])
         assert outcome["outcome"] in page.inner_text("#outcome")
+        assert "population population, subject 1" in page.inner_text("#config")
         assert page.elsewhere == [] and page.errors == []
     finally:
         view.terminate()
