@@ -84,8 +84,8 @@ class LiveView:
     """A live page served on `host:port` (0: any free port; `url` says which).
 
     Started once; `attach(config)` for each trial gives the loop's observer (a Publisher), whose
-    `finish(outcome)` tells the page how the trial ended; `show_recording(source)` serves a
-    recording instead. A robot trial's page has a Stop button: pressed, `stop_requested` is set and
+    `finish(outcome)` tells the page how the trial ended; `show(scene, RecordingSource(...))` serves
+    a recording instead. A robot trial's page has a Stop button: pressed, `stop_requested` is set and
     `on_stop` runs (default: the main thread gets a KeyboardInterrupt, as Ctrl-C gives it)."""
 
     def __init__(self, host: str = "127.0.0.1", port: int = 0, allow_remote: bool = False, on_stop=None,
@@ -126,6 +126,7 @@ class LiveView:
         return publisher
 
     def show(self, scene: dict, source) -> None:
+        """Put `scene` and its `source` (a Publisher or a RecordingSource) on the page; open pages reload."""
         self.stop_requested.clear()
         self.scene, self.source = scene, source
         self.generation += 1
