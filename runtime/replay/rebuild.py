@@ -99,6 +99,21 @@ def _study_trial(recorded: Recorded, text: str, path: Path) -> LocDict:
     return study.trial_raw(task)
 
 
+def _goal(value, config: TrialConfig) -> str:
+    goals = len(dict(config.goals).get("angles_deg", (-40, 0, 40)))
+    if not (isinstance(value, str) and re.fullmatch(r"g[1-9][0-9]*", value) and int(value[1:]) <= goals):
+        raise ReplayError(f"--overrides robot_goal={value}: needs a goal of the trial's layout, g1 to g{goals}")
+    return value
+
+
+def _needs_goal(path: Path, search) -> bool:
+    try:
+        param = load_chart(path, require_bound=False, search=search).params.get("robot_goal")
+    except SourceError:
+        return False  # let the real load say what is wrong, at its line
+    return param is not None and param.value is None
+
+
 def _declares(path: Path, name: str, search) -> bool:
     try:
         return name in load_chart(path, require_bound=False, search=search).params
@@ -129,11 +144,17 @@ def replay_config(recorded: Recorded, folder: Path, behaviour: str | None = None
         config = replace(config, behaviour_path=chart, search=config.search)
         if config.robot_goal is not None and not _declares(chart, "robot_goal", config.search):
             config = replace(config, robot_goal=None)  # a chart without a goal of its own (the follower)
-    judged = config
     merged = copy_located(config.overrides)
     for key, value in (overrides or {}).items():
+        if key == "robot_goal":  # the trial's robot goal, as a trial config's `robot_goal:` gives it
+            config = replace(config, robot_goal=_goal(value, config))
+            continue
         merged[key] = value
         merged.key_where[key] = overrides.at(key)
+    if behaviour is not None and config.robot_goal is None and _needs_goal(config.behaviour_path, config.search):
+        raise ReplayError(f"--behaviour {behaviour}: the chart needs a robot goal and the recorded trial had none "
+                          "(its robot had no goal of its own): give one, --overrides robot_goal=g1")
+    judged = config
     tray = {"sensor_rate": float(sensor_rate)}
     build_config = replace(config, overrides=merged, partner=None, plant={"kind": "sim", "tray": tray})
     return build_config, replace(judged, overrides=merged)

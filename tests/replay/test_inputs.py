@@ -164,3 +164,14 @@ def test_a_map_needs_a_chart(recording, cli, tmp_path, bag):
     bag.write(recording, tmp_path / "lab.mcap")
     (tmp_path / "lab.yaml").write_text(bag.map_text(recording))
     assert "--behaviour CHART" in _one_line(*cli("replay", "lab.mcap", "--map", "lab.yaml"))
+
+
+def test_a_chart_that_needs_a_robot_goal_the_trial_had_not(cli, tmp_path):
+    assert cli("run", specs_dir() / "trials" / "follower_vs_soft.yaml", "--record", "f.mcap")[0] == 0
+    line = _one_line(*cli("replay", "f.mcap", "--behaviour", "hard"))
+    assert "--overrides robot_goal=g1" in line
+    assert "--overrides robot_goal=g9: needs a goal of the trial's layout" in _one_line(
+        *cli("replay", "f.mcap", "--behaviour", "hard", "--overrides", "robot_goal=g9"))
+    code, out, err = cli("replay", "f.mcap", "--behaviour", "hard", "--overrides", "robot_goal=g1", "--json")
+    assert code == 0, err
+    assert json.loads(out)["robot_goal"] == "g1"  # judged against it, as a trial's robot_goal
