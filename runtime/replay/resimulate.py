@@ -8,9 +8,10 @@ twist), holding the recorded readings until its own first one. The partner is th
 of plant/humans, taken from what the recording shows the person doing up to then:
 
 - goal: the goal the recogniser read most often from the person while active in the last second
-  before the divergence;
+  before the divergence (none read, as at the grasp: the goal the recording gives the partner);
 - commitment: the recorded partner's (a simulated partner's config, or a session's card), else soft;
-- force level: the 90th percentile of |F_H| while active in that second, as the hand's comfortable force;
+- force level: the 90th percentile of |F_H| while active in that second, as the hand's comfortable
+  force (none active: the subject's own);
 - the rest of the person: the recorded subject's parameters when the recording names a population
   the runtime can load, else the shipped population's typical subject.
 
@@ -97,17 +98,21 @@ def _partner_seen(replay, k: int, idle: float) -> dict:
     fh = np.array([(r[COLUMNS.index("FH_x")], r[COLUMNS.index("FH_y")]) for r in rows]).reshape(-1, 2)
     active = np.hypot(fh[:, 0], fh[:, 1]) >= idle
     intents = [int(r[COLUMNS.index("intent")]) for r, on in zip(rows, active) if on and r[COLUMNS.index("intent")] >= 0]
-    if not intents:
-        raise ReplayError(f"{rec.path}: --resimulate: the person was never read heading anywhere before the "
-                          "divergence, so there is no goal to give a simulated partner")
-    goal = Counter(intents).most_common(1)[0][0]
-    level = float(np.percentile(np.hypot(fh[active, 0], fh[active, 1]), LEVEL_PERCENTILE))
     partner = dict(replay.result.config.partner or {}) if replay.result.config is not None else {}
+    if intents:
+        goal, read = Counter(intents).most_common(1)[0][0], "the goal read most often"
+    elif partner.get("goal"):  # diverged before the person showed a goal (at the grasp): the one they were given
+        goal, read = int(str(partner["goal"])[1:]) - 1, "the recorded partner's goal"
+    else:
+        raise ReplayError(f"{rec.path}: --resimulate: the person was not read heading anywhere before the "
+                          "divergence and the recording names no goal of theirs: no goal to give a simulated partner")
+    forces = np.hypot(fh[active, 0], fh[active, 1])
+    level = float(np.percentile(forces, LEVEL_PERCENTILE)) if len(forces) else None  # None: the subject's own
     commitment = partner.get("commitment") if partner.get("commitment") in ("hard", "soft") else "soft"
     said = "commitment as recorded" if partner.get("commitment") in ("hard", "soft") else "commitment assumed soft"
-    return {"goal": f"g{goal + 1}", "commitment": commitment, "force_limit_N": round(level, 3),
-            "from": f"the goal read most often and the {LEVEL_PERCENTILE}th percentile of |F_H| while active in the "
-                    f"last {WINDOW:g} s before, {said}"}
+    return {"goal": f"g{goal + 1}", "commitment": commitment, "force_limit_N": None if level is None else round(level, 3),
+            "from": f"{read} and the {LEVEL_PERCENTILE}th percentile of |F_H| while active in the last {WINDOW:g} s "
+                    f"before" + ("" if len(forces) else " (none active: the subject's own)") + f", {said}"}
 
 
 def _params(replay, level: float):
@@ -129,8 +134,9 @@ def _params(replay, level: float):
         resolve_partner_files(config)
         params = human_params(config.partner)
         notes.append("the recorded population does not load: the shipped typical subject stands in")
-    top = max(level, params.force_limit_max)
-    return dataclasses.replace(params, force_limit=level, force_limit_max=top), notes
+    if level is None:  # the person never pushed before the divergence: the subject's own comfortable force
+        return params, notes
+    return dataclasses.replace(params, force_limit=level, force_limit_max=max(level, params.force_limit_max)), notes
 
 
 def resimulate(replay) -> Resimulated | None:
@@ -150,6 +156,7 @@ def resimulate(replay) -> Resimulated | None:
     p = spec.parameters
     seen = _partner_seen(replay, k, float(p["idle_force"]))
     params, notes = _params(replay, seen["force_limit_N"])
+    seen["force_limit_N"] = round(params.force_limit, 3)
     dt = loop.rates.dt
     playback = Playback(rec, rate)
     loop.plant = playback
