@@ -285,3 +285,29 @@ def test_bench_live_gives_every_figure(tmp_path):
     for mode in ("unrecorded", "recorded", "live, no client", "live, a client that never reads", "live, a client reading"):
         assert figures[f"live real-time factor, {mode}"] > 0, mode
     assert 0 < figures["live publisher, us per period"] < figures["live publisher's call, us"]
+
+
+def test_one_view_serves_a_session_of_trials():
+    """`LiveView` started once, `attach` per trial: an open stream gets each trial's scene, then that
+    trial's frames from its start and its outcome (what a robot session gives every trial)."""
+    config = _kcg()
+    with LiveView() as view:
+        with urllib.request.urlopen(view.url + "events", timeout=30) as stream:
+            def events(until):
+                got = []
+                while True:
+                    line = stream.readline()
+                    if line.startswith(b"data: "):
+                        got.append(json.loads(line[6:]))
+                        if until(got[-1]):
+                            return got
+
+            for trial in (1, 2):
+                publisher = view.attach(config, pace=0.0)
+                events(lambda e: e.get("generation") == trial)  # (first, on connecting, the empty view's)
+                result = run_trial(config, observer=publisher)
+                publisher.finish(result.summary())
+                batches = events(lambda e: e.get("outcome") is not None)
+                frames = [f for b in batches for f in b.get("frames", [])]
+                assert frames[0][0] == 0.0 and frames[-1][0] == pytest.approx(result.end.t)
+                assert batches[-1]["outcome"]["outcome"] == "nominal"
