@@ -9,7 +9,7 @@ import importlib.util
 import ipaddress
 import json
 import os
-import time
+import shutil
 
 import pytest
 
@@ -60,6 +60,10 @@ def test_the_page_stops_a_robot_trial_as_ctrl_c_does(page, tmp_path, artifacts):
         assert "emergency stop" in page.inner_text("#safety-note")
         page.wait_for_function("window.proactive.frames.length > 10")  # the 500 Hz loop runs on the robot
         assert emulator.control.state()["program_running"]
+        page.wait_for_function("Number(document.querySelector('#traces').dataset.points) > 10")
+        assert page.get_attribute("#state", "data-state") == "waiting for grasp"  # nobody holds the tray
+        assert "ur" in page.inner_text("#config")
+        assert shutil.which("dot") is None or page.is_visible("#chart svg")  # the chart, where Graphviz draws it
         page.click("#stop")
         page.wait_for_selector("#outcome[data-ended='1']", timeout=30_000)
         assert "stopped" in page.inner_text("#outcome").lower()
