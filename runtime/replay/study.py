@@ -196,14 +196,21 @@ SOURCES = {"recordings": "from their recordings", "re-run": "each run again from
            "both": "from their recordings, the others run again from their seeds, recorded"}
 
 
+def _goals(row: dict) -> str:
+    """The pairing's goals: same, diff(erent), or - when the robot or the human has none."""
+    robot, human = row.get("robot_goal"), row.get("human_goal")
+    return "-" if robot is None or human is None else "same" if robot == human else "diff"
+
+
 def table_lines(report: FolderReplay) -> list[str]:
-    """The table: per robot role and human commitment, the trials, how many decided otherwise, how
+    """The table: per robot role, human commitment and goals (same, different; - without a robot goal
+    or a human one), the trials, how many decided otherwise, how
     many ended otherwise, when the first divergence came (median, s from the grasp) and where."""
     from .driver import LIMIT
 
     groups: dict = {}
     for row in report.rows:
-        groups.setdefault((row.get("robot_role"), row.get("human")), []).append(row)
+        groups.setdefault((row.get("robot_role"), row.get("human"), _goals(row)), []).append(row)
     asked = (f"through {report.behaviour}" if report.behaviour else "through each trial's own chart") + (
         " with " + " ".join(f"{k}={json.dumps(v)}" for k, v in report.overrides.items()) if report.overrides else "")
     changed = sum(map(_changed, report.rows))
@@ -211,9 +218,9 @@ def table_lines(report: FolderReplay) -> list[str]:
              f"({SOURCES[report.source]}); "
              f"{changed} would have decided differently",
              "",
-             f"{'robot role':<12} {'human':<6} {'trials':>6} {'decided otherwise':>17} {'ended otherwise':>15} "
+             f"{'robot role':<12} {'human':<6} {'goals':<5} {'trials':>6} {'decided otherwise':>17} {'ended otherwise':>15} "
              f"{'F_ref otherwise':>15} {'diverged at (s)':>15}  where (recorded -> replay)"]
-    for (role, human), rows in sorted(groups.items(), key=lambda kv: (str(kv[0][0]), str(kv[0][1]))):
+    for (role, human, goals), rows in sorted(groups.items(), key=lambda kv: tuple(map(str, kv[0]))):
         diverged = [r for r in rows if _changed(r)]
         times = [r["replay"]["divergence"]["t_s"] for r in diverged if r["replay"]["divergence"]]
         where = Counter(f"{r['replay']['divergence']['recorded_state']} -> {r['replay']['divergence']['replayed_state']}"
@@ -221,7 +228,7 @@ def table_lines(report: FolderReplay) -> list[str]:
         said = ", ".join(f"{w} ({n})" for w, n in where.most_common(3)) or "-"
         at = f"{statistics.median(times):.2f}" if times else "-"
         forced = sum(1 for r in rows if (r["replay"]["first_difference"].get("Fref") or {}).get("period") is not None)
-        lines.append(f"{str(role):<12} {str(human):<6} {len(rows):>6} {len(diverged):>17} "
+        lines.append(f"{str(role):<12} {str(human):<6} {goals:<5} {len(rows):>6} {len(diverged):>17} "
                      f"{sum(map(_outcome_changed, rows)):>15} {forced:>15} {at:>15}  {said}")
     if changed:
         lines += ["", f"limit: {LIMIT}"]

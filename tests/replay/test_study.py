@@ -55,12 +55,15 @@ def test_raising_F_abort_above_every_stretch_changes_exactly_the_trials_that_abo
     code, out, err = cli("replay", folder / "out", "--overrides", "F_abort=1000")
     assert code == 0, err
     assert f"{len(aborted)} would have decided differently" in out
-    table = {tuple(line.split()[:2]): line.split() for line in out.splitlines() if line.split()[:1] in
+    table = {tuple(line.split()[:3]): line.split() for line in out.splitlines() if line.split()[:1] in
              (["hard"], ["soft"], ["follower"])}
-    for (role, human), cells in table.items():
-        mine = [r for r in rows if r["robot_role"] == role and r["human"] == human]
-        assert int(cells[2]) == len(mine)
-        assert int(cells[3]) == sum(1 for r in mine if r["class"] == "abort")
+    goals = lambda r: "-" if None in (r["robot_goal"], r["human_goal"]) else (  # noqa: E731
+        "same" if r["robot_goal"] == r["human_goal"] else "diff")
+    assert sum(int(cells[3]) for cells in table.values()) == 12
+    for (role, human, pairing), cells in table.items():
+        mine = [r for r in rows if r["robot_role"] == role and r["human"] == human and goals(r) == pairing]
+        assert int(cells[3]) == len(mine)
+        assert int(cells[4]) == sum(1 for r in mine if r["class"] == "abort")
     assert "counterfactual" in out
 
 
