@@ -5,6 +5,7 @@ line and exits 130."""
 
 from __future__ import annotations
 
+import faulthandler
 import importlib.util
 import ipaddress
 import json
@@ -92,7 +93,11 @@ def test_ur_bench_times_the_publisher_in_the_500_hz_loop(tmp_path):
         pytest.skip(f"UR emulator ports unavailable: {ports_free(HOST)}")
     from proactive_hri.runtime.live.bench import ur_live_figures
 
-    figures = ur_live_figures(seconds=0.9, hosts=(HOST,))
+    faulthandler.dump_traceback_later(120, exit=True)  # a call stuck in ur_rtde holds the GIL: nothing softer ends it
+    try:
+        figures = ur_live_figures(seconds=0.9, hosts=(HOST,))
+    finally:
+        faulthandler.cancel_dump_traceback_later()
     assert figures["ur_live_trials"] == 3 and sum(figures["ur_live_trial_endings"].values()) == 3
     for mode in ("no_client", "client"):
         for key in (f"ur_live_publish_per_cycle_{mode}_us", f"ur_live_publisher_call_{mode}_median_us",
