@@ -65,9 +65,11 @@ def _recording(args, source: Path) -> int:
 
         if not args.behaviour:
             raise UserError("--map: a recording of another program holds no chart; name one with --behaviour CHART")
+        if args.resimulate:
+            raise UserError("--resimulate: a recording of another program holds no decisions to diverge from")
         channel_map = load_map(args.map)
         recorded = read_mapped(source, channel_map)
-        replay = run_replay(recorded, args.behaviour, overrides, config=channel_map.trial_config(args.map))
+        replay = run_replay(recorded, args.behaviour, overrides, config=channel_map.trial_config())
     else:
         recorded = read(source)
         replay = run_replay(recorded, args.behaviour, overrides)

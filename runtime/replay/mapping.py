@@ -89,7 +89,7 @@ class ChannelMap:
                 where, node = node.at(key), node[key]
         return where
 
-    def trial_config(self, name: str) -> TrialConfig:
+    def trial_config(self) -> TrialConfig:
         """The trial as a `TrialConfig` (its chart is the one `--behaviour` names)."""
         trial = self.trial
         goal = trial.get("robot_goal")
