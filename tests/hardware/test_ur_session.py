@@ -2,8 +2,9 @@
 in a process of its own -- against the twin on loopback (`--participant emulated --yes`): the
 emulated UR10e carrying the simulated tray, the card of each trial handed to the simulated
 participant. A 4-trial study of subject 0 gives 4 verified rows with `plant: ur`, 4 MCAP recordings
-with a wrench message in every recorded 500 Hz period, and a report; killed mid-trial and resumed,
-it ends with the same 4 rows, none duplicated."""
+with a wrench message in every recorded 500 Hz period, and a report with the simulated study's
+figures beside (`--compare`); killed mid-trial and resumed, it ends with the same 4 rows, none
+duplicated; the live page follows the trials."""
 
 from __future__ import annotations
 
@@ -145,7 +146,7 @@ def test_a_session_on_the_twin_killed_mid_trial_and_resumed_ends_with_every_row_
         while time.monotonic() < deadline and sum(e["event"] == "begin" for e in events(out)) < 2:
             assert first.poll() is None, first.communicate()
             state = live_state(port)
-            if state and state["signals"]:
+            if state and state.get("signals"):
                 times.append(state["t"])
             time.sleep(0.05)
         assert len(set(times)) > 3, times  # the live page followed the trial: its time advanced
@@ -156,7 +157,10 @@ def test_a_session_on_the_twin_killed_mid_trial_and_resumed_ends_with_every_row_
         if first.poll() is None:
             first.kill()
     assert [e["event"] for e in events(out)][-1] == "begin"  # killed mid-trial, its end never logged
-    resumed = session(folder, "--resume")
+    sim = subprocess.run([sys.executable, "-m", "proactive_hri", "study", "rehearsal.yaml", "--out", "sim", "--quiet",
+                          "--workers", "1"], cwd=folder, capture_output=True, text=True, timeout=120)
+    assert sim.returncode == 0, sim.stderr  # the same plan in simulation, for the report's comparison column
+    resumed = session(folder, "--resume", "--compare", "sim")
     stdout, stderr = resumed.communicate(timeout=180)
     assert resumed.returncode == 0, stdout + stderr
     rows = check_rows(out, folder / "rehearsal.yaml")
@@ -164,5 +168,7 @@ def test_a_session_on_the_twin_killed_mid_trial_and_resumed_ends_with_every_row_
     interrupted = [e for e in events(out) if e["event"] == "interrupted"]
     assert len(interrupted) == 1 and "killed" in interrupted[0]["reason"]
     assert rows[interrupted[0]["trial"]]["attempt"] == 2  # the killed trial ran again, once
-    report = (out / "report.md").read_text()
-    assert "robot" in report.lower() and (out / "report.json").is_file()
+    report = json.loads((out / "report.json").read_text())
+    assert report["complete"] is True and report["compare"], report.keys()
+    text = (out / "report.md").read_text()
+    assert "robot study" in text.lower() and "simulated" in text, text[:800]
