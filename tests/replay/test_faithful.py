@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from proactive_hri.runtime.paths import specs_dir
+from proactive_hri.runtime.paths import behaviours_dir, specs_dir
 from proactive_hri.runtime.recording import read_recording
 from proactive_hri.runtime.replay import read, run_replay
 from proactive_hri.runtime.replay.rebuild import parse_overrides
@@ -95,3 +95,23 @@ def test_F_abort_below_the_recorded_peak_diverges_where_the_stretch_first_crosse
     summary = replay.summary()
     assert summary["replay"]["counterfactual_from_s"] == summary["replay"]["divergence"]["t_s"]
     assert "counterfactual" in summary["replay"]["limit"]
+
+
+def test_a_chart_edited_since_the_trial_replays_as_it_ran(cli, tmp_path):
+    """The recording holds every chart file's text: the chart as it ran, not as the file says now."""
+    chart = (behaviours_dir() / "hard.yaml").read_text()
+    assert "when: stretch > F_abort," in chart
+    (tmp_path / "my_hard.yaml").write_text(chart.replace("statechart: hard", "statechart: my_hard"))
+    trial = (specs_dir() / "trials" / "hard_vs_soft_diff.yaml").read_text()
+    (tmp_path / "trial.yaml").write_text(trial.replace("behaviour: hard", "behaviour: my_hard"))
+    assert cli("run", "trial.yaml", "--record", "t.mcap")[0] == 0
+    # the person's own edit after the trial: a robot that aborts at half the stretch
+    (tmp_path / "my_hard.yaml").write_text(chart.replace("statechart: hard", "statechart: my_hard")
+                                           .replace("when: stretch > F_abort,", "when: stretch > F_abort / 2,"))
+    code, out, err = cli("replay", "t.mcap", "--json")
+    assert code == 0, err
+    assert json.loads(out)["replay"]["faithful"]
+    code, out, err = cli("replay", "t.mcap", "--behaviour", "my_hard.yaml", "--json")
+    assert code == 0, err
+    edited = json.loads(out)
+    assert edited["behaviour"] == "my_hard" and edited["replay"]["divergence"]["replayed_state"] == "abort"
