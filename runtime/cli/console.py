@@ -29,7 +29,14 @@ class TerminalConsole:
     def __init__(self, yes: bool = False, goal_angles: dict | None = None, stdin=None, stdout=None):
         self.yes = yes
         self.angles = goal_angles or {}  # goal name -> its direction, degrees, for the card
-        self.stdin, self.stdout = stdin or sys.stdin, stdout or sys.stdout
+        self.stdin, self._stdout = stdin, stdout
+
+    @property
+    def stdout(self):  # sys.stdout as it is now: the UR's output diversion replaces it once the session starts
+        return self._stdout or sys.stdout
+
+    def _readline(self) -> str:
+        return (self.stdin or sys.stdin).readline()
 
     def _print(self, text: str = "") -> None:
         self.stdout.write(text + "\n")
@@ -74,7 +81,7 @@ class TerminalConsole:
     def _ask(self, prompt: str) -> str | None:
         self.stdout.write(prompt)
         self.stdout.flush()
-        line = self.stdin.readline()
+        line = self._readline()
         return line.rstrip("\n") if line else None
 
     def tell(self, line: str) -> None:
