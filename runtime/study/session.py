@@ -352,7 +352,7 @@ class Session:
         self._event("end", trial=task.id, attempt=attempt, row=row)
         h.open[task.id] = Attempt(task.id, attempt, row)
         self.console.tell(f"trial {task.id}: {row.get('outcome')} ({row.get('class') or row.get('reason')}), "
-                          f"tray on {row.get('goal_reached') or 'no goal site'}")
+                          f"tray on {row.get('tray_goal') or 'no goal site'}")
         return "ended"
 
     def _practice(self, task: Task) -> str:

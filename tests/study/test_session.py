@@ -76,7 +76,7 @@ class Runner:
         if step == "fault":
             raise Interrupted("the robot stopped: link: the RTDE connection dropped")
         recording.write_bytes(b"mcap")
-        return {"outcome": "nominal", "class": "success", "goal_reached": task.human_goal, "error": None}, True
+        return {"outcome": "nominal", "class": "success", "tray_goal": task.human_goal, "error": None}, True
 
 
 @pytest.fixture
