@@ -2,6 +2,10 @@
 
 A value of the scenario space (`given:`) is fixed (`3.0`, `g1`), a range of numbers (`[lo, hi]`),
 or a choice (`{one_of: [a, b]}`; for goals, commitments and subjects a plain list is a choice).
+For `proactive verify --estimate`, which draws scenarios as a distribution, a value may also be a
+weighted choice (`{one_of: [a, b], weights: [3, 1]}`), `{uniform: [lo, hi]}` or a truncated normal
+(`{normal: [mean, sd], within: [lo, hi]}`), and `partner.subject: population` draws a new subject
+per trial as the population file draws its own. A range is uniform, a choice without weights even.
 The bounds of every subject parameter are those `plant/humans/params.py` declares, those of the
 tray those of a trial config, so a range outside them is a `file:line:col` error here.
 Expressions are checked later, against the signals (`runtime/verify/signals.py`).
@@ -15,25 +19,127 @@ from __future__ import annotations
 from pathlib import Path
 
 from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
-from proactive_hri.statecharts.source import LocDict, LocList, SourceError
-from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str
+from dataclasses import dataclass
+
+from proactive_hri.statecharts.source import LocDict, LocList, SourceError, Where, is_number, shown
+from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, _problem
 
 
 FORMS = ("always", "never", "eventually", "whenever", "at_end")
 MIN_SCENARIO_SECONDS = 1.0  # a trial that ends before the partner can grasp the tray shows a property nothing
 
 
-def choice_of(item: Field, doc: str = "") -> AnyOf:
-    """One value, a list of values to choose from, or `{one_of: [...]}`."""
-    return AnyOf(doc, (item, ListOf(item=item, min_items=1, max_items=1000),
-                       Map(fields={"one_of": ListOf(item=item, min_items=1, max_items=1000)}, required=("one_of",))))
+DISTRIBUTIONS = ("one_of", "uniform", "normal")  # the mappings a value of `given:` may be
+MAX_CHOICES = 1000
 
 
-def range_of(number: Num, doc: str = "") -> AnyOf:
-    """A number, a range `[lo, hi]`, or `{one_of: [...]}` of numbers, each within `number`'s bounds."""
-    return AnyOf(doc or number.doc, (number, ListOf(item=number, min_items=2, max_items=2),
-                                     Map(fields={"one_of": ListOf(item=number, min_items=1, max_items=1000)},
-                                         required=("one_of",))))
+@dataclass(frozen=True)
+class Distribution(Field):
+    """A value's distribution as a mapping: `{one_of: [...], weights: [...]}`, and for numbers
+    `{uniform: [lo, hi]}` or `{normal: [mean, sd], within: [lo, hi]}` (the normal truncated to the
+    range, which must lie within `item`'s bounds). Each problem is one line at its own place."""
+
+    item: Field = None
+    numeric: bool = False
+
+    def expected(self) -> str:
+        return "{one_of: [...], weights: [...]}" + (", {uniform: [lo, hi]} or {normal: [mean, sd], within: [lo, hi]}"
+                                                    if self.numeric else "")
+
+    def _forms(self) -> dict:
+        choices = ListOf(item=self.item, min_items=1, max_items=MAX_CHOICES)
+        weights = ListOf(item=Num("a choice's weight", minimum=0.0), min_items=1, max_items=MAX_CHOICES)
+        forms = {"one_of": Map(fields={"one_of": choices, "weights": weights}, required=("one_of",))}
+        if self.numeric:
+            pair = ListOf(item=self.item, min_items=2, max_items=2)
+            forms["uniform"] = Map(fields={"uniform": pair}, required=("uniform",))
+            forms["normal"] = Map(fields={"normal": ListOf(item=Num(), min_items=2, max_items=2), "within": pair},
+                                  required=("normal", "within"))
+        return forms
+
+    def _check(self, value, at, path, problems):
+        forms = self._forms()
+        if not isinstance(value, dict):
+            problems.append(_problem(path, f"needs {self.expected()}, got {shown(value)}", at))
+            return
+        named = [k for k in value if k in forms]
+        if len(named) != 1:
+            unknown = next((k for k in value if k not in ("weights", "within")), None)
+            what = (f"unknown distribution {shown(unknown)}" if not named and unknown is not None else
+                    f"one distribution at a time, got {', '.join(named)}" if named else "which distribution?")
+            problems.append(_problem(path, f"{what} (known: {', '.join(forms)})", at))
+            return
+        form = named[0]
+        found: list = []
+        forms[form].check(value, at, path, found)
+        if found:
+            problems.extend(found)
+            return
+        key_at = getattr(value, "value_at", lambda key: at)
+        if form == "one_of" and "weights" in value:
+            weights = value["weights"]
+            if len(weights) != len(value["one_of"]):
+                problems.append(_problem(f"{path}.weights", f"needs one weight per choice ({len(value['one_of'])}), "
+                                         f"got {len(weights)}", key_at("weights")))
+            elif not sum(weights) > 0:
+                problems.append(_problem(f"{path}.weights", "needs a weight above 0", key_at("weights")))
+        for key in ("uniform", "within"):
+            pair = value.get(key)
+            if pair is not None and all(is_number(v) for v in pair) and pair[0] > pair[1]:
+                problems.append(_problem(f"{path}.{key}", f"the range [{pair[0]}, {pair[1]}] is empty (low above high)",
+                                         key_at(key)))
+        if form == "normal" and not value["normal"][1] >= 0:
+            problems.append(_problem(f"{path}.normal", f"the sd must be >= 0, got {value['normal'][1]}",
+                                     key_at("normal")))
+
+    def _schema(self):
+        return {"anyOf": [f.schema() for f in self._forms().values()]}
+
+
+@dataclass(frozen=True)
+class Value(Field):
+    """One value of `given:`: the item itself, a list (a choice; for numbers a range `[lo, hi]`), or a
+    `Distribution` mapping, told apart by their YAML type so that a problem is reported once."""
+
+    item: Field = None
+    numeric: bool = False
+
+    def expected(self) -> str:
+        return f"{self.item.expected()}, a list or a distribution"
+
+    def _options(self):
+        listed = ListOf(item=self.item, min_items=2, max_items=2) if self.numeric else \
+            ListOf(item=self.item, min_items=1, max_items=MAX_CHOICES)
+        return self.item, listed, Distribution(item=self.item, numeric=self.numeric)
+
+    def _check(self, value, at, path, problems):
+        item, listed, distribution = self._options()
+        chosen = distribution if isinstance(value, dict) else listed if isinstance(value, list) else item
+        chosen.check(value, at, path, problems)
+
+    def _schema(self):
+        return {"anyOf": [o.schema() for o in self._options()]}
+
+
+def choice_of(item: Field, doc: str = "", *extra: Field) -> Field:
+    """One value, a list of values to choose from, or `{one_of: [...], weights: [...]}`; `extra`:
+    further single values (`population` for a subject)."""
+    single = AnyOf(options=(item, *extra)) if extra else item
+    return Value(doc, item=single)
+
+
+def range_of(number: Num, doc: str = "") -> Field:
+    """A number, a range `[lo, hi]`, or a distribution of numbers, each within `number`'s bounds."""
+    return Value(doc or number.doc, item=number, numeric=True)
+
+
+def range_problems(value, where: Where, path: str) -> list[SourceError]:
+    """A value of `given.overrides` (free there: a chart's parameters are checked against the chart):
+    a number's distribution checked as every other value's."""
+    problems: list = []
+    if isinstance(value, dict):
+        Distribution(item=Num(), numeric=True).check(value, where, path, problems)
+    return problems
 
 
 def _human(name: str) -> AnyOf:
@@ -53,7 +159,8 @@ def declare(*, goals: Field, tray_bounds: dict, subject: Field, path: Field, tex
         "goal": choice_of(AnyOf(options=(Goal(), Str(enum=("same",)))),
                           "the human's goal (ignored for a goal-less human); `same`: the robot's"),
         "population": path,
-        "subject": choice_of(subject, "a subject of the population, or `typical`"),
+        "subject": choice_of(subject, "a subject of the population, or `typical`; `population`: a new subject "
+                             "each trial, drawn as the population draws its own", Str(enum=("population",))),
         "parameters": Map("subject parameters replaced by drawn values, within their declared ranges",
                           {name: _human(name) for name in DECLARED}, nullable=True),
     }, nullable=True)

@@ -2,6 +2,9 @@
 
 Exit 0 when every property held, 1 when one failed (its shrunk counterexample written as a
 trial config), 2 on bad input (one `file:line:col` line per problem).
+
+`--estimate`: how often each property fails over the `given:` population instead (exit 0 whatever
+the rates, 2 on bad input), by seeded Monte Carlo with exact intervals (runtime/verify/estimate.py).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from .errors import UserError
 from .outputs import writable_folder
 
 MAX_EXAMPLES = 100_000
+MAX_TRIALS = 10_000_000
 
 
 def add_arguments(p) -> None:
@@ -28,6 +32,20 @@ def add_arguments(p) -> None:
                    help="hypothesis's example database: failures found before are tried first ('' for none)")
     p.add_argument("--no-plot", action="store_true", help="no plot beside a counterexample")
     p.add_argument("--json", action="store_true", help="print the report as one JSON object")
+    e = p.add_argument_group("how often a property fails (--estimate)")
+    e.add_argument("--estimate", action="store_true",
+                   help="draw scenarios from given: as a distribution (seeded Monte Carlo) and report each property's "
+                        "failure rate with an exact interval, instead of searching for a counterexample")
+    e.add_argument("--trials", type=int, help="trials to draw (default 1000); with --width, the most it may draw "
+                                              "(default 100000)")
+    e.add_argument("--width", type=float, help="draw until every interval is narrower than this (a fraction, 0.02: two "
+                                               "percentage points), by a confidence sequence valid under that stopping")
+    e.add_argument("--confidence", type=float, default=0.95, help="the intervals' confidence (default 0.95)")
+    e.add_argument("--executor", choices=("process", "dask"), default="process",
+                   help="where the trials run: local processes (--workers) or a Dask cluster (--scheduler)")
+    e.add_argument("--scheduler", metavar="ADDRESS", help="with --executor dask: the scheduler, tcp://127.0.0.1:8786")
+    e.add_argument("--write", action="store_true",
+                   help="write every violating trial to --out as a trial config proactive run reproduces")
 
 
 class Progress:
@@ -67,6 +85,13 @@ def run(args) -> int:
     from ..verify.scenario import chart_path
     from .kinds import expect_kind
 
+    if not args.estimate:
+        for flag in ("trials", "width", "scheduler"):
+            if getattr(args, flag) is not None:
+                raise UserError(f"--{flag} goes with --estimate")
+        if args.write or args.executor != "process" or args.confidence != 0.95:
+            raise UserError(f"--{'write' if args.write else 'executor' if args.executor != 'process' else 'confidence'}"
+                            " goes with --estimate")
     expect_kind(args.chart, "chart", "verify")  # a file of another kind: one line naming it
     if args.properties:
         expect_kind(args.properties, "properties", "verify --properties", "--properties")
@@ -91,6 +116,8 @@ def run(args) -> int:
     writable_folder(args.out, "--out")  # a read-only folder found now, not after the search
     if args.database:
         writable_folder(args.database, "--database")
+    if args.estimate:
+        return run_estimate(args, chart, props, out)
     print(f"verify {args.chart} against {props}", file=sys.stderr)
     report = verify(chart, props, args.examples, args.workers, args.seed, args.database or None, out,
                     not args.no_plot, Progress(sys.stderr))
@@ -110,6 +137,63 @@ def run(args) -> int:
         passed = sum(r.status == "passed" for r in report.results)
         print(f"{passed} of {len(report.results)} properties held ({report.seconds:.1f} s, seed {report.seed})")
     return 1 if report.failed else 0
+
+
+def _percent(x: float) -> str:
+    return f"{100 * x:.1f} %" if x >= 0.001 or x == 0 else f"{100 * x:.2g} %"
+
+
+def run_estimate(args, chart: Path, props: Path, out: Path) -> int:
+    """`--estimate`: each property's failure rate over the population, with its interval."""
+    from ..study.executors import ExecutorError
+    from ..verify.estimate import SHOWN, estimate
+
+    if args.trials is not None and not 1 <= args.trials <= MAX_TRIALS:
+        raise UserError(f"--trials must be in [1, {MAX_TRIALS}], got {args.trials}")
+    if args.width is not None and not 0 < args.width < 1:
+        raise UserError(f"--width must be in (0, 1) (a fraction: 0.02 is two percentage points), got {args.width}")
+    if not 0 < args.confidence < 1:
+        raise UserError(f"--confidence must be in (0, 1), got {args.confidence}")
+    if args.executor == "dask" and not args.scheduler:
+        raise UserError("--executor dask needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)")
+    if args.scheduler and args.executor != "dask":
+        raise UserError("--scheduler goes with --executor dask")
+    if args.database != ".proactive/hypothesis" or args.examples is not None:
+        raise UserError(f"--{'examples' if args.examples is not None else 'database'} goes with the search, not --estimate")
+    print(f"estimate {args.chart} against {props}", file=sys.stderr)
+    try:
+        report = estimate(chart, props, args.trials, args.width, args.confidence, args.workers, args.seed,
+                          args.executor, args.scheduler, out, args.write,
+                          lambda line: print(f"  {line}", file=sys.stderr, flush=True))
+    except ExecutorError as exc:
+        raise UserError(str(exc)) from None
+    if args.json:
+        print(json.dumps(report.to_dict()))
+        return 0
+    c = f"{100 * report.confidence:g} %"
+    print(f"{report.trials} trials of {report.chart} drawn from the population of {report.properties} "
+          f"(seed {report.seed}; {report.refused} refused by the plant and left out); stopped: {report.stopped}")
+    print("the population (given:):")
+    for line in report.population:
+        print(f"  {line}")
+    for r in report.results:
+        scope = f"the {r.trials} trials its where: admits" if r.where else f"{r.trials} trials"
+        if not r.trials:
+            print(f"{r.name}: no trial met its where: ({r.where}); nothing estimated")
+            continue
+        lo, hi = r.interval
+        print(f"{r.name}: fails in {_percent(r.fraction)} of {scope} [{_percent(lo)}, {_percent(hi)}] at {c}, "
+              f"over the stated population ({r.failures} failed)")
+        for i in r.violating[:SHOWN]:
+            print(f"    trial {i}: {r.messages[i]}" + (f" -> {r.written[i]}" if i in r.written else ""))
+        if len(r.violating) > SHOWN:
+            print(f"    ... {len(r.violating) - SHOWN} more (--json lists them all)")
+    if any(r.violating for r in report.results) and not args.write:
+        print(f"the violating trials as trial configs: the same command with --write (into {out}/)")
+    print(f"interval: {report.procedure}")
+    print(f"{report.seconds:.1f} s, {report.workers} worker(s), {report.cpu_seconds:.1f} s CPU, "
+          f"{report.periods} trial-steps")
+    return 0
 
 
 def vocabulary(chart: str, as_json: bool) -> int:

@@ -65,6 +65,7 @@ class Property:
     consequence: object = None
     filter: object = None
     names: tuple = ()  # signals the expressions read, shown in a violation
+    where_text: str | None = None  # the `where:` as written (the estimate evaluates it on arrays)
 
     def applies(self, trace: Trace) -> bool:
         if self.filter is None:
@@ -244,7 +245,8 @@ def load_properties(path: str | Path, chart: str | Path | None = None) -> Proper
                 prop.then = then_expr.text
                 shown += _signal_names(then_expr, symbols)
             if "where" in entry:
-                _, prop.filter = compiled(entry, "where", scenario_scope, f"the where of {name}")
+                where_expr, prop.filter = compiled(entry, "where", scenario_scope, f"the where of {name}")
+                prop.where_text = where_expr.text
             prop.names = tuple(dict.fromkeys(shown))
             out.append(prop)
         except SourceError as exc:

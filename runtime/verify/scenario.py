@@ -16,6 +16,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import yaml
+from hypothesis import reject
 from hypothesis import strategies as st
 
 from proactive_hri.plant.humans.params import DECLARED
@@ -25,6 +26,7 @@ from proactive_hri.statecharts.source import LocDict, SourceError, Where, is_num
 from .. import charts
 from ..config import ConfigError, trial_config_from
 from ..partner_files import load_population
+from ..property_schema import range_problems
 from ..paths import specs_dir
 from ..schemas import PROPERTIES, TRIAL
 from ..trial import run_trial
@@ -147,9 +149,13 @@ def _where(mapping, key) -> Where:
 
 
 def _values(value, what: str, where: Where, problems: list, numeric: bool = False, integer: bool = False):
-    """A strategy for one declared value: fixed, `[lo, hi]` (numbers), a list or `{one_of: [...]}` (a choice)."""
+    """A strategy for one declared value: fixed, `[lo, hi]` (numbers), a list or `{one_of: [...]}` (a choice).
+    A distribution's support is searched, not its shape (hypothesis draws no distribution): a weighted
+    choice is a choice, `{uniform: ...}` a range, a normal the range it is truncated to."""
     if isinstance(value, dict) and "one_of" in value:
         return st.sampled_from(list(value["one_of"]))
+    if isinstance(value, dict):  # uniform or normal: checked by the declaration (property_schema.Distribution)
+        value = list(value.get("uniform") or value["within"])
     if isinstance(value, list):
         if not numeric:
             return st.sampled_from(list(value))
@@ -221,6 +227,7 @@ class ScenarioSpace:
                 drawn[name] = _values(value, f"given.partner.parameters.{name}", _where(params, name), self.problems, True,
                                       False)
         parameters = st.fixed_dictionaries(drawn)
+        folder = Path(where.file).parent if where is not None else Path.cwd()
 
         @st.composite
         def partners(draw):
@@ -233,6 +240,13 @@ class ScenarioSpace:
             out["population"] = population
             out["subject"] = draw(subject)
             values = draw(parameters)
+            if out["subject"] == "population":  # a new subject: its number searched, its values the population's
+                from .sampling import NEW_SUBJECTS, new_subject
+
+                drawn_subject = new_subject(population, folder, draw(st.integers(0, NEW_SUBJECTS - 1)))
+                if drawn_subject is None:
+                    reject()
+                out["subject"], values = "typical", {**drawn_subject, **values}
             if values:
                 out["parameters"] = values
             return out
@@ -248,7 +262,12 @@ class ScenarioSpace:
                 self.problems.append(_error(f"given.overrides.{key}: not a parameter of the chart", overrides.at(key)))
                 continue
             current = parameters.get(name)
-            numeric = isinstance(value, list) and len(value) == 2 and all(is_number(v) for v in value)
+            numeric = isinstance(value, list) and len(value) == 2 and all(is_number(v) for v in value) or \
+                isinstance(value, dict) and ("uniform" in value or "normal" in value)
+            found = range_problems(value, where, f"given.overrides.{key}")
+            if found:
+                self.problems.extend(found)
+                continue
             if isinstance(value, list) and not numeric:
                 self.problems.append(_error(f"given.overrides.{key}: a range is [low, high] of numbers; "
                                             "a choice is {one_of: [...]}", where))

@@ -200,14 +200,21 @@ class Trace:
             **{f"human_{n}": float(human.get(n, 0.0)) for n in DECLARED},
         }
         self.rows = len(t)
-        # Per-row Python lists: a compiled property reads one element at a time.
-        self.columns = {name: [_goal(v) for v in a.tolist()] if name in ("intent", "partner_heading") else a.tolist()
-                        for name, a in self.arrays.items()}
+        self._columns = None
         inside = []
         for s in self.state_names:
             parts = s.split(".")
             inside.append({".".join(parts[:k]) for k in range(1, len(parts) + 1)})
         self._inside = inside
+
+    @property
+    def columns(self) -> dict:
+        """Per-row Python lists: a compiled property reads one element at a time (made when first
+        read: the estimate's array checks never need them)."""
+        if self._columns is None:
+            self._columns = {name: [_goal(v) for v in a.tolist()] if name in ("intent", "partner_heading") else a.tolist()
+                             for name, a in self.arrays.items()}
+        return self._columns
 
     @staticmethod
     def _heading(result, t: np.ndarray) -> np.ndarray:

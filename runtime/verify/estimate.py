@@ -1,0 +1,274 @@
+"""How often each property fails: `proactive verify CHART --estimate`.
+
+Scenarios are drawn from the file's `given:` by plain seeded Monte Carlo (`sampling.py`), run as
+ordinary trials in the lock-step engine (`runtime.trial.run_trials`) in chunks of consecutive
+trial numbers, and every property is checked on every trial on the recorded arrays
+(`vectorised.py`), a batch of ended trials at a time, their recordings dropped once checked. Per
+property the report gives the fraction of the trials its `where:` admits that violated it, with
+an exact Clopper-Pearson interval (`intervals.py`): at confidence C for a fixed `trials`; for a
+target `width`, the confidence sequence of `sequential.py`, valid whichever look it stops at.
+
+Trial i's scenario depends on (seed, i) alone and a trial's result on its scenario alone, so the
+same seed gives the same draws and the same figures on 1 or N workers and on Dask: chunks are
+put back in trial order before anything is counted. A drawn subject the plant refuses (its
+force limits cross) is no scenario of the population: it is counted as refused and left out.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from proactive_hri.statecharts.source import SourceError, parse_yaml
+
+from ..config import trial_config_from
+from ..trial import run_trials
+from .intervals import clopper_pearson
+from .properties import PropertyFile, default_properties, load_properties
+from .runner import OUT, refused
+from .sampling import Sampler
+from .scenario import chart_path, forget_charts, human_values, trial_text
+from .sequential import FIRST, Sequence, schedule
+from .signals import Trace
+from .vectorised import Batch, check
+
+DEFAULT_TRIALS = 1000  # without --trials or --width
+DEFAULT_CAP = 100_000  # with --width and no --trials: the most trials it may take
+CHUNK = 256  # consecutive trials per job at most: a lock-step batch of its own, the running ones' recordings held at once
+CHECK_ROWS = 200_000  # recorded periods of ended trials checked together (memory: ~40 bytes a period a signal)
+SHOWN = 10  # violating trials listed per property in the text report
+
+
+@dataclass
+class Chunk:
+    """What one job found: trials start .. stop - 1, per property whether it applied and was violated."""
+
+    start: int
+    stop: int
+    applies: np.ndarray  # (properties, trials) bool
+    violated: np.ndarray
+    refused: list  # trial numbers the plant refused
+    messages: dict  # (property index, trial number) -> the violation's line
+    periods: int  # recorded periods (trial-steps) run
+    cpu: float  # s of this job's process
+
+
+@dataclass
+class PropertyEstimate:
+    name: str
+    form: str
+    doc: str
+    where: str | None
+    trials: int  # trials its `where:` admitted
+    failures: int
+    fraction: float | None
+    interval: list
+    violating: list = field(default_factory=list)  # trial numbers
+    messages: dict = field(default_factory=dict)  # trial number -> the violation's line
+    written: dict = field(default_factory=dict)  # trial number -> the config written for it
+
+
+@dataclass
+class EstimateReport:
+    chart: str
+    properties: str
+    seed: int
+    confidence: float
+    width: float | None
+    trials: int  # drawn
+    refused: int
+    workers: int
+    executor: str
+    stopped: str  # why it stopped
+    procedure: str
+    population: list
+    seconds: float
+    cpu_seconds: float
+    periods: int
+    looks: list = field(default_factory=list)  # trial counts looked at
+    results: list[PropertyEstimate] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+# ---------------------------------------------------------------- one job, in whichever process runs it
+
+_FILES: dict = {}
+
+
+def _loaded(props: str, chart: str) -> PropertyFile:
+    key = (props, chart)
+    if key not in _FILES:
+        _FILES[key] = load_properties(props, chart)
+    return _FILES[key]
+
+
+def scenario_of(pf: PropertyFile, seed: int, i: int):
+    return Sampler(pf.space, pf.path.parent).draw(seed, i)
+
+
+def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str) -> Chunk:
+    """Trials start .. stop - 1 of `seed`: drawn, run in lock-step, every property checked on their arrays."""
+    cpu = time.process_time()
+    pf = _loaded(props, chart)
+    sampler = Sampler(pf.space, pf.path.parent)
+    at = Path(out).resolve() / "scenario.yaml"
+    behaviour = str(pf.chart.resolve())
+    n, count = stop - start, len(pf.properties)
+    applies, violated = np.zeros((count, n), bool), np.zeros((count, n), bool)
+    messages: dict = {}
+    refusals: list = []
+    scenarios = [sampler.draw(seed, i) for i in range(start, stop)]
+    configs, ran = [], []  # the configs built, and which trial (j) each is
+    for j, (i, scenario) in enumerate(zip(range(start, stop), scenarios)):
+        text = trial_text(scenario, behaviour, f"{pf.name}-{i}", at=at)
+        try:
+            configs.append(trial_config_from(parse_yaml(text, str(at)), at))
+        except SourceError as exc:
+            if not refused(exc):
+                raise
+            refusals.append(i)
+            continue
+        ran.append(j)
+    pending: list = []  # (j, Trace) of ended trials not yet checked
+    periods = [0, 0]  # all, pending
+
+    def flush() -> None:
+        if not pending:
+            return
+        batch = Batch([trace for _, trace in pending])
+        js = np.array([j for j, _ in pending])
+        for p, prop in enumerate(pf.properties):
+            verdicts = check(prop, batch)
+            applies[p, js] = verdicts.applies
+            violated[p, js] = verdicts.violated
+            for b, line in verdicts.messages.items():
+                messages[(p, start + int(js[b]))] = line
+        for _, trace in pending:
+            trace.result.recorder = None  # checked: its periods need not be kept
+        pending.clear()
+        periods[1] = 0
+
+    def ended(k: int, entry) -> None:
+        j = ran[k]
+        if isinstance(entry, SourceError) and refused(entry):
+            refusals.append(start + j)
+            return
+        if isinstance(entry, BaseException):
+            raise entry
+        trace = Trace(entry, pf.shape, human_values(scenarios[j].partner, at.parent))
+        pending.append((j, trace))
+        periods[0] += trace.rows
+        periods[1] += trace.rows
+        if periods[1] >= CHECK_ROWS:
+            flush()
+
+    run_trials(configs, record=True, on_result=ended)
+    flush()
+    return Chunk(start, stop, applies, violated, refusals, messages, periods[0], time.process_time() - cpu)
+
+
+# ---------------------------------------------------------------- the whole estimate
+
+
+PROCEDURE_FIXED = "exact Clopper-Pearson interval at {c:g} % over a fixed number of trials"
+PROCEDURE_SEQUENTIAL = ("confidence sequence: a look after {first}, {second}, {third}, ... trials (doubling), look k's "
+                        "Clopper-Pearson interval at level 1 - alpha/((k+1)(k+2)), intersected over the looks "
+                        "(a union bound: every look's interval holds at once with {c:g} % confidence, so stopping "
+                        "at the first look where all are narrower than {w:g} keeps it)")
+
+
+def estimate(chart, properties=None, trials: int | None = None, width: float | None = None, confidence: float = 0.95,
+             workers: int = 1, seed: int = 0, executor: str = "process", scheduler: str | None = None,
+             out=OUT, write: bool = False, progress=None) -> EstimateReport:
+    """Every property's failure rate over the file's `given:` population. Bad input raises `SourceError`;
+    `progress(text)` hears a line per look."""
+    from ..study.executors import make_executor
+
+    chart_file = chart_path(chart)
+    props = Path(properties) if properties is not None else default_properties(chart_file)
+    _FILES.clear(), forget_charts()
+    pf = load_properties(props, chart_file)  # every problem, before any trial
+    sampler = Sampler(pf.space, pf.path.parent)
+    population = sampler.describe()
+    cap = trials if trials is not None else (DEFAULT_CAP if width is not None else DEFAULT_TRIALS)
+    looks = schedule(cap, FIRST) if width is not None else [cap]
+    out_dir = Path(out)
+    pool = make_executor(executor, workers, scheduler, cap)
+    pool.start()
+    started = time.perf_counter()
+    chunks: list[Chunk] = []
+    sequences = [Sequence(confidence) for _ in pf.properties]
+    done, stopped, looked = 0, f"{cap} trials", []
+    try:
+        for k, n in enumerate(looks):
+            size = max(1, min(CHUNK, -(-(n - done) // pool.workers)))  # every worker busy, however short the look
+            jobs = [(str(props), str(chart_file), seed, a, min(a + size, n), str(out_dir)) for a in range(done, n, size)]
+            chunks += list(pool.map(run_chunk, jobs))
+            done = n
+            looked.append(n)
+            if width is None:
+                continue
+            applies, violated, _ = _stack(chunks, len(pf.properties))
+            for p, seq in enumerate(sequences):
+                seq.update(k, int(violated[p].sum()), int(applies[p].sum()))
+            widest = max((s.width for s in sequences), default=0.0)
+            if progress:
+                progress(f"look {k + 1}: {n} trials, widest interval {widest:.4f}")
+            if widest < width:
+                stopped = f"every interval narrower than {width:g} after {n} trials"
+                break
+        else:
+            if width is not None:
+                stopped = f"the cap of {cap} trials (--trials), intervals not all narrower than {width:g}"
+    finally:
+        pool.close()
+    applies, violated, refusals = _stack(chunks, len(pf.properties))
+    messages = {key: line for c in chunks for key, line in c.messages.items()}
+    results = []
+    for p, prop in enumerate(pf.properties):
+        m, f = int(applies[p].sum()), int(violated[p].sum())
+        interval = sequences[p].interval if width is not None else clopper_pearson(f, m, confidence)
+        bad = [int(i) for i in np.flatnonzero(violated[p])]
+        results.append(PropertyEstimate(prop.name, prop.form, prop.doc, prop.where_text, m, f,
+                                        f / m if m else None, [float(interval[0]), float(interval[1])], bad,
+                                        {i: messages[(p, i)] for i in bad}))
+    if write:
+        _write(pf, seed, results, out_dir)
+    if width is None:
+        procedure = PROCEDURE_FIXED.format(c=confidence * 100)
+    else:
+        procedure = PROCEDURE_SEQUENTIAL.format(first=FIRST, second=2 * FIRST, third=4 * FIRST, c=confidence * 100, w=width)
+    return EstimateReport(str(chart), str(props), seed, confidence, width, done, len(refusals), pool.workers, executor,
+                          stopped, procedure, population, round(time.perf_counter() - started, 2),
+                          round(sum(c.cpu for c in chunks), 2), sum(c.periods for c in chunks), looked, results)
+
+
+def _stack(chunks: list[Chunk], count: int):
+    """The chunks' verdicts in trial order (they arrive in any), refused trials left out."""
+    ordered = sorted(chunks, key=lambda c: c.start)
+    if not ordered:
+        return np.zeros((count, 0), bool), np.zeros((count, 0), bool), []
+    applies = np.concatenate([c.applies for c in ordered], axis=1)
+    violated = np.concatenate([c.violated for c in ordered], axis=1)
+    refusals = sorted(i for c in ordered for i in c.refused)
+    return applies, violated, refusals
+
+
+def _write(pf: PropertyFile, seed: int, results: list[PropertyEstimate], out_dir: Path) -> None:
+    """Each violating trial as a trial config `proactive run` reproduces: OUT/<file>-<property>-<trial>.yaml."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sampler = Sampler(pf.space, pf.path.parent)
+    for r in results:
+        for i in r.violating:
+            path = out_dir / f"{pf.name}-{r.name}-{i}.yaml"
+            doc = f"trial {i} of seed {seed} of the estimate of {pf.name}: {r.name}: {r.messages[i]}"
+            text = trial_text(sampler.draw(seed, i), os.path.relpath(pf.chart.resolve(), out_dir.resolve()), path.stem,
+                              doc=doc, at=path)
+            path.write_text(text, encoding="utf-8")
+            r.written[i] = os.path.relpath(path)
