@@ -172,3 +172,27 @@ def test_a_session_on_the_twin_killed_mid_trial_and_resumed_ends_with_every_row_
     assert report["complete"] is True and report["compare"], report.keys()
     text = (out / "report.md").read_text()
     assert "robot study" in text.lower() and "simulated" in text, text[:800]
+
+
+@pytest.mark.hardware
+@pytest.mark.deadline(180)
+def test_an_experimenter_at_the_console_repeats_skips_and_quits(folder):
+    """Keys typed at the console (standard input), as an experimenter types them, against the twin."""
+    out = folder / "robot"
+    keys = "s\nr\nshe let go too early\nk\nthe participant asked for a break\ns\nq\n"
+    run = subprocess.run(
+        [sys.executable, "-m", "proactive_hri", "study", "rehearsal.yaml", "--plant", "ur", "--host", HOST,
+         "--hardware", "twin.yaml", "--subject", "0", "--participant", "emulated", "--out", "robot"],
+        cwd=folder, input=keys, capture_output=True, text=True, timeout=150)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "1 of this subject's still to run: continue with --resume" in run.stdout, run.stdout
+    assert run.stdout.count("==== TRIAL") == 5 and "for the participant:" in run.stdout  # t0, t1 (repeat), t1 (skip), t2, t3 (quit)
+    from proactive_hri.runtime.study.config import load_study_config
+    from proactive_hri.runtime.study.log import check_log
+    from proactive_hri.runtime.study.runner import Planned
+
+    t0, t1, t2, _ = (t.id for t in load_study_config(folder / "rehearsal.yaml").subject_tasks(0))
+    rows = check_log(out / "results.jsonl", Planned(load_study_config(folder / "rehearsal.yaml"))).rows
+    assert {t: r["attempt"] for t, r in rows.items()} == {t0: 2, t2: 1}
+    marks = [(e["event"], e["trial"], e.get("reason")) for e in events(out) if e["event"] in ("repeat", "skip")]
+    assert marks == [("repeat", t0, "she let go too early"), ("skip", t1, "the participant asked for a break")]
