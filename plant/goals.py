@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from .errors import PlantConfigError
-from .kernel import FLOATS
+from .kernel import FLOATS, law
 
 
 def on_site(x, y, gx, gy, r2):
@@ -15,12 +15,13 @@ def on_site(x, y, gx, gy, r2):
     return dx * dx + dy * dy <= r2
 
 
+@law
 def direction(gx, gy, x, y, ops):
     """The unit vector from (x, y) toward (gx, gy); (0, 0) within 1e-9 m of it (NaN stays NaN)."""
     dx, dy = gx - x, gy - y
     norm = ops.sqrt(dx * dx + dy * dy)
     near = norm < 1e-9
-    return ops.div_or_zero(dx, norm, near), ops.div_or_zero(dy, norm, near)
+    return ops.ratios(dx, dy, norm, near)
 
 
 @dataclass(frozen=True)
@@ -97,4 +98,4 @@ class GoalLayout:
     def direction(self, goal: int, x: float, y: float) -> tuple[float, float]:
         """Unit vector from (x, y) toward the goal; (0, 0) on the goal itself."""
         gx, gy = self.positions[goal]
-        return direction(gx, gy, x, y, FLOATS)
+        return direction.floats(gx, gy, x, y, FLOATS)

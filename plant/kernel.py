@@ -16,7 +16,10 @@ propagate as IEEE says, which the float forms avoid by never dividing by a zero 
 
 from __future__ import annotations
 
+import ast
+import inspect
 import math
+import textwrap
 
 import numpy as np
 
@@ -36,9 +39,9 @@ class FLOATS:
         return a if condition else b
 
     @staticmethod
-    def div_or_zero(a, b, zero):
-        """a / b, or 0.0 where `zero` (a divisor near 0 the law tests for)."""
-        return 0.0 if zero else a / b
+    def ratios(a, b, d, zero):
+        """(a / d, b / d), or (0.0, 0.0) where `zero` (a divisor near 0 the law tests for)."""
+        return (0.0, 0.0) if zero else (a / d, b / d)
 
     @staticmethod
     def positive(v):
@@ -80,11 +83,11 @@ class ARRAYS:
         return np.where(condition, a, b)
 
     @staticmethod
-    def div_or_zero(a, b, zero):
-        q = a / b
+    def ratios(a, b, d, zero):
+        qa, qb = a / d, b / d
         if np.count_nonzero(zero):
-            np.copyto(q, 0.0, where=zero)
-        return q
+            np.copyto(qa, 0.0, where=zero), np.copyto(qb, 0.0, where=zero)
+        return qa, qb
 
     @staticmethod
     def positive(v):
@@ -106,3 +109,56 @@ class ARRAYS:
     isfinite = staticmethod(np.isfinite)
     sin = staticmethod(trig.sin)
     cos_sin = staticmethod(trig.cos_sin)
+
+
+# The float form of each law, `law.floats`: the law's own source with the FLOATS operations that
+# are Python's conditional expressions written in place (a call to each, every period, would cost
+# more than the law). Their arguments must be plain names or constants: each is evaluated once
+# and may be read twice. The other operations (sqrt, isfinite, sin, cos_sin) stay calls.
+_INLINE = {
+    "clip": "a2 if a0 > a2 else (a1 if a0 < a1 else a0)",
+    "where": "a1 if a0 else a2",
+    "ratios": "(0.0, 0.0) if a3 else (a0 / a2, a1 / a2)",
+    "positive": "a0 if a0 > 0.0 else 0.0",
+    "smaller": "a1 if a1 < a0 else a0",
+    "larger": "a1 if a1 > a0 else a0",
+    "invert": "not a0",
+}
+
+
+class _Inline(ast.NodeTransformer):
+    def __init__(self, name: str):
+        self.name = name
+
+    def visit_Call(self, node):
+        self.generic_visit(node)
+        f = node.func
+        if not (isinstance(f, ast.Attribute) and isinstance(f.value, ast.Name) and f.value.id == "ops"
+                and f.attr in _INLINE):
+            return node
+        if not all(isinstance(a, (ast.Name, ast.Constant)) for a in node.args):
+            raise TypeError(f"law {self.name}: the arguments of ops.{f.attr} must be names or constants")
+        template = ast.parse(_INLINE[f.attr], mode="eval").body
+        args = {f"a{i}": a for i, a in enumerate(node.args)}
+
+        class Put(ast.NodeTransformer):
+            def visit_Name(self, name):
+                return args.get(name.id, name)
+
+        return ast.copy_location(Put().visit(template), node)
+
+
+def law(fn):
+    """Mark `fn(..., ops)` a law of the kernel: it runs on arrays with ops=ARRAYS, and
+    `fn.floats(..., FLOATS)` is its float form (see _INLINE), for the scalar drivers."""
+    source = textwrap.dedent(inspect.getsource(fn))
+    tree = ast.parse(source)
+    tree.body[0].decorator_list = []
+    tree = ast.fix_missing_locations(_Inline(fn.__qualname__).visit(tree))
+    ast.increment_lineno(tree, fn.__code__.co_firstlineno - 1)  # tracebacks name the law's own lines
+    namespace: dict = {}
+    exec(compile(tree, inspect.getsourcefile(fn), "exec"), fn.__globals__, namespace)
+    floats = namespace[fn.__name__]
+    floats.__qualname__ = f"{fn.__qualname__}.floats"
+    fn.floats = floats
+    return fn

@@ -53,6 +53,31 @@ class TrayParams:
                 raise PlantConfigError(f"tray.{name} must be within the tray (0 to {self.length / 2} m)", f"tray.{name}")
 
 
+def lever(c, s, offset):
+    """The tray centre -> a point `offset` ahead of it along the tray (c, s: the yaw's cos and sin)."""
+    return c * offset, s * offset
+
+
+def handle_motion(x, y, vx, vy, wz, rhx, rhy):
+    """The handle's position and velocity (x, y, vx, vy) from the tray centre's, (rhx, rhy) from the
+    centre to the handle."""
+    return x + rhx, y + rhy, vx - wz * rhy, vy + wz * rhx
+
+
+def hand_torque(fhx, fhy, thz, rhx, rhy):
+    """The torque about the tray centre of the hand's wrench at the handle."""
+    return thz + rhx * fhy - rhy * fhx
+
+
+def grip_wrench(mass, moment, dt, vx, vy, wz, nvx, nvy, nwz, fhx, fhy, thz, rhx, rhy, rgx, rgy):
+    """Newton-Euler on the tray over one step from (vx, vy, wz) to (nvx, nvy, nwz) under the hand's
+    wrench at the handle: what the grip applied (force at the grip (rgx, rgy), torque about it)."""
+    frx = mass * (nvx - vx) / dt - fhx
+    fry = mass * (nvy - vy) / dt - fhy
+    trz = moment * (nwz - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
+    return frx, fry, trz
+
+
 NOISE_BLOCK = 256  # sensor readings whose noise is drawn in one numpy call
 
 
@@ -113,7 +138,7 @@ class TrayWorld:
     def _start(self, start: Pose) -> Sample:
         """The clock, the state at `start`, the latched readings and the random streams, as a trial starts."""
         # Read every step: plain attributes, not the frozen dataclass's.
-        self._mass, self._grip_offset, self._handle_offset = self.tray.mass, self.tray.grip_offset, self.tray.handle_offset
+        self._mass, self._grip_offset, self._neg_handle_offset = self.tray.mass, self.tray.grip_offset, -self.tray.handle_offset
         self.t = 0.0
         self._pose = Pose(start.x, start.y, start.yaw)
         self._twist = Twist()
@@ -170,18 +195,16 @@ class TrayWorld:
         x, y, yaw = self._pose
         vx, vy, wz = self._twist
         c, s = cos(yaw), sin(yaw)
-        h = self._handle_offset
-        rhx, rhy = -c * h, -s * h  # centre -> handle
+        rhx, rhy = lever(c, s, self._neg_handle_offset)  # centre -> handle
         if self.partner is None:
             human = ZERO_WRENCH
         else:
-            handle = new(Pose, (x + rhx, y + rhy, yaw))
-            handle_velocity = new(Twist, (vx - wz * rhy, vy + wz * rhx, wz))
-            human = self.partner.act(self.t, handle, handle_velocity, self._felt)
+            hx, hy, hvx, hvy = handle_motion(x, y, vx, vy, wz, rhx, rhy)
+            human = self.partner.act(self.t, new(Pose, (hx, hy, yaw)), new(Twist, (hvx, hvy, wz)), self._felt)
             fhx, fhy, thz = human
             self._felt = new(Wrench, (-fhx, -fhy, -thz))
             body = self._body
-            body[F_X], body[F_Y], body[TORQUE] = fhx, fhy, thz + rhx * fhy - rhy * fhx
+            body[F_X], body[F_Y], body[TORQUE] = fhx, fhy, hand_torque(fhx, fhy, thz, rhx, rhy)
 
         _cp.cpSpaceStep(self._space, dt)
         self.t = t = self.t + dt
@@ -192,13 +215,10 @@ class TrayWorld:
         self._twist = new(Twist, (nvx, nvy, nwz))
 
         if t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
-            # Newton-Euler on the tray: what the grip applied (force at the grip, torque about it).
-            m = self._mass
             fhx, fhy, thz = human
-            frx = m * (nvx - vx) / dt - fhx
-            fry = m * (nvy - vy) / dt - fhy
-            rgx, rgy = c * self._grip_offset, s * self._grip_offset
-            trz = self.moment * (nwz - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
+            rgx, rgy = lever(c, s, self._grip_offset)
+            frx, fry, trz = grip_wrench(self._mass, self.moment, dt, vx, vy, wz, nvx, nvy, nwz, fhx, fhy, thz,
+                                        rhx, rhy, rgx, rgy)
             # The sensor reads the tray's reaction on the robot.
             if self._noise is None:
                 self._sensed_robot = new(Wrench, (-frx, -fry, -trz))

@@ -3,8 +3,9 @@
 Every trial's tray is its own body in one pymunk space, joined to its own kinematic grip as in
 `plant.tray.TrayWorld` (built by the same `add_tray`; trays have no shapes, so they never
 collide), so one `cpSpaceStep` advances them all. States are read and forces and grip twists
-written in bulk (`pymunk.batch`); the arithmetic around the step is TrayWorld's, operation for
-operation, elementwise over the trial axis, so every trial gives the bits it gives alone.
+written in bulk (`pymunk.batch`); around the step run TrayWorld's own laws (plant/tray.py: the
+handle's motion, the hand's torque, the grip's wrench) on arrays over the trial axis, so every
+trial gives the bits it gives alone.
 
 Simulated humans (`HumanPartner`) act together, as `plant.humans.batch.HumanBatch`: their 500 Hz
 force and their looks as arrays, a look that decides something as each human's own Python. Other
@@ -27,7 +28,7 @@ from . import trig
 from .humans.batch import HumanBatch, batchable
 from .pool import BlockPool
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
-from .tray import NOISE_BLOCK, TrayWorld, add_tray, noise_block
+from .tray import NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle_motion, lever, noise_block
 
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
@@ -192,8 +193,7 @@ class TrayBatch:
         x, y, yaw = self.pose
         vx, vy, wz = self.twist
         c, s = self.cos, self.sin
-        neg_h = self.neg_handle_offset
-        rhx, rhy = c * neg_h, s * neg_h  # centre -> handle
+        rhx, rhy = lever(c, s, self.neg_handle_offset)  # centre -> handle
         if 0 < len(self._hrows) < HUMANS_NARROWEST:
             self._dissolve()
         if len(self._hrows) == len(self.partners):  # every partner in the human batch: its rows are the pushes
@@ -204,8 +204,9 @@ class TrayBatch:
                 human[:, self._hrows] = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
         if self._acting:
             rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
-            handles = zip((x + rhx)[rows].tolist(), (y + rhy)[rows].tolist(), yaw[rows].tolist())
-            velocities = zip((vx - wz * rhy)[rows].tolist(), (vy + wz * rhx)[rows].tolist(), wz[rows].tolist())
+            hx, hy, hvx, hvy = handle_motion(x, y, vx, vy, wz, rhx, rhy)
+            handles = zip(hx[rows].tolist(), hy[rows].tolist(), yaw[rows].tolist())
+            velocities = zip(hvx[rows].tolist(), hvy[rows].tolist(), wz[rows].tolist())
             times, pushes = self.t[rows].tolist(), []
             push = pushes.append
             for act, t, handle, velocity, felt in zip(self._acts, times, handles, velocities, self._felt):
@@ -229,7 +230,7 @@ class TrayBatch:
         fhx, fhy, thz = human
 
         inputs = self._inputs
-        torque = thz + rhx * fhy - rhy * fhx
+        torque = hand_torque(fhx, fhy, thz, rhx, rhy)
         inputs[self._trays] = np.concatenate([self.twist, human[0:2], torque[None]]).T  # its velocity unchanged
         inputs[self._grips, 0:3] = commanded.T
         bulk.set_space_bodies(self.space, _INPUT, self._input)
@@ -244,12 +245,8 @@ class TrayBatch:
 
         due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
         if np.count_nonzero(due):
-            # Newton-Euler on each tray, as TrayWorld: what its grip applied (force at the grip, torque about it).
-            fr = self.mass * (twist[0:2] - self.twist[0:2]) / dt - human[0:2]
-            frx, fry = fr
-            rgx, rgy = c * self.grip_offset, s * self.grip_offset
-            trz = self.moment * (twist[2] - wz) / dt - thz - (rhx * fhy - rhy * fhx) - (rgx * fry - rgy * frx)
-            applied = np.concatenate([fr, trz[None]])
+            rgx, rgy = lever(c, s, self.grip_offset)
+            applied = np.array(grip_wrench(self.mass, self.moment, dt, vx, vy, wz, *twist, fhx, fhy, thz, rhx, rhy, rgx, rgy))
             every = np.count_nonzero(due) == len(due)
             noisy = slice(None) if every and self._all_noisy else np.flatnonzero(due & self.noisy)
             if self._all_noisy and every:
@@ -297,7 +294,8 @@ class TrayBatch:
             c, s, t = self.cos[hrows], self.sin[hrows], self.t[hrows]
         else:
             c, s, t = self.cos, self.sin, self.t
-        pushes = self._humans.act(t, x + rhx, y + rhy, yaw, c, s, vx - wz * rhy, vy + wz * rhx, wz, failed)
+        hx, hy, hvx, hvy = handle_motion(x, y, vx, vy, wz, rhx, rhy)
+        pushes = self._humans.act(t, hx, hy, yaw, c, s, hvx, hvy, wz, failed)
         if quit:  # a partner that raised pushes nothing from then on
             keep = np.ones(len(hrows), dtype=bool)
             keep[quit] = False

@@ -2,10 +2,10 @@
 
 The lock-step plant (`plant.trays.TrayBatch`) calls `HumanBatch.act` once per 500 Hz period for
 every running trial whose partner is a plain `HumanPartner`. What `act` does every step -- the
-hand's point on the tray, the minimum-jerk target (`MinJerk.at`), the impedance about it or the
-follower's drag, the comfortable limit, the tray's lag behind the plan, the escalated push and
-its ceiling, the grasp's internal force, the gait's ripple, the wrist -- is numpy arrays over the
-trials, operation for operation in `act`'s order. The looks at `perception_rate` (perception and
+hand's point on the tray, the minimum-jerk target (`minjerk.quintic`), the impedance about it or
+the follower's drag, the comfortable limit, the tray's lag behind the plan, the escalated push and
+its ceiling, the grasp's internal force, the gait's ripple, the wrist -- is the laws model.py's
+`act` calls, run on numpy arrays over the trials in `act`'s order. The looks at `perception_rate` (perception and
 decisions, `HumanPartner._look`) are arrays too (looks.py), but for a look that decides
 something, and the grasp, which stay each partner's own Python: before it the partner gets what
 the last steps computed (`lagging`, `saturated`, `behind`, `aside`, `arm_force`) and its
@@ -28,10 +28,12 @@ import math
 
 import numpy as np
 
-from .. import trig
+from ..kernel import ARRAYS
 from ..protocol import Pose
 from .looks import BatchLooks
-from .model import _TWO_PI, LOOK_SLACK, HumanPartner
+from .minjerk import quintic
+from .model import (_TWO_PI, LOOK_SLACK, HumanPartner, hand_point, impedance, lag, onto, push_used, pushed, ripple,
+                    walking, wrist)
 
 _ACT = HumanPartner.act  # the scalar act these arrays reproduce
 # `np.where(mask, x, y)` as `_put(y, mask, x)`, in place, where y is a fresh array of the step's own
@@ -213,9 +215,7 @@ class HumanBatch:
             self.waiting = self.waiting & ~grasping
             if np.count_nonzero(self.waiting):
                 active = ~self.waiting
-        L = self.L
-        cx, cy = hx + c * L, hy + s * L  # the hand's point on the tray
-        vx, vy = hvx - wz * s * L, hvy + wz * c * L
+        cx, cy, vx, vy = hand_point(hx, hy, hvx, hvy, wz, c, s, self.L)
 
         due = t >= self.next_look
         if active is not None:
@@ -233,15 +233,7 @@ class HumanBatch:
         if planned:
             T = self.T
             tau = (t - self.t0) / T
-            t2 = tau * tau
-            t3 = t2 * tau
-            sp = t3 * (10.0 + tau * (-15.0 + 6.0 * tau))
-            ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
-            r = tau + t3 * (-6.0 + tau * (8.0 - 3.0 * tau))
-            dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
-            dx, dy, wx, wy = self.dx, self.dy, self.wx, self.wy
-            tx, ty = self.x0 + dx * sp + wx * r, self.y0 + dy * sp + wy * r
-            tvx, tvy = (dx * ds + wx * dr) / T, (dy * ds + wy * dr) / T
+            tx, ty, tvx, tvy = quintic(tau, self.x0, self.y0, self.dx, self.dy, self.wx, self.wy, T)
             before, after = tau <= 0.0, tau >= 1.0
             if np.count_nonzero(before):  # (`putmask` on this step's own arrays: `where` without its copy)
                 _put(tx, before, self.x0), _put(ty, before, self.y0)
@@ -249,9 +241,7 @@ class HumanBatch:
             if np.count_nonzero(after):
                 _put(tx, after, self.end_x), _put(ty, after, self.end_y)
                 _put(tvx, after, 0.0), _put(tvy, after, 0.0)
-            lx, ly = tx - cx, ty - cy  # the target's lead on the hand
-            k, b = self.stiffness, self.damping
-            spring_x, spring_y = k * lx + b * (tvx - vx), k * ly + b * (tvy - vy)
+            spring_x, spring_y = impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, self.stiffness, self.damping)
             if planned == n:
                 fx, fy = spring_x, spring_y
             else:
@@ -265,16 +255,12 @@ class HumanBatch:
         if np.count_nonzero(saturated):
             if planned:
                 lagging = saturated & has & (fx * gx + fy * gy > 0.0)
-            scale = limit / magnitude
-            _put(fx, saturated, fx * scale), _put(fy, saturated, fy * scale)
+            sx, sy = onto(fx, fy, magnitude, limit)
+            _put(fx, saturated, sx), _put(fy, saturated, sy)
             _put(magnitude, saturated, limit)
         behind, aside = self.behind, self.aside
         if planned:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
-            d = np.sqrt(gx * gx + gy * gy)
-            far = d > 1e-9
-            near = ~far
-            along, across = (lx * gx + ly * gy) / d, np.abs(lx * gy - ly * gx) / d
-            _put(along, near, 0.0), _put(across, near, 0.0)
+            along, across = lag(tx, ty, cx, cy, gx, gy, ARRAYS)
             update = has if active is None else has & active
             if np.count_nonzero(update) == n:
                 behind, aside = along, across
@@ -299,11 +285,11 @@ class HumanBatch:
         np.add(fx, grasp * c, out=out[0])
         np.add(fy, grasp * s, out=out[1])
         speed = np.sqrt(vx * vx + vy * vy)
-        walking = (speed > self.walking_speed) & (speed > 1e-9)
-        if np.count_nonzero(walking):  # for every row (cheaper than gathering the walkers), taken where walking
-            ripple = self.gait_amplitude * trig.sin(self.gait_omega * t + self.gait_phase) / speed
-            _put(out[0], walking, out[0] + ripple * vx), _put(out[1], walking, out[1] + ripple * vy)
-        np.subtract(self.neg_wrist_stiffness * yaw, self.wrist_damping * wz, out=out[2])
+        walks = walking(speed, self.walking_speed)
+        if np.count_nonzero(walks):  # for every row (cheaper than gathering the walkers), taken where walking
+            r = ripple(self.gait_amplitude, self.gait_omega, self.gait_phase, t, speed, ARRAYS)
+            _put(out[0], walks, out[0] + r * vx), _put(out[1], walks, out[1] + r * vy)
+        out[2] = wrist(yaw, wz, self.neg_wrist_stiffness, self.wrist_damping)
         if active is not None:
             out[:, ~active] = 0.0
         if failed:
@@ -315,21 +301,14 @@ class HumanBatch:
         """The escalated push of the partners where `pushing` added (as `act`): toward its own goal,
         no more than the stiffness asks for the lag behind and off the plan, the whole under
         `limit_max`. Computed for every row (cheaper than gathering the few), taken where pushing."""
-        dx, dy = self.lead_x - cx, self.lead_y - cy
-        d = np.sqrt(dx * dx + dy * dy)
-        lag = np.maximum(behind, 0.0)  # max(behind, 0.0), NaN kept (of a zero, only its square is used)
-        cap = self.stiffness * np.sqrt(lag * lag + aside * aside)
-        own = self.looking.push
-        push = cap
-        _put(push, ~(cap < own), own)  # min(self.push, cap)
+        push = push_used(self.looking.push, behind, aside, self.stiffness, ARRAYS)
         on = pushing & (push > 0.0)
-        px, py = fx + push * dx / d, fy + push * dy / d
-        mp = np.sqrt(px * px + py * py)
+        px, py, mp = pushed(fx, fy, push, cx, cy, self.lead_x, self.lead_y, ARRAYS)
         ceiling = self.limit_max
         over = on & (mp > ceiling)
         if np.count_nonzero(over):
-            scale = ceiling / mp
-            _put(px, over, px * scale), _put(py, over, py * scale)
+            sx, sy = onto(px, py, mp, ceiling)
+            _put(px, over, sx), _put(py, over, sy)
             _put(mp, over, ceiling)
         _put(fx, on, px), _put(fy, on, py), _put(magnitude, on, mp)  # (the caller's arrays of this step)
         return fx, fy, magnitude

@@ -11,10 +11,23 @@ velocity v0 (zero acceleration) and a rest at p1, over `T`, with `tau = (t - t0)
 From rest (v0 = 0) this is the classic point-to-point profile: zero velocity and acceleration at
 both ends, a bell-shaped speed peaking at 1.875 |D| / T half-way. A plan made while moving
 (re-planning, v0 != 0) starts at the current velocity and still ends at rest on p1, so a hand
-tracking it brakes into the goal. Plain scalar math: it is evaluated every 500 Hz step.
+tracking it brakes into the goal. `quintic` is the law inside the move, on one plan's floats and
+on arrays of plans alike (plant/humans/batch.py); `MinJerk.at` clamps tau for one plan.
 """
 
 from __future__ import annotations
+
+
+def quintic(tau, x0, y0, dx, dy, wx, wy, T):
+    """The target (x, y, vx, vy) at 0 < tau < 1 of a plan from (x0, y0) over (dx, dy) in `T`, its
+    start velocity's share of the path (wx, wy) = v0 T."""
+    t2 = tau * tau
+    t3 = t2 * tau
+    s = t3 * (10.0 + tau * (-15.0 + 6.0 * tau))
+    ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
+    r = tau + t3 * (-6.0 + tau * (8.0 - 3.0 * tau))
+    dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
+    return x0 + dx * s + wx * r, y0 + dy * s + wy * r, (dx * ds + wx * dr) / T, (dy * ds + wy * dr) / T
 
 
 class MinJerk:
@@ -40,11 +53,4 @@ class MinJerk:
             return self.x0, self.y0, self.wx / self.duration, self.wy / self.duration
         if tau >= 1.0:
             return (*self.end, 0.0, 0.0)
-        t2 = tau * tau
-        s = t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
-        ds = t2 * (30.0 + tau * (-60.0 + 30.0 * tau))
-        r = tau + t2 * tau * (-6.0 + tau * (8.0 - 3.0 * tau))
-        dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
-        T = self.duration
-        return (self.x0 + self.dx * s + self.wx * r, self.y0 + self.dy * s + self.wy * r,
-                (self.dx * ds + self.wx * dr) / T, (self.dy * ds + self.wy * dr) / T)
+        return quintic(tau, self.x0, self.y0, self.dx, self.dy, self.wx, self.wy, self.duration)

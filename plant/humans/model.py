@@ -36,10 +36,10 @@ location") and indecision (all force limits scaled by `indecision_scale`). All r
 from the Generator given to `reset`, drawn in a fixed order. The grasp squeezes the tray (pushes
 it toward the partner) or, with `stretch_prob`, stretches it (pulls it back).
 
-`act` is called every 500 Hz physics step and stays plain scalar Python; perception and
-decisions run at `perception_rate`, at its multiples of the trial's clock (from the first at or
-after the grasp), so every subject of a study looks at the same moments. Norms are square roots
-of sums of squares (exactly rounded, in Python and in numpy alike: `batch.py` computes them as arrays).
+`act` is called every 500 Hz physics step; its arithmetic is the laws below, which `batch.py`
+runs over many partners' arrays (floats here, with `FLOATS`); perception and decisions run at
+`perception_rate`, at its multiples of the trial's clock (from the first at or after the grasp), so
+every subject of a study looks at the same moments.
 """
 
 from __future__ import annotations
@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 from math import cos, sin, sqrt
 
+from ..kernel import FLOATS, law
 from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH, new
 from .minjerk import MinJerk
 from .params import HumanParams, check_commitment
@@ -56,6 +57,66 @@ _TWO_PI = 2.0 * math.pi
 # s: a look falls due this much before its multiple of the perception period, so that the plant's
 # clock (a running sum of dt) and the multiple (n / perception_rate), which round apart, agree on it
 LOOK_SLACK = 1e-9
+
+
+def hand_point(hx, hy, hvx, hvy, wz, c, s, L):
+    """The hand's point on the tray, `L` along it from the handle, and its velocity (cx, cy, vx, vy)."""
+    return hx + c * L, hy + s * L, hvx - wz * s * L, hvy + wz * c * L
+
+
+def impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, k, b):
+    """The arm's spring-damper about the plan's target: its force (fx, fy)."""
+    return k * (tx - cx) + b * (tvx - vx), k * (ty - cy) + b * (tvy - vy)
+
+
+def onto(fx, fy, magnitude, cap):
+    """(fx, fy), of `magnitude`, scaled onto the magnitude `cap`."""
+    k = cap / magnitude
+    return fx * k, fy * k
+
+
+@law
+def lag(tx, ty, cx, cy, dx, dy, ops):
+    """How far the tray (cx, cy) is behind the target (tx, ty) toward the plan's end, (dx, dy) away,
+    and off the line to it, m (< 0: ahead of the plan; both 0 at the end)."""
+    d = ops.sqrt(dx * dx + dy * dy)
+    far = d > 1e-9
+    at_end = ops.invert(far)
+    ex, ey = tx - cx, ty - cy
+    along, across = ex * dx + ey * dy, abs(ex * dy - ey * dx)
+    return ops.ratios(along, across, d, at_end)
+
+
+@law
+def push_used(push, behind, aside, stiffness, ops):
+    """Of the escalated `push`, what wins the tray back onto its plan without outrunning it: no more
+    than the hand's stiffness asks for the lag behind the plan and off its line."""
+    ahead = ops.larger(behind, 0.0)
+    cap = stiffness * ops.sqrt(ahead * ahead + aside * aside)
+    return ops.smaller(push, cap)
+
+
+def pushed(fx, fy, push, cx, cy, gx, gy, ops):
+    """The arm's force with `push` more toward the goal at (gx, gy): (fx, fy, its magnitude)."""
+    dx, dy = gx - cx, gy - cy
+    d = ops.sqrt(dx * dx + dy * dy)
+    fx, fy = fx + push * dx / d, fy + push * dy / d
+    return fx, fy, ops.sqrt(fx * fx + fy * fy)
+
+
+def walking(speed, walking_speed):
+    """Whether the gait's ripple is felt: moving faster than a walk (and at all)."""
+    return (speed > walking_speed) & (speed > 1e-9)
+
+
+def ripple(amplitude, omega, phase, t, speed, ops):
+    """The gait's ripple along the motion, per m/s of it."""
+    return amplitude * ops.sin(omega * t + phase) / speed
+
+
+def wrist(yaw, wz, neg_stiffness, damping):
+    """The wrist's torque, holding the tray level."""
+    return neg_stiffness * yaw - damping * wz
 
 
 class HumanPartner:
@@ -134,11 +195,7 @@ class HumanPartner:
         hx, hy, yaw = handle  # (unpacked: cheaper than the fields by name, every period)
         hvx, hvy, wz = handle_velocity
         c, s = cos(yaw), sin(yaw)
-        L = self.handle_offset
-        cx = hx + c * L
-        cy = hy + s * L
-        vx = hvx - wz * s * L
-        vy = hvy + wz * c * L
+        cx, cy, vx, vy = hand_point(hx, hy, hvx, hvy, wz, c, s, self.handle_offset)
 
         if t >= self.next_look:
             self.n_looks += 1
@@ -155,45 +212,28 @@ class HumanPartner:
             tx, ty, tvx, tvy = path.at(t)
             # An impedance about the planned path, both ways: carried ahead of plan, the hand
             # brakes (people's own and jointly carried point-to-point moves end at rest).
-            k, b = p.stiffness, p.damping
-            fx = k * (tx - cx) + b * (tvx - vx)
-            fy = k * (ty - cy) + b * (tvy - vy)
+            fx, fy = impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, p.stiffness, p.damping)
+            ex, ey = path.end
+            dx, dy = ex - cx, ey - cy  # toward the plan's end
         magnitude = sqrt(fx * fx + fy * fy)
         limit = self.limit
         lagging = False
         saturated = self.saturated = magnitude > limit
         if saturated:
             if path is not None:  # at its limit pulling forward (behind plan), not braking
-                ex, ey = path.end
-                lagging = fx * (ex - cx) + fy * (ey - cy) > 0.0
-            k = limit / magnitude
-            fx *= k
-            fy *= k
+                lagging = fx * dx + fy * dy > 0.0
+            fx, fy = onto(fx, fy, magnitude, limit)
             magnitude = limit
         self.lagging = lagging
         if path is not None:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
-            gx, gy = path.end
-            dx, dy = gx - cx, gy - cy
-            d = sqrt(dx * dx + dy * dy)
-            ex, ey = tx - cx, ty - cy
-            self.behind = (ex * dx + ey * dy) / d if d > 1e-9 else 0.0
-            self.aside = abs(ex * dy - ey * dx) / d if d > 1e-9 else 0.0
+            self.behind, self.aside = lag.floats(tx, ty, cx, cy, dx, dy, FLOATS)
         if self.push > 0.0 and path is not None:  # resisted: push harder toward one's goal, never past the ceiling
-            gx, gy = self.goals[self.lead_goal]
-            dx, dy = gx - cx, gy - cy
-            d = sqrt(dx * dx + dy * dy)
-            # ... to win the tray back onto its plan, not to outrun it: no more than the hand's
-            # stiffness asks for the tray's lag behind the plan and off its line to the goal.
-            lag = max(self.behind, 0.0)
-            push = min(self.push, p.stiffness * sqrt(lag * lag + self.aside * self.aside))
+            push = push_used.floats(self.push, self.behind, self.aside, p.stiffness, FLOATS)
             if push > 0.0:
-                fx += push * dx / d
-                fy += push * dy / d
-                magnitude = sqrt(fx * fx + fy * fy)
+                gx, gy = self.goals[self.lead_goal]
+                fx, fy, magnitude = pushed(fx, fy, push, cx, cy, gx, gy, FLOATS)
                 if magnitude > self.limit_max:
-                    k = self.limit_max / magnitude
-                    fx *= k
-                    fy *= k
+                    fx, fy = onto(fx, fy, magnitude, self.limit_max)
                     magnitude = self.limit_max
         self.arm_force = magnitude
 
@@ -201,12 +241,11 @@ class HumanPartner:
         fx += self.grasp_along * c
         fy += self.grasp_along * s
         speed = sqrt(vx * vx + vy * vy)
-        if speed > p.walking_speed and speed > 1e-9:
-            ripple = p.gait_amplitude * sin(_TWO_PI * p.gait_frequency * t + self.gait_phase) / speed
-            fx += ripple * vx
-            fy += ripple * vy
-        tz = -p.wrist_stiffness * yaw - p.wrist_damping * wz
-        return new(Wrench, (fx, fy, tz))
+        if walking(speed, p.walking_speed):
+            r = ripple(p.gait_amplitude, _TWO_PI * p.gait_frequency, self.gait_phase, t, speed, FLOATS)
+            fx += r * vx
+            fy += r * vy
+        return new(Wrench, (fx, fy, wrist(yaw, wz, -p.wrist_stiffness, p.wrist_damping)))
 
     # ---- decisions, at perception_rate ----
     def _look(self, t: float, cx: float, cy: float, vx: float, vy: float, felt_x: float, felt_y: float) -> None:

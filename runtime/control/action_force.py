@@ -10,9 +10,9 @@ robot only follows. F_act is zero while the tray is on any goal site.
 from __future__ import annotations
 
 
-def approach(f, ref, gain):
-    """F_act[k] from F_act[k-1] = `f` and F_ref = `ref` (one component), `gain` = dT / T_transient."""
-    return f + (ref - f) * gain
+def approach(fx, fy, ref_x, ref_y, gain):
+    """F_act[k] from F_act[k-1] = (fx, fy) and F_ref, `gain` = dT / T_transient."""
+    return fx + (ref_x - fx) * gain, fy + (ref_y - fy) * gain
 
 
 class ActionForce:
@@ -59,6 +59,5 @@ class ActionForce:
             return 0.0, 0.0
         m = self.magnitude if self.goal is not None else 0.0
         self.ref_x, self.ref_y = m * ux, m * uy
-        k = self.gain
-        self.fx, self.fy = fx, fy = approach(self.fx, self.ref_x, k), approach(self.fy, self.ref_y, k)
-        return fx, fy
+        self.fx, self.fy = force = approach(self.fx, self.fy, self.ref_x, self.ref_y, self.gain)
+        return force

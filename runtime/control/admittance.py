@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from proactive_hri.plant.kernel import FLOATS
+from proactive_hri.plant.kernel import FLOATS, law
 
 AXES = ("x", "y", "yaw")
 
@@ -37,18 +37,26 @@ class AdmittanceGains:
         return cls(*(tuple(float(p[name][axis]) for axis in AXES) for name in ("M", "B", "v_max", "a_max")))
 
 
+@law
 def admit(v, f, B, inv, a_max, v_max, dt, ops):
     """One axis, one period: the velocity after `v` under the total force `f` (F_act + F_R), its
     acceleration and then itself saturated; `inv` = 1 / (M + dT B)."""
     acc = (f - B * v) * inv
-    return ops.clip(v + dt * ops.clip(acc, -a_max, a_max), -v_max, v_max)
+    low = -a_max
+    acc = ops.clip(acc, low, a_max)
+    v = v + dt * acc
+    low = -v_max
+    return ops.clip(v, low, v_max)
 
 
+@law
 def toward(previous, target, a_max, dt, ops):
     """From the `previous` command toward `target`, no faster than a_max: the abort ramp scales the
     twist down, and a scale falling under a moving tray must not add to a_max."""
     step = a_max * dt
-    return previous + ops.clip(target - previous, -step, step)
+    low = -step
+    change = target - previous
+    return previous + ops.clip(change, low, step)
 
 
 class Admittance:
@@ -68,14 +76,15 @@ class Admittance:
     def step(self, fx: float, fy: float, tz: float) -> tuple[float, float, float]:
         """Advance one period under the total wrench (F_act + F_R); return the saturated twist."""
         # The three axes written out: this runs every 500 Hz period (a loop over them costs more).
-        x, y, z = self.axes
+        (bx, ix, ax, mx), (by, iy, ay, my), (bz, iz, az, mz) = self.axes
         vx, vy, wz = self.velocity
         dt = self.dt
-        self.velocity = twist = (admit(vx, fx, *x, dt, FLOATS), admit(vy, fy, *y, dt, FLOATS),
-                                 admit(wz, tz, *z, dt, FLOATS))
+        axis = admit.floats
+        self.velocity = twist = (axis(vx, fx, bx, ix, ax, mx, dt, FLOATS), axis(vy, fy, by, iy, ay, my, dt, FLOATS),
+                                 axis(wz, tz, bz, iz, az, mz, dt, FLOATS))
         return twist
 
     def toward(self, previous: tuple, target: tuple) -> tuple[float, float, float]:
         """From the `previous` command toward `target`, no faster than a_max per axis: the abort
         ramp scales the twist down, and a scale falling under a moving tray must not add to a_max."""
-        return tuple(toward(p, g, a, self.dt, FLOATS) for (_, _, a, _), p, g in zip(self.axes, previous, target))
+        return tuple(toward.floats(p, g, a, self.dt, FLOATS) for (_, _, a, _), p, g in zip(self.axes, previous, target))

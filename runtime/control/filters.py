@@ -67,15 +67,11 @@ def _design(cutoff_hz: float, sample_rate_hz: float, order: int) -> list[tuple[f
     return sos
 
 
-def cascade(x, state, sections):
-    """One reading `x` through the biquad cascade in transposed direct form II, as `sosfilt` runs
-    it: `sections` (b0, b1, b2, a1, a2) with a0 = 1, `state` their (z0, z1), updated in place."""
-    for (b0, b1, b2, a1, a2), z in zip(sections, state):
-        out = b0 * x + z[0]
-        z[0] = b1 * x - a1 * out + z[1]
-        z[1] = b2 * x - a2 * out
-        x = out
-    return x
+def section(x, z0, z1, b0, b1, b2, a1, a2):
+    """One biquad section (a0 = 1) in transposed direct form II, as `sosfilt` runs it, on a reading
+    `x` with the section's state (z0, z1): (its output, the new z0, z1)."""
+    out = b0 * x + z0
+    return out, b1 * x - a1 * out + z1, b2 * x - a2 * out
 
 
 class WrenchFilter:
@@ -83,7 +79,7 @@ class WrenchFilter:
 
     The loop calls `update(t, wrench)` every period; a reading is filtered only when its time
     stamp is new, so a 200 Hz sensor is filtered at 200 Hz and held (zero-order) at 500 Hz.
-    Each channel runs `cascade`.
+    Each channel runs the cascade of `section`s; the three channels share one pass over them.
     """
 
     def __init__(self, sos: list[tuple[float, ...]]):
@@ -91,16 +87,16 @@ class WrenchFilter:
         self.sections = [
             (b0 / a0, b1 / a0, b2 / a0, a1 / a0, a2 / a0) for b0, b1, b2, a0, a1, a2 in sos
         ]
-        self._state = tuple([[0.0, 0.0] for _ in sos] for _ in range(3))  # per channel (F_x, F_y, T_z), per section: z0, z1
+        self._state = [[0.0] * 6 for _ in sos]  # per section: z0, z1 of F_x, then F_y, then T_z
+        self._cascade = tuple(zip(self.sections, self._state))  # paired once, not per reading
         self._last_t = None
         self.value = (0.0, 0.0, 0.0)
 
     def restore(self, state, last_t: float | None, value) -> None:
-        """Take a filter state from elsewhere (the lock-step engine's): per channel (F_x, F_y, T_z),
-        per section, z0 and z1; the time and value of the last reading."""
-        for mine, theirs in zip(self._state, state):
-            for z, section in zip(mine, theirs):
-                z[:] = section
+        """Take a filter state from elsewhere (the lock-step engine's): per section, z0 and z1 of
+        F_x, F_y and T_z as `_state` holds them; the time and value of the last reading."""
+        for z, section_state in zip(self._state, state):
+            z[:] = section_state
         self._last_t = last_t
         self.value = tuple(value)
 
@@ -108,6 +104,9 @@ class WrenchFilter:
         if t != self._last_t:
             self._last_t = t
             x, y, r = wrench
-            sections, (zx, zy, zr) = self.sections, self._state
-            self.value = (cascade(x, zx, sections), cascade(y, zy, sections), cascade(r, zr, sections))
+            for (b0, b1, b2, a1, a2), z in self._cascade:
+                x, z[0], z[1] = section(x, z[0], z[1], b0, b1, b2, a1, a2)
+                y, z[2], z[3] = section(y, z[2], z[3], b0, b1, b2, a1, a2)
+                r, z[4], z[5] = section(r, z[4], z[5], b0, b1, b2, a1, a2)
+            self.value = (x, y, r)
         return self.value

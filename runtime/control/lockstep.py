@@ -1,15 +1,17 @@
 """The lock-step engine: many simulated trials through one loop, their state arrays over the trial axis.
 
 Each trial is built as for the scalar loop (`runtime.trial.build` gives a `ControlLoop` over a
-`TrayWorld`); the engine takes the parts' parameters from those loops and runs the same multi-rate
-loop (see loop.py) elementwise: filters, stretch, goal sites, the recogniser's scores, safety,
-action force and admittance are numpy arrays over the active trials; the trays are one
-`TrayBatch`; each trial's HLC (`ControlLoop.hlc_tick`: grasp detection, its machine, its ends)
-runs at the HLC rate in plain Python, and a finished trial leaves the arrays; the next trial
-waiting joins in its place (`width` run at once), its clock, period and random streams its own
-from 0, so it runs as it runs alone. It joins only at a period where every rate's phase is the
-same for all (a multiple of the recogniser's, the HLC's and the recording periods: every 20 ms
-at the defaults), so one shared period index gives each trial's phases.
+`TrayWorld`); the engine takes the parts' parameters from those loops into `Lanes` (named arrays,
+one column per running trial) and runs the same multi-rate loop (see loop.py) over them, calling
+the very laws the scalar parts call -- the filter's `section`, the safety checks, the goal sites,
+the recogniser's `goal_features` and `score`, the action force, the admittance -- on arrays
+(`plant.kernel.ARRAYS`) instead of floats; the trays are one `TrayBatch`; each trial's HLC
+(`ControlLoop.hlc_tick`: grasp detection, its machine, its ends) runs at the HLC rate in plain
+Python, and a finished trial leaves the arrays; the next trial waiting joins in its place (`width`
+run at once), its clock, period and random streams its own from 0, so it runs as it runs alone. It
+joins only at a period where every rate's phase is the same for all (a multiple of the
+recogniser's, the HLC's and the recording periods: every 20 ms at the defaults), so one shared
+period index gives each trial's phases.
 
 Every array has the trial axis last, (..., n): a quantity's values over the trials are one
 contiguous row, and a per-trial number multiplies a row without broadcasting a column (either
@@ -18,12 +20,11 @@ cost of each numpy call is most of the engine's time). For the same reason a cho
 values made every period is made in place, on an array the period has just computed
 (`np.putmask`, `np.copyto` with `where=`): `np.where` costs three times as much.
 
-Every operation is the scalar loop's, in its order, elementwise: + - * / sqrt are exact per
-element, so a trial's bits do not depend on which trials share its batch (norms are square roots
-of sums of squares on both sides; the yaws' cos and sin have libm's bits, plant/trig.py). The
-LDA decision is the generated scorer's sum, term by term left to right, one feature at a time,
-never a matrix product or a reduction (BLAS blocks its sums by size, `np.sum` pairs them). Recorded rows stay arrays (lane_rows.py) until each
-trial's recorder takes them.
+A law gives the same bits on floats and on arrays (tests/kernel checks each), so a trial's bits
+do not depend on which trials share its batch: + - * / sqrt are exact per element, the yaws' cos
+and sin have libm's bits (plant/trig.py), and the LDA's sum runs term by term left to right,
+never a matrix product or a reduction (BLAS blocks its sums by size, `np.sum` pairs them).
+Recorded rows stay arrays (lane_rows.py) until each trial's recorder takes them.
 
 With nothing left to join, the last few running trials (fewer than `TAIL`) leave the batch and
 finish alone, each in its own ControlLoop from the state the arrays hold (`Resume`), their trays
@@ -49,7 +50,7 @@ from ..intent.features import goal_features
 from ..intent.recognizer import score
 from .action_force import approach
 from .admittance import admit, toward
-from .filters import cascade
+from .filters import section
 from .lane_rows import LaneRows
 from .loop import ControlLoop, LoopEnd, Resume, uncollected
 from .safety import at_rest, finite_sample, ramp, stale
@@ -382,7 +383,7 @@ class LockStep:
         U = self._toward((goal >= 0) & ~tripped if any_tripped else goal >= 0, pose)
         # ActionForce.step
         ref = a.aimed_magnitude * U  # |F_ref| (0 without a goal) along the direction
-        force = approach(a.force, ref, a.force_gain)
+        force = np.array(approach(*a.force, *ref, a.force_gain[0]))
         placed = on_goal >= 0
         if np.count_nonzero(placed):  # on a goal site: no action force
             np.copyto(force, 0.0, where=placed), np.copyto(ref, 0.0, where=placed)
@@ -429,20 +430,21 @@ class LockStep:
         if self._unread is not None:  # each goes on with the last reading's intent, as it would have here
             self._catch_up(np.arange(len(self._lanes)))
         worlds = self.plant.hand_back(self.rates.dt)
-        # the filters' state per channel (the robot's F_x, F_y, T_z, then the human's), per section, z0 and
-        # z1, as WrenchFilter holds it (the engine's z: (sections, (z0, z1), 6 channels, n))
+        # the filters' state per section, as WrenchFilter holds it: z0 and z1 of each channel in turn,
+        # the robot's F_x, F_y, T_z, then the human's (the engine's z: (sections, (z0, z1), 6 channels, n))
         z = a.z
+        n, sections = z.shape[-1], z.shape[0]
         columns = zip(self._lanes, worlds, (k - a.k0).tolist(), a.filtered.T.tolist(), a.last_force_t.tolist(),
                       a.intent.tolist(), a.human_active.tolist(), a.peak2.tolist(), a.commanded.T.tolist(),
                       a.velocity.T.tolist(), a.force.T.tolist(), a.ref.T.tolist(),
-                      z.transpose(3, 2, 0, 1).tolist())
+                      z.transpose(3, 0, 2, 1).reshape(n, sections, 12).tolist())
         for row, (lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, f_act, f_ref, zs) \
                 in enumerate(columns):
             loop = self.loops[lane]
             self._hand_rows(row, lane)
             last_t = None if last_t != last_t else last_t  # NaN: nothing filtered yet
-            loop.robot_filter.restore(zs[:3], last_t, filtered[:3])
-            loop.human_filter.restore(zs[3:], last_t, filtered[3:])
+            loop.robot_filter.restore([s[:6] for s in zs], last_t, filtered[:3])
+            loop.human_filter.restore([s[6:] for s in zs], last_t, filtered[3:])
             loop.admittance.velocity = tuple(velocity)
             force = loop.interface.force
             (force.fx, force.fy), (force.ref_x, force.ref_y) = f_act, f_ref
@@ -482,12 +484,14 @@ class LockStep:
 
     def _filter(self, rows, r, h, force_t) -> None:
         """WrenchFilter.update of both sensors' new readings, in the lanes `rows`: the six channels
-        (robot F_x, F_y, T_z, human F_x, F_y, T_z) through `cascade` at once."""
+        (robot F_x, F_y, T_z, human F_x, F_y, T_z) through each `section` at once."""
         a = self.lanes
         a.last_force_t[rows] = force_t[rows]
         value = np.concatenate([r[:, rows], h[:, rows]])
         z = a.z[..., rows]  # (a view when `rows` is every lane)
-        a.filtered[:, rows] = cascade(value, z, a.sos[..., rows])
+        for j, (b0, b1, b2, a1, a2) in enumerate(a.sos[..., rows]):
+            value, z[j, 0], z[j, 1] = section(value, z[j, 0], z[j, 1], b0, b1, b2, a1, a2)
+        a.filtered[:, rows] = value
         if not isinstance(rows, slice):
             a.z[..., rows] = z
 

@@ -5,9 +5,10 @@ tripped, the commanded twist is scaled down linearly to rest over `stop_time`.
 
 from __future__ import annotations
 
-from proactive_hri.plant.kernel import FLOATS
+from proactive_hri.plant.kernel import FLOATS, law
 
 
+@law
 def finite_sample(pose, twist, robot, human, new_reading, ops):
     """Whether a plant reading may be used: one sum of its numbers (NaN and inf propagate through
     it), the wrenches only in a new reading (the loop sees each 200 Hz reading two or three times;
@@ -15,8 +16,8 @@ def finite_sample(pose, twist, robot, human, new_reading, ops):
     total = pose[0] + pose[1] + pose[2] + twist[0] + twist[1] + twist[2]
     if new_reading is False:  # one trial's held reading: its wrenches were checked when it was new
         return ops.isfinite(total)
-    return ops.isfinite(ops.where(new_reading, total + (robot[0] + robot[1] + robot[2] + human[0] + human[1] + human[2]),
-                                  total))
+    with_wrenches = total + (robot[0] + robot[1] + robot[2] + human[0] + human[1] + human[2])
+    return ops.isfinite(ops.where(new_reading, with_wrenches, total))
 
 
 def stale(t, force_t, stale_after):
@@ -24,9 +25,11 @@ def stale(t, force_t, stale_after):
     return t - force_t > stale_after
 
 
+@law
 def ramp(t, tripped_at, stop_time, ops):
     """The abort ramp's factor on the commanded twist: from 1 when tripped down to 0 over `stop_time`."""
-    return ops.positive(1.0 - (t - tripped_at) / stop_time)
+    left = 1.0 - (t - tripped_at) / stop_time
+    return ops.positive(left)
 
 
 def at_rest(t, tripped_at, stop_time):
@@ -61,7 +64,7 @@ class SafetySupervisor:
         or three times; a bad one is never used, so it need not be checked again).
         """
         _, pose, twist, r, h, force_t = sample  # unpacked at once: cheaper than by name
-        if not finite_sample(pose, twist, r, h, new_reading, FLOATS):
+        if not finite_sample.floats(pose, twist, r, h, new_reading, FLOATS):
             self.trip(t, "non-finite sensor data")
             return False
         if stale(t, force_t, self.stale_after):
@@ -72,7 +75,7 @@ class SafetySupervisor:
         """Factor applied to the commanded twist: 1 until tripped, then a ramp to 0."""
         if self.tripped_at is None:
             return 1.0
-        return ramp(t, self.tripped_at, self.stop_time, FLOATS)
+        return ramp.floats(t, self.tripped_at, self.stop_time, FLOATS)
 
     def at_rest(self, t: float) -> bool:
         return self.tripped_at is not None and at_rest(t, self.tripped_at, self.stop_time)

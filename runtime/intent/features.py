@@ -37,7 +37,7 @@ it (the recogniser generates code with the same arithmetic for speed, and a test
 
 from __future__ import annotations
 
-from proactive_hri.plant.kernel import FLOATS
+from proactive_hri.plant.kernel import FLOATS, law
 
 FEATURE_VERSION = 1
 
@@ -62,14 +62,15 @@ def n_features(n_goals: int) -> int:
     return 3 * n_goals + len(_TAIL)
 
 
+@law
 def goal_features(fx, fy, vx, vy, x, y, gx, gy, ops):
     """(f_i, v_i, p_i) of the goal at (gx, gy): f_i = F . u_i computed as (F . d_i) / |d_i|, all
     three 0 within 1e-9 m of the goal (a NaN norm is not < 1e-9 and stays NaN)."""
     dx, dy = gx - x, gy - y
     norm = ops.sqrt(dx * dx + dy * dy)
     near = norm < 1e-9
-    f = ops.div_or_zero(fx * dx + fy * dy, norm, near)
-    v = ops.div_or_zero(vx * dx + vy * dy, norm, near)
+    force, speed = fx * dx + fy * dy, vx * dx + vy * dy
+    f, v = ops.ratios(force, speed, norm, near)
     return f, v, f * v
 
 
@@ -78,5 +79,5 @@ def features(human_force, pose, twist, stretch, goals) -> list[float]:
     fx, fy = human_force[0], human_force[1]
     x, y = pose[0], pose[1]
     vx, vy = twist[0], twist[1]
-    forces, velocities, powers = zip(*(goal_features(fx, fy, vx, vy, x, y, gx, gy, FLOATS) for gx, gy in goals))
+    forces, velocities, powers = zip(*(goal_features.floats(fx, fy, vx, vy, x, y, gx, gy, FLOATS) for gx, gy in goals))
     return [*forces, *velocities, *powers, stretch[0], stretch[1], stretch[2], twist[2]]

@@ -103,7 +103,7 @@ class LdaRecognizer:
 @functools.lru_cache(maxsize=16)
 def _compiled_scores(source: str):
     """The function `source` defines, compiled once per process, not once per trial."""
-    namespace = {"goal_features": goal_features, "FLOATS": FLOATS}
+    namespace = {"goal_features": goal_features.floats, "FLOATS": FLOATS}
     exec(compile(source, "<scores generated from an intent model>", "exec"), namespace)
     return namespace["scores"]
 

@@ -1,7 +1,8 @@
 """Every law of the kernel gives the same bits on one trial's floats and on arrays over trials.
 
 Each law is drawn random inputs, NaN and infinities included where its drivers may meet them; it
-is run once per element on floats (`FLOATS`) and once on the arrays (`ARRAYS`), and every element
+is run once per element on floats (its float form, `law.floats`, where plant/kernel.py compiles one)
+and once on the arrays (`ARRAYS`), and every element
 of every output must be the same float, bit for bit (NaN matches NaN). A failure names the law.
 """
 
@@ -14,7 +15,8 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from proactive_hri.plant import goals
+from proactive_hri.plant import goals, tray
+from proactive_hri.plant.humans import minjerk, model
 from proactive_hri.plant.kernel import ARRAYS, FLOATS
 from proactive_hri.runtime.control import action_force, admittance, filters, safety
 from proactive_hri.runtime.intent import recognizer
@@ -28,15 +30,9 @@ SMALL = st.floats(-2.0, 2.0)
 FLAG = st.booleans()
 
 
-def _cascade(x, z0, z1, b0, b1, b2, a1, a2, ops):
-    """filters.cascade over one section, its state returned beside its output."""
-    state = [[z0, z1]] if ops is FLOATS else np.array([[z0, z1]])
-    out = filters.cascade(x, state, [(b0, b1, b2, a1, a2)] if ops is FLOATS else np.array([[b0, b1, b2, a1, a2]]))
-    return out, state[0][0], state[0][1]
-
-
 def _finite_sample(px, py, pyaw, vx, vy, wz, r0, r1, r2, h0, h1, h2, new_reading, ops):
-    return safety.finite_sample((px, py, pyaw), (vx, vy, wz), (r0, r1, r2), (h0, h1, h2), new_reading, ops)
+    law = safety.finite_sample.floats if ops is FLOATS else safety.finite_sample
+    return law((px, py, pyaw), (vx, vy, wz), (r0, r1, r2), (h0, h1, h2), new_reading, ops)
 
 
 def _score(b, w0, w1, w2, x0, x1, x2, ops):
@@ -49,8 +45,8 @@ def _score(b, w0, w1, w2, x0, x1, x2, ops):
 LAWS = {
     "admittance.admit": (admittance.admit, (ANY, ANY, POSITIVE, POSITIVE, POSITIVE, POSITIVE, POSITIVE), True),
     "admittance.toward": (admittance.toward, (ANY, ANY, POSITIVE, POSITIVE), True),
-    "action_force.approach": (action_force.approach, (ANY, ANY, POSITIVE), False),
-    "filters.cascade": (_cascade, (ANY, FINITE, FINITE, SMALL, SMALL, SMALL, SMALL, SMALL), True),
+    "action_force.approach": (action_force.approach, (ANY, ANY, ANY, ANY, POSITIVE), False),
+    "filters.section": (filters.section, (ANY, FINITE, FINITE, SMALL, SMALL, SMALL, SMALL, SMALL), False),
     "safety.finite_sample": (_finite_sample, (ANY,) * 12 + (FLAG,), True),
     "safety.stale": (safety.stale, (ANY, ANY, POSITIVE), False),
     "safety.ramp": (safety.ramp, (ANY, ANY, POSITIVE), True),
@@ -59,6 +55,20 @@ LAWS = {
     "goals.direction": (goals.direction, (FINITE, FINITE, ANY, ANY), True),
     "features.goal_features": (goal_features, (ANY, ANY, ANY, ANY, ANY, ANY, FINITE, FINITE), True),
     "recognizer.score": (_score, (FINITE,) * 4 + (ANY,) * 3, True),
+    "tray.lever": (tray.lever, (ANY, ANY, FINITE), False),
+    "tray.handle_motion": (tray.handle_motion, (ANY,) * 7, False),
+    "tray.hand_torque": (tray.hand_torque, (ANY,) * 5, False),
+    "tray.grip_wrench": (tray.grip_wrench, (POSITIVE, POSITIVE, POSITIVE) + (ANY,) * 13, False),
+    "minjerk.quintic": (minjerk.quintic, (ANY,) * 7 + (POSITIVE,), False),
+    "model.hand_point": (model.hand_point, (ANY,) * 8, False),
+    "model.impedance": (model.impedance, (ANY,) * 8 + (POSITIVE, POSITIVE), False),
+    "model.onto": (model.onto, (ANY, ANY, POSITIVE, POSITIVE), False),
+    "model.lag": (model.lag, (ANY,) * 6, True),
+    "model.push_used": (model.push_used, (ANY, ANY, ANY, POSITIVE), True),
+    "model.pushed": (model.pushed, (ANY,) * 3 + (FINITE,) * 4, True),
+    "model.walking": (model.walking, (ANY, POSITIVE), False),
+    "model.ripple": (model.ripple, (FINITE,) * 4 + (POSITIVE,), True),
+    "model.wrist": (model.wrist, (ANY,) * 4, False),
 }
 
 
@@ -82,8 +92,9 @@ def test_the_float_and_array_paths_agree(name, data):
     n = data.draw(st.integers(1, 8), label="trials")
     columns = [data.draw(st.lists(s, min_size=n, max_size=n), label=f"argument {i}") for i, s in enumerate(inputs)]
     extra = (FLOATS,) if takes_ops else ()
+    on_floats = getattr(law, "floats", law)  # the float form the scalar drivers call
     try:
-        alone = [_as_tuple(law(*(c[i] for c in columns), *extra)) for i in range(n)]
+        alone = [_as_tuple(on_floats(*(c[i] for c in columns), *extra)) for i in range(n)]
     except ZeroDivisionError:  # a divisor no driver passes on floats (they test it first)
         assume(False)
     arrays = [np.array(c, dtype=bool if isinstance(c[0], bool) else float) for c in columns]
@@ -95,3 +106,26 @@ def test_the_float_and_array_paths_agree(name, data):
             assert _same(alone[i][j], out[i]), (
                 f"{name} differs: output {j} of trial {i} is {alone[i][j]!r} on floats, {out[i]!r} on arrays "
                 f"(inputs {[c[i] for c in columns]})")
+
+
+@settings(max_examples=max(100, settings.default.max_examples))
+@given(weights=st.lists(FINITE, min_size=3 * 13, max_size=3 * 13), intercepts=st.lists(FINITE, min_size=3, max_size=3),
+       sample=st.lists(ANY, min_size=10, max_size=10))
+def test_the_generated_scorer_is_the_kernels_score_of_its_goal_features(weights, intercepts, sample):
+    """One trial's scores come from code generated from the model; they are `score` of
+    `goal_features` (the engine's path), bit for bit."""
+    from proactive_hri.plant.goals import GoalLayout
+    from proactive_hri.runtime.intent.model import IntentModel
+    from proactive_hri.runtime.intent.recognizer import LdaRecognizer
+
+    positions = GoalLayout().positions
+    coef = tuple(tuple(weights[13 * g:13 * (g + 1)]) for g in range(3))
+    model = IntentModel(coef=coef, intercept=tuple(intercepts), classes=(0, 1, 2), goal_positions=positions,
+                        idle_force=1.0)
+    rec = LdaRecognizer(model, positions, 1.0)
+    fx, fy, ft, x, y, yaw, vx, vy, wz, s0 = sample
+    generated = rec._scores((fx, fy, ft), (x, y, yaw), (vx, vy, wz), (s0, fy, ft))
+    per_goal = [goal_features.floats(fx, fy, vx, vy, x, y, gx, gy, FLOATS) for gx, gy in positions]
+    x_vector = [f for f, _, _ in per_goal] + [v for _, v, _ in per_goal] + [p for _, _, p in per_goal] + [s0, fy, ft, wz]
+    kernel = [recognizer.score(b, w, x_vector) for w, b in zip(coef, intercepts)]
+    assert all(_same(a, b) for a, b in zip(generated, kernel)), f"recognizer scores differ: {generated} vs {kernel}"
