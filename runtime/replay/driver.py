@@ -118,6 +118,21 @@ def sensor_rate(recorded: Recorded) -> float:
     return float(round(1.0 / float(np.median(steps))))
 
 
+def _parameters_note(recorded: Recorded, spec, behaviour, overrides) -> str | None:
+    """A line if the recorded chart, rebuilt, resolves other parameters than the trial recorded."""
+    if behaviour is not None or overrides or not recorded.config.get("parameters"):
+        return None
+    try:
+        ran = json.loads(recorded.config["parameters"])
+    except ValueError:
+        return None
+    now = json.loads(json.dumps(spec.parameters, sort_keys=True, default=str))
+    differ = sorted(k for k in set(ran) | set(now) if ran.get(k) != now.get(k))
+    if differ:
+        return f"the recorded chart, rebuilt, resolves {', '.join(differ[:3])} otherwise than the trial recorded"
+    return None
+
+
 def _model_note(recorded: Recorded) -> str | None:
     """A line if the intent model the trial ran with is not the one installed now."""
     try:
@@ -219,7 +234,7 @@ def run_replay(recorded: Recorded, behaviour: str | None = None, overrides=None,
         divergence, transitions_equal, signals = _compare(recorded, loop, result, states,
                                                           float(spec.parameters["idle_force"]), layout)
     asked = {"behaviour": behaviour, "overrides": {str(k): v for k, v in (overrides or {}).items()}}
-    notes = [n for n in (_model_note(recorded),) if n]
+    notes = [n for n in (_model_note(recorded), _parameters_note(recorded, spec, behaviour, overrides)) if n]
     if not recorded.config.get("sensor_rate_hz") and not recorded.external:
         notes.append(f"the recording does not say its sensor rate: the filter designed for {rate:g} Hz, "
                      "read from its plant config or its readings' stamps")

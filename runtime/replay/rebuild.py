@@ -99,6 +99,41 @@ def _study_trial(recorded: Recorded, text: str, path: Path) -> LocDict:
     return study.trial_raw(task)
 
 
+def _json(recorded: Recorded, key: str):
+    try:
+        return json.loads(recorded.config[key])
+    except (KeyError, ValueError):
+        return None
+
+
+def as_ran(recorded: Recorded, config: TrialConfig) -> TrialConfig:
+    """The config as the trial ran it, where the config record says so and the file's text may not: a
+    `--seed` given on the command line, overrides a caller added, the robot's goal, the time limit,
+    the partner's kind, commitment and goal."""
+    meta = recorded.config
+    changes = {}
+    if meta.get("seed", "").isdigit():
+        changes["seed"] = int(meta["seed"])
+    if "robot_goal" in meta:
+        changes["robot_goal"] = meta["robot_goal"] or None
+    try:
+        changes["duration"] = float(meta["duration_limit_s"])
+    except (KeyError, ValueError):
+        pass
+    ran = _json(recorded, "overrides")
+    if isinstance(ran, dict):
+        merged = LocDict()
+        merged.where = config.overrides.where
+        merged.key_where = {k: config.overrides.at(k) for k in ran}  # positions where the file has them
+        merged.update(ran)
+        changes["overrides"] = merged
+    partner = _json(recorded, "partner")
+    if isinstance(partner, dict) and config.partner is not None:
+        changes["partner"] = {**config.partner, **{k: partner[k] for k in ("kind", "commitment", "goal", "subject")
+                                                   if k in partner}}
+    return replace(config, **changes)
+
+
 def _goal(value, config: TrialConfig) -> str:
     goals = len(dict(config.goals).get("angles_deg", (-40, 0, 40)))
     if not (isinstance(value, str) and re.fullmatch(r"g[1-9][0-9]*", value) and int(value[1:]) <= goals):
@@ -135,7 +170,7 @@ def replay_config(recorded: Recorded, folder: Path, behaviour: str | None = None
         raw.pop("charts", None)  # the recorded charts, or the one asked for, stand in for the folders
         if behaviour is None:
             raw["behaviour"] = str(recorded_charts(recorded, folder).resolve())
-        config = trial_config_from(raw, path)
+        config = as_ran(recorded, trial_config_from(raw, path))
     if behaviour is not None:
         try:
             chart = resolve_chart(behaviour, Path.cwd())

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
 from proactive_hri.runtime.paths import behaviours_dir, specs_dir
@@ -115,3 +115,22 @@ def test_a_chart_edited_since_the_trial_replays_as_it_ran(cli, tmp_path):
     assert code == 0, err
     edited = json.loads(out)
     assert edited["behaviour"] == "my_hard" and edited["replay"]["divergence"]["replayed_state"] == "abort"
+
+
+@settings(max_examples=6, phases=[Phase.explicit, Phase.reuse, Phase.generate])  # a failure is shown as found
+@given(seed=st.integers(0, 2**32), subject=st.integers(0, 9), pairing=st.sampled_from(
+    ["soft_vs_soft_diff.yaml", "hard_vs_hard_diff.yaml", "follower_vs_soft.yaml"]))
+def test_any_seed_and_subject_replays_as_it_ran(tmp_path_factory, seed, subject, pairing):
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.recording.metadata import trial_record
+    from proactive_hri.runtime.trial import run_trial
+
+    config = load_trial_config(specs_dir() / "trials" / pairing, {"seed": seed})  # as `run --seed` gives it
+    config.partner["subject"] = subject
+    config.overrides["F_C"] = 20.0  # an override a caller added: in the config record, not in the file's text
+    result = run_trial(config)
+    path = tmp_path_factory.mktemp("any") / "t.mcap"
+    result.recorder.write(path, *trial_record(result))
+    replay = run_replay(read(path))
+    assert replay.faithful and all(k is None for k in replay.signals.values()) and not replay.notes
+    assert replay.result.summary() == result.summary()
