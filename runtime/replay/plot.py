@@ -29,7 +29,10 @@ def replay_figure(replay, simulated=None) -> Figure:
     fig = Figure(figsize=(10, 4 + 0.22 * len(names)))
     ax_f, ax_s = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [1.3, 0.5 + 0.12 * len(names)]})
     chart = replay.result.behaviour
-    verdict = "faithful" if replay.faithful else "diverged" if replay.divergence else "compared with nothing"
+    if rec.states is None:
+        verdict = "no recorded decisions to compare"
+    else:
+        verdict = "faithful" if replay.faithful else "diverged" if replay.divergence else "decided as recorded"
     fig.suptitle(f"{Path(str(rec.path)).name}: replay through {chart} ({verdict})")
 
     norm = lambda a: np.hypot(a[:, 0], a[:, 1]) if a is not None else None  # noqa: E731
