@@ -185,9 +185,9 @@ PROCEDURE_SEQUENTIAL = ("confidence sequence: a look after {first}, {second}, {t
 
 def estimate(chart, properties=None, trials: int | None = None, width: float | None = None, confidence: float = 0.95,
              workers: int = 1, seed: int = 0, executor: str = "process", scheduler: str | None = None,
-             out=OUT, write: bool = False, progress=None) -> EstimateReport:
+             out=OUT, write: bool = False, progress=None, first: int = FIRST) -> EstimateReport:
     """Every property's failure rate over the file's `given:` population. Bad input raises `SourceError`;
-    `progress(text)` hears a line per look."""
+    `progress(text)` hears a line per look; `first`: the trials before the first look of `width`'s sequence."""
     from ..study.executors import make_executor
 
     chart_file = chart_path(chart)
@@ -197,7 +197,7 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
     sampler = Sampler(pf.space, pf.path.parent)
     population = sampler.describe()
     cap = trials if trials is not None else (DEFAULT_CAP if width is not None else DEFAULT_TRIALS)
-    looks = schedule(cap, FIRST) if width is not None else [cap]
+    looks = schedule(cap, first) if width is not None else [cap]
     out_dir = Path(out)
     pool = make_executor(executor, workers, scheduler, cap)
     pool.start()
@@ -243,7 +243,7 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
     if width is None:
         procedure = PROCEDURE_FIXED.format(c=confidence * 100)
     else:
-        procedure = PROCEDURE_SEQUENTIAL.format(first=FIRST, second=2 * FIRST, third=4 * FIRST, c=confidence * 100, w=width)
+        procedure = PROCEDURE_SEQUENTIAL.format(first=first, second=2 * first, third=4 * first, c=confidence * 100, w=width)
     return EstimateReport(str(chart), str(props), seed, confidence, width, done, len(refusals), pool.workers, executor,
                           stopped, procedure, population, round(time.perf_counter() - started, 2),
                           round(sum(c.cpu for c in chunks), 2), sum(c.periods for c in chunks), looked, results)
