@@ -33,7 +33,7 @@ def test_every_flag_the_section_names_exists():
     named = set(re.findall(r"(?<![\w-])(--[a-z][a-z-]+)", section()))
     replay = parser(["replay"])._subparsers._group_actions[0].choices["replay"]
     flags = {s for a in replay._actions for s in a.option_strings}
-    assert named - {"--record"} <= flags, named - flags  # --record is `proactive run`'s
+    assert named - {"--record", "--seed"} <= flags, named - flags  # `proactive run`'s
 
 
 def test_the_channel_map_of_the_section_loads(tmp_path):
@@ -99,3 +99,11 @@ def test_the_text_marks_what_is_simulated(soft, cli):
     code, out, err = cli("replay", soft, "--overrides", "F_C=20", "--resimulate")
     assert code == 0, err
     assert "SIMULATED" in out and "\n  ~ " in out
+
+
+def test_the_bench_the_section_quotes_runs():
+    from proactive_hri.runtime.replay.bench import figures
+
+    out = figures(repeat=1)
+    assert set(out) == {"read_s", "replay_s", "run_s", "periods", "repeat"} and out["periods"] > 1000
+    assert "python -m proactive_hri.runtime.replay.bench" in section()
