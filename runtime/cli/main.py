@@ -198,6 +198,8 @@ def _add_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument("--verify", metavar="CHART", nargs="?", const="hard",
                    help="time `proactive verify` on a behaviour's shipped properties (200 examples each, default hard) "
                         "and the shrinking of a planted failure")
+    p.add_argument("--estimate", metavar="TRIALS", type=int, nargs="?", const=1000,
+                   help="time `proactive verify hard --estimate` on TRIALS trials (default 1000), on 1 and --workers workers")
 
 
 def _bench(args) -> int:
@@ -210,6 +212,13 @@ def _bench(args) -> int:
         from ..bench.verify import verify_figures
 
         print_figures(verify_figures(args.verify, workers=args.workers), args.json)
+        return 0
+    if args.estimate is not None:
+        from ..bench.estimate import estimate_figures
+
+        if args.estimate < 1 or args.workers < 1:
+            raise UserError("--estimate needs >= 1 trial" if args.estimate < 1 else "--workers must be >= 1")
+        print_figures(estimate_figures(args.estimate, args.workers, args.repeat or 1), args.json)
         return 0
     if args.live:
         from ..live.bench import live_figures

@@ -55,6 +55,7 @@ class Chunk:
     messages: dict  # (property index, trial number) -> the violation's line
     periods: int  # recorded periods (trial-steps) run
     cpu: float  # s of this job's process
+    check_cpu: float = 0.0  # s of it in the array checks
 
 
 @dataclass
@@ -87,8 +88,9 @@ class EstimateReport:
     procedure: str
     population: list
     seconds: float
-    cpu_seconds: float
-    periods: int
+    cpu_seconds: float  # of the processes that ran the trials, summed
+    check_seconds: float  # CPU of it in the array checks
+    periods: int  # trial-steps run (recorded 500 Hz periods)
     looks: list = field(default_factory=list)  # trial counts looked at
     results: list[PropertyEstimate] = field(default_factory=list)
 
@@ -137,10 +139,12 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
         ran.append(j)
     pending: list = []  # (j, Trace) of ended trials not yet checked
     periods = [0, 0]  # all, pending
+    spent = [0.0]  # CPU in the checks
 
     def flush() -> None:
         if not pending:
             return
+        began = time.process_time()
         batch = Batch([trace for _, trace in pending])
         js = np.array([j for j, _ in pending])
         for p, prop in enumerate(pf.properties):
@@ -153,6 +157,7 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
             trace.result.recorder = None  # checked: its periods need not be kept
         pending.clear()
         periods[1] = 0
+        spent[0] += time.process_time() - began
 
     def ended(k: int, entry) -> None:
         j = ran[k]
@@ -170,7 +175,7 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
 
     run_trials(configs, record=True, on_result=ended)
     flush()
-    return Chunk(start, stop, applies, violated, refusals, messages, periods[0], time.process_time() - cpu)
+    return Chunk(start, stop, applies, violated, refusals, messages, periods[0], time.process_time() - cpu, spent[0])
 
 
 # ---------------------------------------------------------------- the whole estimate
@@ -246,7 +251,8 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
         procedure = PROCEDURE_SEQUENTIAL.format(first=first, second=2 * first, third=4 * first, c=confidence * 100, w=width)
     return EstimateReport(str(chart), str(props), seed, confidence, width, done, len(refusals), pool.workers, executor,
                           stopped, procedure, population, round(time.perf_counter() - started, 2),
-                          round(sum(c.cpu for c in chunks), 2), sum(c.periods for c in chunks), looked, results)
+                          round(sum(c.cpu for c in chunks), 2), round(sum(c.check_cpu for c in chunks), 2),
+                          sum(c.periods for c in chunks), looked, results)
 
 
 def _stack(chunks: list[Chunk], count: int):
