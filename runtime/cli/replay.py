@@ -144,7 +144,9 @@ def describe(replay, simulated=None) -> list[str]:
         d = replay.divergence
         if d is not None:
             i = d.inputs
-            lines.append(f"diverged at period {d.period} ({d.t - start:.3f} s from the grasp): recorded "
+            first = {"state": "", "F_ref": " on F_ref (another chart: compared by what the robot did)",
+                     "end": " on the end"}[d.on]
+            lines.append(f"diverged at period {d.period} ({d.t - start:.3f} s from the grasp){first}: recorded "
                          f"{d.recorded_state or '(the recording had ended)'}, replay {d.replayed_state or '(the replay had ended)'}")
             lines.append(f"  inputs then: stretch {i['stretch_N']:.2f} N, intent {i['intent']}, |F_H| {i['human_force_N']:.2f} N "
                          f"({'active' if i['human_active'] else 'idle'}), |F_ref| {i['f_ref_N']:.2f} N, "

@@ -22,10 +22,18 @@ class Divergence:
     recorded_state: str | None  # None: the recording had ended
     replayed_state: str | None  # None: the replay had ended
     inputs: dict  # what the replay's chart read at that period
+    on: str = "state"  # what differs first: the state, or (another chart's) F_ref, or where the trial ended
 
     def to_dict(self, start: float) -> dict:
-        return {"period": self.period, "t_s": round(self.t - start, 4), "recorded_state": self.recorded_state,
-                "replayed_state": self.replayed_state, "inputs": self.inputs}
+        return {"period": self.period, "t_s": round(self.t - start, 4), "on": self.on,
+                "recorded_state": self.recorded_state, "replayed_state": self.replayed_state, "inputs": self.inputs}
+
+    @property
+    def where(self) -> str:
+        """recorded -> replayed, as a table shows where trials diverged."""
+        if self.on == "F_ref" and self.recorded_state == self.replayed_state:
+            return f"{self.recorded_state}: F_ref"
+        return f"{self.recorded_state or '(ended)'} -> {self.replayed_state or '(ended)'}"
 
 
 def _row_inputs(row, idle_force: float, layout) -> dict:
@@ -56,8 +64,12 @@ def first_divergence(recorded_states: list, replayed_states: list, rows, dt: flo
     if k > 0:  # F_ref as the tick found it, before it decided
         before = rows[min(k, len(rows)) - 1]
         inputs["f_ref_N"] = round(math.hypot(before[COLUMNS.index("Fref_x")], before[COLUMNS.index("Fref_y")]), 4)
-    return Divergence(k, k * dt, recorded_states[k] if k < len(recorded_states) else None,
-                      replayed_states[k] if k < len(replayed_states) else None, inputs)
+    ours = recorded_states[k] if k < len(recorded_states) else None
+    theirs = replayed_states[k] if k < len(replayed_states) else None
+    on = "state" if ours != theirs or decisions is None else "F_ref"
+    if k >= min(len(recorded_states), len(replayed_states)):
+        on = "end"
+    return Divergence(k, k * dt, ours, theirs, inputs, on)
 
 
 def first_difference(recorded: np.ndarray | None, replayed: np.ndarray) -> int | None:

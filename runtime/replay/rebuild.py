@@ -141,7 +141,7 @@ def _goal(value, config: TrialConfig) -> str:
     return value
 
 
-def _needs_goal(path: Path, search) -> bool:
+def needs_goal(path: Path, search) -> bool:
     try:
         param = load_chart(path, require_bound=False, search=search).params.get("robot_goal")
     except SourceError:
@@ -186,7 +186,7 @@ def replay_config(recorded: Recorded, folder: Path, behaviour: str | None = None
             continue
         merged[key] = value
         merged.key_where[key] = overrides.at(key)
-    if behaviour is not None and config.robot_goal is None and _needs_goal(config.behaviour_path, config.search):
+    if behaviour is not None and config.robot_goal is None and needs_goal(config.behaviour_path, config.search):
         raise ReplayError(f"--behaviour {behaviour}: the chart needs a robot goal and the recorded trial had none "
                           "(its robot had no goal of its own): give one, --overrides robot_goal=g1")
     judged = config

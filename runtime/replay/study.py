@@ -26,6 +26,7 @@ from ..study.config import load_study_config
 from ..study.inputs import inputs_of
 from ..study.log import RESULTS, LogError, check_log
 from .driver import config_rate, prepare, run_replay
+from .rebuild import needs_goal
 from .recorded import ReplayError, read
 
 MANIFEST = "manifest.json"
@@ -40,6 +41,7 @@ class FolderReplay:
     overrides: dict
     rows: list = field(default_factory=list)  # per trial: the plan's fields, then the replay's summary (`replay`)
     source: str = "re-run"  # "recordings": replayed from DIR/recordings; "re-run": run again from the plan, recorded
+    left_out: list = field(default_factory=list)  # trial ids the chart cannot stand in for (it needs a robot goal they had not)
 
 
 def _study(folder: Path):
@@ -116,6 +118,14 @@ def _row(task, row: dict | None, replay) -> dict:
     return out
 
 
+def _is_chart(name: str) -> bool:
+    try:
+        resolve_chart(name, Path.cwd())
+        return True
+    except LookupError:
+        return False  # the replay's own resolution says so, in one line
+
+
 def _recording_of(folder: Path, row: dict) -> Path | None:
     """The recording of a row's trial: the one its row names (a robot session's), else
     `recordings/<id>.mcap` if there is one (a simulated study keeps its examples'), else None."""
@@ -142,6 +152,16 @@ def replay_folder(folder: Path, behaviour: str | None, overrides) -> FolderRepla
     if not rows:
         raise ReplayError(f"{folder}: no verified trial rows in {RESULTS} to replay")
     planned = [_trial_config(study, row["id"]) for row in rows]
+    if behaviour is not None:  # a chart that needs a robot goal cannot stand in for a robot that had none
+        chart = resolve_chart(behaviour, Path.cwd()) if _is_chart(behaviour) else None
+        keep = [i for i, (_, config) in enumerate(planned)
+                if chart is None or config.robot_goal is not None or not needs_goal(chart, config.search)
+                or "robot_goal" in (overrides or {})]
+        report.left_out = [rows[i]["id"] for i in range(len(rows)) if i not in keep]
+        rows, planned = [rows[i] for i in keep], [planned[i] for i in keep]
+        if not rows:
+            raise ReplayError(f"--behaviour {behaviour}: the chart needs a robot goal and no trial of {folder} "
+                              "had one (give one, --overrides robot_goal=g1)")
     asked = [_for_trial(overrides, behaviour, config) for _, config in planned]
     _all_used(overrides, asked)
     for (_, config), mine in zip(planned, asked):  # the chart and overrides, checked on every trial before any runs
@@ -196,6 +216,12 @@ SOURCES = {"recordings": "from their recordings", "re-run": "each run again from
            "both": "from their recordings, the others run again from their seeds, recorded"}
 
 
+def _where(d: dict) -> str:
+    if d.get("on") == "F_ref" and d["recorded_state"] == d["replayed_state"]:
+        return f"{d['recorded_state']}: F_ref"
+    return f"{d['recorded_state'] or '(ended)'} -> {d['replayed_state'] or '(ended)'}"
+
+
 def _goals(row: dict) -> str:
     """The pairing's goals: same, diff(erent), or - when the robot or the human has none."""
     robot, human = row.get("robot_goal"), row.get("human_goal")
@@ -223,13 +249,16 @@ def table_lines(report: FolderReplay) -> list[str]:
     for (role, human, goals), rows in sorted(groups.items(), key=lambda kv: tuple(map(str, kv[0]))):
         diverged = [r for r in rows if _changed(r)]
         times = [r["replay"]["divergence"]["t_s"] for r in diverged if r["replay"]["divergence"]]
-        where = Counter(f"{r['replay']['divergence']['recorded_state']} -> {r['replay']['divergence']['replayed_state']}"
-                        for r in diverged if r["replay"]["divergence"])
+        where = Counter(_where(r["replay"]["divergence"]) for r in diverged if r["replay"]["divergence"])
         said = ", ".join(f"{w} ({n})" for w, n in where.most_common(3)) or "-"
         at = f"{statistics.median(times):.2f}" if times else "-"
         forced = sum(1 for r in rows if (r["replay"]["first_difference"].get("Fref") or {}).get("period") is not None)
         lines.append(f"{str(role):<12} {str(human):<6} {goals:<5} {len(rows):>6} {len(diverged):>17} "
                      f"{sum(map(_outcome_changed, rows)):>15} {forced:>15} {at:>15}  {said}")
+    if report.left_out:
+        lines += ["", f"left out: {len(report.left_out)} trials whose robot had no goal of its own "
+                      f"({', '.join(report.left_out[:5])}{', ...' if len(report.left_out) > 5 else ''}): "
+                      f"{report.behaviour} needs one"]
     if changed:
         lines += ["", f"limit: {LIMIT}"]
     return lines
