@@ -208,3 +208,27 @@ def test_bad_estimate_flags_name_the_flag(tmp_path, args, flag):
     assert done.returncode == 2 and flag in done.stderr and "Traceback" not in done.stderr
     plain = cli("hard", "--properties", "known.props.yaml", "--trials", "5", cwd=tmp_path)
     assert plain.returncode == 2 and "--trials goes with --estimate" in plain.stderr
+
+
+def readme_section() -> str:
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    start = readme.index("### How often a property fails: `--estimate`")
+    return readme[start:readme.index("\n### ", start + 1)]
+
+
+def test_the_readme_given_loads_and_its_commands_parse(tmp_path):
+    from proactive_hri.runtime.cli.main import parser
+
+    section = readme_section()
+    given = next(block for block in section.split("```yaml\n")[1:]).split("```")[0]
+    path = tmp_path / "readme.props.yaml"
+    path.write_text(f"behaviour: hard\n{given}properties:\n  ends:\n    at_end: final\n")
+    pf = load_properties(path)
+    sampler = Sampler(pf.space, tmp_path)
+    drawn = sampler.draw(0, 0)
+    assert drawn.partner["subject"] == "typical" and "stiffness" in drawn.partner["parameters"]
+    assert 26 <= drawn.overrides["F_abort"] <= 36
+    for line in section.split("```\n")[1].splitlines():  # the first plain block: the commands
+        argv = line.split("#")[0].split()[1:]
+        args = parser(argv).parse_args(argv)
+        assert args.estimate
