@@ -77,3 +77,19 @@ def test_a_folder_needs_a_chart_or_parameters(folder, cli):
     code, _, err = cli("replay", folder / "out")
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "--behaviour CHART" in err
+
+
+def test_a_chart_that_needs_a_robot_goal_leaves_out_the_trials_without_one(folder, cli):
+    rows = _rows(folder)
+    goalless = sorted(r["id"] for r in rows if r["robot_goal"] is None)
+    assert goalless  # the follower's
+    code, out, err = cli("replay", folder / "out", "--behaviour", "hard", "--json")
+    assert code == 0, err
+    replayed = [json.loads(line) for line in out.splitlines()]
+    assert sorted(r["id"] for r in replayed) == sorted(r["id"] for r in rows if r["robot_goal"] is not None)
+    # a trial of the hard chart itself decides as it did; another chart's is compared by what the robot did
+    for r in replayed:
+        if r["robot_role"] == "hard":
+            assert r["replay"]["divergence"] is None
+    code, out, err = cli("replay", folder / "out", "--behaviour", "hard")
+    assert f"left out: {len(goalless)} trials whose robot had no goal of its own ({', '.join(goalless)})" in out
