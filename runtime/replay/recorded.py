@@ -9,6 +9,7 @@ config's text, every chart file's text, the resolved parameters, the seed).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -59,8 +60,6 @@ class Recorded:
     @property
     def summary(self) -> dict | None:
         """The recorded trial's `proactive run --json` object, if the recording holds it."""
-        import json
-
         text = self.metadata.get("outcome", {}).get("summary")
         try:
             return json.loads(text) if text else None

@@ -1,10 +1,11 @@
 """A study folder replayed through another chart or parameters: which trials would have decided
 otherwise, per role and pairing, and where.
 
-A folder with `recordings/<trial id>.mcap` (a robot study's sessions, or anything that left
-recordings there) replays each recording. A simulated study folder holds no recordings: each of its
-verified trials is run again, recorded (a trial is deterministic by its seed; its outcome is
-checked against its row), and that recording is replayed.
+Every verified row of `DIR/results.jsonl` is replayed from its trial's recording: the one its row
+names (a robot session's), else `DIR/recordings/<trial id>.mcap` where there is one (a simulated
+study keeps its examples'), else -- a simulated trial -- the trial run again from the plan,
+recorded every period (a trial is deterministic by its seed; its outcome is checked against its
+row). Each trial's config is the study's (`trial_raw`), its files checked by the study's digest.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ class FolderReplay:
 
 
 def _study(folder: Path):
-    """The study config the folder's manifest names (as written, else relative to the folder), checked
+    """The study config the folder's manifest names (as written, beside the folder or in it), checked
     against the manifest's digest: a replay of a study whose files changed would replay other trials."""
     try:
         manifest = json.loads((folder / MANIFEST).read_text())
