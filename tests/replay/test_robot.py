@@ -69,3 +69,55 @@ def test_a_twin_trial_replays_as_it_ran(twin, tmp_path):
     assert replay.faithful, replay.summary()["replay"]
     assert all(k is None for k in replay.signals.values()), replay.signals
     assert replay.result.summary()["transitions"] == result.summary()["transitions"]
+
+
+STUDY = """study: rehearsal
+doc: four trials of subject 0 on the twin
+population: population
+trials_per_subject: 4
+seed: 5
+roles:
+  - {robot: hard, human: soft, trials: 1, different_goals: 0.0}
+  - {robot: soft, human: soft, trials: 1, different_goals: 1.0}
+  - {robot: soft, human: none, trials: 1}
+  - {robot: follower, human: hard, trials: 1}
+overrides: {sensor_timeout: 0.3}   # the runtime's own age check, as tolerant as the adapter's here
+trial:
+  limits: {duration: 15.0}
+"""
+
+
+@pytest.mark.deadline(300)
+def test_a_robot_study_folder_replays_from_its_recordings(twin, tmp_path, cli):
+    """A session on the twin, as an experimenter runs it, leaves a recording per trial; the folder
+    replays from them, each trial as it ran."""
+    import json
+    import subprocess
+    import sys
+
+    import yaml
+
+    hardware = yaml.safe_load(EMULATOR_CONFIG.read_text())
+    hardware["robot"]["host"] = HOST
+    hardware["sensor_stream"]["port"] = twin.sensor_port
+    hardware["sensor_stream"]["source"]["host"] = HOST
+    hardware["sensor_stream"]["stale_after"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
+    hardware["watchdog"]["min_frequency"] = FREEZE_TOLERANT["watchdog.min_frequency"]
+    hardware["checks"]["stale_cycles"] = FREEZE_TOLERANT["checks.stale_cycles"]
+    (tmp_path / "twin.yaml").write_text(yaml.safe_dump(hardware, sort_keys=False))
+    (tmp_path / "rehearsal.yaml").write_text(STUDY)
+    done = subprocess.run(
+        [sys.executable, "-m", "proactive_hri", "study", "rehearsal.yaml", "--plant", "ur", "--host", HOST,
+         "--hardware", "twin.yaml", "--subject", "0", "--participant", "emulated", "--yes", "--out", "robot"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=280)
+    assert done.returncode == 0, done.stderr
+    rows = [json.loads(line) for line in (tmp_path / "robot" / "results.jsonl").read_text().splitlines()]
+    assert len(rows) == 4 and all(r.get("recording") for r in rows)
+    code, out, err = cli("replay", tmp_path / "robot", "--overrides", "common.F_abort=32.0", "--json")
+    assert code == 0, err
+    replayed = [json.loads(line) for line in out.splitlines()]
+    assert sorted(r["id"] for r in replayed) == sorted(r["id"] for r in rows)
+    for r in replayed:
+        assert r["replay"]["faithful"], (r["id"], r["replay"]["divergence"], r["replay"]["notes"])
+    code, out, err = cli("replay", tmp_path / "robot", "--overrides", "common.F_abort=32.0")
+    assert "(from their recordings)" in out and "0 would have decided differently" in out
