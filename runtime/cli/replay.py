@@ -17,9 +17,11 @@ def add_arguments(p) -> None:
     p.add_argument("source", metavar="RECORDING|DIR",
                    help="a recording (.mcap, from `proactive run --record` or a robot session), or a study folder")
     p.add_argument("--behaviour", metavar="CHART",
-                   help="replay through this chart (a name or a path) instead of the recorded one; needed for a study folder")
+                   help="replay through this chart (a name or a path) instead of the recorded one (a study folder needs "
+                        "it or --overrides)")
     p.add_argument("--overrides", metavar="K=V", nargs="+", default=[],
-                   help="chart parameters on top of the trial's, e.g. F_abort=25 common.F_C=20 (values read as YAML)")
+                   help="chart parameters on top of the trial's, e.g. F_abort=25 common.F_C=20 (values read as YAML; "
+                        "robot_goal=g1 is the trial's robot goal); put them after RECORDING")
     p.add_argument("--plot", metavar="PNG", help="draw both state timelines over the recorded forces, the divergence marked")
     p.add_argument("--json", action="store_true",
                    help="print `proactive run --json`'s fields for the replay, plus what the replay found (`replay`)")
