@@ -32,8 +32,10 @@ def parse_overrides(items) -> LocDict:
     for item in items or ():
         key, sep, text = str(item).partition("=")
         if not sep or not re.fullmatch(DOTTED, key):
+            late = " (RECORDING goes before --overrides, which takes every word after it)" if not sep and (
+                Path(str(item)).suffix or Path(str(item)).exists()) else ""
             raise ReplayError(f"--overrides {item}: expected PARAMETER=VALUE (a parameter such as F_abort or "
-                              "common.F_C, then =, then its value)")
+                              f"common.F_C, then =, then its value){late}")
         try:
             value = parse_yaml(text, f"--overrides {key}")
         except SourceError as exc:
