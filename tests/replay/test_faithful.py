@@ -21,8 +21,7 @@ def test_every_pairing_is_here():
     assert len(PAIRINGS) == 13
 
 
-@pytest.mark.parametrize("pairing", [p if p == "soft_vs_soft_diff.yaml" else pytest.param(p, marks=pytest.mark.slow)
-                                     for p in PAIRINGS])  # the whole sweep takes about a minute: slow, but one
+@pytest.mark.parametrize("pairing", PAIRINGS)  # the whole sweep: about 30 s of wall time on 2 busy cores
 def test_the_recorded_chart_decides_as_recorded_period_by_period(pairing, cli, tmp_path):
     code, out, err = cli("run", specs_dir() / "trials" / pairing, "--record", "trial.mcap", "--json")
     assert code == 0, err
