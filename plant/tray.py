@@ -58,10 +58,11 @@ def lever(c, s, offset):
     return c * offset, s * offset
 
 
-def handle_motion(x, y, vx, vy, wz, rhx, rhy):
-    """The handle's position and velocity (x, y, vx, vy) from the tray centre's, (rhx, rhy) from the
-    centre to the handle."""
-    return x + rhx, y + rhy, vx - wz * rhy, vy + wz * rhx
+def handle(x, y, vx, vy, wz, c, s, offset):
+    """The lever from the tray centre to the handle, `offset` ahead of it along the tray (rhx, rhy),
+    and the handle's position and velocity (hx, hy, hvx, hvy), from the centre's."""
+    rhx, rhy = c * offset, s * offset
+    return rhx, rhy, x + rhx, y + rhy, vx - wz * rhy, vy + wz * rhx
 
 
 def hand_torque(fhx, fhy, thz, rhx, rhy):
@@ -195,11 +196,10 @@ class TrayWorld:
         x, y, yaw = self._pose
         vx, vy, wz = self._twist
         c, s = cos(yaw), sin(yaw)
-        rhx, rhy = lever(c, s, self._neg_handle_offset)  # centre -> handle
+        rhx, rhy, hx, hy, hvx, hvy = handle(x, y, vx, vy, wz, c, s, self._neg_handle_offset)
         if self.partner is None:
             human = ZERO_WRENCH
         else:
-            hx, hy, hvx, hvy = handle_motion(x, y, vx, vy, wz, rhx, rhy)
             human = self.partner.act(self.t, new(Pose, (hx, hy, yaw)), new(Twist, (hvx, hvy, wz)), self._felt)
             fhx, fhy, thz = human
             self._felt = new(Wrench, (-fhx, -fhy, -thz))

@@ -28,7 +28,7 @@ from . import trig
 from .humans.batch import HumanBatch, batchable
 from .pool import BlockPool
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
-from .tray import NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle_motion, lever, noise_block
+from .tray import NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle, lever, noise_block
 
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
@@ -193,25 +193,24 @@ class TrayBatch:
         x, y, yaw = self.pose
         vx, vy, wz = self.twist
         c, s = self.cos, self.sin
-        rhx, rhy = lever(c, s, self.neg_handle_offset)  # centre -> handle
+        rhx, rhy, hx, hy, hvx, hvy = handle(x, y, vx, vy, wz, c, s, self.neg_handle_offset)
         if 0 < len(self._hrows) < HUMANS_NARROWEST:
             self._dissolve()
         if len(self._hrows) == len(self.partners):  # every partner in the human batch: its rows are the pushes
-            human = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
+            human = self._act_humans(hx, hy, yaw, hvx, hvy, wz, on_error)
         else:
             human = np.zeros((3, len(self.partners)))  # F_x, F_y, T_z of each trial
             if len(self._hrows):
-                human[:, self._hrows] = self._act_humans(x, y, yaw, vx, vy, wz, rhx, rhy, on_error)
+                human[:, self._hrows] = self._act_humans(hx, hy, yaw, hvx, hvy, wz, on_error)
         if self._acting:
             rows = slice(None) if len(self._acting) == len(self.partners) else self._acting
-            hx, hy, hvx, hvy = handle_motion(x, y, vx, vy, wz, rhx, rhy)
             handles = zip(hx[rows].tolist(), hy[rows].tolist(), yaw[rows].tolist())
             velocities = zip(hvx[rows].tolist(), hvy[rows].tolist(), wz[rows].tolist())
             times, pushes = self.t[rows].tolist(), []
             push = pushes.append
-            for act, t, handle, velocity, felt in zip(self._acts, times, handles, velocities, self._felt):
+            for act, t, pose, velocity, felt in zip(self._acts, times, handles, velocities, self._felt):
                 try:
-                    push(act(t, new(Pose, handle), new(Twist, velocity), felt))
+                    push(act(t, new(Pose, pose), new(Twist, velocity), felt))
                 except Exception as exc:  # noqa: BLE001 - the trial fails, the batch goes on
                     row = self._acting[len(pushes)]
                     on_error(row, exc)
@@ -279,7 +278,7 @@ class TrayBatch:
         self._batched[:] = False
         self._index_partners()
 
-    def _act_humans(self, x, y, yaw, vx, vy, wz, rhx, rhy, on_error) -> np.ndarray:
+    def _act_humans(self, hx, hy, yaw, hvx, hvy, wz, on_error) -> np.ndarray:
         """The human batch's pushes, (3, rows of the batch), from the handle poses and twists TrayWorld passes."""
         hrows = self._hrows
         quit = []
@@ -290,11 +289,10 @@ class TrayBatch:
             quit.append(local)
 
         if len(hrows) < len(self.partners):
-            x, y, yaw, vx, vy, wz, rhx, rhy = (v[hrows] for v in (x, y, yaw, vx, vy, wz, rhx, rhy))
+            hx, hy, yaw, hvx, hvy, wz = (v[hrows] for v in (hx, hy, yaw, hvx, hvy, wz))
             c, s, t = self.cos[hrows], self.sin[hrows], self.t[hrows]
         else:
             c, s, t = self.cos, self.sin, self.t
-        hx, hy, hvx, hvy = handle_motion(x, y, vx, vy, wz, rhx, rhy)
         pushes = self._humans.act(t, hx, hy, yaw, c, s, hvx, hvy, wz, failed)
         if quit:  # a partner that raised pushes nothing from then on
             keep = np.ones(len(hrows), dtype=bool)

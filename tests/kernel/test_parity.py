@@ -56,7 +56,7 @@ LAWS = {
     "features.goal_features": (goal_features, (ANY, ANY, ANY, ANY, ANY, ANY, FINITE, FINITE), True),
     "recognizer.score": (_score, (FINITE,) * 4 + (ANY,) * 3, True),
     "tray.lever": (tray.lever, (ANY, ANY, FINITE), False),
-    "tray.handle_motion": (tray.handle_motion, (ANY,) * 7, False),
+    "tray.handle": (tray.handle, (ANY,) * 7 + (FINITE,), False),
     "tray.hand_torque": (tray.hand_torque, (ANY,) * 5, False),
     "tray.grip_wrench": (tray.grip_wrench, (POSITIVE, POSITIVE, POSITIVE) + (ANY,) * 13, False),
     "minjerk.quintic": (minjerk.quintic, (ANY,) * 7 + (POSITIVE,), False),
