@@ -36,10 +36,12 @@ def estimate_figures(trials: int = 1000, workers: int = 2, repeat: int = 1, seed
                 checks.append(report.check_seconds / max(report.cpu_seconds, 1e-9))
             seen[w] = _figures(report)
             wall = statistics.median(walls)
-            figures[f"{CHART}: {trials} trials x {len(report.results)} properties, {w} worker(s), wall [s]"] = round(wall, 1)
+            name = f"{CHART}: {trials} trials x {len(report.results)} properties, {w} worker(s)"
+            figures[f"{name}, wall [s]"] = round(wall, 1)
             figures[f"{CHART}: trials per second, {w} worker(s)"] = round(trials / wall, 1)
             figures[f"{CHART}: CPU per trial-step, {w} worker(s) [us]"] = round(statistics.median(cpus) * 1e6, 2)
-            figures[f"{CHART}: share of the CPU in the array checks, {w} worker(s)"] = round(statistics.median(checks), 3)
+            figures[f"{CHART}: share of the CPU in the array checks, {w} worker(s)"] = \
+                round(statistics.median(checks), 3)
             figures[f"{CHART}: trial-steps per trial"] = round(report.periods / max(report.trials, 1))
         figures[f"{CHART}: same figures on 1 and {workers} worker(s)"] = seen[1] == seen[workers]
         figures[f"{CHART}: median of"] = f"{repeat} run(s) each, seed {seed}"

@@ -159,7 +159,8 @@ def run_estimate(args, chart: Path, props: Path, out: Path) -> int:
     if args.scheduler and args.executor != "dask":
         raise UserError("--scheduler goes with --executor dask")
     if args.database != ".proactive/hypothesis" or args.examples is not None:
-        raise UserError(f"--{'examples' if args.examples is not None else 'database'} goes with the search, not --estimate")
+        flag = "examples" if args.examples is not None else "database"
+        raise UserError(f"--{flag} goes with the search, not --estimate")
     print(f"estimate {args.chart} against {props}", file=sys.stderr)
     try:
         report = estimate(chart, props, args.trials, args.width, args.confidence, args.workers, args.seed,

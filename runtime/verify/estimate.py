@@ -38,7 +38,7 @@ from .vectorised import Batch, check
 
 DEFAULT_TRIALS = 1000  # without --trials or --width
 DEFAULT_CAP = 100_000  # with --width and no --trials: the most trials it may take
-CHUNK = 256  # consecutive trials per job at most: a lock-step batch of its own, the running ones' recordings held at once
+CHUNK = 256  # consecutive trials per job at most: a lock-step batch of its own (its running trials' recordings in memory)
 CHECK_ROWS = 200_000  # recorded periods of ended trials checked together (memory: ~40 bytes a period a signal)
 SHOWN = 10  # violating trials listed per property in the text report
 
@@ -192,7 +192,8 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
              workers: int = 1, seed: int = 0, executor: str = "process", scheduler: str | None = None,
              out=OUT, write: bool = False, progress=None, first: int = FIRST) -> EstimateReport:
     """Every property's failure rate over the file's `given:` population. Bad input raises `SourceError`;
-    `progress(text)` hears a line per look; `first`: the trials before the first look of `width`'s sequence."""
+    `progress(text)` hears a line per chunk of trials done (with `width`, per look); `first`: the
+    trials before the first look of `width`'s sequence."""
     from ..study.executors import make_executor
 
     chart_file = chart_path(chart)
@@ -213,8 +214,12 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
     try:
         for k, n in enumerate(looks):
             size = max(1, min(CHUNK, -(-(n - done) // pool.workers)))  # every worker busy, however short the look
-            jobs = [(str(props), str(chart_file), seed, a, min(a + size, n), str(out_dir)) for a in range(done, n, size)]
-            chunks += list(pool.map(run_chunk, jobs))
+            jobs = [(str(props), str(chart_file), seed, a, min(a + size, n), str(out_dir))
+                    for a in range(done, n, size)]
+            for chunk in pool.map(run_chunk, jobs):
+                chunks.append(chunk)
+                if progress and width is None:
+                    progress(f"{sum(c.stop - c.start for c in chunks)}/{cap} trials")
             done = n
             looked.append(n)
             if width is None:
@@ -248,7 +253,8 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
     if width is None:
         procedure = PROCEDURE_FIXED.format(c=confidence * 100)
     else:
-        procedure = PROCEDURE_SEQUENTIAL.format(first=first, second=2 * first, third=4 * first, c=confidence * 100, w=width)
+        procedure = PROCEDURE_SEQUENTIAL.format(first=first, second=2 * first, third=4 * first, c=confidence * 100,
+                                                w=width)
     return EstimateReport(str(chart), str(props), seed, confidence, width, done, len(refusals), pool.workers, executor,
                           stopped, procedure, population, round(time.perf_counter() - started, 2),
                           round(sum(c.cpu for c in chunks), 2), round(sum(c.check_cpu for c in chunks), 2),

@@ -165,7 +165,8 @@ class Sampler:
         given = self.given
         lines = []
         if "robot_goal" in self.parameters:
-            lines.append(f"robot goal: {_shown(given.get('robot_goal', [f'g{k + 1}' for k in range(self.space.n_goals)]))}")
+            every = [f"g{k + 1}" for k in range(self.space.n_goals)]
+            lines.append(f"robot goal: {_shown(given.get('robot_goal', every))}")
         partner = given.get("partner") or {}
         for key, default in (("kind", "human"), ("commitment", ["hard", "soft", "none"]), ("goal", "every goal"),
                              ("subject", "typical")):

@@ -242,7 +242,8 @@ def check(prop: Property, batch: Batch) -> Verdicts:
             late[int(i)] = "never" if never[r] else f"only {gap[r]:.3f} s later"
     violated = (first >= 0) & applies
     first = np.where(violated, first, -1)
-    messages = {int(i): _message(prop, batch, int(i), int(first[i]), late.get(int(i))) for i in np.flatnonzero(violated)}
+    messages = {int(i): _message(prop, batch, int(i), int(first[i]), late.get(int(i)))
+                for i in np.flatnonzero(violated)}
     return Verdicts(applies, violated, first, messages)
 
 
@@ -257,7 +258,8 @@ def _first(bad: np.ndarray, batch: Batch) -> np.ndarray:
 
 
 def _message(prop: Property, batch: Batch, i: int, row: int, late: str | None) -> str:
-    """The violation's line as the scalar check words it: when after the grasp, what, in which state, the values read."""
+    """The violation's line as the scalar check words it: when after the grasp, what, in which state,
+    the values it read."""
     tr = batch.traces[i]
     r = row - int(batch.starts[i])
     shown = []

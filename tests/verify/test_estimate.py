@@ -182,7 +182,8 @@ def test_the_command_prints_each_rate_with_its_interval_and_population_and_write
 @pytest.mark.parametrize("robot_goal, f_abort, where, message", [
     ("{one_of: [g1, g2], weights: [1, -1]}", "30", "3:47", "given.robot_goal.weights[1]: needs a finite number >= 0"),
     ("[g1, g2, g3]", "{uniform: [36, 20]}", "5:34", "F_abort.uniform: the range [36, 20] is empty (low above high)"),
-    ("[g1, g2, g3]", "{gamma: [2, 3]}", "5:24", "F_abort: unknown distribution 'gamma' (known: one_of, uniform, normal)"),
+    ("[g1, g2, g3]", "{gamma: [2, 3]}", "5:24",
+     "F_abort: unknown distribution 'gamma' (known: one_of, uniform, normal)"),
     ("{one_of: [g1, g2], weights: [1]}", "30", "3:43", "weights: needs one weight per choice (2), got 1"),
     ("[g1, g2, g3]", "{normal: [28, -1], within: [20, 36]}", "5:33", "F_abort.normal: the sd must be >= 0, got -1"),
     ("[g1, g2, g3]", "{normal: [28, 1]}", "5:24", "F_abort: missing key 'within'"),
