@@ -1,7 +1,9 @@
 """The errors a plant, goal layout or partner raises for a config it cannot use."""
 
+from proactive_hri.statecharts.errors import InputError
 
-class PlantConfigError(ValueError):
+
+class PlantConfigError(ValueError, InputError):
     """`key` is the offending key, dotted, relative to the config section being read
     (e.g. `tray.mass` under `plant`, `distance` under `goals`, `goal` under `partner`)."""
 

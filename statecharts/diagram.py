@@ -16,12 +16,13 @@ import shutil
 import subprocess
 import tokenize
 
+from .errors import InputError
 from .meaning import classes_of
 
 FORMATS = ("mermaid", "dot", "svg", "png")
 
 
-class DiagramError(Exception):
+class DiagramError(InputError):
     pass
 
 

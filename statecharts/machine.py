@@ -22,6 +22,7 @@ configuration: only `tick()` sends events.
 from __future__ import annotations
 
 from .analysis import entry_leaf
+from .errors import ProactiveError
 
 MAX_MICROSTEPS = 1000  # transitions in one tick before the machine declares a runaway loop
 
@@ -32,7 +33,7 @@ def event_of(k: int) -> str:
     return f"t{k}"
 
 
-class RunawayError(RuntimeError):
+class RunawayError(RuntimeError, ProactiveError):
     """More than MAX_MICROSTEPS transitions in one tick: an eventless loop the analysis let through."""
 
 

@@ -12,6 +12,7 @@ import os
 import re
 from pathlib import Path
 
+from .errors import InputError
 from .language import did_you_mean
 from .source import SourceError, read_source
 
@@ -59,7 +60,7 @@ def charts_in(folders) -> list[str]:
     return sorted(names)
 
 
-class ChartNotFound(LookupError):
+class ChartNotFound(LookupError, InputError):
     """No chart of that name along the search path; says where it looked and what is there."""
 
     def __init__(self, name: str, folders: list[Path], hint: str | None = None):

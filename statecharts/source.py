@@ -32,6 +32,8 @@ from pathlib import Path
 
 import yaml
 
+from .errors import InputError
+
 # The largest shipped file (the intent model JSON) is 10 KB and charts are about 6 KB; 1 MiB leaves
 # room for generated files while pure-Python parsing of a file at the limit stays a few seconds.
 MAX_BYTES = 1 << 20
@@ -56,7 +58,7 @@ class Where:
         return f"{self.file}:{self.line}:{self.col}"
 
 
-class SourceError(Exception):
+class SourceError(InputError):
     """A problem in a source file, located. `str()` is one line: `file:line:col: message`."""
 
     def __init__(self, message: str, where: Where | None = None, key: str | None = None, hint: str | None = None):

@@ -31,6 +31,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from proactive_hri.statecharts.errors import InputError
+
 from . import rtde_wire as wire
 from .sensor_packet import pack_reading, parse_bias_request, read_key_file
 from .sim_controller import SimController
@@ -191,7 +193,7 @@ def _shut(sock) -> None:
         pass
 
 
-class BadRequest(ValueError):
+class BadRequest(ValueError, InputError):
     """A request the emulator refuses: answered with an error (or, on a binary port, its connection
     dropped) and logged in one line; the emulator carries on."""
 

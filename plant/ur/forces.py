@@ -15,6 +15,8 @@ import select
 import socket
 import time
 
+from proactive_hri.statecharts.errors import RobotStopped
+
 from .sensor_packet import BAD_MAC, MALFORMED, UNSIGNED, pack_bias_request, parse_reading
 
 log = logging.getLogger(__name__)
@@ -30,7 +32,7 @@ REASONS = {
 }
 
 
-class SensorTimeout(RuntimeError):
+class SensorTimeout(RuntimeError, RobotStopped):
     pass
 
 

@@ -30,6 +30,8 @@ import socket
 import time
 from array import array
 
+from proactive_hri.statecharts.errors import RobotStopped
+
 from ..protocol import Pose, Sample, Twist, Wrench, ZERO_WRENCH
 from . import native_output
 from .beeps import Beeper
@@ -42,7 +44,7 @@ RECEIVE_VARIABLES = ["timestamp", "actual_TCP_pose", "actual_TCP_speed", "actual
                      "robot_status_bits", "safety_status_bits", "safety_mode", "runtime_state", "robot_mode"]
 
 
-class UrFault(RuntimeError):
+class UrFault(RuntimeError, RobotStopped):
     """The adapter stopped the arm. `kind`: connect (a ur_rtde client could not be made), link,
     stale_timestamp, protective_stop, emergency_stop, script_stopped, stale_sensor, force,
     workspace, command, exception, stopped. `str()` is one line."""

@@ -18,10 +18,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from proactive_hri.statecharts.errors import ProactiveError
+
 from ..study.log import RESULTS, check_log, read_rows
 
 
-class StudyBenchError(Exception):
+class StudyBenchError(ProactiveError):
     """The benchmarked study failed (its own message is passed on)."""
 
 

@@ -16,7 +16,8 @@ import sys
 from pathlib import Path
 
 from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.source import SourceError, Where
+from proactive_hri.statecharts.errors import InputError, RobotStopped
+from proactive_hri.statecharts.source import Where
 
 from . import baseline as baseline_cli
 from . import export as export_cli
@@ -25,7 +26,7 @@ from . import session as session_cli
 from . import ur as ur_cli
 from . import verify as verify_cli
 from ..study.executors import cpu_count
-from .errors import EXIT_USER_ERROR, UserError
+from .errors import EXIT_ROBOT_STOPPED, EXIT_USER_ERROR, UserError
 from .kinds import expect_kind
 from .outputs import distinct, image_formats, writable_file
 
@@ -496,10 +497,13 @@ def main(argv: list[str] | None = None) -> int:
         code = run(args)
     except OSError as exc:
         return _write_failed(args.command, exc, exc.filename or "an output (a file or standard output)")
-    except (SourceError, UserError) as exc:
+    except InputError as exc:  # a file, a flag, a folder that cannot be used (statecharts/errors.py)
         for line in str(exc).splitlines() or [""]:  # one line per problem
             print(f"proactive {args.command}: {line}", file=sys.stderr)
         return EXIT_USER_ERROR
+    except RobotStopped as exc:  # the adapter has stopped the arm
+        print(f"proactive {args.command}: the robot stopped: {exc}", file=sys.stderr)
+        return EXIT_ROBOT_STOPPED
     except KeyboardInterrupt:
         print(f"proactive {args.command}: interrupted", file=sys.stderr)
         return 130

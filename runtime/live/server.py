@@ -30,6 +30,8 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from urllib.parse import urlsplit
 
+from proactive_hri.statecharts.errors import InputError
+
 from .frames import Publisher
 from .scene import scene_of_trial
 
@@ -41,7 +43,7 @@ PAGE_FILES = {"/": ("index.html", "text/html; charset=utf-8"), "/page.js": ("pag
 STOP_HEADER = "X-Proactive-Stop"  # a plain form on another site cannot set it: only this page's button stops
 
 
-class LiveError(ValueError):
+class LiveError(ValueError, InputError):
     """A live view that cannot be served as asked (the message is one line)."""
 
 

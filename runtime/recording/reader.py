@@ -15,11 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
+from proactive_hri.statecharts.errors import InputError
+
 from .channels import PERIODIC, SPARSE, column_unit
 from .encode import DOUBLES_AT, HEAD, N_DOUBLES, yaw_of
 
 
-class RecordingError(Exception):
+class RecordingError(InputError):
     """A recording that cannot be read; the message is one line."""
 
 

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from proactive_hri.statecharts.errors import InputError
+
 from ..recording import RecordingError, read_recording
 from ..recording.channels import by_topic
 
@@ -27,7 +29,7 @@ STREAMS = {
 }
 
 
-class ReplayError(Exception):
+class ReplayError(InputError):
     """A recording, chart or flag a replay cannot use; the message is one line (exit 2)."""
 
 

@@ -38,10 +38,12 @@ import time
 import traceback
 from typing import Callable, Iterator
 
+from proactive_hri.statecharts.errors import InputError, ProactiveError
+
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
-class ExecutorError(Exception):
+class ExecutorError(InputError):
     """The executor cannot be used (no Dask, an unreachable scheduler, a bad worker count)."""
 
 
@@ -165,7 +167,7 @@ def emit_from_processes(fn: Callable, jobs: list[tuple], workers: int, emit: Cal
     pool.shutdown()
 
 
-class SideProcessError(Exception):
+class SideProcessError(ProactiveError):
     """The side process or one of its jobs died, or a job raised something that cannot be sent back."""
 
 

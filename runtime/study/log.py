@@ -40,8 +40,10 @@ RESULTS = "results.jsonl"
 REJECTED = "results.rejected.jsonl"
 LOCK = "study.lock"
 
+from proactive_hri.statecharts.errors import InputError
 
-class LogError(Exception):
+
+class LogError(InputError):
     """The folder is locked by another study, or its log cannot be used (one line, exit 2)."""
 
 

@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from proactive_hri.statecharts.errors import InputError, ProactiveError
 from proactive_hri.statecharts.source import SourceError
 
 from ..config import trial_config_from
@@ -41,11 +42,11 @@ STUDY_RECORD_EVERY = 10  # record at the HLC rate: exact dwell times, a fifth of
 MANIFEST = "manifest.json"
 
 
-class StudyError(Exception):
+class StudyError(InputError):
     """A study that cannot start or continue as asked (printed as one line, exit 2)."""
 
 
-class _Unwritten(Exception):
+class _Unwritten(ProactiveError):
     """A row could not be appended (args[0]: the OSError); raised through the executor, which stops."""
 
 

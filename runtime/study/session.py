@@ -30,6 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
+from proactive_hri.statecharts.errors import ProactiveError
+
 from .config import StudyConfig, Task
 from .log import RESULTS, Appender, FolderLock, check_log, repair, seal
 from .runner import MANIFEST, Planned, StudyError, StudyRun
@@ -42,7 +44,7 @@ KEYS = ("start", "repeat", "skip", "invalid", "done", "quit")  # what the experi
 # not count (its card comes again); done: after the subject's last trial, it counts and the session ends.
 
 
-class Interrupted(Exception):
+class Interrupted(ProactiveError):
     """A trial stopped before its end (a robot fault, Ctrl-C): args[0] says why. `stop_session`: the session
     ends too (Ctrl-C, or any fault when nobody is there to decide)."""
 
