@@ -20,6 +20,13 @@ def _json(value) -> str:
     return json.dumps(value, sort_keys=True, default=str, allow_nan=False)
 
 
+def _partner(config):
+    """The trial's partner as it ran, its population named as the config named it (the loaded one is an object)."""
+    partner = config.partner
+    if not isinstance(partner, dict) or isinstance(partner.get("population"), (str, type(None))):
+        return partner
+    given = (config.raw.get("partner") or {}).get("population") if isinstance(config.raw, dict) else None
+    return {**partner, "population": given if isinstance(given, str) else partner["population"].name}
 
 
 def _text(path) -> str | None:
@@ -105,7 +112,7 @@ def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[
             "config_text": _text(config.path) or "",
             "chart_file": str(config.behaviour_path),
             "overrides": _json(dict(config.overrides)),
-            "partner": _json(config.partner),
+            "partner": _json(_partner(config)),
             "plant": _json(config.plant),
             "goals": _json(config.goals),
             "duration_limit_s": repr(float(config.duration)),
