@@ -17,6 +17,8 @@ propagate as IEEE says, which the float forms avoid by never dividing by a zero 
 from __future__ import annotations
 
 import ast
+import builtins
+import copy
 import inspect
 import math
 import textwrap
@@ -160,5 +162,26 @@ def law(fn):
     exec(compile(tree, inspect.getsourcefile(fn), "exec"), fn.__globals__, namespace)
     floats = namespace[fn.__name__]
     floats.__qualname__ = f"{fn.__qualname__}.floats"
-    fn.floats = floats
+    fn.floats, fn.floats_tree = floats, tree.body[0]
     return fn
+
+
+def written_out(fn, args: dict, suffix: str, results: str) -> list[str]:
+    """The float form of law `fn` as lines of statements, for code generated from a model (the
+    recogniser's scorer): each parameter replaced by the expression `args` gives it, its own local
+    names ending in `suffix`, its returned value assigned to `results`."""
+    tree = copy.deepcopy(fn.floats_tree)
+    body = tree.body[1:] if isinstance(tree.body[0], ast.Expr) else tree.body  # (without the docstring)
+    params = {a.arg for a in tree.args.args}
+
+    class Rename(ast.NodeTransformer):
+        def visit_Name(self, node):
+            if node.id in params:
+                return ast.copy_location(ast.parse(args[node.id], mode="eval").body, node)
+            if node.id in fn.__globals__ or hasattr(builtins, node.id):
+                return node
+            return ast.copy_location(ast.Name(node.id + suffix, node.ctx), node)
+
+    *steps, last = [Rename().visit(statement) for statement in body]
+    steps.append(ast.Assign([ast.parse(results, mode="eval").body], last.value))
+    return [line for statement in steps for line in ast.unparse(ast.fix_missing_locations(statement)).splitlines()]

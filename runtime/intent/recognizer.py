@@ -5,8 +5,8 @@ It never raises on a sample: non-finite input gives idle (None) and sets `safety
 
 The laws are `features.goal_features` and `score` below; the lock-step engine runs both over its
 trials' arrays. One trial's scores are computed by a function generated from the model when the
-recogniser is built: `goal_features` of each goal, then `score` written out straight-line with the
-weights and intercepts as constants (the same terms in the same order: bit-identical, tested), at
+recogniser is built: `goal_features`' float form written out for each goal, then `score` written
+out straight-line with the weights and intercepts as constants (bit-identical, tested), at
 less than half the cost of looping over goals and rows; numpy is slower still for 13 features and
 3 goals (both measured by `proactive bench`, see runtime/intent/README.md).
 """
@@ -17,7 +17,7 @@ import functools
 import math
 from math import isfinite
 
-from proactive_hri.plant.kernel import FLOATS
+from proactive_hri.plant.kernel import FLOATS, written_out
 
 from .features import features, goal_features
 from .model import IntentModel, IntentModelError
@@ -103,7 +103,7 @@ class LdaRecognizer:
 @functools.lru_cache(maxsize=16)
 def _compiled_scores(source: str):
     """The function `source` defines, compiled once per process, not once per trial."""
-    namespace = {"goal_features": goal_features.floats, "FLOATS": FLOATS}
+    namespace = {"FLOATS": FLOATS}
     exec(compile(source, "<scores generated from an intent model>", "exec"), namespace)
     return namespace["scores"]
 
@@ -112,8 +112,9 @@ def _compiled_scores(source: str):
 def scores_source(goals: tuple, rows: tuple) -> str:
     """Python source of `scores(human_force, pose, twist, stretch) -> [score per goal]`.
 
-    Goal i's features from `goal_features`; each score is `score` written out, b_j + (w_j0 x_0 +
-    w_j1 x_1 + ...) added left to right. Only floats are formatted into it (repr round-trips exactly).
+    Goal i's features are `goal_features` written out with the goal's position; each score is
+    `score` written out, b_j + (w_j0 x_0 + w_j1 x_1 + ...) added left to right. Only floats are
+    formatted into it (repr round-trips exactly).
     """
     n = len(goals)
     lines = [
@@ -123,7 +124,8 @@ def scores_source(goals: tuple, rows: tuple) -> str:
         "    vx, vy = twist[0], twist[1]",
     ]
     for i, (gx, gy) in enumerate(goals):
-        lines.append(f"    f{i}, v{i}, p{i} = goal_features(fx, fy, vx, vy, x, y, {float(gx)!r}, {float(gy)!r}, FLOATS)")
+        args = dict(fx="fx", fy="fy", vx="vx", vy="vy", x="x", y="y", gx=repr(float(gx)), gy=repr(float(gy)), ops="FLOATS")
+        lines += ["    " + line for line in written_out(goal_features, args, f"_{i}", f"f{i}, v{i}, p{i}")]
     x = [f"f{i}" for i in range(n)] + [f"v{i}" for i in range(n)] + [f"p{i}" for i in range(n)]
     x += ["stretch[0]", "stretch[1]", "stretch[2]", "twist[2]"]
     terms = [" + ".join(f"{float(w)!r} * {name}" for w, name in zip(row, x)) for row, _ in rows]
