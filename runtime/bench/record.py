@@ -28,6 +28,7 @@ from ..paths import specs_dir
 from ..recording import CHANNELS, PERIODIC, read_recording
 from ..recording.metadata import trial_record
 from ..trial import build, run_trial
+from .loop_cpu import LoopCpu
 
 TRIAL = "soft_vs_soft_diff.yaml"  # a simulated human negotiating: every channel busy
 UR_TRIAL = "ur10e_kcg.yaml"  # the shipped UR trial; on the emulator a person's push (below) starts it
@@ -132,37 +133,6 @@ def record_figures(repeat: int = 5) -> dict:
     }
 
 
-class _LoopWork:
-    """The runtime loop's own CPU time per cycle on a plant (this thread's: what other processes
-    take counts not): from `step`'s return to the next `step`, less the time inside `read` and
-    `command` (ur_rtde's calls, which the recorder never enters). The recorder's work is all in
-    this share, where the noise of ur_rtde's socket calls does not hide it."""
-
-    def __init__(self, plant):
-        self.cycles: list[float] = []
-        self._read, self._command, self._step = plant.read, plant.command, plant.step
-        self._since, self._inside = None, 0.0
-        plant.read, plant.command, plant.step = self.read, self.command, self.step
-
-    def read(self):
-        start = time.thread_time()
-        sample = self._read()
-        self._inside += time.thread_time() - start
-        return sample
-
-    def command(self, twist) -> None:
-        start = time.thread_time()
-        self._command(twist)
-        self._inside += time.thread_time() - start
-
-    def step(self, dt: float) -> None:
-        now = time.thread_time()
-        if self._since is not None:
-            self.cycles.append(now - self._since - self._inside)
-        self._step(dt)
-        self._since, self._inside = time.thread_time(), 0.0
-
-
 def _ur_trial(config, emulator, recorded: bool):
     """One UR trial on the emulator, as `run` runs it (`trial._run_alone`), the person pushing once
     the plant has taken its sensor biases: (the adapter's Python work per cycle in wall time, as
@@ -184,7 +154,7 @@ def _ur_trial(config, emulator, recorded: bool):
             emulator.control.request("set_sensor", sensor=1, wrench=UR_PUSH)
 
     plant.reset = reset_then_push
-    work = _LoopWork(plant)
+    work = LoopCpu(plant)
     emulator.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)  # no hand on the tray at the reset
     hand = threading.Thread(target=person, daemon=True)
     hand.start()
@@ -198,7 +168,7 @@ def ur_record_figures(seconds: float = 10.0, pairs: int | None = None, hosts: tu
     """What recording costs the adapter's 500 Hz loop on the (emulated) robot: `pairs` unrecorded
     and recorded UR trials alternately (by default as many as keep each within UR_TRIAL_MAX),
     `seconds` of them in all. Figures: medians over all their cycles of the adapter's Python work
-    (wall time, as its stats keep it) and of the loop's own CPU time (`_LoopWork`); the cost is
+    (wall time, as its stats keep it) and of the loop's own CPU time (`LoopCpu`); the cost is
     the difference of the latter, with its range over the pairs (each pair run back to back: the
     noise a shared machine adds); then the readings filled in after the periods and the MCAP
     written after the trial, per period. Keys prefixed `ur_record_`; the emulator on the first

@@ -22,6 +22,7 @@ import sys
 import threading
 import time
 
+from ..bench.loop_cpu import LoopCpu
 from ..config import load_trial_config
 from ..control.recorder import COLUMNS
 from ..paths import specs_dir
@@ -136,35 +137,6 @@ class _TimedObserver:
         self.calls.append(time.perf_counter_ns() - start)
 
 
-class _LoopCpu:
-    """The loop's own CPU time per cycle on a plant: from `step`'s return to the next `step`, less
-    the time inside `read` and `command` (ur_rtde's calls, whose socket noise would hide the rest)."""
-
-    def __init__(self, plant):
-        self.cycles: list[float] = []
-        self._read, self._command, self._step = plant.read, plant.command, plant.step
-        self._since, self._inside = None, 0.0
-        plant.read, plant.command, plant.step = self.read, self.command, self.step
-
-    def read(self):
-        start = time.thread_time()
-        sample = self._read()
-        self._inside += time.thread_time() - start
-        return sample
-
-    def command(self, twist) -> None:
-        start = time.thread_time()
-        self._command(twist)
-        self._inside += time.thread_time() - start
-
-    def step(self, dt: float) -> None:
-        now = time.thread_time()
-        if self._since is not None:
-            self.cycles.append(now - self._since - self._inside)
-        self._step(dt)
-        self._since, self._inside = time.thread_time(), 0.0
-
-
 def _ur_trial(config, emulator, observer, push):
     """One UR trial on the emulator as `run` runs it, a person pushing once the plant has reset:
     (the adapter's Python work per cycle, the loop's own CPU per cycle, the result or the exception
@@ -186,7 +158,7 @@ def _ur_trial(config, emulator, observer, push):
             emulator.control.request("set_sensor", sensor=1, wrench=push)
 
     plant.reset = reset_then_push
-    cpu = _LoopCpu(plant)
+    cpu = LoopCpu(plant)
     emulator.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)
     hand = threading.Thread(target=person, daemon=True)
     hand.start()

@@ -48,6 +48,32 @@ def _skip_reason(host: str) -> str | None:
     return f"UR emulator ports unavailable: {problem}" if problem else None
 
 
+def population_spec() -> dict:
+    """The shipped population as plain JSON values, as `ur-emulator --partner human` hands it to the twin."""
+    from proactive_hri.runtime.cli.ur import _plain
+    from proactive_hri.runtime.partner_files import load_population
+
+    return _plain(load_population("population", ROOT, None).spec)
+
+
+def start_twin(host: str):
+    """An emulator carrying the twin (the population's participants) on `host`, its sensor stream sent to a
+    free loopback port (`.sensor_port`); for a module fixture: `yield from start_twin(HOST)`."""
+    reason = _skip_reason(host)
+    if reason:
+        pytest.skip(reason)
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
+
+    port = free_udp_port()
+    em = EmulatorProcess(EmulatorOptions(host=host, sensor_target=("127.0.0.1", port),
+                                         twin={"population": population_spec()})).start()
+    em.sensor_port = port
+    try:
+        yield em
+    finally:
+        em.stop()
+
+
 @pytest.fixture(autouse=True)
 def _hard_deadline(request):
     if request.node.get_closest_marker("hardware") is None:

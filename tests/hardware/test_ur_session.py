@@ -4,7 +4,8 @@ emulated UR10e carrying the simulated tray, the card of each trial handed to the
 participant. A 4-trial study of subject 0 gives 4 verified rows with `plant: ur`, 4 MCAP recordings
 with a wrench message in every recorded 500 Hz period, and a report with the simulated study's
 figures beside (`--compare`); killed mid-trial and resumed, it ends with the same 4 rows, none
-duplicated; the live page follows the trials."""
+duplicated; the live page follows the trials; the folder replays from its recordings, each trial
+deciding as it did (F_abort raised above every stretch: no decision changes)."""
 
 from __future__ import annotations
 
@@ -19,8 +20,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, _skip_reason, free_udp_port
-from .test_ur_twin import population_spec
+from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, start_twin
 
 HOST = os.environ.get("PROACTIVE_UR_SESSION_HOST", "127.0.0.47")  # apart from the other modules' emulators
 
@@ -42,19 +42,7 @@ trial:
 
 @pytest.fixture(scope="module")
 def twin():
-    reason = _skip_reason(HOST)
-    if reason:
-        pytest.skip(reason)
-    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
-
-    port = free_udp_port()
-    em = EmulatorProcess(EmulatorOptions(host=HOST, sensor_target=("127.0.0.1", port),
-                                         twin={"population": population_spec()})).start()
-    em.sensor_port = port
-    try:
-        yield em
-    finally:
-        em.stop()
+    yield from start_twin(HOST)
 
 
 @pytest.fixture
@@ -172,6 +160,12 @@ def test_a_session_on_the_twin_killed_mid_trial_and_resumed_ends_with_every_row_
     assert report["complete"] is True and report["compare"], report.keys()
     text = (out / "report.md").read_text()
     assert "robot study" in text.lower() and "simulated" in text, text[:800]
+    replay = subprocess.run([sys.executable, "-m", "proactive_hri", "replay", "robot", "--overrides",
+                             "common.F_abort=32.0", "--json"], cwd=folder, capture_output=True, text=True, timeout=120)
+    assert replay.returncode == 0, replay.stderr
+    replayed = [json.loads(line) for line in replay.stdout.splitlines()]
+    assert sorted(r["id"] for r in replayed) == sorted(rows)  # from each trial's recording, as it ran:
+    assert all(r["replay"]["faithful"] for r in replayed), [r["replay"] for r in replayed]
 
 
 @pytest.mark.hardware

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, _skip_reason, free_udp_port
+from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, population_spec, start_twin
 
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = ROOT / "specs" / "trials"
@@ -25,13 +25,6 @@ TWIN_HOST = os.environ.get("PROACTIVE_UR_TWIN_HOST", "127.0.0.43")  # apart from
 PAIRINGS = sorted(p.stem for p in TRIALS.glob("*.yaml") if not p.stem.startswith("ur10e"))  # every shipped sim pairing
 QUICK = ("hard_vs_soft_same", "soft_vs_none")  # two in the default suite (the abort test runs a third)
 STOPPED = ("abort", "stalemate")  # classes where the tray was stopped: where it came to rest is no outcome
-
-
-def population_spec() -> dict:
-    from proactive_hri.runtime.cli.ur import _plain
-    from proactive_hri.runtime.partner_files import load_population
-
-    return _plain(load_population("population", ROOT, None).spec)
 
 
 # ---------------------------------------------------------------- the twin alone
@@ -174,20 +167,8 @@ def test_an_emulator_without_a_twin_refuses_a_participant():
 
 
 @pytest.fixture(scope="module")
-def twin_emulator(spec):
-    reason = _skip_reason(TWIN_HOST)
-    if reason:
-        pytest.skip(reason)
-    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
-
-    port = free_udp_port()
-    em = EmulatorProcess(EmulatorOptions(host=TWIN_HOST, sensor_target=("127.0.0.1", port),
-                                         twin={"population": spec})).start()
-    em.sensor_port = port
-    try:
-        yield em
-    finally:
-        em.stop()
+def twin_emulator():
+    yield from start_twin(TWIN_HOST)
 
 
 def on_the_twin(em, config, participant: dict, overrides: dict | None = None):
