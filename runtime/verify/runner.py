@@ -33,6 +33,7 @@ from hypothesis import HealthCheck, Phase, Verbosity, given, reject, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis.database import DirectoryBasedExampleDatabase
 
+from proactive_hri.statecharts.errors import ProactiveError
 from proactive_hri.statecharts.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace, default_properties, load_properties
@@ -44,7 +45,7 @@ OUT = Path("counterexamples")
 CACHE_SIZE = 5000  # scenarios whose check results a process keeps (a few hundred bytes each)
 
 
-class PropertyFailed(AssertionError):
+class PropertyFailed(AssertionError, ProactiveError):
     """Raised inside the hypothesis test so that it shrinks the scenario."""
 
 

@@ -23,6 +23,7 @@ from scipy.special import ndtr, ndtri
 
 from proactive_hri.plant.humans import HumanConfigError
 from proactive_hri.plant.humans.params import DECLARED, HumanParams
+from proactive_hri.statecharts.errors import ProactiveError
 from proactive_hri.statecharts.source import Where, is_number
 
 from ..partner_files import load_population, population_path
@@ -32,7 +33,7 @@ NEW_SUBJECTS = 2**31  # subject numbers a new subject is drawn under (the file's
 TRIES = 100  # new subjects drawn before giving up on a population whose draws its model refuses
 
 
-class SamplingError(Exception):
+class SamplingError(ProactiveError):
     """The population's draws are refused by the human model too often to draw a subject."""
 
 
