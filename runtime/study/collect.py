@@ -10,13 +10,12 @@ from typing import Callable
 import numpy as np
 import yaml
 
-from proactive_hri.statecharts.source import load_yaml
-
 from ..config import load_trial_config
 from ..control.recorder import COLUMNS as REC
 from ..intent.annotation import action_phase, intent_onset
 from ..intent.dataset import COLUMN_NAMES, Dataset
 from ..intent.protocol import PlannedTrial, Protocol, load_protocol, plan
+from ..partner_files import checked_population, plain_sources
 from ..trial import run_trial
 
 _FROM_RECORDER = ("t", "FH_x", "FH_y", "FH_tz", "x", "y", "yaw", "vx", "vy", "wz",
@@ -76,7 +75,8 @@ def collect(protocol_path: str | Path, out: str | Path, progress: Callable[[str]
     if trials_dir.exists():
         shutil.rmtree(trials_dir)
     trials_dir.mkdir(parents=True)
-    population = load_yaml(protocol.population_path) if protocol.population_path is not None else None
+    population = (plain_sources(checked_population(protocol.population_path))  # each source as text, as plant/ takes it
+                  if protocol.population_path is not None else None)
     blocks, table, rate, idle_force = [], [], 250.0, None
     for index, trial in enumerate(plan(protocol)):
         result, path = run_planned(trial, protocol, trials_dir, population)
