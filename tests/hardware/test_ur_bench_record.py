@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from .conftest import _skip_reason
+from .conftest import FREEZE_TOLERANT, _skip_reason
 
 pytestmark = pytest.mark.hardware
 
@@ -43,8 +43,11 @@ def test_recorded_and_unrecorded_trials_give_finite_figures(free_host):
 
 def test_ur_bench_prints_the_recording_figures(free_host, tmp_path):
     # The CLI, run from a folder outside the checkout, its emulator on this file's address.
+    # Its silence checks as every whole-trial test here has them (conftest.FREEZE_TOLERANT): a loaded machine
+    # freezes client and emulator together for longer than the real 20 ms watchdog.
     script = ("import sys; import proactive_hri.plant.ur.bench as bench; "
-              f"bench.BENCH_HOSTS = ({free_host!r},); "
+              f"bench.BENCH_HOSTS = ({free_host!r},); real = bench.load_hardware_config; "
+              f"bench.load_hardware_config = lambda path, values: real(path, {{**values, **{FREEZE_TOLERANT!r}}}); "
               "from proactive_hri.runtime.cli.main import main; "
               "sys.exit(main(['ur-bench', '--seconds', '0.4', '--json']))")
     done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, timeout=20)
