@@ -34,6 +34,7 @@ from proactive_hri.statecharts.errors import ProactiveError
 
 from .config import StudyConfig, Task
 from .log import RESULTS, Appender, FolderLock, check_log, repair, seal
+from .report import write_atomic
 from .runner import MANIFEST, Planned, StudyError, StudyRun
 
 SESSION_LOG = "session.jsonl"
@@ -209,8 +210,6 @@ class Session:
             repair(self.out, results)
             repair(self.out, session, SESSION_LOG, SESSION_REJECTED)
             if not manifest.exists():
-                from .report import write_atomic
-
                 write_atomic(manifest, json.dumps({
                     "study": self.config.name, "plant": "ur", "digest": self.study.inputs.digest,
                     "trials": self.config.trial_count(), "config": str(self.config.path),
