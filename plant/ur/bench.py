@@ -43,7 +43,7 @@ def _free_udp_port() -> int:
     return port
 
 
-def run_ur_bench(seconds: float = 10.0, mass: float = 10.0, damping: float = 50.0) -> dict:
+def run_ur_bench(seconds: float = 10.0, mass: float = 10.0, damping: float = 50.0, stiffness: float = 10.0) -> dict:
     """Start an emulator, run the loop for `seconds`, return the figures (keys prefixed `ur_`)."""
     from .plant import UrPlant
 
@@ -60,12 +60,15 @@ def run_ur_bench(seconds: float = 10.0, mass: float = 10.0, damping: float = 50.
         with UrPlant(config, beeper=Beeper(enabled=False)) as plant:
             plant.reset(Pose())
             emulator.control.request("set_sensor", sensor=0, wrench=[-2.0, 0, 0, 0, 0, 0])
-            v = 0.0
+            v = x = 0.0
             cycles = int(round(seconds / dt))
             started = time.perf_counter()
             for _ in range(cycles):
                 sample = plant.read()
-                v = (mass * v + dt * sample.robot_wrench.fx) / (mass + dt * damping)
+                # An admittance with a spring to the start: the steady 2 N push holds the arm 0.2 m out, however
+                # long the bench runs (without it the arm crossed the workspace's edge after about 18 s).
+                v = (mass * v + dt * (sample.robot_wrench.fx - stiffness * x)) / (mass + dt * damping)
+                x += v * dt
                 plant.command(Twist(v, 0.0, 0.0))
                 plant.step(dt)
             elapsed = time.perf_counter() - started
