@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import statistics
 import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -28,7 +27,7 @@ from ..paths import specs_dir
 from ..recording import CHANNELS, PERIODIC, read_recording
 from ..recording.metadata import trial_record
 from ..trial import build, run_trial
-from .loop_cpu import LoopCpu
+from .loop_cpu import timed_ur_trial
 
 TRIAL = "soft_vs_soft_diff.yaml"  # a simulated human negotiating: every channel busy
 UR_TRIAL = "ur10e_kcg.yaml"  # the shipped UR trial; on the emulator a person's push (below) starts it
@@ -133,42 +132,11 @@ def record_figures(repeat: int = 5) -> dict:
     }
 
 
-def _ur_trial(config, emulator, recorded: bool):
-    """One UR trial on the emulator, as `run` runs it (`trial._run_alone`), the person pushing once
-    the plant has taken its sensor biases: (the adapter's Python work per cycle in wall time, as
-    its own stats keep it, s; the loop's own CPU time per cycle, s; the result or the exception
-    that ended it)."""
-    from ..trial import _run_alone
-
-    spec, layout, robot_goal, plant, loop = build(config)
-    loop.recorder = _Timed() if recorded else None
-    reset, reset_done = plant.reset, threading.Event()
-
-    def reset_then_push(start):
-        sample = reset(start)
-        reset_done.set()
-        return sample
-
-    def person():  # beside the loop: a control request's round trip would hold up its first command
-        if reset_done.wait(30):
-            emulator.control.request("set_sensor", sensor=1, wrench=UR_PUSH)
-
-    plant.reset = reset_then_push
-    work = LoopCpu(plant)
-    emulator.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)  # no hand on the tray at the reset
-    hand = threading.Thread(target=person, daemon=True)
-    hand.start()
-    result = _run_alone(config, spec, layout, robot_goal, plant, loop)
-    reset_done.set()
-    hand.join()
-    return list(plant.stats.works), work.cycles, result
-
-
 def ur_record_figures(seconds: float = 10.0, pairs: int | None = None, hosts: tuple | None = None) -> dict:
     """What recording costs the adapter's 500 Hz loop on the (emulated) robot: `pairs` unrecorded
     and recorded UR trials alternately (by default as many as keep each within UR_TRIAL_MAX),
     `seconds` of them in all. Figures: medians over all their cycles of the adapter's Python work
-    (wall time, as its stats keep it) and of the loop's own CPU time (`LoopCpu`); the cost is
+    (wall time, as its stats keep it) and of the loop's own CPU time (`loop_cpu.LoopCpu`); the cost is
     the difference of the latter, with its range over the pairs (each pair run back to back: the
     noise a shared machine adds); then the readings filled in after the periods and the MCAP
     written after the trial, per period. Keys prefixed `ur_record_`; the emulator on the first
@@ -190,7 +158,8 @@ def ur_record_figures(seconds: float = 10.0, pairs: int | None = None, hosts: tu
         for _ in range(pairs):
             medians = []
             for recorded in (False, True):
-                cycles, cpu, result = _ur_trial(config, emulator, recorded)
+                cycles, cpu, result = timed_ur_trial(
+                    config, emulator, UR_PUSH, lambda loop: setattr(loop, "recorder", _Timed() if recorded else None))
                 if isinstance(result, UrFault):  # (a loaded machine can starve the 20 ms watchdog) its cycles count
                     ending = f"stopped: {result.kind}"
                 elif isinstance(result, BaseException):

@@ -19,10 +19,9 @@ import socket
 import statistics
 import subprocess
 import sys
-import threading
 import time
 
-from ..bench.loop_cpu import LoopCpu
+from ..bench.loop_cpu import timed_ur_trial
 from ..config import load_trial_config
 from ..control.recorder import COLUMNS
 from ..paths import specs_dir
@@ -137,35 +136,13 @@ class _TimedObserver:
         self.calls.append(time.perf_counter_ns() - start)
 
 
-def _ur_trial(config, emulator, observer, push):
-    """One UR trial on the emulator as `run` runs it, a person pushing once the plant has reset:
-    (the adapter's Python work per cycle, the loop's own CPU per cycle, the result or the exception
-    that ended it)."""
-    from ..trial import _run_alone, build
+def _watched(observer):
+    """The loop as `run --live` without --record runs it: no recorder, `observer` (or none) watching."""
+    def prepare(loop):
+        loop.recorder = None
+        loop.observer, loop.observe_every = observer, getattr(observer, "every", 1)
 
-    spec, layout, robot_goal, plant, loop = build(config)
-    loop.recorder = None  # as `run --live` without --record runs it
-    loop.observer, loop.observe_every = observer, getattr(observer, "every", 1)
-    reset, reset_done = plant.reset, threading.Event()
-
-    def reset_then_push(start):
-        sample = reset(start)
-        reset_done.set()
-        return sample
-
-    def person():
-        if reset_done.wait(30):
-            emulator.control.request("set_sensor", sensor=1, wrench=push)
-
-    plant.reset = reset_then_push
-    cpu = LoopCpu(plant)
-    emulator.control.request("set_sensor", sensor=1, wrench=[0.0] * 6)
-    hand = threading.Thread(target=person, daemon=True)
-    hand.start()
-    result = _run_alone(config, spec, layout, robot_goal, plant, loop)
-    reset_done.set()
-    hand.join()
-    return list(plant.stats.works), cpu.cycles, result
+    return prepare
 
 
 def _q(values, p: float) -> float:
@@ -205,7 +182,7 @@ def ur_live_figures(seconds: float = 10.0, hosts: tuple | None = None) -> dict:
                     if mode == "client":
                         reader = _reader(view.port)
                         _streams(view, 1)
-                work, cpu, result = _ur_trial(config, emulator, observer, UR_PUSH)
+                work, cpu, result = timed_ur_trial(config, emulator, UR_PUSH, _watched(observer))
                 if isinstance(result, UrFault):  # (a loaded machine can starve the watchdog) its cycles count
                     ending = f"stopped: {result.kind}"
                 elif isinstance(result, BaseException):
