@@ -2,49 +2,21 @@
 UDP sensor stream at the robot's clock, its pose from RTDE -- fed back through the trial's chart
 decides as recorded, period by period. Loopback only, on an address of its own."""
 
-import importlib.util
 import os
-import socket
 from pathlib import Path
 
 import pytest
 
-from proactive_hri.runtime.paths import specs_dir
+from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, start_twin
 
-HOST = os.environ.get("PROACTIVE_UR_REPLAY_HOST", "127.0.0.44")  # apart from the hardware tests' emulators
-EMULATOR_CONFIG = specs_dir() / "hardware" / "ur10e_emulator.yaml"
-FREEZE_TOLERANT = {"watchdog.min_frequency": 4.0, "checks.stale_cycles": 150, "sensor_stream.stale_after": 0.3}
+HOST = os.environ.get("PROACTIVE_UR_REPLAY_HOST", "127.0.0.44")  # apart from the other modules' emulators
 
 pytestmark = [pytest.mark.hardware, pytest.mark.slow]
 
 
-def _free_udp_port() -> int:
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.bind(("127.0.0.1", 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
-
-
 @pytest.fixture(scope="module")
 def twin():
-    if importlib.util.find_spec("rtde_control") is None:
-        pytest.skip("ur_rtde is not installed")
-    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
-    from proactive_hri.runtime.cli.ur import _plain
-    from proactive_hri.runtime.partner_files import load_population
-
-    problem = ports_free(HOST)
-    if problem:
-        pytest.skip(f"UR emulator ports unavailable: {problem}")
-    spec = _plain(load_population("population", specs_dir(), None).spec)
-    port = _free_udp_port()
-    em = EmulatorProcess(EmulatorOptions(host=HOST, sensor_target=("127.0.0.1", port), twin={"population": spec})).start()
-    em.sensor_port = port
-    try:
-        yield em
-    finally:
-        em.stop()
+    yield from start_twin(HOST)
 
 
 def test_a_twin_trial_replays_as_it_ran(twin, tmp_path):
@@ -53,7 +25,7 @@ def test_a_twin_trial_replays_as_it_ran(twin, tmp_path):
     from proactive_hri.runtime.replay import read, run_replay
     from proactive_hri.runtime.trial import run_trial
 
-    config = load_trial_config(specs_dir() / "trials" / "ur10e_kcg.yaml")  # KCG toward g2
+    config = load_trial_config(EMULATOR_CONFIG.parents[1] / "trials" / "ur10e_kcg.yaml")  # KCG toward g2
     twin.control.request("participant", commitment="soft", goal="g2", subject=1, seed=3)
     config.plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": HOST,
                     "overrides": {"sensor_stream.port": twin.sensor_port, "sensor_stream.source.host": HOST,
