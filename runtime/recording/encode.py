@@ -9,13 +9,14 @@ checked once per process against mcap-ros2-support's own encoder (`check_layout`
 
 from __future__ import annotations
 
+import io
 import json
 import struct
 from itertools import chain, repeat
 
 import numpy as np
 
-from .channels import FRAME, PERIODIC, Channel
+from .channels import FRAME, PERIODIC, ROS2_DEFINITIONS, Channel
 
 CHUNK_PERIODS = 1000  # 2 s at 500 Hz: about 1 MB before compression
 MESSAGE = 0x05  # the MCAP Message record's opcode
@@ -191,12 +192,8 @@ def check_layout() -> None:
     global _CHECKED
     if _CHECKED:
         return
-    import io
-
-    from mcap.reader import make_reader
+    from mcap.reader import make_reader  # the writer's libraries, only when the check runs
     from mcap_ros2.writer import Writer
-
-    from .channels import ROS2_DEFINITIONS
 
     for c in PERIODIC:
         if c.encoding != "cdr":

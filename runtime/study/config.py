@@ -328,6 +328,26 @@ def load_study_config(path: str | Path) -> StudyConfig:
     return parse_study_config(read_source(path), Path(path))
 
 
+# Process-wide, by (text, path): a worker process is handed each batch of a study's tasks as the config's text, so
+# this is the one place a process keeps the parse (at most a few studies: a process runs one study at a time).
+_PARSED: dict[tuple[str, str], StudyConfig] = {}
+
+
+def parsed_study(text: str, path: str) -> StudyConfig:
+    """The study config of `text` (read from `path`), parsed once per process."""
+    key = (text, path)
+    if key not in _PARSED:
+        if len(_PARSED) >= 4:
+            _PARSED.clear()
+        _PARSED[key] = parse_study_config(text, Path(path))
+    return _PARSED[key]
+
+
+def keep_parsed(config: StudyConfig) -> None:
+    """Let `parsed_study` answer with `config` (a study's workers, forked after this, skip parsing it again)."""
+    _PARSED[(config.text, str(config.path))] = config
+
+
 def parse_study_config(text: str, path: Path) -> StudyConfig:
     raw = parse_yaml(text, str(path))
     if not isinstance(raw, LocDict):

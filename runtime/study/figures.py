@@ -23,7 +23,7 @@ from pathlib import Path
 from ..config import trial_config_from
 from ..recording.metadata import trial_record
 from ..trial import run_trial
-from .config import StudyConfig
+from .config import StudyConfig, parsed_study
 from .executors import SideProcess
 from .log import seal
 from .report import plain, summarise_rows, write_atomic
@@ -76,8 +76,7 @@ def recording_name(row: dict) -> str:
 def draw_figure(kind: str, *args) -> bytes | tuple[bytes, bytes]:
     """One figure of the report, as PNG bytes (picklable, for a worker process); an example's
     as (PNG bytes, the MCAP bytes of its trial's recording)."""
-    from . import plots
-    from .runner import _study  # the study's parsed config, cached in this process
+    from . import plots  # matplotlib, imported only by the process that draws
 
     png = io.BytesIO()
     if kind == "outcomes":
@@ -88,7 +87,7 @@ def draw_figure(kind: str, *args) -> bytes | tuple[bytes, bytes]:
         plots.dwell_plot(rows, png, reference, roles)
     else:
         study_text, study_path, row = args  # an example trial, re-run with every period recorded
-        config = _study(study_text, study_path)
+        config = parsed_study(study_text, study_path)
         task = config.task_by_id(row["id"])
         result = run_trial(trial_config_from(config.trial_raw(task), config.path), record=True)
         plots.example_plot(result, row, png)

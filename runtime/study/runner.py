@@ -30,7 +30,7 @@ from proactive_hri.statecharts.source import SourceError
 from ..config import trial_config_from
 from ..outcome import summarise
 from ..trial import BATCH, build, run_trials
-from .config import StudyConfig, Task, parse_study_config
+from .config import StudyConfig, Task, keep_parsed, parsed_study
 from .executors import Executor, SideProcessError, cpu_count, make_executor
 from .figures import RECORDINGS, ReportFigures, pick_examples
 from .inputs import Inputs, inputs_of
@@ -48,18 +48,6 @@ class StudyError(InputError):
 
 class _Unwritten(ProactiveError):
     """A row could not be appended (args[0]: the OSError); raised through the executor, which stops."""
-
-
-_STUDIES: dict[tuple[str, str], StudyConfig] = {}  # parsed study configs of this process, by (text, path)
-
-
-def _study(text: str, path: str) -> StudyConfig:
-    key = (text, path)
-    if key not in _STUDIES:
-        if len(_STUDIES) >= 4:
-            _STUDIES.clear()
-        _STUDIES[key] = parse_study_config(text, Path(path))
-    return _STUDIES[key]
 
 
 def intent_accuracy(result, robot_goal: int | None = None) -> dict[str, int]:
@@ -120,7 +108,7 @@ def run_tasks(study_text: str, study_path: str, tasks: list[dict], emit=None) ->
     hears of each row as its trial ends. Picklable and self-contained: workers need only the
     text. A trial that cannot be built or raises is an error row; the others go on. A row does
     not depend on which tasks share the call."""
-    config = _study(study_text, study_path)
+    config = parsed_study(study_text, study_path)
     specs = [Task(**{k: v for k, v in task.items() if k != "sweep"}, overrides=tuple(task["sweep"].items()))
              for task in tasks]
     rows: list = [None] * len(tasks)
@@ -252,7 +240,7 @@ class StudyRun:
         if importlib.util.find_spec("matplotlib") is None:  # found, not imported: the side process imports it
             raise StudyError("the report's figures need matplotlib: pip install matplotlib")
         self.check_trials()
-        _STUDIES[(self.config.text, str(self.config.path))] = self.config  # forked workers skip parsing it again
+        keep_parsed(self.config)  # forked workers skip parsing it again
         self._start_figures()  # forked before the pool and the Dask client start threads here
         try:
             executor.start()
