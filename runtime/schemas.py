@@ -301,7 +301,8 @@ HARDWARE = Map("a UR e-Series arm, its safety settings and the tray's sensors", 
 }, required=("robot", "safety", "limits", "task_frame", "tray", "forces", "watchdog", "checks", "beeps"))
 
 _FACT = Num(unit="s", minimum=0.0, maximum=MAX_TRIAL_SECONDS)
-_SOURCE = Str("where the figure comes from: HH, KocHHI, the paper, the literature", max_length=2000)
+_SOURCE = Provenance("where the figure comes from: a citation (the authors' earlier human-human study, a data set), "
+                     "the paper, or an assumption")
 BASELINE = Map("the simulated human-human baseline: two simulated subjects carry the tray together", {
     "baseline": LABEL,
     "doc": TEXT,
@@ -335,7 +336,8 @@ PROTOCOL = Map("the intent recogniser's data-collection protocol (runtime/intent
     "goals": GOALS,
     "plant": Tagged("the simulated tray: the recogniser's data are collected in simulation",
                     kinds={"sim": PLANT.kinds["sim"]}, default="sim", nullable=True),
-    # at least a second: the trials are to record a subject's action phase (the paper's took 7.9-13.8 s)
+    # at least a second: the trials are to record a subject's action phase (the human-human trials of the authors'
+    # earlier study, Rysbek et al. 2023, which the paper cites for its task, took 7.9-13.8 s)
     "duration": Num("time limit of every trial", unit="s", minimum=1.0, maximum=MAX_TRIAL_SECONDS),
     "partner": Tagged("the partner of every trial; its goal is set per trial", kinds={
         "human": Map("a simulated subject moving the tray to its goal", {

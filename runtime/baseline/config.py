@@ -10,6 +10,7 @@ from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.plant.humans import Population
 from proactive_hri.plant.tray import TrayParams
 from proactive_hri.statecharts import fields
+from proactive_hri.statecharts import provenance
 from proactive_hri.statecharts.source import LocDict, Where, load_yaml
 
 from ..config import ConfigError
@@ -103,7 +104,13 @@ def load_baseline_config(path: str | Path) -> BaselineConfig:
             if fact[lower] > fact[upper]:
                 raise ConfigError(f"human_human.{name}: {lower} {fact[lower]!r} s is above {upper} {fact[upper]!r} s",
                                   fact.at(lower), key=f"human_human.{name}.{lower}")
-    facts = {k: dict(v) for k, v in tree["human_human"].items()}
+    facts = {k: {**dict(v), "source": _source_text(v)} for k, v in tree["human_human"].items()}
     return BaselineConfig(path, str(tree.get("baseline", path.stem)), str(tree.get("doc", "")), population,
                           tree["seed"], tree["trials"], float(tree["duration"]), float(tree["body_damping"]), layout,
                           tray, tuple(pairings), facts)
+
+
+def _source_text(fact) -> str:
+    """A human-human figure's `source:` as one line, `class: text` (checked by the schema already)."""
+    source, _ = provenance.read(fact["source"], fact.at("source"))
+    return source.line()

@@ -51,8 +51,8 @@ def table(config: BaselineConfig, rows: list[dict]) -> str:
     f = config.facts
     d, dec, c = f["duration_s"], f["decision_s"], f["conflict_s"]
     lines = [
-        f"| pairing (a vs b) | trials | duration median s, range | in HH's {d['low']:g}-{d['high']:g} s | decision median s, range "
-        f"| in HH's {dec['low']:g}-{dec['high']:g} s | conflict episodes, median s | a's goal / b's goal / same / other / stalemate "
+        f"| pairing (a vs b) | trials | duration median s, range | in the human-human study's {d['low']:g}-{d['high']:g} s | decision median s, range "
+        f"| in the human-human study's {dec['low']:g}-{dec['high']:g} s | conflict episodes, median s | a's goal / b's goal / same / other / stalemate "
         f"| peak stretch median N |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -65,9 +65,10 @@ def table(config: BaselineConfig, rows: list[dict]) -> str:
             f"{p['a']} / {p['b']} / {p['both']} / {p['other']} / {p['stalemate']} | {_fmt(g['peak_stretch_median'])} |"
         )
     lines.append(
-        f"| **human-human** | | {d['median']:g}, {d['low']:g}-{d['high']:g} ({d['source']}) | | {dec['low']:g}-{dec['high']:g} "
-        f"({dec['source']}) | | {c['median']:g} ({c['source']}) | not published in these sources | |"
+        f"| **human-human** | | {d['median']:g}, {d['low']:g}-{d['high']:g} (1) | | {dec['low']:g}-{dec['high']:g} "
+        f"(2) | | {c['median']:g} (3) | not published in these sources | |"
     )
+    lines += ["", *(f"({k}) {fact['source']}" + ("  " if k < 3 else "") for k, fact in enumerate((d, dec, c), start=1))]
     return "\n".join(lines)
 
 
@@ -100,9 +101,9 @@ def plot(config: BaselineConfig, rows: list[dict], path: Path) -> Path:
     axes = fig.subplots(1, 2, sharey=True)
     d, dec = config.facts["duration_s"], config.facts["decision_s"]
     for ax, key, fact, title in ((axes[0], "durations", d, "trial duration"), (axes[1], "decisions", dec, "decision after start")):
-        ax.axvspan(fact["low"], fact["high"], color="tab:green", alpha=0.15, label="human-human range (HH)")
+        ax.axvspan(fact["low"], fact["high"], color="tab:green", alpha=0.15, label="human-human range (Rysbek et al. 2023)")
         if "median" in fact:
-            ax.axvline(fact["median"], color="tab:green", ls="--", lw=1, label="human-human median (HH)")
+            ax.axvline(fact["median"], color="tab:green", ls="--", lw=1, label="human-human median (Rysbek et al. 2023)")
         for i, label in enumerate(labels):
             values = s[label][key]
             ax.plot(values, [i] * len(values), "o", ms=4, alpha=0.6, color="tab:blue")

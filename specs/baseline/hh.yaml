@@ -9,7 +9,7 @@ doc: Two simulated subjects per trial, each pairing of commitments with differen
 population: population           # specs/humans/population.yaml
 seed: 2024                       # every subject pair, goal draw and trial seed derives from it
 trials: 12                       # per pairing
-duration: 30.0                   # s, time limit of a trial (the robot study's limit; HH trials took at most 13.8 s)
+duration: 30.0                   # s, time limit of a trial (the robot study's limit; the authors' earlier human-human trials, Rysbek et al. 2023, took at most 13.8 s)
 body_damping: 15.0               # N s/m per partner: a walking body does not let the tray run ahead of it, so each
                                  # hand also resists the handle's motion over the ground (assumption: the order of
                                  # hand damping, 5-30 N s/m, Tsuji et al. 1995; two partners together cost the
@@ -25,6 +25,6 @@ pairings:                        # a holds the -x handle, b the +x end; goals: d
   - {a: hard, b: hard, goals: same}
   - {a: soft, b: soft, goals: same}
 human_human:                     # what the simulated dyads are compared with
-  duration_s: {low: 7.9, median: 10.3, high: 13.8, source: "HH: trial durations, start (grasp detected) to goal reached"}
-  decision_s: {low: 2.5, high: 7.9, source: "HH: the decision came 2.5-7.9 s after the start"}
-  conflict_s: {median: 2.9, source: "KocHHI: persistent-conflict segments, median (a different task: a 2D virtual maze with haptic devices)"}
+  duration_s: {low: 7.9, median: 10.3, high: 13.8, source: {literature: "the authors' earlier human-human study (Rysbek et al. 2023, which the paper cites for its task and its human-human experiments; its public analysis code, 2020-21 trials): trial durations, start (grasp detected) to goal reached; not a figure of this paper"}}
+  decision_s: {low: 2.5, high: 7.9, source: {literature: "the authors' earlier human-human study (Rysbek et al. 2023; its public analysis code): the decision came 2.5-7.9 s after the start"}}
+  conflict_s: {median: 2.9, source: {literature: "Koc University HHI dataset (20 dyads, 399 trials, annotated segments): persistent-conflict segments, median (a different task: a 2D virtual maze with haptic devices)"}}

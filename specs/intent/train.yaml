@@ -12,7 +12,7 @@ plant:
          sensor_noise: 0.2,           # N, std per force channel of each 200 Hz reading (assumption: RFT60-class
                                       # strain-gauge sensor, ~0.1 N resolution; real readings also carry drift)
          sensor_torque_noise: 0.005}  # N m, std of each torque reading (assumption, same class of sensor)
-duration: 20.0                   # s, time limit of a trial (the authors' human-human study: trials took 7.9-13.8 s)
+duration: 20.0                   # s, time limit of a trial (the authors' earlier human-human study, Rysbek et al. 2023: trials took 7.9-13.8 s)
 partner:                         # the simulated human; its goal is set per trial
   kind: human
   commitment: hard               # moves the tray to its goal whatever the robot does
