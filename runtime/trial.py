@@ -24,6 +24,7 @@ from proactive_hri.plant.tray import TrayWorld
 from .config import ConfigError, TrialConfig, copy_located, load_trial_config
 from .control.action_force import ActionForce
 from .control.admittance import Admittance, AdmittanceGains
+from .control.errors import ParameterError
 from .control.filters import WrenchFilter, design_lowpass
 from .control.force_levels import ForceLevels
 from .control.interface import RobotInterface
@@ -220,7 +221,9 @@ def build(config: TrialConfig):
                 config.where("behaviour"), hint="inherit behaviours/common.yaml with `uses: common`",
             ) from None
         except (TypeError, ValueError) as exc:
-            name = next((n for n in names if str(exc).startswith(n)), names[0])
+            # a ParameterError names the parameters it is about, the one the trial overrode first; else the first named
+            blamed = exc.parameters if isinstance(exc, ParameterError) else names[:1]
+            name = next((n for n in blamed if n in config.overrides), blamed[0])
             if name in config.overrides:
                 where = config.where("overrides", name)
             else:

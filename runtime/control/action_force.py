@@ -9,6 +9,8 @@ robot only follows. F_act is zero while the tray is on any goal site.
 
 from __future__ import annotations
 
+from .errors import ParameterError
+
 
 def approach(fx, fy, ref_x, ref_y, gain):
     """F_act[k] from F_act[k-1] = (fx, fy) and F_ref, `gain` = dT / T_transient."""
@@ -18,11 +20,11 @@ def approach(fx, fy, ref_x, ref_y, gain):
 class ActionForce:
     def __init__(self, T_transient: float, F_min: float, F_max: float, dt: float):
         if not T_transient > 0:
-            raise ValueError(f"T_transient must be > 0, got {T_transient}")
+            raise ParameterError("T_transient", f"T_transient must be > 0, got {T_transient}")
         if not 0 <= F_min <= F_max:
-            raise ValueError(f"need 0 <= F_min <= F_max, got F_min={F_min}, F_max={F_max}")
+            raise ParameterError(("F_min", "F_max"), f"need 0 <= F_min <= F_max, got F_min={F_min}, F_max={F_max}")
         if not 0 < dt <= T_transient:
-            raise ValueError(f"the control period {dt} s must be in (0, T_transient]")
+            raise ParameterError("T_transient", f"the control period {dt} s must be in (0, T_transient]")
         self.T_transient = T_transient
         self.F_min = F_min
         self.F_max = F_max

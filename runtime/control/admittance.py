@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 from proactive_hri.plant.kernel import FLOATS, law
 
+from .errors import ParameterError
+
 AXES = ("x", "y", "yaw")
 
 
@@ -26,10 +28,10 @@ class AdmittanceGains:
         for name in ("M", "B", "v_max", "a_max"):
             values = getattr(self, name)
             if len(values) != 3:
-                raise ValueError(f"{name} needs one value per axis {AXES}")
+                raise ParameterError(name, f"{name} needs one value per axis {AXES}")
             for axis, v in zip(AXES, values):
                 if not v > 0:
-                    raise ValueError(f"{name}.{axis} must be > 0, got {v}")
+                    raise ParameterError(name, f"{name}.{axis} must be > 0, got {v}")
 
     @classmethod
     def from_parameters(cls, p: dict) -> "AdmittanceGains":

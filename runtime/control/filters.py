@@ -13,6 +13,8 @@ import os
 from importlib.metadata import version
 from pathlib import Path
 
+from .errors import ParameterError
+
 
 def _cache_file() -> Path:
     root = os.environ.get("PROACTIVE_CACHE") or os.path.join(
@@ -30,9 +32,9 @@ def design_lowpass(cutoff_hz: float, sample_rate_hz: float, order: int) -> list[
     if not sample_rate_hz > 0:
         raise ValueError(f"sample rate must be > 0 Hz, got {sample_rate_hz}")
     if not 0 < cutoff_hz < sample_rate_hz / 2:
-        raise ValueError(f"filter cutoff must be in (0, {sample_rate_hz / 2}) Hz (Nyquist), got {cutoff_hz}")
+        raise ParameterError("filter_cutoff", f"filter cutoff must be in (0, {sample_rate_hz / 2}) Hz (Nyquist), got {cutoff_hz}")
     if not (isinstance(order, int) and order >= 1):
-        raise ValueError(f"filter order must be an integer >= 1, got {order}")
+        raise ParameterError("filter_order", f"filter order must be an integer >= 1, got {order}")
     args = (float(cutoff_hz), float(sample_rate_hz), order)
     if args in _DESIGNS:
         return _DESIGNS[args]

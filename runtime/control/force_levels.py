@@ -10,15 +10,17 @@ from __future__ import annotations
 
 import math
 
+from .errors import ParameterError
+
 
 class ForceLevels:
     def __init__(self, names: list[str], F_min: float, F_max: float, sigma: float):
         if not names:
-            raise ValueError("levels must name at least one level")
+            raise ParameterError("levels", "levels must name at least one level")
         if len(set(names)) != len(names):
-            raise ValueError(f"levels must be distinct, got {names}")
+            raise ParameterError("levels", f"levels must be distinct, got {names}")
         if not sigma >= 0:
-            raise ValueError(f"level_sigma must be >= 0, got {sigma}")
+            raise ParameterError("level_sigma", f"level_sigma must be >= 0, got {sigma}")
         if not 0 <= F_min <= F_max:
             raise ValueError(f"need 0 <= F_min <= F_max, got {F_min}, {F_max}")
         self.names = list(names)

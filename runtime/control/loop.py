@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from proactive_hri.plant.protocol import Twist, new
 
 from .admittance import Admittance
+from .errors import ParameterError
 from .filters import WrenchFilter
 from .interface import RobotInterface
 from .recorder import Recorder
@@ -50,11 +51,12 @@ class Rates:
     def __post_init__(self):
         for name in ("control", "intent", "hlc"):
             if not getattr(self, name) > 0:
-                raise ValueError(f"{name}_rate must be > 0 Hz, got {getattr(self, name)}")
+                raise ParameterError(f"{name}_rate", f"{name}_rate must be > 0 Hz, got {getattr(self, name)}")
         for name in ("intent", "hlc"):
             ratio = self.control / getattr(self, name)
             if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-                raise ValueError(f"control_rate / {name}_rate must be a whole number, got {ratio:g}")
+                raise ParameterError(("control_rate", f"{name}_rate"), f"control_rate / {name}_rate must be a whole number, "
+                                     f"got {ratio:g}")
 
     @property
     def dt(self) -> float:

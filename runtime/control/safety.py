@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from proactive_hri.plant.kernel import FLOATS, law
 
+from .errors import ParameterError
+
 
 @law
 def finite_sample(pose, twist, robot, human, new_reading, ops):
@@ -40,9 +42,9 @@ def at_rest(t, tripped_at, stop_time):
 class SafetySupervisor:
     def __init__(self, stop_time: float, stale_after: float):
         if not stop_time > 0:
-            raise ValueError(f"abort_stop_time must be > 0 s, got {stop_time}")
+            raise ParameterError("abort_stop_time", f"abort_stop_time must be > 0 s, got {stop_time}")
         if not stale_after > 0:
-            raise ValueError(f"sensor_timeout must be > 0 s, got {stale_after}")
+            raise ParameterError("sensor_timeout", f"sensor_timeout must be > 0 s, got {stale_after}")
         self.stop_time = stop_time
         self.stale_after = stale_after
         self.reason: str | None = None
