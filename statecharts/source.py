@@ -61,8 +61,12 @@ class Where:
 class SourceError(InputError):
     """A problem in a source file, located. `str()` is one line: `file:line:col: message`."""
 
-    def __init__(self, message: str, where: Where | None = None, key: str | None = None, hint: str | None = None):
-        self.message = message
+    def __init__(self, message: str, where: Where | None = None, key: str | None = None, hint: str | None = None,
+                 file: str | Path | None = None):
+        # `file`: the file a problem of no line is about (it cannot be opened or read): it leads the message
+        self.problem = message  # what is wrong, without where
+        self.file = str(file) if file is not None else (where.file if where else None)
+        self.message = f"{file}: {message}" if file is not None and where is None else message
         self.where = where
         self.key = key
         self.hint = hint
@@ -352,19 +356,19 @@ def read_regular(path: str | Path, limit: int = MAX_BYTES) -> bytes:
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
     except FileNotFoundError:
-        raise SourceError(f"{path}: no such file") from None
+        raise SourceError("no such file", file=path) from None
     except OSError as exc:
-        raise SourceError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        raise SourceError(f"cannot read ({exc.strerror or exc})", file=path) from None
     try:
         if not stat.S_ISREG(os.fstat(fd).st_mode):
             what = "a folder" if stat.S_ISDIR(os.fstat(fd).st_mode) else "not a regular file (a pipe, device or socket)"
-            raise SourceError(f"{path}: is {what}; only regular files are read")
+            raise SourceError(f"is {what}; only regular files are read", file=path)
         os.set_blocking(fd, True)
         with os.fdopen(fd, "rb", closefd=True) as f:
             fd = -1
             return f.read(limit + 1)
     except OSError as exc:
-        raise SourceError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        raise SourceError(f"cannot read ({exc.strerror or exc})", file=path) from None
     finally:
         if fd >= 0:
             os.close(fd)
@@ -379,7 +383,7 @@ def read_source(path: str | Path) -> str:
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise SourceError(f"{path}: cannot read ({exc})") from None
+        raise SourceError(f"cannot read ({exc})", file=path) from None
 
 
 def load_yaml(path: str | Path):

@@ -308,9 +308,8 @@ def load_hardware_config(path: str | Path, overrides: dict | None = None) -> Har
     try:
         data = load_yaml(path)
     except SourceError as exc:
-        where = exc.where  # no position: the file itself is missing or unreadable (its message names it)
-        message = exc.message if where else exc.message.removeprefix(f"{path}: ")
-        raise HardwareConfigError(message, path, line=where.line if where else None,
+        where = exc.where  # no position: the file itself is missing or unreadable
+        raise HardwareConfigError(exc.problem, path, line=where.line if where else None,
                                   col=where.col if where else None) from None
     if not isinstance(data, dict):  # before the overrides walk it as one
         what = "empty" if data is None else ("a list" if isinstance(data, list) else "a single value")
