@@ -35,7 +35,28 @@ OWN_OUTPUTS = {
     "report.json": ({"study", "digest", "rows"}, "a study's report, written by proactive study"),
     "dataset.json": ({"format", "columns", "trials"}, "an intent dataset's index, written by proactive intent collect"),
 }
-OWN_KINDS = {what for _, what in OWN_OUTPUTS.values()}
+# What proactive prints with --json, which a user may save under any name (`run --json > r.json`):
+# told by keys only it writes, which no config allows. The first match wins (replay's has run's keys).
+PRINTED_OUTPUTS = (
+    ({"trial", "outcome", "final_state", "duration_s", "transitions", "replay"},
+     "a replayed trial's result, written by proactive replay --json"),
+    ({"trial", "outcome", "final_state", "duration_s", "transitions"}, "a trial's result, written by proactive run --json"),
+    ({"chart", "results", "procedure", "looks"}, "an estimate's report, written by proactive verify --estimate --json"),
+    ({"chart", "results", "failed", "examples"}, "a verify report, written by proactive verify --json"),
+    ({"study", "digest", "rows"}, "a study's report, written by proactive study"),
+)
+RECORDING = "a recording, written by proactive run --record or study"
+OWN_KINDS = {what for _, what in OWN_OUTPUTS.values()} | {what for _, what in PRINTED_OUTPUTS} | {RECORDING}
+MCAP_MAGIC = b"\x89MCAP"  # the first bytes of every MCAP file
+
+
+def is_recording(path: Path) -> bool:
+    """An MCAP file: a recording, never to be read as YAML (whose reader would name only its size or bytes)."""
+    try:
+        with Path(path).open("rb") as f:
+            return f.read(len(MCAP_MAGIC)) == MCAP_MAGIC
+    except OSError:  # unreadable: the reader that opens it says why
+        return False
 
 
 def files_of(paths) -> list[Path]:
@@ -58,10 +79,12 @@ def _hidden(relative: Path) -> bool:
 
 def own_output(path: Path, tree) -> str | None:
     """What proactive wrote `path` as, if it is one of its own outputs (then it is no config to check)."""
-    known = OWN_OUTPUTS.get(path.name)
-    if known is None or not isinstance(tree, dict) or not known[0] <= set(tree):
+    if not isinstance(tree, dict):
         return None
-    return known[1]
+    known = OWN_OUTPUTS.get(path.name)
+    if known is not None and known[0] <= set(tree):
+        return known[1]
+    return next((what for keys, what in PRINTED_OUTPUTS if keys <= set(tree)), None)
 
 
 def shipped(path: Path) -> bool:
@@ -148,6 +171,8 @@ CHECKS = {"properties": _check_properties, "trial": _check_trial, "study": _chec
 
 def check_file(path: Path) -> tuple[str, list[str], list[str]]:
     """(kind, error lines, warning lines) of one file."""
+    if is_recording(path):
+        return RECORDING, [], []
     try:
         tree = load_yaml(path)  # JSON is YAML: one reader, one set of bounds, for both
     except SourceError as exc:

@@ -20,15 +20,14 @@ import json
 from pathlib import Path
 
 from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
-from proactive_hri.plant.ur import config as ur_bounds  # the stop bounds and their reasons live with the loader
 from proactive_hri.plant.tray import TrayParams
+from proactive_hri.plant.ur.config import HARDWARE  # declared with the loader it drives
 from proactive_hri.statecharts.fields import (AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Provenance, Str,
                                               Tagged, json_schema)
 
 from .paths import specs_dir
 
 NAME = r"[A-Za-z_][A-Za-z0-9_]*"
-IPV4 = r"[0-9]{1,3}(\.[0-9]{1,3}){3}"
 # `parameter` (the trial's own chart) or `chart.parameter` (by its declaring chart), either with `.entry` of a table
 DOTTED = rf"{NAME}(\.{NAME}){{0,2}}"
 MAX_TRIAL_SECONDS = 3600.0
@@ -218,87 +217,6 @@ POPULATION = Map("simulated subjects: every parameter a seeded distribution with
                       required=tuple(DECLARED)),
 }, required=("seed", "size", "parameters"))
 
-
-def _section(doc: str, **fields: Field) -> Map:
-    return Map(doc, fields, required=tuple(k for k, f in fields.items() if not f.nullable))
-
-HARDWARE = Map("a UR e-Series arm, its safety settings and the tray's sensors", {
-    "robot": _section(
-        "the arm",
-        host=Str("its address", max_length=255), model=Str("what `get robot model` answers", max_length=100),
-        controller=_section("the PolyScope versions accepted", min_version=Str(pattern=r"[0-9]+(\.[0-9]+)*"),
-                            max_major=Int(minimum=1, maximum=1000)),
-        frequency=Num("the RTDE rate a UR serves (e-Series 500 Hz, CB3 125 Hz)", unit="Hz",
-                      minimum=ur_bounds.MIN_FREQUENCY, maximum=ur_bounds.MAX_FREQUENCY),
-        connect_timeout=Num(unit="s", above=0.0, maximum=600.0),
-        capabilities=_section("what the arm can do", tool_speed=Num(unit="m/s", above=0.0, maximum=100.0),
-                              tool_acceleration=Num(unit="m/s^2", above=0.0, maximum=10_000.0),
-                              yaw_rate=Num(unit="rad/s", above=0.0, maximum=100.0),
-                              yaw_acceleration=Num(unit="rad/s^2", above=0.0, maximum=10_000.0))),
-    "safety": _section("the robot's own safety configuration", tool_speed=Num(unit="m/s", above=0.0, maximum=100.0),
-                       tool_force=Num(unit="N", above=0.0, maximum=10_000.0)),
-    "limits": _section("what the adapter lets the runtime command",
-                       speed=Num(unit="m/s", above=0.0, maximum=100.0),
-                       acceleration=Num("speedL's acceleration; at least limits.speed / 1 s, so the arm follows the "
-                                        "abort ramp", unit="m/s^2", above=0.0, maximum=10_000.0),
-                       yaw_rate=Num(unit="rad/s", above=0.0, maximum=100.0),
-                       force=Num(unit="N", above=0.0, maximum=10_000.0),
-                       workspace_radius=Num("at most the UR10e's reach (datasheet: 1300 mm)", unit="m", above=0.0,
-                                            maximum=ur_bounds.MAX_WORKSPACE_RADIUS),
-                       stop_deceleration=Num("speedStop's deceleration: the arm at rest from limits.speed within "
-                                             f"{ur_bounds.PROMPT:g} s, no gentler than limits.acceleration",
-                                             unit="m/s^2", minimum=ur_bounds.MIN_STOP_DECELERATION,
-                                             maximum=10_000.0)),
-    "task_frame": _section(
-        "the tray plane in the robot's base frame",
-        origin=AnyOf(options=(Str(enum=("start",)), ListOf(item=Num(unit="m", minimum=-100.0, maximum=100.0),
-                                                           min_items=2, max_items=2)), nullable=True),
-        x_axis_yaw=Num(unit="rad", minimum=-7.0, maximum=7.0, nullable=True),
-        start_tolerance=Num(unit="m", above=0.0, maximum=10.0),
-        plane_hold_gain=Num(unit="1/s", minimum=0.0, maximum=1000.0),
-        plane_hold_speed=Num(unit="m/s", minimum=0.0, maximum=10.0)),
-    "tray": _section("where the grip and the handle are", grip_offset=Num(unit="m", minimum=0.0, maximum=5.0),
-                     handle_offset=Num(unit="m", minimum=0.0, maximum=5.0)),
-    "forces": _section(
-        "where each wrench comes from",
-        robot=Map(fields={"source": Str(enum=("ur_tcp", "udp")), "sensor": Str(max_length=100),
-                          "sign": Num(minimum=-1.0, maximum=1.0)}, required=("source",)),
-        human=Map(fields={"source": Str(enum=("udp", "none")), "sensor": Str(max_length=100),
-                          "sign": Num(minimum=-1.0, maximum=1.0)}, required=("source",))),
-    "sensor_stream": Map("the tray's force sensors streamed over UDP; readings count only from `source`", {
-        "bind": Str("this computer's IPv4 address on the sensor network (0.0.0.0 needs allow_any_interface)",
-                    max_length=15, pattern=IPV4),
-        "allow_any_interface": Bool("let `bind` be 0.0.0.0: every interface of this computer"),
-        "port": Int(minimum=1, maximum=65535),
-        "source": Map("the sensor computer: readings from any other address or port are refused", {
-            "host": Str("its IPv4 address", max_length=15, pattern=IPV4),
-            "port": Int("the port it sends from", minimum=1, maximum=65535)}, required=("host", "port")),
-        "key_file": Str("a file (owner-only) holding the hex key every reading's HMAC-SHA256 is made with",
-                        max_length=4096, nullable=True),
-        "max_force": Num("a reading's force component past this is refused", unit="N", above=0.0, maximum=100_000.0),
-        "max_torque": Num("a reading's torque component past this is refused", unit="N m", above=0.0,
-                          maximum=10_000.0),
-        "rate": Num(unit="Hz", above=0.0, maximum=100_000.0),
-        "stale_after": Num("s without a reading before the arm stops", unit="s", above=0.0,
-                           maximum=ur_bounds.PROMPT),
-        "bias_samples": Int(minimum=0, maximum=1_000_000), "bias_timeout": Num(unit="s", above=0.0, maximum=600.0),
-        "bias_request": Bool(),
-        "sensors": Map("sensor name -> its id, mounting yaw and sign", extra=Map(fields={
-            "id": Int(minimum=0, maximum=255), "yaw": Num(unit="rad", minimum=-7.0, maximum=7.0),
-            "sign": Num(minimum=-1.0, maximum=1.0)}, required=("id", "sign")), key_pattern=NAME, max_keys=16),
-    }, required=("bind", "port", "source", "rate", "stale_after", "bias_samples", "bias_timeout", "sensors",
-                 "max_force", "max_torque"), nullable=True),
-    "watchdog": _section("the UR's own watchdog", min_frequency=Num(
-        f"the arm stops when no command arrives for 1 / min_frequency s: at most {ur_bounds.PROMPT:g} s", unit="Hz",
-        minimum=round(ur_bounds.MIN_WATCHDOG, 6), maximum=ur_bounds.MAX_FREQUENCY)),
-    "checks": _section("the adapter's checks every cycle", stale_cycles=Int(
-                           f"cycles of a stalled robot clock before the arm stops: at most {ur_bounds.PROMPT:g} s of "
-                           "them", minimum=1, maximum=round(ur_bounds.PROMPT * ur_bounds.MAX_FREQUENCY)),
-                       overrun_factor=Num(minimum=1.0, maximum=1000.0)),
-    "beeps": _section("the paper's three beeps", enabled=Bool(), frequency=Num(unit="Hz", above=0.0, maximum=20_000.0),
-                      duration=Num(unit="s", above=0.0, maximum=10.0), grasp_force=Num(unit="N", above=0.0,
-                                                                                         maximum=1000.0)),
-}, required=("robot", "safety", "limits", "task_frame", "tray", "forces", "watchdog", "checks", "beeps"))
 
 _FACT = Num(unit="s", minimum=0.0, maximum=MAX_TRIAL_SECONDS)
 _SOURCE = Provenance("where the figure comes from: a citation (the authors' earlier human-human study, a data set), "

@@ -57,6 +57,9 @@ def run(args) -> int:
     elif source.suffix.lower() == ".mcap":
         read, default, table_of = source, source.with_suffix(f".{args.format}"), recording_table
     elif source.exists():
+        from .kinds import expect_recording
+
+        expect_recording(source, "export", "a recording (.mcap) or a study folder")
         raise UserError(f"{source}: neither a study folder nor a recording (.mcap)")
     else:
         raise UserError(f"{source}: no such folder or recording")

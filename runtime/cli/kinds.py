@@ -12,6 +12,7 @@ from pathlib import Path
 
 from proactive_hri.statecharts.source import SourceError, load_yaml
 
+from ..check import is_recording, own_output
 from ..schemas import kind_of
 from .errors import UserError
 
@@ -20,6 +21,7 @@ NAMES = {
     "chart": "chart", "trial": "trial config", "study": "study config", "properties": "properties file",
     "population": "population", "hardware": "hardware config", "protocol": "intent protocol",
     "intent model": "intent model", "baseline": "baseline config", "JSON schema": "JSON schema",
+    "recording": "recording",
 }
 TAKERS = {
     "chart": ("check", "diagram", "verify"),
@@ -32,6 +34,7 @@ TAKERS = {
     "intent model": ("intent evaluate --model", "check"),
     "baseline": ("baseline", "check"),
     "JSON schema": ("your editor",),
+    "recording": ("replay", "view", "export"),
 }
 
 
@@ -66,6 +69,9 @@ def expect_kind(name: str | Path, wanted: str, command: str, flag: str | None = 
         raise UserError(f"{blame}: is not a regular file ({command} takes {_a(_file(what))})")
     if not path.is_file():
         return
+    if is_recording(path):  # no YAML reader should be handed a recording: it names the size or the bytes
+        raise UserError(f"{blame}: this is a recording, not {_a(what)} ({command} takes {_a(what)}"
+                        f"{_takers('recording', command)})")
     try:
         tree = load_yaml(path)
     except SourceError:
@@ -75,7 +81,32 @@ def expect_kind(name: str | Path, wanted: str, command: str, flag: str | None = 
     if not isinstance(tree, dict):
         got = "a list" if isinstance(tree, list) else f"a single value ({type(tree).__name__})"
         raise UserError(f"{blame}: this is {got}, not {_a(what)} ({command} takes {_a(what)}, a mapping of keys)")
+    own = own_output(path, tree)
+    if own is not None:  # its keys would read as a config's unknown ones
+        raise UserError(f"{blame}: this is {own}, not {_a(what)} ({command} takes {_a(what)})")
     kind = kind_of(tree)
     if kind is None or kind == wanted:
         return
     raise UserError(f"{blame}: this is {_a(NAMES[kind])}, not {_a(what)} ({command} takes {_a(what)}{_takers(kind, command)})")
+
+
+
+
+def expect_recording(name: str | Path, command: str, takes: str = "a recording (.mcap)") -> None:
+    """Raise a one-line UserError when the file `name`, given where a recording goes, is a config
+    or an output `check` knows (a chart, a trial's --json result): the reader would only say it is
+    no MCAP file. Anything else, an MCAP file among it, is left to the reader."""
+    path = Path(name)
+    if not path.is_file() or is_recording(path):
+        return
+    try:
+        tree = load_yaml(path)
+    except (SourceError, UnicodeDecodeError, ValueError):  # binary or no YAML: the reader names it
+        return
+    own = own_output(path, tree)
+    kind = kind_of(tree)
+    if own is not None:
+        raise UserError(f"{name}: this is {own}, not a recording ({command} takes {takes})")
+    if kind is not None:
+        raise UserError(f"{name}: this is {_a(NAMES[kind])}, not a recording ({command} takes {takes}"
+                        f"{_takers(kind, command)})")

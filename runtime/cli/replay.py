@@ -42,7 +42,10 @@ def _check_outputs(args, source: Path) -> None:
 def run(args) -> int:
     from ..replay import ReplayError
 
+    from .kinds import expect_recording
+
     source = Path(args.source)
+    expect_recording(source, "replay", "a recording (.mcap) or a study folder")
     _check_outputs(args, source)
     try:
         if source.is_dir():

@@ -23,6 +23,9 @@ def run(args) -> int:
     from ..live.scene import scene_of_recording
     from ..recording import RecordingError, read_recording
 
+    from .kinds import expect_recording
+
+    expect_recording(args.recording, "view")
     if not args.port.isdigit() or int(args.port) > 65535:
         raise UserError(f"--port: expects a port from 0 to 65535, got {args.port!r}")
     try:
