@@ -146,6 +146,13 @@ REFERENCE_ROLE = Map("one robot role's published numbers; only those given are s
     "episode_s": Map("tag -> mean seconds per episode of it (time in the tag over the times it became active)",
                      extra=Num(unit="s", minimum=0.0, maximum=MAX_TRIAL_SECONDS), key_pattern=NAME, nullable=True),
     "switches": Num("mean agreement <-> disagreement switches per trial", minimum=0.0, maximum=1e6),
+    "switch_counts": Map("trials that made 0, 1, 2 and 3 or more switches, as the reference states or implies",
+                         fields={"0": COUNT, "1": COUNT, "2": COUNT, "3+": COUNT,
+                                 "source": Provenance("the sentence that states or implies them")},
+                         required=("source",), nullable=True),
+    "hard_humans_at_least": Map("how many of the role's trials the reference's text implies had a hard human",
+                                fields={"count": COUNT, "source": Provenance("the sentence that implies it")},
+                                required=("count", "source"), nullable=True),
     "goals_differ": Map("the human's commitment -> trials with different goals and whose goal won", fields={
         c: Map(fields={"trials": COUNT, "robot_goal": COUNT, "human_goal": COUNT}, required=("trials",))
         for c in COMMITMENTS}, nullable=True),
@@ -156,6 +163,10 @@ REFERENCE = Map("published numbers shown beside the study's (e.g. a paper's tabl
     "roles": Map("robot role -> its numbers", extra=REFERENCE_ROLE, key_pattern=NAME, nullable=True),
     "intent_accuracy": Num("the intent recogniser's accuracy", minimum=0.0, maximum=1.0),
 }, nullable=True)
+
+SOURCES = Map("where the config's own numbers come from: a dotted key of this file (trial.limits.duration) -> its "
+              "source; a report lists those that are assumptions", extra=Provenance("where the value comes from"),
+              key_pattern=rf"{NAME}(\.({NAME}|[0-9]+)){{0,7}}", nullable=True)
 
 STUDY = Map("a study: a population, role assignments, repeats and sweeps, expanded into trials", {
     "study": Str("the study's name, which names its output folder: letters, digits, _ . -, not first a dot or "
@@ -170,6 +181,7 @@ STUDY = Map("a study: a population, role assignments, repeats and sweeps, expand
         "human": Str("the human's commitment", enum=COMMITMENTS),
         "trials": Int(minimum=0, maximum=MAX_STUDY_TRIALS),
         "different_goals": Num("probability that the goals differ", minimum=0.0, maximum=1.0),
+        "source": Provenance("where this pairing's count comes from"),
     }, required=("robot", "human", "trials")), min_items=1, max_items=1000),
     "different_goals": Num("default probability that the robot's and the human's goals differ", minimum=0.0,
                            maximum=1.0),
@@ -184,6 +196,7 @@ STUDY = Map("a study: a population, role assignments, repeats and sweeps, expand
     "examples": ListOf("trial ids to re-run with a recording for the report's figures",
                        Str(pattern=r"[0-9]{2,}-[0-9]{3,}", max_length=20), max_items=100, nullable=True),
     "reference": REFERENCE,
+    "sources": SOURCES,
     "practice": Int("practice trials each subject runs first on the robot, recorded but not counted (a simulated "
                     "study runs none: its partners do not learn)", minimum=0, maximum=100),
 }, required=("population", "trials_per_subject", "roles"))
@@ -234,6 +247,7 @@ BASELINE = Map("the simulated human-human baseline: two simulated subjects carry
                         minimum=0.0, maximum=400.0),
     "goals": GOALS,
     "tray": TRAY,
+    "sources": SOURCES,
     "pairings": ListOf("a holds the -x handle, b the +x end", Map(fields={
         "a": Str(enum=COMMITMENTS), "b": Str(enum=COMMITMENTS),
         "goals": Str("whether two partners with goals share one", enum=("different", "same")),

@@ -15,6 +15,7 @@ from proactive_hri.statecharts.source import LocDict, Where, load_yaml
 
 from ..config import ConfigError
 from ..partner_files import load_population
+from ..study.rests_on import check_sources_named
 from ..schemas import BASELINE
 
 
@@ -104,6 +105,7 @@ def load_baseline_config(path: str | Path) -> BaselineConfig:
             if fact[lower] > fact[upper]:
                 raise ConfigError(f"human_human.{name}: {lower} {fact[lower]!r} s is above {upper} {fact[upper]!r} s",
                                   fact.at(lower), key=f"human_human.{name}.{lower}")
+    check_sources_named(tree)
     facts = {k: {**dict(v), "source": _source_text(v)} for k, v in tree["human_human"].items()}
     return BaselineConfig(path, str(tree.get("baseline", path.stem)), str(tree.get("doc", "")), population,
                           tree["seed"], tree["trials"], float(tree["duration"]), float(tree["body_damping"]), layout,

@@ -30,6 +30,7 @@ from proactive_hri.statecharts.language import COMMITMENTS
 from ..charts import chart_files
 from ..config import ConfigError, chart_search, copy_located, resolve_behaviour, unknown_key_error
 from ..partner_files import load_population
+from .rests_on import check_sources_named
 from ..schemas import MAX_STUDY_TRIALS, MAX_SWEEP_POINTS, STUDY, STUDY_NAME
 
 @dataclass(frozen=True)
@@ -395,6 +396,7 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
               raw.at("subjects"), "subjects")
 
     _check_population(population, subjects, path, raw.at("population"))
+    check_sources_named(raw)
 
     trial = raw.get("trial") or LocDict()
     if not hasattr(trial, "where"):

@@ -27,6 +27,7 @@ from .config import StudyConfig, parsed_study
 from .executors import SideProcess
 from .log import seal
 from .report import plain, summarise_rows, write_atomic
+from . import splits
 
 
 def pick_examples(config: StudyConfig, rows: list[dict]) -> list[dict]:
@@ -82,6 +83,9 @@ def draw_figure(kind: str, *args) -> bytes | tuple[bytes, bytes]:
     if kind == "outcomes":
         summary, reference = args
         plots.outcomes_plot(summary, png, reference)
+    elif kind == "splits":
+        analyses, label = args
+        plots.splits_plot(analyses, png, label)
     elif kind == "dwell":
         rows, reference, roles = args
         plots.dwell_plot(rows, png, reference, roles)
@@ -148,6 +152,10 @@ class ReportFigures:
         summary = summarise_rows(first, list(self.config.behaviours))
         self._jobs = {"outcomes.png": ("outcomes", summary, reference),
                       "dwell.png": ("dwell", first, reference, list(summary["roles"]))}  # the report's order
+        analyses = splits.splits(self.config, summarise_rows(first, list(self.config.behaviours),
+                                                             self.config.success_goals))
+        if analyses:
+            self._jobs["splits.png"] = ("splits", analyses, reference.get("label", "reference"))
         if examples:
             self._jobs.update((example_name(row), self._example_job(row)) for row in pick_examples(self.config, rows))
         if self._side is None:

@@ -154,3 +154,26 @@ def example_plot(result, row: dict, out: Path | BinaryIO) -> Path | BinaryIO:
         ax.grid(alpha=0.3)
     fig.tight_layout()
     return save_png(fig, out)
+
+
+def splits_plot(analyses: list[dict], out: Path | BinaryIO, label: str = "reference") -> Path | BinaryIO:
+    """Per robot role, its success and safety aborts over every split of its undetermined trials
+    (runtime/study/splits.py), the range the reference's counts allow shaded, its counts as lines."""
+    fig = Figure(figsize=(5.2 * len(analyses), 3.8))
+    axes = fig.subplots(1, len(analyses), squeeze=False)[0]
+    for ax, a in zip(axes, analyses):
+        h = [r["hard"] for r in a["curve"]]
+        ax.axvspan(a["low"], a["high"], color="tab:blue", alpha=0.12, label=f"splits the {label}'s counts allow")
+        ax.plot(h, [r["success"] for r in a["curve"]], color=KINDS["success"], label="success")
+        ax.plot(h, [r["abort"] for r in a["curve"]], color=KINDS["abort"], label="safety abort")
+        for key, kind in (("reference_success", "success"), ("reference_abort", "abort")):
+            if a[key] is not None:
+                ax.axhline(a[key], color=KINDS[kind], ls=":", lw=1, label=f"{label}: {kind.replace('_', ' ')}")
+        ax.axvline(a["declared_hard"], color="gray", ls="--", lw=1, label="this study's split")
+        ax.set_xlabel(f"hard humans among the {a['undetermined']} undetermined trials")
+        ax.set_ylabel("trials")
+        ax.set_title(f"{a['role']}: rows over the split")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
+    fig.tight_layout()
+    return save_png(fig, out)

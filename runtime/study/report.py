@@ -22,6 +22,10 @@ import os
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
+
+from . import rests_on, splits
+
 CLASSES = ("success", "failure", "abort", "stalemate")
 COLUMNS = (*CLASSES, "not_judged", "errors")  # every row is in exactly one
 HUMANS = ("none", "soft", "hard")
@@ -76,10 +80,38 @@ def _mean(values: list) -> float | None:
     return round(sum(values) / len(values), 3) if values else None
 
 
-def summarise_rows(rows: list[dict], roles: list[str], success_goals: dict | None = None) -> dict:
+SWITCH_BINS = ("0", "1", "2", "3+")
+
+
+def _quartiles(values: list[float]) -> list[float] | None:
+    if not values:
+        return None
+    return [round(float(q), 3) for q in np.percentile(values, [25, 50, 75])]
+
+
+def distributions(run: list[dict], tags: list[str], commits: set | None) -> dict:
+    """What the means hide, over one role's rows that ran: trials by their number of switches (0, 1, 2,
+    3 or more), the quartiles over trials of each tag's mean episode (a trial's seconds in the tag over
+    its visits: its one episode's length where it had one), how many trials ended in a commit (a final
+    state inside an included chart, KCG in the shipped ones: `commits` are the role's included states)
+    and how many ended on a goal site outside one, still negotiating."""
+    counts = Counter(SWITCH_BINS[min(r["switches"], 3)] for r in run if "switches" in r)
+    out = {"switches": {b: counts.get(b, 0) for b in SWITCH_BINS} if {"agreement", "disagreement"} <= set(tags) else None,
+           "episode_quartiles_s": {tag: _quartiles([r["dwell_s"].get(tag, 0.0) / r["visits"][tag] for r in run
+                                                    if (r.get("visits") or {}).get(tag)]) for tag in tags}}
+    if commits is not None:
+        top = [(r.get("final_state") or "").split(".")[0] for r in run]
+        out["reached_commit"] = sum(1 for t in top if t in commits)
+        out["on_site_negotiating"] = sum(1 for r, t in zip(run, top) if t not in commits and r.get("outcome") == "on_goal_site")
+    return out
+
+
+def summarise_rows(rows: list[dict], roles: list[str], success_goals: dict | None = None,
+                   commits: dict | None = None) -> dict:
     """The tables of one grid point from its rows; `roles` in the report's order (a role only the
     rows name is appended, so no row is ever left out); `success_goals`: role -> commitment -> where
-    a success may end (runtime/study/config.py), for the pairings' ceilings."""
+    a success may end (runtime/study/config.py), for the pairings' ceilings; `commits`: role -> the
+    names of its chart's states that include another chart (`distributions`)."""
     roles = list(dict.fromkeys([*roles, *(r["robot_role"] for r in rows)]))
     ok = [r for r in rows if not r.get("error")]
     out = {"trials": len(rows), "errors": len(rows) - len(ok), "roles": {}}
@@ -97,7 +129,8 @@ def summarise_rows(rows: list[dict], roles: list[str], success_goals: dict | Non
                    "dwell_s": {tag: _mean([r["dwell_s"].get(tag, 0.0) for r in run]) for tag in tags},
                    "episode_s": {tag: _per_episode(run, tag) for tag in tags},
                    "switches": _mean([r["switches"] for r in run]) if {"agreement", "disagreement"} <= set(tags) else None,
-                   "goals_differ": {}, "pairings": [], "recogniser": _recogniser(run)}
+                   "goals_differ": {}, "pairings": [], "recogniser": _recogniser(run),
+                   "distributions": distributions(run, tags, (commits or {}).get(role))}
         goals = (success_goals or {}).get(role) or {}
         for h in HUMANS:
             for rel in RELATIONS:
@@ -257,7 +290,7 @@ def _pairings(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
         if o.get("success_ceiling") is not None:
             theirs = ((reference.get("roles") or {}).get(role) or {}).get("success")
             notes.append(f"- {role}: success in at most {_pct(o['success_ceiling'], o['trials'])} of its {o['trials']} "
-                         f"trials, whatever the controller does" + (f" ({theirs} in the {reference.get('label', 'reference')}'s)" if theirs is not None else ""))
+                         f"trials, given simulated hard humans who never give up (an assumption) and this split" + (f" ({theirs} in the {reference.get('label', 'reference')}'s)" if theirs is not None else ""))
     if not any(o["pairings"] for o in s["roles"].values()):
         return []
     if notes:  # a ceiling bounds some pairing: say why, and (with a reference) what that means for comparing
@@ -267,7 +300,8 @@ def _pairings(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
         if reference.get("roles"):
             label = reference.get("label", "reference")
             why += (f" The study config decides how many such trials there are, so a role's success compares with the "
-                    f"{label}'s only as far as its split of human commitments is the {label}'s.")
+                    f"{label}'s only as far as its split of human commitments is the {label}'s: the split's section shows "
+                    f"the role over every split the {label}'s counts allow.")
         lines += ["", why, "", *notes]
     return lines + [""]
 
@@ -360,6 +394,55 @@ def _tagged(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
     return lines + [""]
 
 
+def _distribution_cells(o: dict, tags: list[str], p: dict) -> list[str]:
+    d = o.get("distributions") or {}
+    switches = d.get("switches")
+    ref = (p.get("switch_counts") or {})
+    if switches is None:
+        cells = ["–"]
+    else:
+        mine = " / ".join(str(switches[b]) for b in SWITCH_BINS)
+        cells = [_ref(mine, " / ".join(str(ref.get(b, "–")) for b in SWITCH_BINS), bool(ref))]
+    means = p.get("episode_s") or {}
+    for tag in tags:
+        q = (d.get("episode_quartiles_s") or {}).get(tag)
+        text = "–" if q is None else f"{q[0]:.2f} / {q[1]:.2f} / {q[2]:.2f}"
+        cells.append(_ref(text, f"mean {means.get(tag)}", tag in means))
+    cells += [str(d.get("reached_commit", "–")), str(d.get("on_site_negotiating", "–")),
+              str(o.get("stalemate", 0)), str(o.get("abort", 0))]
+    return cells
+
+
+def _distributions(s: dict, reference: dict, sim: dict | None = None) -> list[str]:
+    refs = reference.get("roles") or {}
+    tags = [t for t in ("agreement", "disagreement")
+            if any(t in (o.get("distributions") or {}).get("episode_quartiles_s", {}) for o in s["roles"].values())]
+    rows = [(role, o) for role, o in s["roles"].items() if (o.get("distributions") or {}).get("switches") is not None]
+    if not rows:
+        return []
+    label = reference.get("label", "reference")
+    heads = _heads(["trials", "switches per trial: trials with 0 / 1 / 2 / 3+",
+                    *(f"{t} per episode, s: quartiles" for t in tags), "reached a commit (KCG)",
+                    "ended on a site, negotiating", "stalemate", "safety abort"], sim is not None)
+    theirs = bool(refs)
+    lines = ["## Distributions beside the means", "",
+             "Switches: how many trials made 0, 1, 2 and 3 or more"
+             + (f" (the {label}'s beside them where its text states or implies them, with the sentence in the config's "
+                f"`reference:`)" if theirs else "") + ". Episodes: the quartiles (25 % / median / 75 %) over the trials "
+             "that entered the state of its mean episode there (the seconds in it over the times it became active)"
+             + (f", beside the {label}'s mean" if theirs else "") + ". A commit: the trial ended inside an included "
+             "chart (KCG); on a site, negotiating: it ended on a goal site before any commit.", "",
+             "| robot role | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
+    for role, o in rows:
+        cells = [str(o["trials"]), *_distribution_cells(o, tags, refs.get(role) or {})]
+        if sim is not None:
+            theirs = sim["roles"].get(role)
+            cells = _beside(cells, [str(theirs["trials"]), *_distribution_cells(theirs, tags, {})] if theirs
+                            else ["–"] * len(cells))
+        lines.append(f"| {role} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 SWEPT = ("success", "failure", "abort", "stalemate")  # a sweep's columns per role: every class a chart gives
 
 
@@ -413,13 +496,15 @@ def _compare_head(summaries: list[tuple[dict, dict]], compare: list[tuple[dict, 
 
 def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows: int | None = None,
              digest: str | None = None, passive_test: float | None = None, *, recordings: list[str] = (),
-             compare: list[tuple[dict, dict]] | None = None, session: dict | None = None) -> str:
+             compare: list[tuple[dict, dict]] | None = None, session: dict | None = None,
+             assumptions: list[dict] | None = None, splits_of: list[dict] | None = None) -> str:
     """`summaries`: (sweep point, summary) per grid point; `rows`: how many verified rows they count;
     `digest`: of every input of the study (runtime/study/inputs.py), else of the study file;
     `passive_test`: the intent model's accuracy on its simulated passive test set; `recordings`: the
     example trials' recordings (runtime/study/figures.py); `compare`: the simulated study's
     (point, summary) over the same trial ids, per grid point, for a column beside each figure;
-    `session`: a robot study's sessions (`write_report`)."""
+    `session`: a robot study's sessions (`write_report`); `assumptions`: what the results rest on
+    (runtime/study/rests_on.py); `splits_of`: the first point's role-split analyses (runtime/study/splits.py)."""
     reference = config.reference or {}
     label = reference.get("label", "reference")
     counted = "one per counted trial" if session is not None else "one per planned trial"
@@ -443,10 +528,14 @@ def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows:
             lines += [f"## Point: {', '.join(f'{k} = {v}' for k, v in point.items())}", ""]
         lines += ["## Outcomes per robot role", "", *_role_table(s, reference, config.behaviours, sim), ""]
         lines += (_not_judged(s, sim) + _by_human(s, sim) + _pairings(s, reference, sim) + _goals_differ(s, reference, sim)
-                  + _tagged(s, reference, sim))
+                  + _tagged(s, reference, sim) + _distributions(s, reference, sim))
+        if i == 0 and splits_of is not None and sim is None:  # a partial robot study's split says nothing new
+            lines += splits.markdown(splits_of, label)
         lines += _recogniser_lines(s, label, reference.get("intent_accuracy"), passive_test, sim)
         if s["errors"]:
             lines += [f"**{s['errors']} trials raised errors**; see the rows with an `error` in results.jsonl.", ""]
+    if assumptions is not None:
+        lines += rests_on.markdown(assumptions)
     if plots:
         lines += ["## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots] + [""]
     if recordings:
@@ -472,11 +561,29 @@ def write_atomic(path: Path, content: str | bytes) -> None:
     os.replace(tmp, path)
 
 
+def commit_states(config) -> dict[str, set]:
+    """Robot role -> the names of its chart's top states that include another chart (a commit: KCG)."""
+    from proactive_hri import statecharts
+
+    from ..config import resolve_behaviour
+
+    out = {}
+    for role, chart in config.behaviours.items():
+        try:
+            spec = statecharts.load(resolve_behaviour(str(chart), config.path.parent, config.search),
+                                    overrides=config.overrides_for(role), require_bound=False, search=config.search)
+        except (LookupError, ValueError):  # a role its config never runs may name nothing loadable
+            continue
+        out[role] = {name for name, state in spec.states.items() if state.include is not None}
+    return out
+
+
 def _summaries(config, rows: list[dict]) -> list[tuple[dict, dict]]:
     """(sweep point, summary) of `rows` per grid point of the study."""
     roles = list(config.behaviours)
+    commits = commit_states(config) if hasattr(config, "search") else None
     return [(dict(point), summarise_rows([r for r in rows if r["grid"] == g], roles,
-                                         getattr(config, "success_goals", None)))
+                                         getattr(config, "success_goals", None), commits))
             for g, point in enumerate(config.grid())]
 
 
@@ -490,8 +597,11 @@ def write_report(config, rows: list[dict], out: Path, plots: list[str], digest: 
     (runtime/study/compare.py), whose figures over exactly the trial ids of `rows` go beside each
     figure, labelled simulated (and in JSON's `compare`)."""
     summaries = _summaries(config, rows)
+    assumptions = rests_on.study_assumptions(config)
+    splits_of = splits.splits(config, summaries[0][1]) if summaries else []
     report = {"study": config.name, "digest": digest or config.digest, "rows": len(rows),
-              "reference": plain(config.reference or {}), "points": [{"sweep": p, "summary": s} for p, s in summaries]}
+              "reference": plain(config.reference or {}), "points": [{"sweep": p, "summary": s} for p, s in summaries],
+              "rests_on": rests_on.merged(assumptions), "splits": splits_of}
     if recordings:
         report["recordings"] = [_relative(p) for p in recordings]
     if session is not None:
@@ -506,5 +616,6 @@ def write_report(config, rows: list[dict], out: Path, plots: list[str], digest: 
                              "points": [{"sweep": p, "summary": s} for p, s in simulated]}
     write_atomic(out / "report.json", json.dumps(report, indent=2) + "\n")
     write_atomic(out / "report.md", markdown(config, summaries, plots, len(rows), digest, passive_test_accuracy(),
-                                             recordings=recordings, compare=simulated, session=session))
+                                             recordings=recordings, compare=simulated, session=session,
+                                             assumptions=assumptions, splits_of=splits_of))
     return report
