@@ -139,7 +139,10 @@ def _yaml_files(folder) -> tuple:
 
 
 def compiled_behaviour(path: Path, overrides, search=()):
-    """Load and compile a behaviour, once per process for the same files and overrides.
+    """Load and compile a behaviour, once per process for the same files and the same overrides but
+    their numbers: a numeric parameter is bound per trial (`Chart.bind`), so trials that draw
+    F_abort share one compiled chart. Values the compiled chart cannot take (a broken constraint)
+    are compiled for, which reports them as any compile does.
 
     The key holds the content of every YAML file beside the behaviour and along `search` (its
     `uses` and `include`s live there), so an edited spec is compiled afresh.
@@ -147,14 +150,42 @@ def compiled_behaviour(path: Path, overrides, search=()):
     path = Path(path)
     files = tuple(_yaml_files(folder) for folder in (path.parent, *search))
     resolved = _once(("resolved", str(path)), lambda: str(path.resolve()))
-    key = (resolved, hash(files), json.dumps(overrides, sort_keys=True, default=repr))
-    cached = _COMPILED.get(key)
-    if cached is None:
-        spec = statecharts.load(path, overrides=overrides, search=search)
-        cached = _COMPILED[key] = (spec, statecharts.compile(spec, ROBOT_VOCABULARY))
-        if len(_COMPILED) > 64:
-            _COMPILED.pop(next(iter(_COMPILED)))
-    return cached
+    numbers = {k: v for k, v in overrides.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    rest = {k: v for k, v in overrides.items() if k not in numbers}
+    shape = (resolved, hash(files), json.dumps(rest, sort_keys=True, default=repr), tuple(sorted(numbers)))
+    keys = _BINDS.get(shape)  # override key -> the (chart, parameter) it binds, None: it is compiled in
+    if keys is not None:
+        fixed = tuple(sorted((k, numbers[k]) for k, b in keys.items() if b is None))
+        template = _COMPILED.get((shape, fixed))
+        if template is not None:
+            at = overrides.at if hasattr(overrides, "at") else (lambda k: None)
+            bound = template[1].bind({keys[k]: v for k, v in numbers.items() if keys[k] is not None},
+                                     {keys[k]: at(k) for k in numbers if keys[k] is not None})
+            if bound is not None:
+                return bound.spec, bound
+    spec = statecharts.load(path, overrides=overrides, search=search)
+    chart = statecharts.compile(spec, ROBOT_VOCABULARY)
+    if keys is None:
+        keys = _BINDS[shape] = {k: _binds(spec, chart, k) for k in numbers}
+    fixed = tuple(sorted((k, numbers[k]) for k, b in keys.items() if b is None))
+    _COMPILED.setdefault((shape, fixed), (spec, chart))
+    for cache in (_COMPILED, _BINDS):
+        if len(cache) > 64:
+            cache.pop(next(iter(cache)))
+    return spec, chart
+
+
+_BINDS: dict = {}
+
+
+def _binds(spec, chart, key: str):
+    """The (declaring chart, parameter) an override key sets, if the chart binds it per trial."""
+    parts = key.split(".")
+    if parts[0] in spec.params:  # bare: the trial's own chart's parameter (an entry of a table is compiled in)
+        found = (spec.params[parts[0]].origin, parts[0]) if len(parts) == 1 else None
+    else:
+        found = tuple(parts) if len(parts) == 2 else None
+    return found if found in chart.values else None
 
 
 def trial_behaviour(config: TrialConfig):

@@ -9,6 +9,13 @@ every callback has the one signature `(model, **kw)` and dispatches by index int
 timers are guards over the application's clock, never `send(delay=)`; unknown targets, missing
 initial states and unknown names are reported here with their YAML lines, before the engine
 could fail with a bare `KeyError` or silently pick the first state.
+
+Numeric parameters are bound per machine, not compiled in: a chart's closures read each one from
+the machine's `params` when they are made (expressions.py), so `Chart.bind(values)` gives the same
+compiled chart for other values, without compiling again -- a sweep or an estimate that draws
+F_abort compiles its chart once. What compiling concluded from the values (a folded constant, a
+timer's sign, a constraint) is kept as decisions; values that decide otherwise are not bound
+(`bind` answers None) and the caller compiles for them, which reports their error as always.
 """
 
 from __future__ import annotations
@@ -18,12 +25,17 @@ import ast
 from dataclasses import dataclass, field
 from typing import Callable
 
+import math
+
 from statemachine.exceptions import InvalidDefinition
 from statemachine.io import create_machine_class_from_definition
 
 from . import analysis, meaning
-from .expressions import (Compiled, Scope, Symbol, accepts, compile_action, compile_expr, goal_index, is_goal_literal,
-                          type_of_value)
+import copy
+import dataclasses
+
+from .expressions import (MAX_NUMBER, Compiled, Scope, Symbol, accepts, compile_action, compile_expr, goal_index,
+                          is_goal_literal, type_of_value)
 from .language import did_you_mean
 from .machine import Machine, event_of
 from .model import Spec, SpecError, State, Transition
@@ -104,8 +116,12 @@ class Chart:
 
     def __init__(self, spec: Spec, vocabulary: Vocabulary, nodes: list[Node], edges: list[Edge], roots: list[int],
                  initial: int, n_slots: int, unbound: list[str], warnings: list, goal_literals: dict | None = None,
-                 tags: dict | None = None, outcomes: list | None = None):
+                 tags: dict | None = None, outcomes: list | None = None, values: dict | None = None,
+                 decisions: list | None = None):
         self.spec = spec
+        # (declaring chart, name) -> value of each numeric parameter the machines read per binding
+        self.values: dict = dict(values or {})
+        self.decisions: list = list(decisions or [])
         self.vocabulary = vocabulary
         self.nodes = nodes
         self.edges = edges
@@ -160,6 +176,27 @@ class Chart:
         """The atomic state a transition to `path` lands in (following initial sub-states)."""
         return self.nodes[analysis.entry_leaf(self.nodes, self.by_path[path].index)].path
 
+    def bind(self, values: dict, where: dict | None = None) -> "Chart | None":
+        """This chart with numeric parameters bound to other values ({(declaring chart, name): number},
+        `where`: the same keys -> the line that set each, for errors about its value), sharing its
+        compiled structure; its `spec` gives the bound values. None when a key is not a numeric
+        parameter of the chart or the values decide something otherwise than compiling did (a
+        constraint broken, a timer not positive, a zero divisor): compile for them instead."""
+        if not values:
+            return self
+        if any(key not in self.values or not _number(value) for key, value in values.items()):
+            return None
+        params = {**self.values, **values}
+        try:
+            if any(d.ask(params) != d.answer for d in self.decisions):
+                return None
+        except Exception:  # noqa: BLE001 - any value compiling would refuse: let it say so
+            return None
+        bound = copy.copy(self)
+        bound.values = params
+        bound.spec = _bound_spec(self.spec, values, where or {})
+        return bound
+
     def start(self, bindings):
         """Run a machine wired to `bindings`; enters the initial configuration (runs enter actions)."""
         if self.unbound:
@@ -180,6 +217,25 @@ class Chart:
 # are enter actions, `with` bindings or `after` timers to start; an exit callback where there are
 # exit actions. Transitions have no `cond`: each is its own event, sent only once its guard
 # answered True (`Machine.tick`), which then records it (the trace, the active leaf, `done`).
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) \
+        and abs(value) <= MAX_NUMBER
+
+
+def _bound_spec(spec: Spec, values: dict, where: dict) -> Spec:
+    """`spec` with its own parameters of `values` set as an override sets them (the included charts'
+    copies are read through the chart's `values`)."""
+    params = dict(spec.params)
+    for name, p in spec.params.items():
+        key = (p.origin, name)
+        if key in values and p.bound_by != "with":
+            params[name] = dataclasses.replace(p, value=values[key], bound_by="override",
+                                               override_where=where.get(key, p.override_where))
+    bound = copy.copy(spec)
+    bound.params = params
+    return bound
 
 
 def _enter_cb(i: int):
@@ -270,6 +326,8 @@ class _Compiler:
         self.level_names: dict[int, dict[str, int]] = {}  # id(sibling list) -> {name: index}; the lists live on
         self.tag_scopes: list[tuple[str, Spec]] = [("", spec)]  # (path prefix, chart) whose `tags:` apply
         self.constraint_problems: set = set()
+        self.decisions: list = []  # what compiling concluded from bound parameters' values
+        self.values = _bindable(spec)  # (declaring chart, name) -> value: the numeric parameters bound per machine
 
     def fail(self, error: SpecError) -> None:
         self.errors.append(error)
@@ -300,9 +358,14 @@ class _Compiler:
                 if index is not None:  # a literal, or an index a trial bound: the layout must have it
                     self.goals.setdefault(index, param.where)
                 symbols[name] = Symbol("const", "goal", index, origin="parameter")
+            elif (param.origin, name) in self.values:
+                key = (param.origin, name)
+                symbols[name] = Symbol("const", "number", param.value, origin="parameter",
+                                       at=lambda params, key=key: params[key])
             else:
                 symbols[name] = Symbol("const", type_of_value(param.value), param.value, origin="parameter")
-        return Scope(symbols, self.vocab.functions, self.vocab.actions, label=repr(spec.name), goals=self.goals)
+        return Scope(symbols, self.vocab.functions, self.vocab.actions, label=repr(spec.name), goals=self.goals,
+                     decisions=self.decisions)
 
     def goal_parameters(self, spec: Spec) -> set[str]:
         """The parameters of `spec` declared null (bound by a trial or `with`) that it uses as goals:
@@ -394,7 +457,7 @@ class _Compiler:
             raise first
         analysis.mark_terminal(self.nodes)
         return Chart(spec, self.vocab, self.nodes, self.edges, roots, initial, self.n_slots, self.unbound, warnings,
-                     self.goals, tags, outcomes)
+                     self.goals, tags, outcomes, self.values, self.decisions)
 
     def initial_of(self, name, where, children: list[int], owner_where: Where, owner: str) -> int | None:
         if not children:
@@ -472,7 +535,7 @@ class _Compiler:
                                     expr.where, key=pname))
                 continue
             if c.const:
-                bound[pname] = Symbol("const", c.type, c.value, origin="included parameter")
+                bound[pname] = Symbol("const", c.type, c.value, origin="included parameter", at=c.at)
             else:
                 slot = self.n_slots
                 self.n_slots += 1
@@ -525,10 +588,12 @@ class _Compiler:
 
     def edge(self, node: Node, t: Transition, scope: Scope, siblings: list[int]) -> None:
         target = self.resolve(node, t, siblings)
-        when = after = None
+        when = after = timer = None
         try:
             if t.when is not None:
                 when = compile_expr(t.when, scope, "bool", role="guard")
+                if when.const and when.at is not None:  # the cycle analysis reads a constant guard's truth
+                    scope.decide(lambda params, at=when.at: bool(at(params)), bool(when.value))
         except SpecError as exc:
             self.fail(exc)
         try:
@@ -544,35 +609,67 @@ class _Compiler:
                                     t.after.where, key="after", hint="use `when` alone for a transition without delay")
                 else:
                     after = float(c.value)
+                    if c.at is not None:
+                        scope.decide(lambda params, at=c.at: at(params) > 0, True)
+                        timer = c
         except SpecError as exc:
             self.fail(exc)
         if target is None:
             return
         k = len(self.edges)
-        self.edges.append(Edge(k, node.index, target, t, when, after, _guard(node.index, when, after), node.instance))
+        self.edges.append(Edge(k, node.index, target, t, when, after, _guard(node.index, when, after, timer),
+                               node.instance))
         node.edges.append(k)
 
 
-def _guard(owner: int, when: Compiled | None, after: float | None) -> Callable:
-    """The guard factory of one transition: `after` (from the owner's entry) and `when`."""
+def _guard(owner: int, when: Compiled | None, after: float | None, timer: Compiled | None = None) -> Callable:
+    """The guard factory of one transition: `after` (from the owner's entry; `timer`: its bound
+    parameters' expression, read per machine) and `when`."""
     if after is None:
         if when is None:
             return lambda env: (lambda: True)
         if when.const:
-            value = bool(when.value)
-            return lambda env: (lambda: value)
+            if when.at is None:
+                value = bool(when.value)
+                return lambda env: (lambda: value)
+
+            def make_const(env):
+                value = bool(when.value_in(env))
+                return lambda: value
+
+            return make_const
         return when.make
-    threshold = after - TIMER_EPSILON
+    fixed = after - TIMER_EPSILON
     make_when = None if when is None else when.make
 
     def make(env):
         clock, entered = env.clock, env.entered
+        threshold = fixed if timer is None else float(timer.value_in(env)) - TIMER_EPSILON
         if make_when is None:
             return lambda: clock() - entered[owner] >= threshold
         w = make_when(env)
         return lambda: clock() - entered[owner] >= threshold and w()
 
     return make
+
+
+def _bindable(spec: Spec) -> dict:
+    """(declaring chart, name) -> value of the numeric parameters a machine reads per binding: a
+    number (not a goal, not required), the same value in every copy the chart and its includes hold."""
+    values: dict = {}
+    mixed: set = set()
+    charts = [spec]
+    while charts:
+        chart = charts.pop()
+        charts += [inc.spec for inc in chart.includes()]
+        for name, p in chart.params.items():
+            key = (p.origin, name)
+            if p.bound_by == "with":
+                continue
+            if p.required or type_of_value(p.value) != "number" or values.get(key, p.value) != p.value:
+                mixed.add(key)
+            values.setdefault(key, p.value)
+    return {key: value for key, value in values.items() if key not in mixed}
 
 
 def compile(spec: Spec, vocabulary: Vocabulary) -> Chart:  # noqa: A001 - the API name

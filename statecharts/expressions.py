@@ -9,6 +9,12 @@ at compile time against a `Scope` (parameters, inputs, include slots, the litera
 `true`, `false`), types are checked against the declarations, and the result is a closure
 factory: `make(env)` returns a zero-argument closure bound to one running machine's inputs,
 functions and slots.
+
+A chart's numeric parameter is a constant bound per running machine, not per compile: its symbol
+carries `at(params)`, the value read from the machine's own `params` when a closure is made, so
+one compiled chart serves every drawn value. Whatever the compiler decides from such a value (a
+fold, a timer's sign, a constant guard) it records as a `Decision`, and a binding whose values
+decide otherwise is compiled afresh (`Chart.bind`).
 """
 
 from __future__ import annotations
@@ -264,9 +270,33 @@ class Symbol:
 
     kind: str  # "const" | "input" | "slot"
     type: str
-    value: object = None  # the constant
+    value: object = None  # the constant (of a bound parameter: the value it was compiled with)
     key: object = None  # input name or slot index
     origin: str = ""  # for messages: "parameter", "input", "literal", "included parameter"
+    at: Callable | None = None  # a bound parameter: params -> its value in one binding
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Something the compiler concluded from bound parameters' values: `ask(params)` must answer
+    `answer` for a binding to keep the compiled chart (else the chart is compiled for it)."""
+
+    ask: Callable
+    answer: object
+
+
+def _bound(*parts) -> bool:
+    """Some of `parts` (Compiled) is a constant of bound parameters."""
+    return any(p.at is not None for p in parts)
+
+
+def _folds(at: Callable, params) -> bool:
+    """A bound constant evaluates, finite, for these values (as `fold` requires of a constant)."""
+    try:
+        value = at(params)
+    except (ZeroDivisionError, TypeError, OverflowError):
+        return False
+    return not (isinstance(value, float) and not math.isfinite(value))
 
 
 @dataclass
@@ -276,6 +306,11 @@ class Scope:
     actions: dict  # name -> ActionDecl (for better messages)
     label: str = ""  # the chart this scope belongs to (for messages)
     goals: dict | None = None  # goal index -> Where of its first literal; shared by a chart's scopes
+    decisions: list | None = None  # Decisions taken on bound parameters' values; shared by a chart's scopes
+
+    def decide(self, ask: Callable, answer) -> None:
+        if self.decisions is not None:
+            self.decisions.append(Decision(ask, answer))
 
     def lookup(self, name: str, expr: Expr) -> Symbol:
         if name in LITERALS:
@@ -308,11 +343,16 @@ class Scope:
 class Compiled:
     type: str
     const: bool
-    value: object  # the constant value when const
+    value: object  # the constant value when const (of a bound one: with the values compiled)
     make: Callable  # env -> () -> value
     # A bare input or include slot: ("inputs", name) or ("slots", index), so that an operator on it
     # reads `env.inputs[name]` in its own closure instead of calling one more (a guard runs every tick).
     read: tuple | None = None
+    at: Callable | None = None  # a constant of bound parameters: params -> its value in one binding
+
+    def value_in(self, env):
+        """The constant's value for one machine (its binding's, for a bound one)."""
+        return self.value if self.at is None else self.at(env.params)
 
 
 def _where_read(c: Compiled, env) -> tuple:
@@ -321,8 +361,19 @@ def _where_read(c: Compiled, env) -> tuple:
     return getattr(env, container), key
 
 
-def _const(value, type_) -> Compiled:
-    return Compiled(type_, True, value, lambda env: (lambda: value))
+def _const(value, type_, at: Callable | None = None) -> Compiled:
+    if at is None:
+        return Compiled(type_, True, value, lambda env: (lambda: value))
+
+    def make(env):
+        bound = at(env.params)
+        return lambda: bound
+
+    return Compiled(type_, True, value, make, at=at)
+
+
+def _at_of(c: Compiled) -> Callable:
+    return c.at if c.at is not None else (lambda params, v=c.value: v)
 
 
 class _Compiler:
@@ -345,8 +396,23 @@ class _Compiler:
                 raise self.error(f"cannot evaluate ({exc})", node) from None
             if isinstance(value, float) and not math.isfinite(value):
                 raise self.error("the constant overflows", node)
-            return _const(value, type_)
+            if not _bound(*compiled):
+                return _const(value, type_)
+            parts = [_at_of(c) for c in compiled]
+
+            def at(params):
+                return fn(*[p(params) for p in parts])
+
+            self.scope.decide(lambda params: _folds(at, params), True)  # no error for these values either
+            return _const(value, type_, at)
         return None
+
+    def truth(self, c: Compiled) -> bool:
+        """A constant's truth, which the compiler decides on (recorded when it is bound)."""
+        if c.at is not None:
+            at = c.at
+            self.scope.decide(lambda params: bool(at(params)), bool(c.value))
+        return bool(c.value)
 
     def number(self, node) -> Compiled:
         c = self.visit(node)
@@ -374,7 +440,7 @@ class _Compiler:
             if isinstance(sym.value, (dict, list)):
                 value = sym.value
                 return Compiled(sym.type, True, value, lambda env: (lambda: value))
-            return _const(sym.value, sym.type)
+            return _const(sym.value, sym.type, sym.at)
         if sym.kind == "input":
             key = sym.key
 
@@ -416,6 +482,9 @@ class _Compiler:
             if b.const:
                 if b.value == 0:
                     raise self.error("division by zero", node)
+                if b.at is not None:
+                    at = b.at
+                    self.scope.decide(lambda params: at(params) == 0, False)
             else:
                 return Compiled("number", False, None, _divide(a, b, self.expr.where, _fragment(node, self.expr.text)))
         return Compiled("number", False, None, _binary(fn, a, b))
@@ -427,7 +496,7 @@ class _Compiler:
         live = []
         for p in parts:
             if p.const:
-                if bool(p.value) != is_and:  # false in `and`, true in `or`
+                if self.truth(p) != is_and:  # false in `and`, true in `or`
                     return _const(not is_and, "bool")
                 continue
             live.append(p)
@@ -457,7 +526,9 @@ class _Compiler:
         result = pairs[0]
         for nxt in pairs[1:]:
             if result.const and nxt.const:
-                result = _const(result.value and nxt.value, "bool")
+                ra, na = _at_of(result), _at_of(nxt)
+                at = (lambda params, ra=ra, na=na: ra(params) and na(params)) if _bound(result, nxt) else None
+                result = _const(result.value and nxt.value, "bool", at)
             else:
                 result = Compiled("bool", False, None, _all([result, nxt]))
         return result
@@ -507,24 +578,24 @@ def _binary(fn, a: Compiled, b: Compiled):
     """`fn(a, b)`; a constant operand is bound, a bare read is read in the same closure."""
     ma, mb = a.make, b.make
     if b.const:
-        vb = b.value
         if a.read:
             def make(env):
                 da, ka = _where_read(a, env)
+                vb = b.value_in(env)
                 return lambda: fn(da[ka], vb)
         else:
             def make(env):
-                fa = ma(env)
+                fa, vb = ma(env), b.value_in(env)
                 return lambda: fn(fa(), vb)
     elif a.const:
-        va = a.value
         if b.read:
             def make(env):
                 db, kb = _where_read(b, env)
+                va = a.value_in(env)
                 return lambda: fn(va, db[kb])
         else:
             def make(env):
-                fb = mb(env)
+                fb, va = mb(env), a.value_in(env)
                 return lambda: fn(va, fb())
     elif a.read and b.read:
         def make(env):
@@ -559,13 +630,11 @@ def _call(function, args: list[Compiled]):
         return function
     rest_const = all(a.const for a in args[1:])
     if rest_const and len(args) <= 3:
-        rest = tuple(a.value for a in args[1:])
+        rest = args[1:]
         first = args[0]
         if first.const:
-            values = (first.value, *rest)
-
             def make(env):
-                fn = function(env)
+                fn, values = function(env), tuple(a.value_in(env) for a in args)
                 return lambda: fn(*values)
             return make
         m0 = first.make
@@ -574,16 +643,12 @@ def _call(function, args: list[Compiled]):
                 fn, f0 = function(env), m0(env)
                 return lambda: fn(f0())
         elif len(rest) == 1:
-            v1 = rest[0]
-
             def make(env):
-                fn, f0 = function(env), m0(env)
+                fn, f0, v1 = function(env), m0(env), rest[0].value_in(env)
                 return lambda: fn(f0(), v1)
         else:
-            v1, v2 = rest
-
             def make(env):
-                fn, f0 = function(env), m0(env)
+                fn, f0, v1, v2 = function(env), m0(env), rest[0].value_in(env), rest[1].value_in(env)
                 return lambda: fn(f0(), v1, v2)
         return make
     if len(args) == 2:
@@ -695,7 +760,6 @@ def compile_action(call: ActionCall, scope: Scope) -> Callable:
     name = call.name
     makers = [a.make for a in args]
     consts = [a.const for a in args]
-    values = [a.value for a in args]
 
     def make(env):
         fn = env.actions[name]
@@ -703,7 +767,7 @@ def compile_action(call: ActionCall, scope: Scope) -> Callable:
             return fn
         if len(makers) == 1:
             if consts[0]:
-                v0 = values[0]
+                v0 = args[0].value_in(env)
                 return lambda: fn(v0)
             f0 = makers[0](env)
             return lambda: fn(f0())

@@ -44,6 +44,7 @@ class Machine:
         self.actions = bindings.actions
         self.functions = bindings.functions
         self.clock = bindings.clock
+        self.params = chart.values  # the numeric parameters' values this machine's closures read (Chart.bind)
         missing = [f"action {a!r}" for a in chart.vocabulary.actions if a in _used_actions(chart) and a not in self.actions]
         missing += [f"function {f!r}" for f in _used_functions(chart) if f not in self.functions]
         if missing:

@@ -199,11 +199,13 @@ def check_constraints(spec: Spec, scope: Scope, fail, seen: set) -> None:
                 open_names = True
         else:
             try:
-                compiled = compile_expr(expr, Scope(symbols, scope.functions, scope.actions, scope.label, scope.goals),
-                                        "bool", role="constraint")
+                compiled = compile_expr(expr, Scope(symbols, scope.functions, scope.actions, scope.label, scope.goals,
+                                                    scope.decisions), "bool", role="constraint")
             except SpecError as exc:
                 _once(fail, seen, exc)
                 continue
+            if compiled.const and compiled.at is not None:  # over numeric parameters bound per machine: kept per binding
+                scope.decide(lambda params, at=compiled.at: bool(at(params)), bool(compiled.value))
             if open_names or not compiled.const or compiled.value:
                 continue
             values = ", ".join(f"{n} = {_shown(scope.symbols[n].value)}" + (
