@@ -18,7 +18,7 @@ from proactive_hri.plant.errors import PlantConfigError
 from proactive_hri.statecharts import fields, provenance
 from proactive_hri.statecharts.lint import lint
 from proactive_hri.statecharts.loader import load
-from proactive_hri.statecharts.source import SourceError, Where, load_yaml
+from proactive_hri.statecharts.source import SourceError, Where, load_yaml, read_regular
 
 from .charts import search_path
 from .paths import behaviours_dir, specs_dir
@@ -52,10 +52,9 @@ MCAP_MAGIC = b"\x89MCAP"  # the first bytes of every MCAP file
 
 def is_recording(path: Path) -> bool:
     """An MCAP file: a recording, never to be read as YAML (whose reader would name only its size or bytes)."""
-    try:
-        with Path(path).open("rb") as f:
-            return f.read(len(MCAP_MAGIC)) == MCAP_MAGIC
-    except OSError:  # unreadable: the reader that opens it says why
+    try:  # read_regular: a FIFO must not block the open or the read (the YAML reader then refuses it)
+        return read_regular(path, len(MCAP_MAGIC))[:len(MCAP_MAGIC)] == MCAP_MAGIC
+    except SourceError:  # unreadable or not a regular file: the reader that opens it says why
         return False
 
 

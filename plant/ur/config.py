@@ -1,6 +1,7 @@
 """The hardware config (`specs/hardware/ur10e.yaml`): read, checked, frozen.
 
-Every key is known, typed and range-checked here; limits must not exceed the safety section,
+Every key is declared once here (`HARDWARE`: its type, bounds and meaning), which the loader reads
+by and `proactive check` and the JSON Schema are made from; limits must not exceed the safety section,
 which must not exceed the robot's capabilities, and every value that decides how soon the arm
 stops is held to the bounds below (`check_stop_bounds`). A problem is one `HardwareConfigError`
 naming the file, the line and column and the dotted key, raised before anything connects or moves.
@@ -13,6 +14,7 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
+from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Int, ListOf, Map, Num, Str
 from proactive_hri.statecharts.source import SourceError, load_yaml
 
 from ..errors import PlantConfigError
@@ -67,6 +69,105 @@ MIN_WATCHDOG = 1.0 / PROMPT  # Hz
 MIN_STOP_DECELERATION = 1.0  # m/s^2, also an absolute floor (the shipped limits.speed 0.3 m/s / PROMPT)
 # The UR10e's reach (UR10e datasheet: 1300 mm): a workspace radius past it bounds nothing.
 MAX_WORKSPACE_RADIUS = 1.3  # m
+
+
+NAME = r"[A-Za-z_][A-Za-z0-9_]*"
+IPV4 = r"[0-9]{1,3}(\.[0-9]{1,3}){3}"
+
+
+def _section(doc: str, **fields: Field) -> Map:
+    return Map(doc, fields, required=tuple(k for k, f in fields.items() if not f.nullable))
+
+# ---- the declaration: every key, its type, its bounds and what it means ----
+# The one place the hardware config is declared: the loader below reads each key by it, and `proactive check`,
+# `proactive schema --kind hardware` (specs/schemas/hardware.json) and editors get it from here. Generous
+# ceilings (100 m/s, 10,000 N) keep a typo from being a number; the bounds that decide how soon the arm stops
+# are the constants above, and the loader checks those (`_HELD`) with their reasons.
+HARDWARE = Map("a UR e-Series arm, its safety settings and the tray's sensors", {
+    "robot": _section(
+        "the arm",
+        host=Str("its address", max_length=255), model=Str("what `get robot model` answers", max_length=100),
+        controller=_section("the PolyScope versions accepted", min_version=Str(pattern=r"[0-9]+(\.[0-9]+)*"),
+                            max_major=Int(minimum=1, maximum=1000)),
+        frequency=Num("the RTDE rate a UR serves (e-Series 500 Hz, CB3 125 Hz)", unit="Hz",
+                      minimum=MIN_FREQUENCY, maximum=MAX_FREQUENCY),
+        connect_timeout=Num(unit="s", above=0.0, maximum=600.0),
+        capabilities=_section("what the arm can do", tool_speed=Num(unit="m/s", above=0.0, maximum=100.0),
+                              tool_acceleration=Num(unit="m/s^2", above=0.0, maximum=10_000.0),
+                              yaw_rate=Num(unit="rad/s", above=0.0, maximum=100.0),
+                              yaw_acceleration=Num(unit="rad/s^2", above=0.0, maximum=10_000.0))),
+    "safety": _section("the robot's own safety configuration", tool_speed=Num(unit="m/s", above=0.0, maximum=100.0),
+                       tool_force=Num(unit="N", above=0.0, maximum=10_000.0)),
+    "limits": _section("what the adapter lets the runtime command",
+                       speed=Num(unit="m/s", above=0.0, maximum=100.0),
+                       acceleration=Num("speedL's acceleration; at least limits.speed / 1 s, so the arm follows the "
+                                        "abort ramp", unit="m/s^2", above=0.0, maximum=10_000.0),
+                       yaw_rate=Num(unit="rad/s", above=0.0, maximum=100.0),
+                       force=Num(unit="N", above=0.0, maximum=10_000.0),
+                       workspace_radius=Num("at most the UR10e's reach (datasheet: 1300 mm)", unit="m", above=0.0,
+                                            maximum=MAX_WORKSPACE_RADIUS),
+                       stop_deceleration=Num("speedStop's deceleration: the arm at rest from limits.speed within "
+                                             f"{PROMPT:g} s, no gentler than limits.acceleration",
+                                             unit="m/s^2", minimum=MIN_STOP_DECELERATION,
+                                             maximum=10_000.0)),
+    "task_frame": _section(
+        "the tray plane in the robot's base frame",
+        origin=AnyOf(options=(Str(enum=("start",)), ListOf(item=Num(unit="m", minimum=-100.0, maximum=100.0),
+                                                           min_items=2, max_items=2)), nullable=True),
+        x_axis_yaw=Num(unit="rad", minimum=-7.0, maximum=7.0, nullable=True),
+        start_tolerance=Num(unit="m", above=0.0, maximum=10.0),
+        plane_hold_gain=Num(unit="1/s", minimum=0.0, maximum=1000.0),
+        plane_hold_speed=Num(unit="m/s", minimum=0.0, maximum=10.0)),
+    "tray": _section("where the grip and the handle are", grip_offset=Num(unit="m", minimum=0.0, maximum=5.0),
+                     handle_offset=Num(unit="m", minimum=0.0, maximum=5.0)),
+    "forces": _section(
+        "where each wrench comes from",
+        robot=Map(fields={"source": Str(enum=("ur_tcp", "udp")), "sensor": Str(max_length=100),
+                          "sign": Num(minimum=-1.0, maximum=1.0)}, required=("source",)),
+        human=Map(fields={"source": Str(enum=("udp", "none")), "sensor": Str(max_length=100),
+                          "sign": Num(minimum=-1.0, maximum=1.0)}, required=("source",))),
+    "sensor_stream": Map("the tray's force sensors streamed over UDP; readings count only from `source`", {
+        "bind": Str("this computer's IPv4 address on the sensor network (0.0.0.0 needs allow_any_interface)",
+                    max_length=15, pattern=IPV4),
+        "allow_any_interface": Bool("let `bind` be 0.0.0.0: every interface of this computer"),
+        "port": Int(minimum=1, maximum=65535),
+        "source": Map("the sensor computer: readings from any other address or port are refused", {
+            "host": Str("its IPv4 address", max_length=15, pattern=IPV4),
+            "port": Int("the port it sends from", minimum=1, maximum=65535)}, required=("host", "port")),
+        "key_file": Str("a file (owner-only) holding the hex key every reading's HMAC-SHA256 is made with",
+                        max_length=4096, nullable=True),
+        "max_force": Num("a reading's force component past this is refused", unit="N", above=0.0, maximum=100_000.0),
+        "max_torque": Num("a reading's torque component past this is refused", unit="N m", above=0.0,
+                          maximum=10_000.0),
+        "rate": Num(unit="Hz", above=0.0, maximum=100_000.0),
+        "stale_after": Num("s without a reading before the arm stops", unit="s", above=0.0,
+                           maximum=PROMPT),
+        "bias_samples": Int(minimum=0, maximum=1_000_000), "bias_timeout": Num(unit="s", above=0.0, maximum=600.0),
+        "bias_request": Bool(),
+        "sensors": Map("sensor name -> its id, mounting yaw and sign", extra=Map(fields={
+            "id": Int(minimum=0, maximum=255), "yaw": Num(unit="rad", minimum=-7.0, maximum=7.0),
+            "sign": Num(minimum=-1.0, maximum=1.0)}, required=("id", "sign")), key_pattern=NAME, max_keys=16),
+    }, required=("bind", "port", "source", "rate", "stale_after", "bias_samples", "bias_timeout", "sensors",
+                 "max_force", "max_torque"), nullable=True),
+    "watchdog": _section("the UR's own watchdog", min_frequency=Num(
+        f"the arm stops when no command arrives for 1 / min_frequency s: at most {PROMPT:g} s", unit="Hz",
+        minimum=round(MIN_WATCHDOG, 6), maximum=MAX_FREQUENCY)),
+    "checks": _section("the adapter's checks every cycle", stale_cycles=Int(
+                           f"cycles of a stalled robot clock before the arm stops: at most {PROMPT:g} s of "
+                           "them", minimum=1, maximum=round(PROMPT * MAX_FREQUENCY)),
+                       overrun_factor=Num(above=1.0, maximum=1000.0)),
+    "beeps": _section("the paper's three beeps", enabled=Bool(), frequency=Num(unit="Hz", above=0.0, maximum=20_000.0),
+                      duration=Num(unit="s", above=0.0, maximum=10.0), grasp_force=Num(unit="N", above=0.0,
+                                                                                         maximum=1000.0)),
+}, required=("robot", "safety", "limits", "task_frame", "tray", "forces", "watchdog", "checks", "beeps"))
+
+# The declared bounds that check_limits and check_stop_bounds hold, saying why (a bound past them stops the arm too
+# late, or exceeds another key): the reader leaves these sides to them and refuses only what is not > 0 there.
+_HELD = {
+    "robot.frequency": ("minimum", "maximum"), "watchdog.min_frequency": ("minimum", "maximum"),
+    "limits.stop_deceleration": ("minimum",), "limits.workspace_radius": ("maximum",),
+    "sensor_stream.stale_after": ("maximum",), "checks.stale_cycles": ("maximum",),
+}
 
 
 @dataclass(frozen=True)
@@ -227,10 +328,11 @@ def _lines(node, prefix: str = "", out: dict | None = None) -> dict:
 
 
 class _Reader:
-    """Typed, checked access to one mapping of the config, with errors that say where."""
+    """Typed, checked access to one mapping of the config, by its declaration (`HARDWARE`), with errors
+    that say where. The parser below asks for each key in turn and builds the frozen config from them."""
 
-    def __init__(self, data, key: str, path: str, lines: dict):
-        self.path, self.lines, self.key = path, lines, key
+    def __init__(self, data, key: str, path: str, lines: dict, declared: Map):
+        self.path, self.lines, self.key, self.declared = path, lines, key, declared
         if not isinstance(data, dict):
             raise self.error(key, f"expected a mapping, got {type(data).__name__}")
         self.data = data
@@ -242,7 +344,14 @@ class _Reader:
     def _full(self, name: str) -> str:
         return f"{self.key}.{name}" if self.key else name
 
+    def field(self, name: str) -> Field:
+        declared = self.declared.fields.get(name) or self.declared.extra
+        assert declared is not None, f"the parser reads {self._full(name)}, which HARDWARE does not declare"
+        return declared
+
     def raw(self, name: str, default=...):
+        assert default is ... or name not in self.declared.required, f"{self._full(name)} is declared required"
+        self.field(name)
         self.used.add(name)
         if name not in self.data:
             if default is ...:
@@ -250,24 +359,45 @@ class _Reader:
             return default
         return self.data[name]
 
-    def number(self, name: str, default=..., *, minimum: float = 0.0, strict: bool = True) -> float:
+    def bounded(self, name: str, value, upper: bool = True):
+        """`value` within the declared bounds of `name` (but for the sides `_HELD` leaves to the limit checks)."""
+        declared, full = self.field(name), self._full(name)
+        held = _HELD.get(full, ())
+        low, strict = (declared.above, True) if declared.above is not None else (declared.minimum, False)
+        if "minimum" in held:
+            low, strict = 0.0, True
+        if low is not None and (value < low or (strict and value == low)):
+            raise self.error(full, f"must be {'>' if strict else '>='} {low:g}, got {value!r}")
+        if upper and "maximum" not in held and declared.maximum is not None and value > declared.maximum:
+            raise self.error(full, f"must be <= {declared.maximum:g}, got {value!r}")
+        return value
+
+    def number(self, name: str, default=...) -> float:
         value = self.raw(name, default)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise self.error(self._full(name), f"expected a number, got {value!r}")
-        if value < minimum or (strict and value == minimum):
-            raise self.error(self._full(name), f"must be {'>' if strict else '>='} {minimum:g}, got {value!r}")
-        return float(value)
+        return float(self.bounded(name, value))
 
-    def integer(self, name: str, default=..., *, minimum: int = 0) -> int:
+    def angle(self, name: str, default=0.0) -> float:
         value = self.raw(name, default)
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            raise self.error(self._full(name), f"expected an integer >= {minimum}, got {value!r}")
-        return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise self.error(self._full(name), f"expected an angle in rad, got {value!r}")
+        return float(self.bounded(name, value))
+
+    def integer(self, name: str, default=..., upper: bool = True) -> int:
+        value = self.raw(name, default)
+        low = self.field(name).minimum
+        if isinstance(value, bool) or not isinstance(value, int) or (low is not None and value < low):
+            raise self.error(self._full(name), f"expected an integer >= {low:g}, got {value!r}")
+        return self.bounded(name, value, upper)
 
     def string(self, name: str, default=...) -> str:
         value = self.raw(name, default)
         if not isinstance(value, str) or not value:
             raise self.error(self._full(name), f"expected a non-empty string, got {value!r}")
+        longest = self.field(name).max_length
+        if len(value) > longest:
+            raise self.error(self._full(name), f"is {len(value)} characters long, at most {longest} allowed")
         return value
 
     def boolean(self, name: str, default=...) -> bool:
@@ -283,12 +413,12 @@ class _Reader:
         return float(value)
 
     def section(self, name: str, default=...) -> "_Reader":
-        return _Reader(self.raw(name, default), self._full(name), self.path, self.lines)
+        return _Reader(self.raw(name, default), self._full(name), self.path, self.lines, self.field(name))
 
     def done(self) -> None:
         unknown = sorted(set(self.data) - self.used)
         if unknown:
-            known = ", ".join(sorted(self.used))
+            known = ", ".join(sorted(self.declared.fields))
             raise self.error(self._full(str(unknown[0])), f"unknown key (expected one of: {known})")
 
 
@@ -329,9 +459,10 @@ def load_hardware_config(path: str | Path, overrides: dict | None = None) -> Har
 
 
 def _port(reader: "_Reader", name: str) -> int:
-    port = reader.integer(name, minimum=1)
-    if port > 65535:
-        raise reader.error(reader._full(name), f"expected a UDP port (1-65535), got {port}")
+    port = reader.integer(name, upper=False)
+    highest = reader.field(name).maximum
+    if port > highest:
+        raise reader.error(reader._full(name), f"expected a UDP port (1-{highest}), got {port}")
     return port
 
 
@@ -355,7 +486,7 @@ def _read_key(reader: "_Reader", name: str, config_path: str) -> bytes:
 
 
 def _parse(data, path: str, lines: dict) -> HardwareConfig:
-    top = _Reader(data, "", path, lines)
+    top = _Reader(data, "", path, lines, HARDWARE)
 
     r = top.section("robot")
     c = r.section("controller")
@@ -363,7 +494,7 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
         min_version = parse_version(c.raw("min_version"))
     except ValueError as exc:
         raise c.error("robot.controller.min_version", str(exc)) from None
-    controller = Controller(min_version, c.integer("max_major", minimum=1))
+    controller = Controller(min_version, c.integer("max_major"))
     c.done()
     k = r.section("capabilities")
     capabilities = Capabilities(*(k.number(f.name) for f in fields(Capabilities)))
@@ -389,16 +520,12 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
         origin = (float(origin[0]), float(origin[1]))
     else:
         raise tf.error("task_frame.origin", f"expected `start` or [x, y] in metres, got {origin!r}")
-    yaw = tf.raw("x_axis_yaw", 0.0)
-    if isinstance(yaw, bool) or not isinstance(yaw, (int, float)) or not math.isfinite(yaw):
-        raise tf.error("task_frame.x_axis_yaw", f"expected an angle in rad, got {yaw!r}")
-    task_frame = TaskFrameConfig(origin, float(yaw), tf.number("start_tolerance"),
-                                 tf.number("plane_hold_gain", minimum=0.0, strict=False),
-                                 tf.number("plane_hold_speed", minimum=0.0, strict=False))
+    task_frame = TaskFrameConfig(origin, tf.angle("x_axis_yaw"), tf.number("start_tolerance"),
+                                 tf.number("plane_hold_gain"), tf.number("plane_hold_speed"))
     tf.done()
 
     t = top.section("tray")
-    tray = Tray(t.number("grip_offset", minimum=0.0, strict=False), t.number("handle_offset", minimum=0.0, strict=False))
+    tray = Tray(t.number("grip_offset"), t.number("handle_offset"))
     t.done()
 
     stream = None
@@ -408,10 +535,7 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
         sensors = {}
         for name in sensors_reader.data:
             one = sensors_reader.section(str(name))
-            yaw_value = one.raw("yaw", 0.0)
-            if isinstance(yaw_value, bool) or not isinstance(yaw_value, (int, float)) or not math.isfinite(yaw_value):
-                raise one.error(f"sensor_stream.sensors.{name}.yaw", f"expected an angle in rad, got {yaw_value!r}")
-            sensors[str(name)] = SensorSpec(one.integer("id"), float(yaw_value), one.sign("sign"))
+            sensors[str(name)] = SensorSpec(one.integer("id"), one.angle("yaw"), one.sign("sign", ...))
             one.done()
             sensors_reader.used.add(name)
         ids = [spec.id for spec in sensors.values()]
@@ -445,7 +569,7 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
         spec_reader = fs.section(side)
         key = f"forces.{side}"
         source = spec_reader.string("source")
-        allowed = ("ur_tcp", "udp") if side == "robot" else ("udp", "none")
+        allowed = spec_reader.field("source").enum
         if source not in allowed:
             raise spec_reader.error(f"{key}.source", f"expected one of {', '.join(allowed)}, got {source!r}")
         sensor = None
@@ -465,7 +589,7 @@ def _parse(data, path: str, lines: dict) -> HardwareConfig:
     w.done()
 
     ch = top.section("checks")
-    checks = Checks(ch.integer("stale_cycles", minimum=1), ch.number("overrun_factor", minimum=1.0))
+    checks = Checks(ch.integer("stale_cycles"), ch.number("overrun_factor"))
     ch.done()
 
     b = top.section("beeps")
