@@ -2,7 +2,7 @@
 figures are set beside the authors' human-human study. Config: specs/baseline/hh.yaml."""
 
 from .config import BaselineConfig, load_baseline_config
-from .report import markdown, plot, summary, table
+from .report import markdown, plot, report_json, summary, table
 from .runner import run_baseline, run_trial
 
-__all__ = ["BaselineConfig", "load_baseline_config", "markdown", "plot", "run_baseline", "run_trial", "summary", "table"]
+__all__ = ["BaselineConfig", "load_baseline_config", "markdown", "plot", "report_json", "run_baseline", "run_trial", "summary", "table"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import statistics
 from pathlib import Path
 
+from ..study import rests_on
 from .config import BaselineConfig
 
 
@@ -87,9 +88,16 @@ def markdown(config: BaselineConfig, rows: list[dict], plot_name: str | None) ->
         table(config, rows),
         "",
     ]
+    parts += rests_on.markdown(rests_on.baseline_assumptions(config))
     if plot_name:
         parts += [f"![baseline]({plot_name})", ""]
     return "\n".join(parts)
+
+
+def report_json(config: BaselineConfig, rows: list[dict]) -> dict:
+    """The report's figures as data: the summary per pairing and what the baseline rests on."""
+    return {"baseline": config.name, "trials": len(rows), "summary": summary(config, rows),
+            "rests_on": rests_on.merged(rests_on.baseline_assumptions(config))}
 
 
 def plot(config: BaselineConfig, rows: list[dict], path: Path) -> Path:

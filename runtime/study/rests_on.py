@@ -94,7 +94,7 @@ def _own(name: str, raw, path: Path) -> list[dict]:
 def study_assumptions(config) -> list[dict]:
     """The assumptions the study `config` ran: its own, its population's, then each robot role's charts'."""
     out = _own(f"study {config.name}", config.raw, Path(config.path))
-    out += _assumed(f"population {config.population}", population_rows(population_path(config.population, config.path.parent)))
+    out += _assumed(f"population ({config.population})", population_rows(population_path(config.population, config.path.parent)))
     for role in config.behaviours:
         if not any(r["robot"] == role and r["trials"] for r in config.roles):
             continue
@@ -104,10 +104,15 @@ def study_assumptions(config) -> list[dict]:
     return out
 
 
-def baseline_assumptions(config, raw) -> list[dict]:
+def baseline_assumptions(config) -> list[dict]:
     """The assumptions a human-human baseline ran: its config's own, then its population's."""
-    out = _own(f"baseline {config.name}", raw, Path(config.path))
-    return out + _assumed("population", population_rows(population_path(config.population, Path(config.path).parent)))
+    from proactive_hri.statecharts.source import load_yaml
+
+    path = Path(config.path)
+    raw = load_yaml(path)  # checked when the baseline loaded it
+    out = _own(f"baseline {config.name}", raw, path)
+    name = str(raw["population"])
+    return out + _assumed(f"population ({name})", population_rows(population_path(name, path.parent)))
 
 
 def merged(assumptions: list[dict]) -> list[dict]:

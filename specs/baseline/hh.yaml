@@ -24,6 +24,13 @@ pairings:                        # a holds the -x handle, b the +x end; goals: d
   - {a: soft, b: none}
   - {a: hard, b: hard, goals: same}
   - {a: soft, b: soft, goals: same}
+sources:                         # where the config's own numbers come from
+  trials: {assumption: "12 per pairing: enough for a median per pairing, a few seconds of CPU; the human-human study's own counts are not used"}
+  duration: {assumption: "the robot study's 30 s limit, beyond the longest human-human trial of the authors' earlier study (13.8 s, Rysbek et al. 2023)"}
+  body_damping: {assumption: "a walking body does not let the tray run ahead of it: the order of hand damping, 5-30 N s/m (Tsuji et al. 1995), two partners together costing the population's partner_damping median, 30 N s/m"}
+  goals.distance: {paper: "Three goal locations (n=3) were chosen to resemble human-human experiments in ..., with a ... separation angle and 0.5m away from the starting point to accommodate for the reachable workspace of the manipulator.", section: Hardware Setup}
+  goals.site_radius: {assumption: "the paper gives no size of a goal site: 5 cm, as the study configs"}
+  tray.mass: {paper: "We use a UR10e robot (Universal Robots), and a wooden tray with dimensions 61cmx31cmx10cm and weight m=2.1kg.", section: Hardware Setup}
 human_human:                     # what the simulated dyads are compared with
   duration_s: {low: 7.9, median: 10.3, high: 13.8, source: {literature: "the authors' earlier human-human study (Rysbek et al. 2023, which the paper cites for its task and its human-human experiments; its public analysis code, 2020-21 trials): trial durations, start (grasp detected) to goal reached; not a figure of this paper"}}
   decision_s: {low: 2.5, high: 7.9, source: {literature: "the authors' earlier human-human study (Rysbek et al. 2023; its public analysis code): the decision came 2.5-7.9 s after the start"}}
