@@ -10,14 +10,14 @@ trials_per_subject: 24          # paper
 seed: 2024
 different_goals: 0.6667         # robot and human goals drawn independently and uniformly: they differ 2/3 of the time
 roles:
-  - {robot: follower, human: hard, trials: 9}      # paper: 9 hard
-  - {robot: follower, human: soft, trials: 11}     # paper: 11 soft
-  - {robot: hard, human: none, trials: 30}         # assumption: fewer hard humans than paper.yaml's even split
-  - {robot: hard, human: soft, trials: 45}
-  - {robot: hard, human: hard, trials: 15}
-  - {robot: soft, human: soft, trials: 60, different_goals: 1.0}   # paper: 60, skewed toward conflict
-  - {robot: soft, human: none, trials: 45}         # assumption: the other 70, fewer hard humans
-  - {robot: soft, human: hard, trials: 25}
+  - {robot: follower, human: hard, trials: 9, source: {paper: "During all of the Follower controller instances, the human subject was assigned to different levels of commitment (9 Hard, 11 Soft) and actively applied force on the object.", section: Follower Controller}}
+  - {robot: follower, human: soft, trials: 11, source: {paper: "During all of the Follower controller instances, the human subject was assigned to different levels of commitment (9 Hard, 11 Soft) and actively applied force on the object.", section: Follower Controller}}
+  - {robot: hard, human: none, trials: 30, source: {assumption: "another split than paper.yaml's even one, which the paper does not publish: an analysis of how much the split decides, not a fit"}}
+  - {robot: hard, human: soft, trials: 45, source: {assumption: "another split than paper.yaml's even one, which the paper does not publish: an analysis of how much the split decides, not a fit"}}
+  - {robot: hard, human: hard, trials: 15, source: {assumption: "another split than paper.yaml's even one, which the paper does not publish: an analysis of how much the split decides, not a fit"}}
+  - {robot: soft, human: soft, trials: 60, different_goals: 1.0, source: {paper: "We also report who prevailed in soft-soft trials (60 trials).", section: Soft Goal Controller}}
+  - {robot: soft, human: none, trials: 45, source: {assumption: "another split than paper.yaml's even one, which the paper does not publish: an analysis of how much the split decides, not a fit"}}
+  - {robot: soft, human: hard, trials: 25, source: {assumption: "another split than paper.yaml's even one, which the paper does not publish: an analysis of how much the split decides, not a fit"}}
 behaviours: {follower: follower, hard: hard, soft: soft}
 overrides: {}
 trial:
@@ -25,6 +25,16 @@ trial:
   plant: {kind: sim, tray: {sensor_noise: 0.2, sensor_torque_noise: 0.005}}   # N, N m: as the recogniser's training protocol (specs/intent/train.yaml)
   limits: {duration: 30.0}      # s, per trial
 examples: ["00-010", "00-002"]  # the report's example figures: the first hard-vs-soft and soft-vs-soft trials with different goals
+sources:                        # where the config's other numbers come from
+  trials_per_subject: {paper: "Each subject completed 24 trials, totaling 240 trials.", section: Human-Robot Study and Results}
+  different_goals: {assumption: "the paper: 'The goal assignment for the human-robot dyad was drawn randomly but skewed so more soft vs. soft conflicting interactions occurred' (Human-Robot Study and Results), without the odds: each goal drawn uniformly and independently of the other, so they differ 2/3 of the time"}
+  roles.5.different_goals: {assumption: "soft vs soft always with different goals: the paper reports whose goal won in all 60 (34 the robot's, 26 the human's, Soft Goal Controller), which a trial with one shared goal could not tell, and skewed the draw toward 'soft vs. soft conflicting interactions'"}
+  trial.goals.distance: {paper: "Three goal locations (n=3) were chosen to resemble human-human experiments in ..., with a ... separation angle and 0.5m away from the starting point to accommodate for the reachable workspace of the manipulator.", section: Hardware Setup}
+  trial.goals.angles_deg: {assumption: "the paper: 'Three goal locations (n=3) were chosen ... with a 40 degree separation angle' (Hardware Setup): the middle goal straight ahead, the others 40 degrees to either side, a layout the paper's figures would show but its text does not state"}
+  trial.goals.site_radius: {assumption: "the paper gives no size of a goal site: 5 cm, a marked spot a person can place the tray's centre on"}
+  trial.plant.tray.sensor_noise: {assumption: "the force sensors' noise, as the recogniser's training protocol (specs/intent/train.yaml) simulates it; the paper gives none for its RFT60s"}
+  trial.plant.tray.sensor_torque_noise: {assumption: "as sensor_noise, for the torque"}
+  trial.limits.duration: {assumption: "the paper gives no time limit: its trials ended on a goal site or in an abort; 30 s is beyond the longest human-human trial of the authors' earlier study (13.8 s, Rysbek et al. 2023)"}
 reference:                      # the paper's numbers ("Human-Robot Study and Results"), shown beside ours
   label: paper
   doc: Rysbek, Li, Mehri Shervedani, Žefran, "Proactive Robot Control for Collaborative Manipulation Using Human Intent"
@@ -41,6 +51,8 @@ reference:                      # the paper's numbers ("Human-Robot Study and Re
       # of a stay in the state, per episode (a trial that never entered a state has no duration of it)
       episode_s: {agreement: 1.37, disagreement: 1.44}
       switches: 0.8
+      # implied, not counted: "one transition in 8 out of 10 cases" of 90 trials is 72, "no transitions" 18
+      switch_counts: {"0": 18, "1": 72, "2": 0, "3+": 0, source: {paper: "In other words, the hard goal controller made one transition in 8 out of 10 cases, and no transitions in the remaining 2 cases.", section: Switching Frequency}}
     soft:
       trials: 130
       success: 117
@@ -50,4 +62,5 @@ reference:                      # the paper's numbers ("Human-Robot Study and Re
       episode_s: {agreement: 1.6, disagreement: 0.9}   # per episode, as hard's
       switches: 0.7
       goals_differ: {soft: {trials: 60, robot_goal: 34, human_goal: 26}}   # soft vs soft: whose goal won
+      hard_humans_at_least: {count: 2, source: {paper: "... participants failed to reach the hard goal because they mistakenly swapped the goal location.", section: Soft Goal Controller}}
   intent_accuracy: 0.9347       # the recogniser's test accuracy on passive trials, the paper's only figure
