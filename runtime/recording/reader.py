@@ -9,6 +9,8 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
+import stat
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -127,6 +129,25 @@ class Recording:
         return raw[:, DOUBLES_AT - HEAD:].copy().view("<f8").reshape(n, count)
 
 
+def _read_regular(path: Path) -> bytes:
+    """The whole file, if it is a regular one. Opened without blocking, then the open file checked:
+    a FIFO would block the open and the read forever, a device never ends."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError as exc:
+        raise RecordingError(f"{path}: cannot read it: {exc.strerror}") from None
+    with os.fdopen(fd, "rb") as f:
+        mode = os.fstat(f.fileno()).st_mode
+        if not stat.S_ISREG(mode):
+            what = "a folder" if stat.S_ISDIR(mode) else "not a regular file (a pipe, device or socket)"
+            raise RecordingError(f"{path}: is {what}; only a regular file is read as a recording")
+        os.set_blocking(f.fileno(), True)
+        try:
+            return f.read()
+        except OSError as exc:
+            raise RecordingError(f"{path}: cannot read it: {exc.strerror}") from None
+
+
 def read_recording(path: str | Path) -> Recording:
     """Every record of the file, read in order with every CRC checked (each chunk's, the data
     section's, the summary's), the message counts checked against the file's statistics."""
@@ -134,10 +155,7 @@ def read_recording(path: str | Path) -> Recording:
     from mcap.stream_reader import StreamReader
 
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise RecordingError(f"{path}: cannot read it: {exc.strerror}") from None
+    raw = _read_regular(path)
     schemas, channels, metadata = {}, {}, {}
     data: dict[int, list[bytes]] = {}
     times: dict[int, list[int]] = {}

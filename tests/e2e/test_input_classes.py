@@ -40,12 +40,17 @@ FIFO_USES = {
     "hardware": lambda f: ["run", TRIALS / "ur10e_kcg.yaml", "--hardware", f, "--dry-run", "--host", "127.0.0.1"],
     "intent protocol": lambda f: ["intent", "collect", f, "--out", "out"],
     "intent model": lambda f: ["intent", "evaluate", "--model", f, "--data", "out", "--plot", ""],
+    # a recording is read whole: a FIFO named .mcap must be refused before the read, not during it
+    "replay": lambda f: ["replay", f],
+    "view": lambda f: ["view", f, "--port", "0"],
+    "export": lambda f: ["export", f, "--format", "csv", "-o", "out.csv"],
 }
+RECORDING_USES = {"replay", "view", "export"}
 
 
 @pytest.mark.parametrize("use", sorted(FIFO_USES))
 def test_a_fifo_given_as_an_input_file_is_refused_not_read(tmp_path, use):
-    fifo = tmp_path / "input.yaml"
+    fifo = tmp_path / ("input.mcap" if use in RECORDING_USES else "input.yaml")
     os.mkfifo(fifo)
     out = proactive(*FIFO_USES[use](fifo), cwd=tmp_path, timeout=30)  # a hang is a TimeoutExpired
     _one_line_exit_2(out, "regular file")
