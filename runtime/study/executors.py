@@ -336,6 +336,8 @@ class Processes(Executor):
 
 
 PROBE_SECONDS = 3.0  # a scheduler answers its identity in milliseconds; a silent server never does
+# what another server's bytes read as Dask's messages raise: frame lengths that ask for exabytes, or no unpacking
+GARBLED = (MemoryError, ValueError, TypeError, KeyError, IndexError)
 
 
 def probe_scheduler(address: str, timeout: float) -> None:
@@ -361,16 +363,23 @@ def probe_scheduler(address: str, timeout: float) -> None:
     class Silent(Exception):
         """Connected, and no answer within the timeout."""
 
+    class Garbled(Exception):
+        """Connected, and the answer is no Dask message (another server's bytes read as one)."""
+
     async def identity():
         try:  # connect's own timeout does not bound its handshake: a silent listener holds it
             comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout)
         except (asyncio.TimeoutError, TimeoutError):
             raise Silent from None
+        except GARBLED as exc:  # connect's handshake reads the server's first bytes as Dask's
+            raise Garbled(type(exc).__name__) from None
         try:
             await asyncio.wait_for(comm.write({"op": "identity", "reply": True}), timeout)
             return await asyncio.wait_for(comm.read(), timeout)
         except (asyncio.TimeoutError, TimeoutError):
             raise Silent from None
+        except GARBLED as exc:
+            raise Garbled(type(exc).__name__) from None
         finally:
             comm.abort()
 
@@ -379,6 +388,9 @@ def probe_scheduler(address: str, timeout: float) -> None:
     except Silent:
         raise ExecutorError(f"--scheduler {address!r}: no Dask scheduler answered within {timeout:g} s "
                             "(is something else listening there?)") from None
+    except Garbled:
+        raise ExecutorError(f"--scheduler {address!r}: the server there is not a Dask scheduler "
+                            "(its answer is no Dask message)") from None
     except Exception as exc:  # noqa: BLE001 - refused, reset, unreadable: one line for every way it fails
         raise ExecutorError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
     if not isinstance(answer, dict) or answer.get("type") != "Scheduler":
@@ -395,7 +407,7 @@ class Dask(Executor):
         try:
             from distributed import Client
         except ImportError:
-            raise ExecutorError("the dask executor needs the dask extra: pip install 'proactive[dask]'") from None
+            raise ExecutorError("the dask executor needs the dask extra: pip install 'proactive-hri[dask]'") from None
         probe_scheduler(self.scheduler, min(self.timeout, PROBE_SECONDS))
         try:
             self.client = Client(self.scheduler, timeout=self.timeout)

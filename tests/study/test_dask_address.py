@@ -3,9 +3,10 @@ before the study starts (the CLI prints it as one line, exit 2) — never a trac
 
 import socket
 import threading
+import time
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 pytest.importorskip("distributed")
@@ -51,3 +52,43 @@ def test_a_silent_server_is_no_scheduler(silent_server):
     with pytest.raises(ExecutorError, match="no Dask scheduler answered"):
         executor.start()
     assert executor.client is None
+
+
+def _talking_server(answer: bytes):
+    """A TCP server on loopback that answers every connection with `answer`, then closes it."""
+    server = socket.create_server(("127.0.0.1", 0))
+
+    def serve():
+        while True:
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                return
+            with conn:
+                conn.sendall(answer)
+
+    threading.Thread(target=serve, daemon=True).start()
+    return server
+
+
+def test_a_web_server_is_no_scheduler():
+    """An HTTP server's reply, read as Dask's frame lengths, asked numpy for exabytes: named as no Dask."""
+    server = _talking_server(b"HTTP/1.0 200 OK\r\nContent-Type: text/plain\r\n\r\nhello\n")
+    try:
+        with pytest.raises(ExecutorError, match="the server there is not a Dask scheduler"):
+            probe_scheduler(f"tcp://127.0.0.1:{server.getsockname()[1]}", 1.0)
+    finally:
+        server.close()
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.binary(min_size=1, max_size=64))
+def test_any_other_servers_answer_is_one_error_in_seconds(answer):
+    server = _talking_server(answer)
+    start = time.monotonic()
+    try:
+        with pytest.raises(ExecutorError, match="not a Dask scheduler|no Dask scheduler answered|cannot reach"):
+            probe_scheduler(f"tcp://127.0.0.1:{server.getsockname()[1]}", 0.5)
+    finally:
+        server.close()
+    assert time.monotonic() - start < 5.0  # the probe's bound is twice its timeout; the rest is a loaded machine
