@@ -38,7 +38,10 @@ from .vectorised import Batch, check
 
 DEFAULT_TRIALS = 1000  # without --trials or --width
 DEFAULT_CAP = 100_000  # with --width and no --trials: the most trials it may take
-CHUNK = 256  # consecutive trials per job at most: a lock-step batch of its own (its running trials' recordings in memory)
+# Consecutive trials per job at most: the job's trials run as one lock-step batch, `run_trials`'s width at
+# once, each ended trial's lane taken by the next, so a job's batch is full but for its last trials. Few, long
+# jobs: every job ends with a tail of lanes emptying (its longest trials), its periods' fixed cost over few lanes.
+CHUNK = 8192
 CHECK_ROWS = 200_000  # recorded periods of ended trials checked together (memory: ~40 bytes a period a signal)
 SHOWN = 10  # violating trials listed per property in the text report
 
@@ -213,10 +216,10 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
     done, stopped, looked = 0, f"{cap} trials", []
     try:
         for k, n in enumerate(looks):
-            size = max(1, min(CHUNK, -(-(n - done) // pool.workers)))  # every worker busy, however short the look
-            jobs = [(str(props), str(chart_file), seed, a, min(a + size, n), str(out_dir))
-                    for a in range(done, n, size)]
-            for chunk in pool.map(run_chunk, jobs):
+            jobs = pool.workers * -(-(n - done) // (pool.workers * CHUNK))  # every worker as busy, however short the look
+            size = max(1, -(-(n - done) // jobs))
+            for chunk in pool.map(run_chunk, [(str(props), str(chart_file), seed, a, min(a + size, n), str(out_dir))
+                                              for a in range(done, n, size)]):
                 chunks.append(chunk)
                 if progress and width is None:
                     progress(f"{sum(c.stop - c.start for c in chunks)}/{cap} trials")

@@ -82,7 +82,12 @@ class Scenario:
 def trial_text(scenario: Scenario, behaviour: str, name: str, doc: str = "", at: Path | None = None) -> str:
     """The scenario as a trial config file proactive run reads (`at`: where it will be written)."""
     header = HEADER.format(doc=doc or name)
-    return header + yaml.safe_dump(scenario.trial(behaviour, name), sort_keys=False, default_flow_style=None, width=120)
+    return header + yaml.dump(scenario.trial(behaviour, name), Dumper=_DUMPER, sort_keys=False, default_flow_style=None,
+                              width=120)
+
+
+# libyaml's emitter where PyYAML has it: the same text as the Python one (the same representer), five times faster
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 
 def run_text(text: str, path: Path, record: bool = True):
