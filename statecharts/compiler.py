@@ -146,6 +146,22 @@ class Chart:
         every chart of the same shape (the class holds no parameter value, see `_engine_class`)."""
         return _engine_class(self.spec.name, self.nodes, self.edges, self.roots, self.initial)
 
+    @functools.cached_property
+    def used_actions(self) -> set[str]:
+        """The actions the chart's states call (a machine's vocabulary must hold each)."""
+        return {c.name for n in self.nodes for kind in ("enter", "during", "exit") for c in getattr(n.state, kind)}
+
+    @functools.cached_property
+    def used_functions(self) -> set[str]:
+        """The vocabulary's functions the chart's guards, action arguments and include bindings call."""
+        exprs = [t.when for n in self.nodes for t in n.state.transitions if t.when is not None]
+        exprs += [a for n in self.nodes for kind in ("enter", "during", "exit") for c in getattr(n.state, kind)
+                  for a in c.args]
+        exprs += [e for n in self.nodes if n.state.include for e in n.state.include.bindings.values()]
+        names = {sub.func.id for e in exprs for sub in ast.walk(e.tree)
+                 if isinstance(sub, ast.Call) and isinstance(sub.func, ast.Name)}
+        return names & set(self.vocabulary.functions)
+
     def _chain(self, index: int) -> tuple[int, ...]:
         chain = []
         node: int | None = index
@@ -252,7 +268,9 @@ def _exit_cb(i: int):
     return exit_
 
 
-_ENGINE_CLASSES: dict = {}  # shape -> engine class, this process's
+# shape -> engine class, this process's: charts that differ only in their values share one class, so no one chart
+# can own it (building one costs milliseconds; a study compiles a chart per robot goal and grid point)
+_ENGINE_CLASSES: dict = {}
 
 
 def _engine_class(name: str, nodes: list[Node], edges: list[Edge], roots: list[int], initial: int):
@@ -271,6 +289,7 @@ def _engine_class(name: str, nodes: list[Node], edges: list[Edge], roots: list[i
     cls = _ENGINE_CLASSES.get(key)
     if cls is None:
         cls = _ENGINE_CLASSES[key] = _build_engine_class(name, key[1])
+        cls.released = []  # instances finished machines gave back, seated again by the next start (machine._engine)
     return cls
 
 

@@ -45,8 +45,8 @@ class Machine:
         self.functions = bindings.functions
         self.clock = bindings.clock
         self.params = chart.values  # the numeric parameters' values this machine's closures read (Chart.bind)
-        missing = [f"action {a!r}" for a in chart.vocabulary.actions if a in _used_actions(chart) and a not in self.actions]
-        missing += [f"function {f!r}" for f in _used_functions(chart) if f not in self.functions]
+        missing = [f"action {a!r}" for a in chart.vocabulary.actions if a in chart.used_actions and a not in self.actions]
+        missing += [f"function {f!r}" for f in chart.used_functions if f not in self.functions]
         if missing:
             raise ValueError(f"bindings for chart {chart.name!r} lack {', '.join(missing)}")
         shape = _shape(chart)
@@ -107,7 +107,7 @@ class Machine:
         engine, self._engine = self._engine, None
         if engine is not None:
             engine.model.machine = None
-            _SPARE.setdefault(type(engine), []).append(engine)
+            type(engine).released.append(engine)
 
     def time_in(self, path: str) -> float:
         """Seconds since the state at `path` was last entered (by the machine's clock)."""
@@ -200,16 +200,13 @@ class Seat:
         self.machine = machine
 
 
-_SPARE: dict[type, list] = {}  # engine class -> released instances, this process's
-
-
 def _engine(engine_class, machine: Machine):
     """An engine instance for `machine`, in the initial configuration, its entry callbacks run.
 
     Building an instance registers every callback against its model (most of the cost of a
     start); a released instance has them already, against its `Seat`: it is seated for the new
     machine and given a fresh configuration and a fresh engine loop, as its own `__init__` does."""
-    spare = _SPARE.get(engine_class)
+    spare = engine_class.released
     if not spare:
         return engine_class(model=Seat(machine))
     engine = spare.pop()
@@ -220,32 +217,3 @@ def _engine(engine_class, machine: Machine):
     engine._engine = engine._get_engine()
     engine._engine.start()
     return engine
-
-
-def _used_actions(chart) -> set[str]:
-    cached = getattr(chart, "_used_actions", None)
-    if cached is None:
-        cached = {c.name for n in chart.nodes for kind in ("enter", "during", "exit") for c in getattr(n.state, kind)}
-        chart._used_actions = cached
-    return cached
-
-
-def _used_functions(chart) -> set[str]:
-    cached = getattr(chart, "_used_functions", None)
-    if cached is None:
-        import ast
-
-        names = set()
-        exprs = [t.when for n in chart.nodes for t in n.state.transitions if t.when is not None]
-        exprs += [a for n in chart.nodes for kind in ("enter", "during", "exit") for c in getattr(n.state, kind)
-                  for a in c.args]
-        for n in chart.nodes:
-            if n.state.include:
-                exprs += list(n.state.include.bindings.values())
-        for e in exprs:
-            for sub in ast.walk(e.tree):
-                if isinstance(sub, ast.Call) and isinstance(sub.func, ast.Name):
-                    names.add(sub.func.id)
-        cached = names & set(chart.vocabulary.functions)
-        chart._used_functions = cached
-    return cached

@@ -142,7 +142,7 @@ def start_figures(starts: int = 50) -> dict[str, tuple[float, float, float]]:
     """{behaviour: (first start us, fresh-instance start us, reused-instance start us)}: the first
     start of a chart's shape builds its engine class; a fresh instance registers every callback;
     a reused one (released by the machine before it) is only reseated. Medians."""
-    from proactive_hri.statecharts import compiler, machine
+    from proactive_hri.statecharts import compiler
 
     out = {}
     for name in SCENARIOS:
@@ -151,8 +151,7 @@ def start_figures(starts: int = 50) -> dict[str, tuple[float, float, float]]:
         def bindings(p=spec.parameters):
             return _robot(p, lambda: 0.0).bindings()
 
-        compiler._ENGINE_CLASSES.clear()
-        machine._SPARE.clear()
+        compiler._ENGINE_CLASSES.clear()  # a new engine class, with no released instances
         chart = statecharts.compile(spec, ROBOT_VOCABULARY)
         started = time.perf_counter()
         chart.start(bindings())
