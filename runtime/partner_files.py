@@ -28,6 +28,8 @@ def population_path(name: str, relative_to: Path) -> Path:
     return specs_dir() / "humans" / f"{name}.yaml"
 
 
+# (resolved path, mtime, size) -> Population, process-wide: each trial of a study (or a worker's share of them) is
+# built from its config alone, so no object outlives the trials that load the same file; a changed file is a new key
 _POPULATIONS: dict = {}
 
 
