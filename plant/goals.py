@@ -6,9 +6,10 @@ import math
 from dataclasses import dataclass, field
 
 from .errors import PlantConfigError
-from .kernel import FLOATS, law
+from .kernel import FLOATS, driver, law
 
 
+@law
 def on_site(x, y, gx, gy, r2):
     """Whether the point (x, y) is on the site at (gx, gy) of squared radius `r2` (NaN is on none)."""
     dx, dy = x - gx, y - gy
@@ -84,6 +85,7 @@ class GoalLayout:
             return self.names.index(goal)
         raise ValueError(f"unknown goal {goal!r} (the layout has {', '.join(self.names)})")
 
+    @driver
     def at_goal(self, x: float, y: float) -> int | None:
         """Index of the goal site the point is on, or None."""
         d2 = x * x + y * y
@@ -91,10 +93,12 @@ class GoalLayout:
             return None
         r2 = self.site_radius * self.site_radius
         for i, (gx, gy) in enumerate(self.positions):
-            if on_site(x, y, gx, gy, r2):
+            on = on_site(x, y, gx, gy, r2)
+            if on:
                 return i
         return None
 
+    @driver
     def direction(self, goal: int, x: float, y: float) -> tuple[float, float]:
         """Unit vector from (x, y) toward the goal; (0, 0) on the goal itself."""
         gx, gy = self.positions[goal]

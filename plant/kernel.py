@@ -16,6 +16,7 @@ propagate as IEEE says, which the float forms avoid by never dividing by a zero 
 
 from __future__ import annotations
 
+import __future__
 import ast
 import builtins
 import copy
@@ -159,29 +160,147 @@ def law(fn):
     tree = ast.fix_missing_locations(_Inline(fn.__qualname__).visit(tree))
     ast.increment_lineno(tree, fn.__code__.co_firstlineno - 1)  # tracebacks name the law's own lines
     namespace: dict = {}
-    exec(compile(tree, inspect.getsourcefile(fn), "exec"), fn.__globals__, namespace)
+    exec(compile(tree, inspect.getsourcefile(fn), "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
     floats = namespace[fn.__name__]
     floats.__qualname__ = f"{fn.__qualname__}.floats"
-    fn.floats, fn.floats_tree = floats, tree.body[0]
+    floats.floats_tree, floats.law_globals = tree.body[0], fn.__globals__  # what a driver writes in place
+    fn.floats, fn.floats_tree, fn.law_globals = floats, tree.body[0], fn.__globals__
     return fn
+
+
+_FLAGS = __future__.annotations.compiler_flag  # (the laws' and the drivers' modules use it)
+_MISSING = object()
+
+
+def _expand(fn, args: dict, suffix: str, reads_global, finish) -> list | None:
+    """Law `fn`'s float form as statements, its parameters given by the expressions `args`, its own
+    names ending in `suffix`, and each value it returns handed to `finish` (which gives the
+    statements that take it); None unless it is assignments and returns, an `if` around a return
+    at most. `reads_global(name)` says whether a global it reads is the caller's too."""
+    tree = copy.deepcopy(fn.floats_tree)
+    body = tree.body[1:] if isinstance(tree.body[0], ast.Expr) else tree.body
+    params = [a.arg for a in tree.args.args]
+    stored = {n.id for s in body for n in ast.walk(s) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+    given, bound = {}, []
+    for name in params:  # an expression or a parameter the law assigns: bound to a local first, in order
+        arg = args[name]
+        if name in stored or not isinstance(arg, (ast.Name, ast.Constant)):
+            bound.append(ast.Assign([ast.Name(name + suffix, ast.Store())], arg))
+        else:
+            given[name] = arg
+
+    class Rename(ast.NodeTransformer):
+        def visit_Name(self, node):
+            if node.id in given:
+                return ast.copy_location(copy.deepcopy(given[node.id]), node)
+            if node.id in params or node.id in stored:
+                return ast.copy_location(ast.Name(node.id + suffix, node.ctx), node)
+            if not reads_global(node.id):
+                raise TypeError(f"law {fn.__qualname__} reads {node.id}, which its caller does not have")
+            return node
+
+    def lower(statements):
+        out = []
+        for i, statement in enumerate(statements):
+            if isinstance(statement, ast.Return) and statement.value is not None:
+                return out + finish(statement.value)
+            if isinstance(statement, ast.If) and not statement.orelse:  # an early return: the rest is its else
+                then, rest = lower(statement.body), lower(statements[i + 1:])
+                return None if then is None or rest is None else out + [ast.If(statement.test, then, rest)]
+            if not isinstance(statement, (ast.Assign, ast.AugAssign)):
+                return None
+            out.append(statement)
+        return None  # (no return at the end)
+
+    written = lower([Rename().visit(statement) for statement in body])
+    return None if written is None else bound + written
 
 
 def written_out(fn, args: dict, suffix: str, results: str) -> list[str]:
     """The float form of law `fn` as lines of statements, for code generated from a model (the
     recogniser's scorer): each parameter replaced by the expression `args` gives it, its own local
     names ending in `suffix`, its returned value assigned to `results`."""
-    tree = copy.deepcopy(fn.floats_tree)
-    body = tree.body[1:] if isinstance(tree.body[0], ast.Expr) else tree.body  # (without the docstring)
-    params = {a.arg for a in tree.args.args}
-
-    class Rename(ast.NodeTransformer):
-        def visit_Name(self, node):
-            if node.id in params:
-                return ast.copy_location(ast.parse(args[node.id], mode="eval").body, node)
-            if node.id in fn.__globals__ or hasattr(builtins, node.id):
-                return node
-            return ast.copy_location(ast.Name(node.id + suffix, node.ctx), node)
-
-    *steps, last = [Rename().visit(statement) for statement in body]
-    steps.append(ast.Assign([ast.parse(results, mode="eval").body], last.value))
+    given = {name: ast.parse(text, mode="eval").body for name, text in args.items()}
+    target = ast.parse(results, mode="eval").body
+    steps = _expand(fn, given, suffix, lambda name: name in fn.__globals__ or hasattr(builtins, name),
+                    lambda value: [ast.Assign([copy.deepcopy(target)], value)])
     return [line for statement in steps for line in ast.unparse(ast.fix_missing_locations(statement)).splitlines()]
+
+
+class _WriteInPlace(ast.NodeTransformer):
+    """In a driver: `TARGETS = L(args)` and `return L(args)`, L a law's float form (a name or a
+    dotted name of the driver's globals), become the law's own statements."""
+
+    def __init__(self, namespace: dict):
+        self.namespace, self.n = namespace, 0
+
+    def _law(self, value, finish):
+        """The statements of the law `value` calls, or None if it calls none that can be written in place."""
+        if not (isinstance(value, ast.Call) and not value.keywords
+                and not any(isinstance(a, ast.Starred) for a in value.args)):
+            return None
+        parts, f = [], value.func
+        while isinstance(f, ast.Attribute):
+            parts.append(f.attr)
+            f = f.value
+        if not isinstance(f, ast.Name) or f.id not in self.namespace:
+            return None
+        target = self.namespace[f.id]
+        for attr in reversed(parts):
+            target = getattr(target, attr, None)
+        if getattr(target, "floats_tree", None) is None or len(value.args) != len(target.floats_tree.args.args):
+            return None
+        self.n += 1
+        names = [a.arg for a in target.floats_tree.args.args]
+        mine = target.law_globals
+
+        def reads_global(name):
+            ours = self.namespace.get(name, builtins.__dict__.get(name, _MISSING))
+            return mine.get(name, builtins.__dict__.get(name)) is ours
+
+        return _expand(target, dict(zip(names, value.args)), f"__{self.n}", reads_global, finish)
+
+    def _placed(self, node, written):
+        if written is None:
+            return node
+        for statement in written:
+            for inner in ast.walk(statement):
+                ast.copy_location(inner, node)
+        return written
+
+    def visit_Assign(self, node):
+        return self._placed(node, self._law(node.value, lambda value: _assigned(node.targets, value)))
+
+    def visit_Return(self, node):
+        return self._placed(node, self._law(node.value, lambda value: [ast.Return(value)]))
+
+
+def _assigned(targets: list, value) -> list:
+    """`targets = value`; `a, b, c = (x, y, z)` as one assignment per name where no later value reads
+    an earlier name (a tuple of more than three is built and unpacked otherwise)."""
+    if len(targets) == 1 and isinstance(targets[0], ast.Tuple) and isinstance(value, ast.Tuple) \
+            and len(targets[0].elts) == len(value.elts) and all(isinstance(t, ast.Name) for t in targets[0].elts):
+        names = [t.id for t in targets[0].elts]
+        reads = [{n.id for n in ast.walk(v) if isinstance(n, ast.Name)} for v in value.elts]
+        if not any(names[i] in reads[j] for i in range(len(names)) for j in range(i + 1, len(names))):
+            return [ast.Assign([t], v) for t, v in zip(targets[0].elts, value.elts)]
+    return [ast.Assign(targets, value)]
+
+
+def driver(fn):
+    """A scalar driver: `fn` compiled with every call to a law's float form that stands alone
+    (`a, b = law.floats(...)`, `return law(...)`) written in place, so one trial's period pays
+    no call per law (tracebacks name the driver's line of the call)."""
+    if fn.__code__.co_freevars:
+        raise TypeError(f"driver {fn.__qualname__}: a closure or super() cannot be recompiled")
+    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    tree.body[0].decorator_list = []
+    tree = ast.fix_missing_locations(_WriteInPlace(fn.__globals__).visit(tree))
+    ast.increment_lineno(tree, fn.__code__.co_firstlineno - 1)
+    namespace: dict = {}
+    exec(compile(tree, inspect.getsourcefile(fn), "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
+    compiled = namespace[fn.__name__]
+    compiled.__qualname__, compiled.__doc__ = fn.__qualname__, fn.__doc__
+    compiled.__defaults__, compiled.__kwdefaults__ = fn.__defaults__, fn.__kwdefaults__
+    compiled.__wrapped__, compiled.written = fn, ast.unparse(tree)  # (the code it runs, to read)
+    return compiled

@@ -27,6 +27,7 @@ from pymunk._chipmunk import lib as _cp  # direct Chipmunk calls: half the cost 
 from .body_memory import ANGLE, F_X, F_Y, P_X, P_Y, TORQUE, V_X, V_Y, W, body_memory
 from .errors import PlantConfigError
 from .goals import GoalLayout
+from .kernel import driver, law
 from .protocol import Partner, Pose, Sample, Twist, Wrench, ZERO_WRENCH, new
 
 
@@ -53,11 +54,13 @@ class TrayParams:
                 raise PlantConfigError(f"tray.{name} must be within the tray (0 to {self.length / 2} m)", f"tray.{name}")
 
 
+@law
 def lever(c, s, offset):
     """The tray centre -> a point `offset` ahead of it along the tray (c, s: the yaw's cos and sin)."""
     return c * offset, s * offset
 
 
+@law
 def handle(x, y, vx, vy, wz, c, s, offset):
     """The lever from the tray centre to the handle, `offset` ahead of it along the tray (rhx, rhy),
     and the handle's position and velocity (hx, hy, hvx, hvy), from the centre's."""
@@ -65,11 +68,13 @@ def handle(x, y, vx, vy, wz, c, s, offset):
     return rhx, rhy, x + rhx, y + rhy, vx - wz * rhy, vy + wz * rhx
 
 
+@law
 def hand_torque(fhx, fhy, thz, rhx, rhy):
     """The torque about the tray centre of the hand's wrench at the handle."""
     return thz + rhx * fhy - rhy * fhx
 
 
+@law
 def grip_wrench(mass, moment, dt, vx, vy, wz, nvx, nvy, nwz, fhx, fhy, thz, rhx, rhy, rgx, rgy):
     """Newton-Euler on the tray over one step from (vx, vy, wz) to (nvx, nvy, nwz) under the hand's
     wrench at the handle: what the grip applied (force at the grip (rgx, rgy), torque about it)."""
@@ -190,6 +195,7 @@ class TrayWorld:
             grip = self._grip
         grip[V_X], grip[V_Y], grip[W] = twist
 
+    @driver
     def step(self, dt: float) -> None:
         if self._grip is None:  # used without a reset: the space is built at the start pose
             self._build(self._pose)
@@ -203,8 +209,9 @@ class TrayWorld:
             human = self.partner.act(self.t, new(Pose, (hx, hy, yaw)), new(Twist, (hvx, hvy, wz)), self._felt)
             fhx, fhy, thz = human
             self._felt = new(Wrench, (-fhx, -fhy, -thz))
+            torque = hand_torque(fhx, fhy, thz, rhx, rhy)
             body = self._body
-            body[F_X], body[F_Y], body[TORQUE] = fhx, fhy, hand_torque(fhx, fhy, thz, rhx, rhy)
+            body[F_X], body[F_Y], body[TORQUE] = fhx, fhy, torque
 
         _cp.cpSpaceStep(self._space, dt)
         self.t = t = self.t + dt

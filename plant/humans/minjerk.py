@@ -17,7 +17,10 @@ on arrays of plans alike (plant/humans/batch.py); `MinJerk.at` clamps tau for on
 
 from __future__ import annotations
 
+from ..kernel import driver, law
 
+
+@law
 def quintic(tau, x0, y0, dx, dy, wx, wy, T):
     """The target (x, y, vx, vy) at 0 < tau < 1 of a plan from (x0, y0) over (dx, dy) in `T`, its
     start velocity's share of the path (wx, wy) = v0 T."""
@@ -46,6 +49,7 @@ class MinJerk:
         self.wy = velocity[1] * duration
         self.end = (self.x0 + self.dx, self.y0 + self.dy)  # (x0 + dx, as `at` ends: not always the `end` given)
 
+    @driver
     def at(self, t: float) -> tuple[float, float, float, float]:
         """(x, y, vx, vy) of the target at time t."""
         tau = (t - self.t0) / self.duration

@@ -47,7 +47,7 @@ from __future__ import annotations
 import math
 from math import cos, sin, sqrt
 
-from ..kernel import FLOATS, law
+from ..kernel import FLOATS, driver, law
 from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH, new
 from .minjerk import MinJerk
 from .params import HumanParams, check_commitment
@@ -59,16 +59,19 @@ _TWO_PI = 2.0 * math.pi
 LOOK_SLACK = 1e-9
 
 
+@law
 def hand_point(hx, hy, hvx, hvy, wz, c, s, L):
     """The hand's point on the tray, `L` along it from the handle, and its velocity (cx, cy, vx, vy)."""
     return hx + c * L, hy + s * L, hvx - wz * s * L, hvy + wz * c * L
 
 
+@law
 def impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, k, b):
     """The arm's spring-damper about the plan's target: its force (fx, fy)."""
     return k * (tx - cx) + b * (tvx - vx), k * (ty - cy) + b * (tvy - vy)
 
 
+@law
 def onto(fx, fy, magnitude, cap):
     """(fx, fy), of `magnitude`, scaled onto the magnitude `cap`."""
     k = cap / magnitude
@@ -96,6 +99,7 @@ def push_used(push, behind, aside, stiffness, ops):
     return ops.smaller(push, cap)
 
 
+@law
 def pushed(fx, fy, push, cx, cy, gx, gy, ops):
     """The arm's force with `push` more toward the goal at (gx, gy): (fx, fy, its magnitude)."""
     dx, dy = gx - cx, gy - cy
@@ -104,16 +108,19 @@ def pushed(fx, fy, push, cx, cy, gx, gy, ops):
     return fx, fy, ops.sqrt(fx * fx + fy * fy)
 
 
+@law
 def walking(speed, walking_speed):
     """Whether the gait's ripple is felt: moving faster than a walk (and at all)."""
     return (speed > walking_speed) & (speed > 1e-9)
 
 
+@law
 def ripple(amplitude, omega, phase, t, speed, ops):
     """The gait's ripple along the motion, per m/s of it."""
     return amplitude * ops.sin(omega * t + phase) / speed
 
 
+@law
 def wrist(yaw, wz, neg_stiffness, damping):
     """The wrist's torque, holding the tray level."""
     return neg_stiffness * yaw - damping * wz
@@ -186,6 +193,7 @@ class HumanPartner:
         self.grasp_t = p.grasp_reaction
         self.onset_t = p.grasp_reaction + p.onset_delay
 
+    @driver
     def act(self, t: float, handle: Pose, handle_velocity: Twist, felt: Wrench) -> Wrench:
         if self.mode == "wait":
             if t < self.grasp_t:
@@ -241,11 +249,13 @@ class HumanPartner:
         fx += self.grasp_along * c
         fy += self.grasp_along * s
         speed = sqrt(vx * vx + vy * vy)
-        if walking(speed, p.walking_speed):
+        moving = walking(speed, p.walking_speed)
+        if moving:
             r = ripple(p.gait_amplitude, _TWO_PI * p.gait_frequency, self.gait_phase, t, speed, FLOATS)
             fx += r * vx
             fy += r * vy
-        return new(Wrench, (fx, fy, wrist(yaw, wz, -p.wrist_stiffness, p.wrist_damping)))
+        torque = wrist(yaw, wz, -p.wrist_stiffness, p.wrist_damping)
+        return new(Wrench, (fx, fy, torque))
 
     # ---- decisions, at perception_rate ----
     def _look(self, t: float, cx: float, cy: float, vx: float, vy: float, felt_x: float, felt_y: float) -> None:

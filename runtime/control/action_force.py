@@ -11,7 +11,10 @@ from __future__ import annotations
 
 from .errors import ParameterError
 
+from proactive_hri.plant.kernel import driver, law
 
+
+@law
 def approach(fx, fy, ref_x, ref_y, gain):
     """F_act[k] from F_act[k-1] = (fx, fy) and F_ref, `gain` = dT / T_transient."""
     return fx + (ref_x - fx) * gain, fy + (ref_y - fy) * gain
@@ -53,6 +56,7 @@ class ActionForce:
         self.magnitude = 0.0
         self.goal = None
 
+    @driver
     def step(self, ux: float, uy: float, on_goal: bool) -> tuple[float, float]:
         """One control period, with (ux, uy) the unit direction to the goal; return F_act."""
         if on_goal:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from proactive_hri.plant.kernel import FLOATS, law
+from proactive_hri.plant.kernel import FLOATS, driver, law
 
 from .errors import ParameterError
 
@@ -75,15 +75,17 @@ class Admittance:
     def reset(self) -> None:
         self.velocity = (0.0, 0.0, 0.0)
 
+    @driver
     def step(self, fx: float, fy: float, tz: float) -> tuple[float, float, float]:
         """Advance one period under the total wrench (F_act + F_R); return the saturated twist."""
         # The three axes written out: this runs every 500 Hz period (a loop over them costs more).
         (bx, ix, ax, mx), (by, iy, ay, my), (bz, iz, az, mz) = self.axes
         vx, vy, wz = self.velocity
         dt = self.dt
-        axis = admit.floats
-        self.velocity = twist = (axis(vx, fx, bx, ix, ax, mx, dt, FLOATS), axis(vy, fy, by, iy, ay, my, dt, FLOATS),
-                                 axis(wz, tz, bz, iz, az, mz, dt, FLOATS))
+        vx = admit.floats(vx, fx, bx, ix, ax, mx, dt, FLOATS)
+        vy = admit.floats(vy, fy, by, iy, ay, my, dt, FLOATS)
+        wz = admit.floats(wz, tz, bz, iz, az, mz, dt, FLOATS)
+        self.velocity = twist = (vx, vy, wz)
         return twist
 
     def toward(self, previous: tuple, target: tuple) -> tuple[float, float, float]:

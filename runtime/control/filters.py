@@ -15,6 +15,8 @@ from pathlib import Path
 
 from .errors import ParameterError
 
+from proactive_hri.plant.kernel import driver, law
+
 
 def _cache_file() -> Path:
     root = os.environ.get("PROACTIVE_CACHE") or os.path.join(
@@ -69,6 +71,7 @@ def _design(cutoff_hz: float, sample_rate_hz: float, order: int) -> list[tuple[f
     return sos
 
 
+@law
 def section(x, z0, z1, b0, b1, b2, a1, a2):
     """One biquad section (a0 = 1) in transposed direct form II, as `sosfilt` runs it, on a reading
     `x` with the section's state (z0, z1): (its output, the new z0, z1)."""
@@ -102,6 +105,7 @@ class WrenchFilter:
         self._last_t = last_t
         self.value = tuple(value)
 
+    @driver
     def update(self, t: float, wrench) -> tuple[float, float, float]:
         if t != self._last_t:
             self._last_t = t

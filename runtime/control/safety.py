@@ -5,7 +5,7 @@ tripped, the commanded twist is scaled down linearly to rest over `stop_time`.
 
 from __future__ import annotations
 
-from proactive_hri.plant.kernel import FLOATS, law
+from proactive_hri.plant.kernel import FLOATS, driver, law
 
 from .errors import ParameterError
 
@@ -22,6 +22,7 @@ def finite_sample(pose, twist, robot, human, new_reading, ops):
     return ops.isfinite(ops.where(new_reading, with_wrenches, total))
 
 
+@law
 def stale(t, force_t, stale_after):
     """Whether the last force reading is too old to use."""
     return t - force_t > stale_after
@@ -59,6 +60,7 @@ class SafetySupervisor:
             self.reason = reason
             self.tripped_at = t
 
+    @driver
     def sample_ok(self, t: float, sample, new_reading: bool = True) -> bool:
         """Check one plant reading; trip and return False if it must not be used.
 
@@ -66,10 +68,12 @@ class SafetySupervisor:
         or three times; a bad one is never used, so it need not be checked again).
         """
         _, pose, twist, r, h, force_t = sample  # unpacked at once: cheaper than by name
-        if not finite_sample.floats(pose, twist, r, h, new_reading, FLOATS):
+        ok = finite_sample.floats(pose, twist, r, h, new_reading, FLOATS)
+        if not ok:
             self.trip(t, "non-finite sensor data")
             return False
-        if stale(t, force_t, self.stale_after):
+        late = stale(t, force_t, self.stale_after)
+        if late:
             self.trip(t, f"stale force data ({t - force_t:.3f} s old)")
         return True
 
