@@ -18,6 +18,7 @@ from ..partner_files import load_population
 from ..study.rests_on import check_sources_named
 from ..schemas import BASELINE
 
+DT = 0.002  # s, the physics step the dyads run at (500 Hz, as the robot study's loop)
 
 
 @dataclass(frozen=True)
@@ -55,8 +56,6 @@ def _check_body_damping(damping: float, tray: TrayParams, where: Where) -> None:
     """The partners' body damping acts explicitly, once per physics step: past half what the tray's mass (and,
     about its centre, its inertia over the handle's lever) takes in one step, it reverses the motion it resists
     and the tray's velocity grows every step until it is not finite."""
-    from .runner import DT  # the physics step the dyads run at
-
     inertia = tray.mass * (tray.length ** 2 + tray.width ** 2) / 12.0
     lever = max(tray.handle_offset, tray.grip_offset)
     bound = min(tray.mass, inertia / lever ** 2 if lever > 0 else math.inf) / (2 * DT)  # 2: two partners

@@ -19,9 +19,7 @@ import numpy as np
 from proactive_hri.plant.dyad import DyadRun, DyadWorld, run_dyad
 from proactive_hri.plant.humans import HumanPartner
 
-from .config import BaselineConfig, Pairing
-
-DT = 0.002  # s, the physics step (500 Hz, as the robot study's loop)
+from .config import DT, BaselineConfig, Pairing
 
 
 def draw_trial(config: BaselineConfig, pairing_index: int, trial: int):
