@@ -79,11 +79,12 @@ def trial_figure(result, marks=()) -> Figure:
             ax.axvline(t_mark - grasp, color="red", lw=1.2, ls=":", label=label)
         if ax is not axes[-1]:
             ax.tick_params(labelbottom=False)
+    # the lines' names above the pose axes, where no legend can cover them (the legend sits at the grasp)
     axes[1].annotate("grasp", (0.0, 1.0), xycoords=("data", "axes fraction"), color="tab:blue", fontsize=8,
-                     ha="right", va="top", rotation=90)
+                     ha="center", va="bottom", annotation_clip=False)
     for t_mark, label in marks:
         axes[1].annotate(label, (t_mark - grasp, 1.0), xycoords=("data", "axes fraction"), color="red", fontsize=8,
-                         ha="right", va="top", rotation=90)
+                         ha="center", va="bottom", annotation_clip=False)
     fig.tight_layout()
     return fig
 

@@ -100,3 +100,21 @@ def test_any_recording_keeps_states_and_intent_apart_on_one_time_axis(n_states, 
                              robot_goal_index=0, end=SimpleNamespace(grasp_t=grasp))
     fig = trial_figure(result)
     check_figure(fig, result.recorder, grasp or 0.0, [f"g{i + 1}" for i in range(n_goals)])
+
+
+def test_no_legend_covers_the_names_of_the_grasp_and_a_mark(trial):
+    """The grasp's line is drawn at the left of the pose axes, where their legend sits: its name and a
+    mark's go above the axes, clear of every legend."""
+    fig = trial_figure(trial, marks=[(trial.summary()["grasp_s"] + 0.1, "violation")])
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    names = [t for ax in fig.axes for t in ax.texts if t.get_text() in ("grasp", "violation")]
+    assert sorted(t.get_text() for t in names) == ["grasp", "violation"]
+    legends = [ax.get_legend().get_window_extent(renderer) for ax in fig.axes if ax.get_legend() is not None]
+    assert legends
+    for name in names:
+        box = name.get_window_extent(renderer)
+        assert not any(box.overlaps(legend) for legend in legends), name.get_text()
