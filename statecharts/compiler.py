@@ -37,7 +37,7 @@ import dataclasses
 from .expressions import (MAX_NUMBER, Compiled, Scope, Symbol, accepts, compile_action, compile_expr, goal_index,
                           is_goal_literal, type_of_value)
 from .language import did_you_mean
-from .machine import Machine, event_of
+from .machine import Machine, event_of, machine_shape
 from .model import Spec, SpecError, State, Transition
 from .source import Where
 from .vocabulary import Vocabulary
@@ -208,6 +208,7 @@ class Chart:
                 return None
         except Exception:  # noqa: BLE001 - any value compiling would refuse: let it say so
             return None
+        self.engine_class, self.used_actions, self.used_functions, machine_shape(self)  # made once, shared by the copies
         bound = copy.copy(self)
         bound.values = params
         bound.spec = _bound_spec(self.spec, values, where or {})

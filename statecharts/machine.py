@@ -49,7 +49,7 @@ class Machine:
         missing += [f"function {f!r}" for f in chart.used_functions if f not in self.functions]
         if missing:
             raise ValueError(f"bindings for chart {chart.name!r} lack {', '.join(missing)}")
-        shape = _shape(chart)
+        shape = machine_shape(chart)
         self.slots = [None] * chart.n_slots
         self.entered = [0.0] * len(chart.nodes)
         self.trace: list[tuple[float, str, str]] = []
@@ -185,7 +185,8 @@ class _Shape:
         self.configurations = {leaf: tuple(nodes[i].path for i in chain) for leaf, chain in chart.chains.items()}
 
 
-def _shape(chart) -> _Shape:
+def machine_shape(chart) -> _Shape:
+    """What every machine of `chart` shares, made once per chart."""
     shape = getattr(chart, "_machine_shape", None)
     if shape is None:
         shape = chart._machine_shape = _Shape(chart)
