@@ -108,6 +108,12 @@ def run(args) -> int:
     if not chart.is_file():
         raise UserError(f"{args.chart}: no such chart")
     props = Path(args.properties) if args.properties else default_properties(chart)
+    if not props.is_file() and not args.properties:
+        from proactive_hri.statecharts.loader import load
+
+        from ..charts import search_path
+
+        load(chart, require_bound=False, search=search_path())  # a file that is no chart says so first, at its line
     if not props.is_file():
         raise UserError(f"{props}: no such properties file" + ("" if args.properties else " (name one with --properties)"))
     out = Path(args.out)

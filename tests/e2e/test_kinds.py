@@ -177,3 +177,20 @@ def test_check_skips_saved_outputs_and_recordings_and_still_checks_configs(print
     assert code == 0 and out == "", out
     assert "checked 1 file: 0 errors" in err and "(3 of proactive's own outputs skipped)" in err, err
     assert "a recording, written by" in err and "a trial's result, written by proactive run --json" in err, err
+
+
+KNOWN_KEYS = {"statechart", "coef", "properties", "study", "roles", "protocol", "baseline", "pairings", "size",
+              "parameters", "robot", "trial", "behaviour", "$schema"}
+
+
+@settings(max_examples=10, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(tree=st.dictionaries(st.from_regex(r"[a-z_]{1,8}", fullmatch=True).filter(lambda k: k not in KNOWN_KEYS),
+                            st.integers(0, 9), min_size=1, max_size=3))
+def test_verify_of_a_file_of_no_kind_says_what_is_wrong_with_it_as_a_chart(tree, capsys, tmp_path_factory):
+    """Not 'no such properties file': the chart is read first, so its own problem is the line."""
+    folder = tmp_path_factory.mktemp("nokind")
+    path = folder / "mine.yaml"
+    path.write_text(yaml.safe_dump(tree))
+    err = one_line(["verify", path, "--out", folder / "out"], capsys)
+    assert f"{path}:1:1: " in err and ("in a chart" in err or "missing `statechart:" in err), err
+    assert "properties file" not in err, err
