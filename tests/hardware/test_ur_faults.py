@@ -31,7 +31,8 @@ FAULT_HOST = str(ipaddress.ip_address(HOST) + 2)
 KILLS = 20
 
 
-PROACTIVE = [sys.executable, "-c", "import sys; from runtime.cli.main import main; sys.exit(main())"]  # the console script
+PROACTIVE = [sys.executable, "-m", "proactive_hri"]  # the console script (runtime.cli.main from the checkout's root
+# imported a second copy of the command line's modules beside the package's)
 
 
 def _proactive(*args, timeout: float = 20.0, tmp=None) -> subprocess.CompletedProcess:
@@ -82,7 +83,24 @@ def _wait(predicate, timeout: float):
     return False
 
 
+def _wait_on(client, predicate, timeout: float) -> bool:
+    """`predicate` came true while `client` ran. The client's start-up (imports, the trial's build,
+    ur_rtde's handshakes) is CPU a loaded machine hands out slowly: a fixed few seconds for it made
+    this test fail with nothing wrong but the load; so the wait ends when the client does, or after
+    `timeout`, which is the hard deadline's margin, not a speed the test claims."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and client.poll() is None:
+        if predicate():
+            return True
+        time.sleep(0.01)
+    return predicate()
+
+
+KILL_WAIT = 40.0  # s for each of arming and looping; the test's deadline below covers both and the kill
+
+
 # ---- the emulator killed mid-trial ----
+@pytest.mark.deadline(2 * KILL_WAIT + 30)
 @pytest.mark.parametrize("run", range(KILLS))
 def test_emulator_killed_mid_trial(run, tmp_path):
     """SIGKILL the controller while the arm moves under the armed watchdog: one line, exit 1, and
@@ -91,12 +109,18 @@ def test_emulator_killed_mid_trial(run, tmp_path):
     em = _emulator(KILL_HOST)
     client = subprocess.Popen([*PROACTIVE, "run", trial], stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True, cwd=ROOT, env=_env(tmp_path))
+
+    def ended(what: str) -> str:  # a client that ended first says why; one still starting says how long
+        if client.poll() is None:
+            return f"{what} within {KILL_WAIT:g} s (the client still running)"
+        return f"{what}: the client ended first, exit {client.returncode}: {client.communicate()[1][-2000:]}"
+
     try:
-        armed = _wait(lambda: em.control.state()["watchdog"] is not None, timeout=15)
-        assert armed, "the trial never armed the watchdog"
+        armed = _wait_on(client, lambda: em.control.state()["watchdog"] is not None, KILL_WAIT)
+        assert armed, ended("the trial never armed the watchdog")
         # the loop has begun (a speedL after the reset's own), not still the setup after arming
-        looping = _wait(lambda: em.control.state()["commands"].get(str(SPEEDL), 0) > 1, timeout=15)
-        assert looping, "the trial never commanded the arm"
+        looping = _wait_on(client, lambda: em.control.state()["commands"].get(str(SPEEDL), 0) > 1, KILL_WAIT)
+        assert looping, ended("the trial never commanded the arm")
         time.sleep(random.Random(run).uniform(0.0, 0.1))  # somewhere in the 500 Hz loop
         em.process.send_signal(signal.SIGKILL)
         out, err = client.communicate(timeout=10)
