@@ -158,3 +158,35 @@ def test_a_chart_only_on_proactive_charts_is_not_found_without_it(user):
         said = out.stdout + out.stderr  # check lists its problems on stdout
         assert out.returncode == 2, f"{name}: {said}"
         assert "Traceback" not in said and ("careful_kcg" in said or "wary_env" in said), said
+
+
+@pytest.mark.parametrize("place", PLACES)
+def test_the_python_api_and_the_plugin_find_the_chart_as_the_commands_do(user, place, monkeypatch):
+    """load_properties, scenarios, run_scenario and the plugin's route (trace_of, what trial_of runs)
+    resolve the chart, its uses: and its include: along the same path as the commands."""
+    from hypothesis import given, settings
+
+    from proactive_hri.runtime.verify import check_trace, load_properties, run_scenario, scenarios
+    from proactive_hri.runtime.verify.runner import trace_of
+    from proactive_hri.runtime.verify.properties import Violation
+
+    root, places = user
+    chart, behaviour, env, files = places[place]
+    monkeypatch.delenv("PROACTIVE_CHARTS", raising=False)
+    for key, value in env.items():
+        monkeypatch.setenv(key, value)
+    monkeypatch.chdir(root)
+    props = load_properties(files["props"])
+    traces = []
+
+    @settings(max_examples=1, database=None, deadline=None)
+    @given(scenario=scenarios(props))
+    def one(scenario):
+        traces.append(run_scenario(scenario, behaviour))
+        traces.append(trace_of(props, scenario, root / "counterexamples" / "scenario.yaml"))
+
+    one()
+    assert len(traces) == 2
+    for trace in traces:
+        assert not any(isinstance(v, Violation) for v in check_trace(props, trace).values())
+    assert traces[0].stretch.tolist() == traces[1].stretch.tolist()  # one chart, however it was reached
