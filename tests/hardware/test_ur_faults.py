@@ -28,7 +28,7 @@ pytestmark = pytest.mark.hardware
 
 KILL_HOST = str(ipaddress.ip_address(HOST) + 1)
 FAULT_HOST = str(ipaddress.ip_address(HOST) + 2)
-KILLS = 20
+KILLS = 8  # kills, one in each eighth of the loop's first 0.1 s
 
 
 PROACTIVE = [sys.executable, "-m", "proactive_hri"]  # the console script (runtime.cli.main from the checkout's root
@@ -121,7 +121,7 @@ def test_emulator_killed_mid_trial(run, tmp_path):
         # the loop has begun (a speedL after the reset's own), not still the setup after arming
         looping = _wait_on(client, lambda: em.control.state()["commands"].get(str(SPEEDL), 0) > 1, KILL_WAIT)
         assert looping, ended("the trial never commanded the arm")
-        time.sleep(random.Random(run).uniform(0.0, 0.1))  # somewhere in the 500 Hz loop
+        time.sleep((run + random.Random(run).random()) * 0.1 / KILLS)  # somewhere in the 500 Hz loop, each run its own slice
         em.process.send_signal(signal.SIGKILL)
         out, err = client.communicate(timeout=10)
     finally:
