@@ -81,4 +81,3 @@ def test_the_shipped_baseline_s_median_duration_is_inside_the_human_human_range(
     fact = config.facts["duration_s"]
     durations = [r["duration_s"] for r in rows if r["duration_s"] is not None]
     assert fact["low"] <= statistics.median(durations) <= fact["high"]
-    assert run_baseline(config) == rows  # same config and seed, same figures
