@@ -432,7 +432,8 @@ class StudyRun:
         """The verified rows of planned trials, one per trial, in the study's own order (not the
         order trials finished in)."""
         found = check_log(self.out / RESULTS, Planned(self.config)).rows
-        return [found[trial] for trial in self.config.task_ids() if trial in found]
+        # sorted by place, not by walking every planned id: a million-trial study stops in a blink
+        return [found[trial] for trial in sorted(found, key=self.config.locate)]
 
     def verified_rows(self) -> list[dict]:
         """Every planned trial's row, exactly one each, or a StudyError: the report is built from

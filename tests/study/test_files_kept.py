@@ -194,6 +194,32 @@ def test_a_sealed_row_that_is_not_the_planned_trial_is_rejected_naming_its_line(
     assert check_log(path, {r["id"] for r in rows}).rejected == []  # ids and checksums alone let it through
 
 
+MILLION = (SMALL.read_text().replace("trials_per_subject: 3", "trials_per_subject: 100000")  # 10 subjects
+           .replace("trials: 2,", "trials: 400000,").replace("trials: 1}", "trials: 100000}"))
+
+
+@FAST
+@given(data=st.data())
+def test_a_studys_rows_come_in_its_order_without_walking_its_whole_plan(planned_rows, tmp_path_factory, data):
+    """What an interrupted study counts and a report reads: the verified rows, in the plan's order
+    whatever order they were written in. A million-trial study's plan is never listed whole for it
+    (listing it cost an interrupted study seconds of CPU before it could stop)."""
+    _, rows = planned_rows
+    kept = data.draw(st.lists(st.sampled_from(rows), unique_by=lambda r: r["id"]))
+    written = data.draw(st.permutations(kept))
+    out = tmp_path_factory.mktemp("rows")
+    (out / RESULTS).write_text("".join(json.dumps(r) + "\n" for r in written))
+    config = load_study_config(SMALL)
+    assert [r["id"] for r in StudyRun(config, out).rows()] == [t for t in config.task_ids() if t in {r["id"] for r in kept}]
+    million = parse_study_config(MILLION, tmp_path_factory.mktemp("m") / "million.yaml")
+    assert million.trial_count() == 1_000_000
+    million.task_ids = None  # not called: rows() sorts the rows it found by their place in the plan
+    ids = ["00-005", "00-002", "00-011"]
+    (out / RESULTS).write_text("".join(json.dumps(seal({**million.task_by_id(t).to_dict(), "outcome": "nominal",
+                                                             "error": None})) + "\n" for t in ids))
+    assert [r["id"] for r in StudyRun(million, out).rows()] == ["00-002", "00-005", "00-011"]
+
+
 @pytest.fixture(scope="module")
 def clean(tmp_path_factory):
     out = tmp_path_factory.mktemp("clean") / "out"
