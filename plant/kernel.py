@@ -19,8 +19,7 @@ from __future__ import annotations
 import __future__
 import ast
 import builtins
-import copy
-import inspect
+import linecache
 import math
 import textwrap
 
@@ -154,13 +153,10 @@ class _Inline(ast.NodeTransformer):
 def law(fn):
     """Mark `fn(..., ops)` a law of the kernel: it runs on arrays with ops=ARRAYS, and
     `fn.floats(..., FLOATS)` is its float form (see _INLINE), for the scalar drivers."""
-    source = textwrap.dedent(inspect.getsource(fn))
-    tree = ast.parse(source)
-    tree.body[0].decorator_list = []
+    tree = _own_tree(fn)
     tree = ast.fix_missing_locations(_Inline(fn.__qualname__).visit(tree))
-    ast.increment_lineno(tree, fn.__code__.co_firstlineno - 1)  # tracebacks name the law's own lines
     namespace: dict = {}
-    exec(compile(tree, inspect.getsourcefile(fn), "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
+    exec(compile(tree, fn.__code__.co_filename, "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
     floats = namespace[fn.__name__]
     floats.__qualname__ = f"{fn.__qualname__}.floats"
     floats.floats_tree, floats.law_globals = tree.body[0], fn.__globals__  # what a driver writes in place
@@ -168,16 +164,50 @@ def law(fn):
     return fn
 
 
+def _last_line(code) -> int:
+    """The last line of a function's code (its nested functions' included)."""
+    last = max((end for _, end, _, _ in code.co_positions() if end is not None), default=code.co_firstlineno)
+    return max([last] + [_last_line(c) for c in code.co_consts if hasattr(c, "co_positions")])
+
+
+def _own_tree(fn) -> ast.Module:
+    """A module of `fn`'s own definition, undecorated, at its lines in its file (tracebacks name
+    them). Parsed from its lines alone: `inspect.getsource` tokenises them in Python, ten times slower."""
+    code = fn.__code__
+    lines = linecache.getlines(code.co_filename)[code.co_firstlineno - 1:_last_line(code)]
+    tree = ast.parse("\n" * (code.co_firstlineno - 1) + textwrap.dedent("".join(lines)), code.co_filename)
+    tree.body[0].decorator_list = []
+    return tree
+
+
+_PLACE = ("lineno", "col_offset", "end_lineno", "end_col_offset")
+
+
+def _copy(node, at=None):
+    """A copy of a syntax tree, every node of it at the place of node `at` if given (copy.deepcopy
+    is three times slower, and laws are copied as their modules are imported)."""
+    if isinstance(node, list):
+        return [_copy(n, at) for n in node]
+    if not isinstance(node, ast.AST):
+        return node
+    new = node.__class__.__new__(node.__class__)
+    new.__dict__.update({k: _copy(v, at) if isinstance(v, (ast.AST, list)) else v for k, v in node.__dict__.items()})
+    if at is not None and "lineno" in new.__dict__:
+        new.__dict__.update({k: getattr(at, k) for k in _PLACE})
+    return new
+
+
 _FLAGS = __future__.annotations.compiler_flag  # (the laws' and the drivers' modules use it)
 _MISSING = object()
 
 
-def _expand(fn, args: dict, suffix: str, reads_global, finish) -> list | None:
+def _expand(fn, args: dict, suffix: str, reads_global, finish, at=None) -> list | None:
     """Law `fn`'s float form as statements, its parameters given by the expressions `args`, its own
     names ending in `suffix`, and each value it returns handed to `finish` (which gives the
     statements that take it); None unless it is assignments and returns, an `if` around a return
-    at most. `reads_global(name)` says whether a global it reads is the caller's too."""
-    tree = copy.deepcopy(fn.floats_tree)
+    at most. `reads_global(name)` says whether a global it reads is the caller's too. Its
+    statements are placed at node `at` (the call), if given."""
+    tree = _copy(fn.floats_tree, at)
     body = tree.body[1:] if isinstance(tree.body[0], ast.Expr) else tree.body
     params = [a.arg for a in tree.args.args]
     stored = {n.id for s in body for n in ast.walk(s) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
@@ -185,14 +215,14 @@ def _expand(fn, args: dict, suffix: str, reads_global, finish) -> list | None:
     for name in params:  # an expression or a parameter the law assigns: bound to a local first, in order
         arg = args[name]
         if name in stored or not isinstance(arg, (ast.Name, ast.Constant)):
-            bound.append(ast.Assign([ast.Name(name + suffix, ast.Store())], arg))
+            bound.append(_located(ast.Assign([_located(ast.Name(name + suffix, ast.Store()), arg)], arg), arg))
         else:
             given[name] = arg
 
     class Rename(ast.NodeTransformer):
         def visit_Name(self, node):
             if node.id in given:
-                return ast.copy_location(copy.deepcopy(given[node.id]), node)
+                return ast.copy_location(_copy(given[node.id]), node)
             if node.id in params or node.id in stored:
                 return ast.copy_location(ast.Name(node.id + suffix, node.ctx), node)
             if not reads_global(node.id):
@@ -206,7 +236,7 @@ def _expand(fn, args: dict, suffix: str, reads_global, finish) -> list | None:
                 return out + finish(statement.value)
             if isinstance(statement, ast.If) and not statement.orelse:  # an early return: the rest is its else
                 then, rest = lower(statement.body), lower(statements[i + 1:])
-                return None if then is None or rest is None else out + [ast.If(statement.test, then, rest)]
+                return None if then is None or rest is None else out + [_located(ast.If(statement.test, then, rest), statement)]
             if not isinstance(statement, (ast.Assign, ast.AugAssign)):
                 return None
             out.append(statement)
@@ -223,7 +253,7 @@ def written_out(fn, args: dict, suffix: str, results: str) -> list[str]:
     given = {name: ast.parse(text, mode="eval").body for name, text in args.items()}
     target = ast.parse(results, mode="eval").body
     steps = _expand(fn, given, suffix, lambda name: name in fn.__globals__ or hasattr(builtins, name),
-                    lambda value: [ast.Assign([copy.deepcopy(target)], value)])
+                    lambda value: [ast.Assign([_copy(target)], value)])
     return [line for statement in steps for line in ast.unparse(ast.fix_missing_locations(statement)).splitlines()]
 
 
@@ -234,8 +264,9 @@ class _WriteInPlace(ast.NodeTransformer):
     def __init__(self, namespace: dict):
         self.namespace, self.n = namespace, 0
 
-    def _law(self, value, finish):
-        """The statements of the law `value` calls, or None if it calls none that can be written in place."""
+    def _law(self, node, finish):
+        """The statements of the law statement `node` calls, or None if it calls none that can be written in place."""
+        value = node.value
         if not (isinstance(value, ast.Call) and not value.keywords
                 and not any(isinstance(a, ast.Starred) for a in value.args)):
             return None
@@ -258,21 +289,19 @@ class _WriteInPlace(ast.NodeTransformer):
             ours = self.namespace.get(name, builtins.__dict__.get(name, _MISSING))
             return mine.get(name, builtins.__dict__.get(name)) is ours
 
-        return _expand(target, dict(zip(names, value.args)), f"__{self.n}", reads_global, finish)
-
-    def _placed(self, node, written):
-        if written is None:
-            return node
-        for statement in written:
-            for inner in ast.walk(statement):
-                ast.copy_location(inner, node)
-        return written
+        return _expand(target, dict(zip(names, value.args)), f"__{self.n}", reads_global, finish, node)
 
     def visit_Assign(self, node):
-        return self._placed(node, self._law(node.value, lambda value: _assigned(node.targets, value)))
+        written = self._law(node, lambda value: [_located(a, node) for a in _assigned(node.targets, value)])
+        return node if written is None else written
 
     def visit_Return(self, node):
-        return self._placed(node, self._law(node.value, lambda value: [ast.Return(value)]))
+        written = self._law(node, lambda value: [_located(ast.Return(value), node)])
+        return node if written is None else written
+
+
+def _located(node, at):
+    return ast.copy_location(node, at)
 
 
 def _assigned(targets: list, value) -> list:
@@ -293,14 +322,11 @@ def driver(fn):
     no call per law (tracebacks name the driver's line of the call)."""
     if fn.__code__.co_freevars:
         raise TypeError(f"driver {fn.__qualname__}: a closure or super() cannot be recompiled")
-    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
-    tree.body[0].decorator_list = []
-    tree = ast.fix_missing_locations(_WriteInPlace(fn.__globals__).visit(tree))
-    ast.increment_lineno(tree, fn.__code__.co_firstlineno - 1)
+    tree = _WriteInPlace(fn.__globals__).visit(_own_tree(fn))  # (every node it writes has its place)
     namespace: dict = {}
-    exec(compile(tree, inspect.getsourcefile(fn), "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
+    exec(compile(tree, fn.__code__.co_filename, "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
     compiled = namespace[fn.__name__]
     compiled.__qualname__, compiled.__doc__ = fn.__qualname__, fn.__doc__
     compiled.__defaults__, compiled.__kwdefaults__ = fn.__defaults__, fn.__kwdefaults__
-    compiled.__wrapped__, compiled.written = fn, ast.unparse(tree)  # (the code it runs, to read)
+    compiled.__wrapped__, compiled.written = fn, tree  # (the code it runs: ast.unparse it to read it)
     return compiled
