@@ -107,6 +107,8 @@ PARTNER = Tagged("who holds the other end", kinds={
         "population": PATH,
         "subject": SUBJECT,
         "parameters": HUMAN_PARAMETERS,
+        "restart": Bool("a hard human stops and restarts in a standoff (the population's restart_* parameters); "
+                        "default false: it pushes on"),
     }, required=("commitment",)),
     "scripted": Map("a force profile toward a goal", {
         "kind": Str(enum=("scripted",)),
@@ -196,6 +198,8 @@ STUDY = Map("a study: a population, role assignments, repeats and sweeps, expand
     "examples": ListOf("trial ids to re-run with a recording for the report's figures",
                        Str(pattern=r"[0-9]{2,}-[0-9]{3,}", max_length=20), max_items=100, nullable=True),
     "reference": REFERENCE,
+    "restart": Bool("every simulated hard human stops and restarts in a standoff (plant/humans/restart.py, the "
+                    "population's restart_* parameters); default false: they push on"),
     "sources": SOURCES,
     "practice": Int("practice trials each subject runs first on the robot, recorded but not counted (a simulated "
                     "study runs none: its partners do not learn)", minimum=0, maximum=100),

@@ -43,8 +43,9 @@ _put = np.putmask
 
 def batchable(partner) -> bool:
     """A partner `HumanBatch` can act for: a `HumanPartner` whose `act` is the model's own (not a
-    subclass's, not patched)."""
-    return type(partner) is HumanPartner and HumanPartner.act is _ACT and "act" not in vars(partner)
+    subclass's, not patched) and that does not restart (plant/humans/restart.py)."""
+    return type(partner) is HumanPartner and HumanPartner.act is _ACT and "act" not in vars(partner) \
+        and not partner.restarts  # a restarting hard human acts alone (its pause is no array mode)
 
 
 # Arrays over the partners, filtered together by `keep`.

@@ -10,6 +10,7 @@ Keys (relative to the trial's `partner:` mapping):
     subject: 3 | typical        # which subject of the population (default: typical)
     parameters: {name: value}   # explicit values; without a population they must be complete,
                                 # with one they override the subject's
+    restart: true               # a hard human stops and restarts in a standoff (restart.py); default false
 
 Every bad value raises `HumanConfigError` (a `PartnerConfigError`) naming the key.
 """
@@ -24,7 +25,7 @@ from .model import HumanPartner
 from .params import HumanParams, check_commitment
 from .population import Population
 
-HUMAN_KEYS = ("kind", "commitment", "goal", "population", "subject", "parameters")
+HUMAN_KEYS = ("kind", "commitment", "goal", "population", "subject", "parameters", "restart")
 
 
 def human_params(config: Mapping) -> HumanParams:
@@ -74,7 +75,12 @@ def make_human(config: Mapping, goals: GoalLayout, tray) -> HumanPartner:
         except ValueError as exc:
             raise HumanConfigError(f"partner.goal: {exc}", "goal") from None
     params = human_params(config)
-    return HumanPartner(params, commitment, goal, getattr(tray, "handle_offset", 0.2275))
+    human = HumanPartner(params, commitment, goal, getattr(tray, "handle_offset", 0.2275))
+    restart = config.get("restart", False)
+    if not isinstance(restart, bool):
+        raise HumanConfigError(f"partner.restart: must be true or false, got {restart!r}", "restart")
+    human.restarts = restart
+    return human
 
 
 __all__ = ["make_human", "human_params", "HUMAN_KEYS"]

@@ -52,6 +52,7 @@ from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH, new
 from .minjerk import MinJerk
 from .params import HumanParams, check_commitment
 from .perception import Noise, Perception
+from .restart import standoff
 
 _TWO_PI = 2.0 * math.pi
 # s: a look falls due this much before its multiple of the perception period, so that the plant's
@@ -130,6 +131,8 @@ class HumanPartner:
     """A simulated subject holding the handle `handle_offset` behind the tray centre (a negative
     offset: ahead of it, the far end of the tray, facing the other way)."""
 
+    restarts = False  # a hard human stops and restarts in a standoff (restart.py); a study's `restart:` sets it
+
     def __init__(self, params: HumanParams, commitment: str, goal: int | None, handle_offset: float = 0.2275):
         check_commitment(commitment)
         if commitment == "none" and goal is not None:
@@ -186,6 +189,11 @@ class HumanPartner:
         self.n_looks = 0  # looks are due at multiples of look_dt on the trial's clock
         self.next_look = 0.0
         self.arm_force = 0.0  # |hand force| before grasp and gait terms, N (what patience reads)
+        self.standoff_time = 0.0
+        # from a child of the trial's Generator (spawning leaves its stream as it was), and only with restarts
+        # on: every other draw is the same either way
+        self.will_restart = self.restarts and self.commitment == "hard" and \
+            float(rng.spawn(1)[0].random()) < p.restart_prob
         self.saturated = False  # the hand is at its comfortable limit, either way
         self.lagging = False  # ... pulling forward: behind its plan
         self.behind = 0.0  # m, the tray's lag behind the plan toward its goal (< 0: ahead)
@@ -280,6 +288,9 @@ class HumanPartner:
                     self._start_lead(t, cx, cy, vx, vy)
         elif mode == "lead":
             self._while_leading(t, dt, reading, cx, cy, vx, vy)
+        elif mode == "pause":
+            if t >= self.restart_t:
+                self._start_lead(t, cx, cy, vx, vy)
         elif mode == "follow":
             perceived = self.perception.perceived()
             if perceived is not None:
@@ -327,6 +338,10 @@ class HumanPartner:
                 self.release_rate = self.push / p.release_time
             self.push = max(0.0, self.push - self.release_rate * dt)
         if self.commitment != "soft":
+            if self.will_restart:
+                self.standoff_time, due = standoff.floats(self.standoff_time, resisted, dt, p.restart_after, FLOATS)
+                if due:
+                    self._decide(t, "pause", None, f"a standoff for {self.standoff_time:.2f} s: stops to restart")
             return
         self.resisted_time = self.resisted_time + dt if resisted else max(0.0, self.resisted_time - dt)
         if self.resisted_time >= p.patience_time:
@@ -357,7 +372,13 @@ class HumanPartner:
         self.pending = (t + self.params.reaction_time, action, goal)
 
     def _do(self, t: float, action: str, goal: int | None, cx: float, cy: float, vx: float, vy: float) -> None:
-        if action == "give_up":
+        if action == "pause":
+            self.will_restart = False  # once per trial
+            self.path, self.push, self.escalating = None, 0.0, False
+            self.restart_t = t + self.params.restart_pause
+            self.mode = "pause"
+            self._log(t, "pause", f"lets go, relaxed, for {self.params.restart_pause:.2f} s before restarting")
+        elif action == "give_up":
             self.given_up = True
             self._enter_follow(t, "gave up its goal")
         elif action == "lead":

@@ -76,6 +76,10 @@ DECLARED: dict[str, Declared] = {
     "swap_prob": _p("1", 0.0, 1.0, "chance per trial of heading to the mirrored goal"),
     "indecision_prob": _p("1", 0.0, 1.0, "chance per trial of being indecisive"),
     "indecision_scale": _p("1", 0.0, 1.0, "an indecisive trial's force limits are scaled by this", True),
+    # ---- restarting (hard, only where a study turns `restart:` on: plant/humans/restart.py) ----
+    "restart_prob": _p("1", 0.0, 1.0, "hard: chance per trial of stopping to restart in a standoff rather than pushing on"),
+    "restart_after": _p("s", 0.0, 120.0, "hard: a standoff this long (resisted, easing off as fast when not) before stopping", True),
+    "restart_pause": _p("s", 0.0, 60.0, "hard: the pause, the hand relaxed, before leading to its goal again"),
 }
 
 
@@ -114,6 +118,9 @@ class HumanParams:
     swap_prob: float
     indecision_prob: float
     indecision_scale: float
+    restart_prob: float
+    restart_after: float
+    restart_pause: float
 
     @classmethod
     def from_mapping(

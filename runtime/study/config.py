@@ -79,6 +79,7 @@ class StudyConfig:
     reference: dict = field(default_factory=dict)  # published numbers to show beside the study's (`reference:`)
     search: tuple = ()  # where charts given by name are looked for after the study's folder (runtime/charts.py)
     practice: int = 0  # practice trials per subject on the robot (`practice_tasks`); none in simulation
+    restart: bool = False  # hard humans stop and restart in a standoff (`restart:`, plant/humans/restart.py)
     _tasks: list | None = field(default=None, init=False, repr=False, compare=False)  # `tasks`, once planned
     _planner: Iterator | None = field(default=None, init=False, repr=False, compare=False)  # `_plan`, as far as read
     _planned: list = field(default_factory=list, init=False, repr=False, compare=False)
@@ -265,6 +266,8 @@ class StudyConfig:
                    "commitment": task.human}
         if task.human_goal is not None:
             partner["goal"] = task.human_goal
+        if self.restart:
+            partner["restart"] = True
         raw["partner"] = partner
         raw["seed"] = task.seed
         raw["overrides"] = self.overrides_for(task.robot_role, task.overrides)
@@ -419,7 +422,7 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         subjects=subjects, trials_per_subject=per_subject, seed=seed, roles=parsed_roles,
         different_goals=default_diff, behaviours=behaviours, overrides=dict(raw.get("overrides") or {}), trial=trial,
         sweep=sweep, examples=list(raw.get("examples") or []), reference=_reference(raw, behaviours),
-        search=search, practice=int(raw.get("practice", 0)),
+        search=search, practice=int(raw.get("practice", 0)), restart=bool(raw.get("restart", False)),
     )
     check_behaviours(config)
     for i, role in enumerate(roles):

@@ -112,3 +112,13 @@ parameters:
   indecision_scale:
     {dist: uniform, low: 0.25, high: 0.5, unit: "1",
      source: {assumption: "an indecisive subject pushes with a quarter to a half of its usual force"}}
+  # ---- restarting (hard humans, only where a study turns `restart:` on) ----
+  restart_prob:
+    {dist: fixed, value: 0.5, unit: "1",
+     source: {assumption: "the paper: in a conflict where one overpowers the other, humans 'either initiate a dialogue or use other nonverbal cues such as body language, and restart the interaction' (Hard Goal, of the human-human experiments), while its human-robot study still counts 8 safety aborts among 90 hard-robot trials; no odds are given: even, half of the hard humans in a standoff stop to restart, the others push on"}}
+  restart_after:
+    {dist: lognormal, median: 2.9, gsd: 1.4, low: 1.0, high: 8.0, unit: s,
+     source: {assumption: "how long a standoff lasts before a hard human stops: the median persistent-conflict segment of real dyads negotiating a shared object, 2.9 s (Koc University HHI dataset, a different task: a 2D virtual maze with haptic devices); that they stop then is this rule's reading of the paper's 'restart the interaction' (Hard Goal)"}}
+  restart_pause:
+    {dist: lognormal, median: 1.0, gsd: 1.5, low: 0.3, high: 4.0, unit: s,
+     source: {assumption: "the paper gives no duration for 'initiate a dialogue or use other nonverbal cues such as body language' (Hard Goal); the robot study allows touch alone, so a short pause with a relaxed hand, a few reaction times (0.2-0.3 s, Murchison 1934)"}}

@@ -16,7 +16,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from proactive_hri.plant import goals, tray
-from proactive_hri.plant.humans import minjerk, model
+from proactive_hri.plant.humans import minjerk, model, restart
 from proactive_hri.plant.kernel import ARRAYS, FLOATS
 from proactive_hri.runtime.control import action_force, admittance, filters, safety
 from proactive_hri.runtime.intent import recognizer
@@ -38,14 +38,14 @@ def _finite_sample(px, py, pyaw, vx, vy, wz, r0, r1, r2, h0, h1, h2, new_reading
 def _score(b, w0, w1, w2, x0, x1, x2, ops):
     if ops is FLOATS:
         return recognizer.score(b, (w0, w1, w2), (x0, x1, x2))
-    return recognizer.score(b, np.array([w0, w1, w2]), [x0, x1, x2])
+    return recognizer.score(b, np.array([w0, w1, w2]), np.array([x0, x1, x2]), ARRAYS)  # (the engine's shapes)
 
 
 # (law, its inputs, whether it takes `ops`)
 LAWS = {
     "admittance.admit": (admittance.admit, (ANY, ANY, POSITIVE, POSITIVE, POSITIVE, POSITIVE, POSITIVE), True),
     "admittance.toward": (admittance.toward, (ANY, ANY, POSITIVE, POSITIVE), True),
-    "action_force.approach": (action_force.approach, (ANY, ANY, ANY, ANY, POSITIVE), False),
+    "action_force.approach": (action_force.approach, (ANY, ANY, POSITIVE), False),
     "filters.section": (filters.section, (ANY, FINITE, FINITE, SMALL, SMALL, SMALL, SMALL, SMALL), False),
     "safety.finite_sample": (_finite_sample, (ANY,) * 12 + (FLAG,), True),
     "safety.stale": (safety.stale, (ANY, ANY, POSITIVE), False),
@@ -69,6 +69,7 @@ LAWS = {
     "model.walking": (model.walking, (ANY, POSITIVE), False),
     "model.ripple": (model.ripple, (FINITE,) * 4 + (POSITIVE,), True),
     "model.wrist": (model.wrist, (ANY,) * 4, False),
+    "restart.standoff": (restart.standoff, (ANY, FLAG, ANY, ANY), True),
 }
 
 
