@@ -14,6 +14,7 @@ Chart parameters appear under their own names (`F_abort`); a table of numbers is
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -144,6 +145,28 @@ def _norm(rec, a: str, b: str) -> np.ndarray:
     return np.hypot(rec.column(a), rec.column(b))
 
 
+class _Lazy(Mapping):
+    """name -> array, each made by its maker when first read."""
+
+    def __init__(self, makers: dict):
+        self._makers, self._made = makers, {}
+
+    def __getitem__(self, name):
+        made = self._made.get(name)
+        if made is None:
+            made = self._made[name] = self._makers[name]()
+        return made
+
+    def __contains__(self, name) -> bool:
+        return name in self._makers
+
+    def __iter__(self):
+        return iter(self._makers)
+
+    def __len__(self) -> int:
+        return len(self._makers)
+
+
 class Trace:
     """One trial as signals: numpy arrays per recorded period and per-trial values, with typed accessors.
 
@@ -162,21 +185,31 @@ class Trace:
         t = rec.column("t")
         end = result.end
         grasp = end.grasp_t if end.grasp_t is not None else 0.0
-        cmd = {c: rec.column(c) for c in ("cmd_vx", "cmd_vy", "cmd_wz")}
-        accel = {c: np.diff(np.concatenate([[0.0], v])) * rate for c, v in cmd.items()}
         self.state_names = list(rec.states)
         self.state_ids = rec.column("state").astype(int)
         final_ids = [i for i, s in enumerate(self.state_names) if s in shape.finals]
-        heading = self._heading(result, t)
-        self.arrays: dict[str, np.ndarray] = {
-            "t": t, "since_grasp": t - grasp, "x": rec.column("x"), "y": rec.column("y"), "yaw": rec.column("yaw"),
-            "vx": rec.column("vx"), "vy": rec.column("vy"), "speed": _norm(rec, "vx", "vy"),
-            "yaw_rate": rec.column("wz"), **cmd, "cmd_ax": accel["cmd_vx"], "cmd_ay": accel["cmd_vy"],
-            "cmd_awz": accel["cmd_wz"], "stretch": _norm(rec, "Fstr_x", "Fstr_y"), "F_H": _norm(rec, "FH_x", "FH_y"),
-            "F_R": _norm(rec, "FR_x", "FR_y"), "F_ref": _norm(rec, "Fref_x", "Fref_y"),
-            "F_act": _norm(rec, "Fact_x", "Fact_y"), "intent": rec.column("intent"), "partner_heading": heading,
-            "tick": np.rint(t * rate).astype(int) % hlc_every == 0, "final": np.isin(self.state_ids, final_ids),
-        }
+
+        def accel(c: str):
+            return lambda: np.diff(np.concatenate([[0.0], rec.column(c)])) * rate
+
+        def norm(a: str, b: str):
+            return lambda: _norm(rec, a, b)
+
+        def column(c: str):
+            return lambda: rec.column(c)
+
+        # Made when first read: an estimate's checks read a few of them, of every trial.
+        self.arrays = _Lazy({
+            "t": lambda: t, "since_grasp": lambda: t - grasp, "x": column("x"), "y": column("y"),
+            "yaw": column("yaw"), "vx": column("vx"), "vy": column("vy"), "speed": norm("vx", "vy"),
+            "yaw_rate": column("wz"), "cmd_vx": column("cmd_vx"), "cmd_vy": column("cmd_vy"),
+            "cmd_wz": column("cmd_wz"), "cmd_ax": accel("cmd_vx"), "cmd_ay": accel("cmd_vy"),
+            "cmd_awz": accel("cmd_wz"), "stretch": norm("Fstr_x", "Fstr_y"), "F_H": norm("FH_x", "FH_y"),
+            "F_R": norm("FR_x", "FR_y"), "F_ref": norm("Fref_x", "Fref_y"), "F_act": norm("Fact_x", "Fact_y"),
+            "intent": column("intent"), "partner_heading": lambda: self._heading(result, t),
+            "tick": lambda: np.rint(t * rate).astype(int) % hlc_every == 0,
+            "final": lambda: np.isin(self.state_ids, final_ids),
+        })
         config = result.config
         partner = dict(config.partner or {}) if config is not None else {}
         names = [f"g{i + 1}" for i in range(len(result.layout.positions))]
