@@ -64,6 +64,11 @@ class FLOATS:
     def invert(condition):
         return not condition
 
+    @staticmethod
+    def products(a, b):
+        """[a_0 b_0, a_1 b_1, ...]."""
+        return [u * v for u, v in zip(a, b)]
+
     sqrt = staticmethod(math.sqrt)
     isfinite = staticmethod(math.isfinite)
     sin = staticmethod(math.sin)
@@ -106,6 +111,7 @@ class ARRAYS:
         return np.where(b > a, b, a)
 
     invert = staticmethod(np.invert)
+    products = staticmethod(np.multiply)  # (one product of arrays the caller has shaped to pair them)
 
     sqrt = staticmethod(np.sqrt)
     isfinite = staticmethod(np.isfinite)

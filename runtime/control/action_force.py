@@ -15,9 +15,9 @@ from proactive_hri.plant.kernel import driver, law
 
 
 @law
-def approach(fx, fy, ref_x, ref_y, gain):
-    """F_act[k] from F_act[k-1] = (fx, fy) and F_ref, `gain` = dT / T_transient."""
-    return fx + (ref_x - fx) * gain, fy + (ref_y - fy) * gain
+def approach(f, ref, gain):
+    """One axis of F_act[k] from F_act[k-1] = `f` and F_ref, `gain` = dT / T_transient."""
+    return f + (ref - f) * gain
 
 
 class ActionForce:
@@ -65,5 +65,7 @@ class ActionForce:
             return 0.0, 0.0
         m = self.magnitude if self.goal is not None else 0.0
         self.ref_x, self.ref_y = m * ux, m * uy
-        self.fx, self.fy = force = approach(self.fx, self.fy, self.ref_x, self.ref_y, self.gain)
-        return force
+        fx = approach(self.fx, self.ref_x, self.gain)
+        fy = approach(self.fy, self.ref_y, self.gain)
+        self.fx, self.fy = fx, fy
+        return fx, fy

@@ -383,7 +383,7 @@ class LockStep:
         U = self._toward((goal >= 0) & ~tripped if any_tripped else goal >= 0, pose)
         # ActionForce.step
         ref = a.aimed_magnitude * U  # |F_ref| (0 without a goal) along the direction
-        force = np.array(approach(*a.force, *ref, a.force_gain[0]))
+        force = approach(a.force, ref, a.force_gain)  # x and y rows at once
         placed = on_goal >= 0
         if np.count_nonzero(placed):  # on a goal site: no action force
             np.copyto(force, 0.0, where=placed), np.copyto(ref, 0.0, where=placed)
@@ -501,7 +501,8 @@ class LockStep:
         a = self.lanes
         goals = a.rec_goals[..., rows]  # (2, G, n)
         f, v, p = goal_features(fx, fy, twist[0], twist[1], x, y, goals[0], goals[1], ARRAYS)  # (G, n) each
-        scores = score(a.rec_b[:, rows], a.rec_W[..., rows], [*f, *v, *p, str_x, str_y, str_t, twist[2]])  # (G, n)
+        x = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[2]])])[:, None]  # (F, 1, n)
+        scores = score(a.rec_b[:, rows], a.rec_W[..., rows], x, ARRAYS)  # (G, n)
         check = scores[0]
         for s in scores[1:]:
             check = check + s

@@ -25,12 +25,13 @@ from .model import IntentModel, IntentModelError
 GOAL_TOLERANCE = 1e-3  # m: goal positions of the model and the layout must agree this well
 
 
-def score(b, weights, x):
+def score(b, weights, x, ops=FLOATS):
     """One goal's LDA score: b + (w_0 x_0 + w_1 x_1 + ...), added left to right (as `sum` and the
     generated scorer add them; never a reduction, which may pair them)."""
-    total = weights[0] * x[0]
-    for w, v in zip(weights[1:], x[1:]):
-        total = total + w * v
+    terms = ops.products(weights, x)
+    total = terms[0]
+    for term in terms[1:]:
+        total = total + term
     return b + total
 
 
