@@ -15,6 +15,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from proactive_hri.plant.errors import PlantConfigError
+from proactive_hri.plant.ur.config import HARDWARE, HardwareConfigError, load_hardware_config
 from proactive_hri.statecharts import fields, provenance
 from proactive_hri.statecharts.lint import lint
 from proactive_hri.statecharts.loader import load
@@ -23,7 +24,7 @@ from proactive_hri.statecharts.source import SourceError, Where, load_yaml, read
 from .charts import search_path
 from .paths import behaviours_dir, specs_dir
 from .control.vocabulary import ROBOT_VOCABULARY
-from .schemas import HARDWARE, kind_of
+from .schemas import kind_of
 
 SUFFIXES = (".yaml", ".yml", ".json")
 
@@ -130,8 +131,6 @@ def _check_population(path: Path) -> None:
 
 
 def _check_hardware(path: Path) -> None:
-    from proactive_hri.plant.ur.config import HardwareConfigError, load_hardware_config
-
     fields.require(HARDWARE, load_yaml(path), Where(str(path), 1, 1))
     try:
         load_hardware_config(path)

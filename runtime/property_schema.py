@@ -21,6 +21,7 @@ from pathlib import Path
 from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
 from dataclasses import dataclass
 
+from proactive_hri import statecharts
 from proactive_hri.statecharts.source import LocDict, LocList, SourceError, Where, is_number, shown
 from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, _problem
 
@@ -230,8 +231,6 @@ def subject_problems(given, relative_to: Path) -> list[SourceError]:
 def goal_problems(spec, n_goals: int) -> list[SourceError]:
     """A goal literal of the chart beyond the scenarios' layout (g999 with three goals), at the chart's line:
     every trial would refuse it."""
-    from proactive_hri import statecharts
-
     from .control.vocabulary import ROBOT_VOCABULARY  # imported here: the vocabulary is the runtime's, below this
 
     try:

@@ -19,11 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
+from proactive_hri.plant.tray import TrayParams
 from proactive_hri.statecharts.source import SourceError
 
 from ..config import TrialConfig
 from ..control.loop import LoopEnd
 from ..control.recorder import Recorder, goal_name
+from ..intent.factory import DEFAULT_MODEL
 from ..trial import TrialResult, _result, build  # _result: the one way a loop's end becomes a TrialResult
 from .divergence import Divergence, first_difference, first_divergence, periods_of
 from .inputs import unsupplied
@@ -141,7 +143,6 @@ def _model_note(recorded: Recorded) -> str | None:
         return None
     if not model or not model.get("sha256"):
         return None
-    from ..intent.factory import DEFAULT_MODEL
 
     try:
         now = hashlib.sha256(Path(DEFAULT_MODEL).read_bytes()).hexdigest()
@@ -188,7 +189,6 @@ def _compare(recorded: Recorded, loop, result, states, idle_force: float, layout
 
 def config_rate(config: TrialConfig) -> float:
     """A simulated trial's sensor rate, from its config (what its recording would say)."""
-    from proactive_hri.plant.tray import TrayParams
 
     return float(TrayParams(**dict((config.plant or {}).get("tray") or {})).sensor_rate)
 

@@ -34,7 +34,8 @@ from proactive_hri.plant.protocol import Pose, Twist, Wrench
 from proactive_hri.plant.tray import TrayParams, TrayWorld
 
 from ..control.loop import Resume
-from ..control.recorder import COLUMNS
+from ..control.recorder import COLUMNS, Recorder
+from ..partner_files import resolve_partner_files
 from ..trial import _result
 from .driver import config_rate, prepare
 from .playback import Playback
@@ -117,7 +118,6 @@ def _partner_seen(replay, k: int, idle: float) -> dict:
 
 def _params(replay, level: float):
     """The recorded subject's parameters if its population loads, else the shipped typical subject's."""
-    from ..partner_files import resolve_partner_files
 
     config = copy.copy(replay.result.config)
     partner = dict(config.partner or {})
@@ -160,7 +160,6 @@ def resimulate(replay) -> Resimulated | None:
     dt = loop.rates.dt
     playback = Playback(rec, rate)
     loop.plant = playback
-    from ..control.recorder import Recorder
 
     loop.recorder = Recorder()
     loop.run(k * dt)  # the recorded periods before the divergence, open loop

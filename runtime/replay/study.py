@@ -17,6 +17,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from proactive_hri.statecharts.search import charts_in
 from proactive_hri.statecharts.source import LocDict, SourceError
 
 from ..charts import load as load_chart
@@ -26,7 +27,8 @@ from ..recording.metadata import trial_record
 from ..study.config import load_study_config
 from ..study.inputs import inputs_of
 from ..study.log import RESULTS, LogError, check_log
-from .driver import config_rate, prepare, run_replay
+from ..trial import run_trials
+from .driver import LIMIT, config_rate, prepare, run_replay
 from .rebuild import needs_goal
 from .recorded import ReplayError, read
 
@@ -101,7 +103,6 @@ def _for_trial(overrides, behaviour, config):
 
 def _known_charts(config) -> set[str]:
     """Chart names along the trial's search path: what a `name.` prefix may mean besides a table's entry."""
-    from proactive_hri.statecharts.search import charts_in
 
     return set(charts_in([config.behaviour_path.parent, *config.search]))
 
@@ -172,7 +173,6 @@ def replay_folder(folder: Path, behaviour: str | None, overrides) -> FolderRepla
     for i in again:
         if rows[i].get("plant", "sim") != "sim":
             raise ReplayError(f"{folder}: trial {rows[i]['id']} ran on the robot and left no recording to replay")
-    from ..trial import run_trials
 
     # The scalar loop, recording every period: what a replay reads (the lock-step engine records no raw wrenches).
     results = dict(zip(again, run_trials([planned[i][1] for i in again], record=True, record_every=1,
@@ -233,7 +233,6 @@ def table_lines(report: FolderReplay) -> list[str]:
     """The table: per robot role, human commitment and goals (same, different; - without a robot goal
     or a human one), the trials, how many decided otherwise, how
     many ended otherwise, when the first divergence came (median, s from the grasp) and where."""
-    from .driver import LIMIT
 
     groups: dict = {}
     for row in report.rows:

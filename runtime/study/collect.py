@@ -10,6 +10,8 @@ from typing import Callable
 import numpy as np
 import yaml
 
+from proactive_hri.plant.goals import GoalLayout
+
 from ..config import load_trial_config
 from ..control.recorder import COLUMNS as REC
 from ..intent.annotation import action_phase, intent_onset
@@ -103,7 +105,6 @@ def collect(protocol_path: str | Path, out: str | Path, progress: Callable[[str]
 
 
 def _positions(protocol: Protocol):
-    from proactive_hri.plant.goals import GoalLayout
 
     goals = {k: (tuple(v) if k == "angles_deg" else v) for k, v in protocol.goals.items()}
     return GoalLayout(**goals).positions

@@ -36,7 +36,7 @@ from .figures import RECORDINGS, ReportFigures, pick_examples
 from .inputs import Inputs, inputs_of
 from .log import LOCK, REJECTED, RESULTS, Appender, FolderLock, check_log, repair
 from .progress import Progress
-from .report import write_atomic
+from .report import write_atomic, write_report
 
 STUDY_RECORD_EVERY = 10  # record at the HLC rate: exact dwell times, a fifth of the cost of every period
 MANIFEST = "manifest.json"
@@ -455,7 +455,6 @@ class StudyRun:
         """Write the report and its figures, once every trial has exactly one verified row. Where
         a side process draws them (`figures`), the example figures may be drawn already. `compare`:
         a simulated study's rows of the same plan, beside this study's figures (compare.py)."""
-        from .report import write_report
 
         rows = self.verified_rows()
         self._start_figures()
