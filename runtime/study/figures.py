@@ -26,7 +26,7 @@ from ..trial import run_trial
 from .config import StudyConfig, parsed_study
 from .executors import SideProcess
 from .log import seal
-from .report import plain, summarise_rows, write_atomic
+from .report import ceilings_of, plain, summarise_rows, write_atomic
 from . import splits
 
 
@@ -153,7 +153,7 @@ class ReportFigures:
         self._jobs = {"outcomes.png": ("outcomes", summary, reference),
                       "dwell.png": ("dwell", first, reference, list(summary["roles"]))}  # the report's order
         analyses = splits.splits(self.config, summarise_rows(first, list(self.config.behaviours),
-                                                             self.config.success_goals))
+                                                             ceilings_of(self.config)))
         if analyses:
             self._jobs["splits.png"] = ("splits", analyses, reference.get("label", "reference"))
         if examples:

@@ -578,12 +578,17 @@ def commit_states(config) -> dict[str, set]:
     return out
 
 
+def ceilings_of(config) -> dict | None:
+    """What bounds a pairing's successes (`ceiling`): the roles' success goals, unless the study's hard humans
+    restart (`restart:`), whose pause can hand the robot its goal, so nothing bounds them."""
+    return None if getattr(config, "restart", False) else getattr(config, "success_goals", None)
+
+
 def _summaries(config, rows: list[dict]) -> list[tuple[dict, dict]]:
     """(sweep point, summary) of `rows` per grid point of the study."""
     roles = list(config.behaviours)
     commits = commit_states(config) if hasattr(config, "search") else None
-    return [(dict(point), summarise_rows([r for r in rows if r["grid"] == g], roles,
-                                         getattr(config, "success_goals", None), commits))
+    return [(dict(point), summarise_rows([r for r in rows if r["grid"] == g], roles, ceilings_of(config), commits))
             for g, point in enumerate(config.grid())]
 
 

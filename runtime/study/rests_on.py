@@ -94,7 +94,10 @@ def _own(name: str, raw, path: Path) -> list[dict]:
 def study_assumptions(config) -> list[dict]:
     """The assumptions the study `config` ran: its own, its population's, then each robot role's charts'."""
     out = _own(f"study {config.name}", config.raw, Path(config.path))
-    out += _assumed(f"population ({config.population})", population_rows(population_path(config.population, config.path.parent)))
+    people = population_rows(population_path(config.population, config.path.parent))
+    if not getattr(config, "restart", False):  # the restart_* entries act only where the study turns `restart:` on
+        people = [r for r in people if not r.item.startswith("restart_")]
+    out += _assumed(f"population ({config.population})", people)
     for role in config.behaviours:
         if not any(r["robot"] == role and r["trials"] for r in config.roles):
             continue
