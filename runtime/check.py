@@ -199,7 +199,8 @@ def check_file(path: Path) -> tuple[str, list[str], list[str]]:
 
 
 def sources_of(path: Path) -> tuple[str, list[str], list[provenance.Row]]:
-    """(kind, error lines, rows of the sources table) of one file; only charts and populations have rows."""
+    """(kind, error lines, rows of the sources table) of one file; charts, populations, and study and baseline
+    configs (their `roles:` entries and `sources:`) have rows."""
     try:
         tree = load_yaml(path)
     except SourceError as exc:
@@ -212,6 +213,10 @@ def sources_of(path: Path) -> tuple[str, list[str], list[provenance.Row]]:
             from .partner_files import population_rows
 
             return kind, [], population_rows(path)
+        if kind in ("study", "baseline"):
+            from .study.rests_on import config_rows
+
+            return kind, [], config_rows(tree)
     except SourceError as exc:  # a chart's problems come together: the first carries the others
         return kind, _problems_of(exc) + [other.line() for other in getattr(exc, "others", ())], []
     return kind, [], []

@@ -41,7 +41,8 @@ def run(paths, out=None, sources: bool = False, as_json: bool = False) -> int:
 
 
 def run_sources(paths, out, as_json: bool) -> int:
-    """The sources table of each chart and population; other kinds are named on stderr and skipped."""
+    """The sources table of each chart, population, study and baseline config; other kinds are named on
+    stderr and skipped."""
     files = files_of(paths)
     errors, tables = 0, []
     for path in files:
@@ -49,10 +50,10 @@ def run_sources(paths, out, as_json: bool) -> int:
         for line in bad:  # with --json the problems go to stderr, so stdout stays one JSON object
             print(line, file=sys.stderr if as_json else out)
         errors += len(bad)
-        if not bad and kind in ("chart", "population"):
+        if not bad and kind in ("chart", "population", "study", "baseline"):
             tables.append((path, kind, rows))
         elif not bad:
-            print(f"{path}: {kind}: no sources (charts and populations carry them)", file=sys.stderr)
+            print(f"{path}: {kind}: no sources (charts, populations, studies and baselines carry them)", file=sys.stderr)
     if as_json:
         print(json.dumps({"files": [{"file": str(path), "kind": kind, "items": [r.as_json() for r in rows]}
                                     for path, kind, rows in tables]}, indent=1), file=out)

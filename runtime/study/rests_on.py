@@ -63,6 +63,12 @@ def config_sources(raw) -> list[tuple[str, str, provenance.Source]]:
     return out
 
 
+def config_rows(raw) -> list[provenance.Row]:
+    """The sources table of a study or baseline config: its sourced `roles:` entries and `sources:` keys."""
+    return [provenance.Row(key, value, source, source.where) for key, value, source in config_sources(raw)
+            if source is not None]
+
+
 def value_at(raw, dotted: str):
     """The config's value at a dotted key (`trial.limits.duration`), None where it has none."""
     node = raw

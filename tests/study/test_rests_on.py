@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 from proactive_hri.runtime.config import ConfigError
 from proactive_hri.runtime.study import rests_on, splits
@@ -41,6 +41,30 @@ def test_a_source_of_nothing_is_refused_with_its_place(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and "Traceback" not in done.stderr + done.stdout
     assert f"{path}:" in done.stdout + done.stderr
+
+
+def test_check_sources_lists_a_study_configs_own_numbers(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "proactive_hri", "check", "--sources", str(PAPER)], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0] == f"{PAPER} (study)"
+    assert any(line.startswith("roles[0]") and "paper" in line and "9 Hard, 11 Soft" in line for line in lines)
+    assert any(line.startswith("roles[4]") and "hard vs hard: 30 trials" in line and "assumption" in line for line in lines)
+    assert any(line.startswith("trial.limits.duration") and "30.0" in line for line in lines)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.from_regex(r"[a-z_]{1,12}(\.[a-z_]{1,12}){0,3}", fullmatch=True))
+def test_any_key_of_sources_naming_no_value_is_one_located_error(key):
+    text = PAPER.read_text()
+    config = parse_study_config(text, PAPER)
+    assume(rests_on.value_at(config.raw, key) is None)
+    bad = text.replace("sources:                        # where the config's other numbers come from\n",
+                       f"sources:\n  {key}: {{assumption: why}}\n", 1)
+    with pytest.raises(ConfigError) as caught:
+        parse_study_config(bad, PAPER)
+    assert str(caught.value).splitlines()[0].startswith(f"{PAPER}:") and f"sources.{key}" in str(caught.value)
 
 
 def _row(switches: int, agreement: float, visits: int, final: str, outcome: str) -> dict:
