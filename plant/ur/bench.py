@@ -24,6 +24,8 @@ from .config import load_hardware_config
 from .emulator import EmulatorOptions, EmulatorProcess, ports_free
 from .factory import hardware_path
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 EMULATOR_CONFIG = "specs/hardware/ur10e_emulator.yaml"
 MIN_SECONDS, MAX_SECONDS = 0.1, 3600.0  # a bench run's length: a few cycles at least, an hour at most
 MAX_RUNS = 1000  # link-drop runs (about 2 s each)

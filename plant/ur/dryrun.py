@@ -14,7 +14,7 @@ from .beeps import Beeper
 
 
 def dry_run(config, seconds: float = 2.0, goals=None) -> dict:
-    from .plant import UrPlant
+    from .plant import UrPlant  # the adapter only for a UR plant
 
     with UrPlant(config, goals, beeper=Beeper(enabled=False)) as plant:
         first = plant.reset(Pose())

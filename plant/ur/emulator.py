@@ -920,7 +920,7 @@ def options_from_args(args) -> EmulatorOptions:
 
 def main(argv: list[str] | None = None) -> int:
     """`python -m proactive_hri.plant.ur.emulator` / `proactive ur-emulator`: serve until Ctrl-C or `shutdown`."""
-    import argparse
+    import argparse  # only when run as a program
 
     parser = argparse.ArgumentParser(prog="ur-emulator", description=__doc__.split("\n\n")[0])
     add_arguments(parser)

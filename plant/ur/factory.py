@@ -43,6 +43,6 @@ def make_ur_plant(config: dict, goals, partner_config: dict | None, rng=None):
     if partner_config and partner_config.get("kind", "none") != "none":
         raise PlantConfigError("on the UR the partner is the person at the handle: use `partner: {kind: none}` "
                                f"(got kind {partner_config.get('kind')!r})", "kind")
-    from .plant import UrPlant
+    from .plant import UrPlant  # the adapter only for a UR plant
 
     return UrPlant(load_for_trial(config), goals)

@@ -90,7 +90,7 @@ def _connect(host: str, what: str, make):
 def import_ur_rtde():
     """(rtde_control, rtde_receive, dashboard_client), or a HardwareError saying how to install."""
     try:
-        import dashboard_client
+        import dashboard_client  # ur_rtde (an optional binary wheel) only when a robot connects
         import rtde_control
         import rtde_receive
     except ImportError as exc:

@@ -101,7 +101,7 @@ def report_json(config: BaselineConfig, rows: list[dict]) -> dict:
 
 
 def plot(config: BaselineConfig, rows: list[dict], path: Path) -> Path:
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # matplotlib only when the figure is drawn
 
     s = summary(config, rows)
     labels = [p.label for p in config.pairings]

@@ -32,6 +32,8 @@ from ..trial import run_trial, run_trials
 from .loop import trial_wall
 from .study import sweep_text
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 PARTS = ("plant", "partner", "laws", "recogniser", "HLC", "recording")
 KEPT_FULL_POINTS = 4  # F_abort values of the sweep whose trials keep a batch of 240 full
 

@@ -17,6 +17,8 @@ from ..control.interface import RobotInterface
 from ..control.vocabulary import ROBOT_VOCABULARY
 from ..paths import behaviours_dir
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 
 def _robot(p: dict, clock) -> RobotInterface:
     force = ActionForce(p["T_transient"], p["F_min"], p["F_max"], 1.0 / p["control_rate"])

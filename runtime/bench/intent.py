@@ -13,6 +13,8 @@ import numpy as np
 
 from ..intent.features import features
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 
 def trial_inputs(result) -> list[tuple]:
     """(human_force, pose, twist, stretch) of every recorded 500 Hz step of a trial."""

@@ -7,6 +7,8 @@ from __future__ import annotations
 import threading
 import time
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 
 class LoopCpu:
     """The runtime loop's own CPU time per cycle on a plant (this thread's: what other processes

@@ -29,6 +29,8 @@ from ..recording.metadata import trial_record
 from ..trial import build, run_trial
 from .loop_cpu import timed_ur_trial
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 TRIAL = "soft_vs_soft_diff.yaml"  # a simulated human negotiating: every channel busy
 UR_TRIAL = "ur10e_kcg.yaml"  # the shipped UR trial; on the emulator a person's push (below) starts it
 UR_PUSH = [6.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # N, the person's hand toward g2: grasp detected, the chart runs

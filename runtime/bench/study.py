@@ -22,6 +22,8 @@ from proactive_hri.statecharts.errors import ProactiveError
 
 from ..study.log import RESULTS, check_log, read_rows
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 
 class StudyBenchError(ProactiveError):
     """The benchmarked study failed (its own message is passed on)."""

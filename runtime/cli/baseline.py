@@ -8,6 +8,8 @@ from pathlib import Path
 from .kinds import expect_kind
 from .outputs import distinct, own_folder
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 DEFAULT_CONFIG = "baseline/hh.yaml"  # under the shipped specs/
 
 

@@ -17,6 +17,8 @@ from pathlib import Path
 from .errors import UserError
 from .outputs import distinct, writable_file
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 RECORD_FORMATS = ("csv", "mcap")
 FORMATS = ("parquet", "csv")
 # A recorded period takes about 0.45 kB in an MCAP file (zstd chunks and their message indexes)

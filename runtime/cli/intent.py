@@ -16,6 +16,8 @@ from .errors import UserError
 from .kinds import expect_kind
 from .outputs import distinct, image_formats, own_folder, writable_file
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 DATA = Path("out/intent/dataset")
 MODEL = Path("out/intent/model.json")
 PLOT = Path("out/intent/lda.png")

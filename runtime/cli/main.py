@@ -30,6 +30,8 @@ from .errors import EXIT_ROBOT_STOPPED, EXIT_USER_ERROR, UserError
 from .kinds import expect_kind
 from .outputs import distinct, image_formats, writable_file
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 
 def _add_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", help="a trial config, e.g. specs/trials/kcg.yaml")

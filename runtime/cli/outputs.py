@@ -13,6 +13,8 @@ from pathlib import Path
 
 from .errors import UserError
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 
 def _first_existing(path: Path) -> Path:
     while not path.exists() and path != path.parent:

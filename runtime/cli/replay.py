@@ -12,6 +12,8 @@ from pathlib import Path
 from .errors import UserError
 from .outputs import distinct, image_formats, writable_file
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 
 def add_arguments(p) -> None:
     p.add_argument("source", metavar="RECORDING|DIR",

@@ -17,6 +17,8 @@ from pathlib import Path
 
 from .errors import UserError
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 
 def add_session_options(p) -> None:
     p.add_argument("--plant", choices=("sim", "ur"), help="ur: run one subject's session of the study on the robot")

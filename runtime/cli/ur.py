@@ -12,6 +12,8 @@ from __future__ import annotations
 import re
 import sys
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 def _user_error(exc: Exception):
     from .errors import UserError
 

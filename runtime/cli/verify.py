@@ -17,6 +17,8 @@ from pathlib import Path
 from .errors import UserError
 from .outputs import writable_folder
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 MAX_EXAMPLES = 100_000
 MAX_TRIALS = 10_000_000
 

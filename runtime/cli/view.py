@@ -8,6 +8,8 @@ import threading
 
 from .errors import UserError
 
+# Each handler imports its command's modules when it runs: a command loads only what it needs.
+
 DEFAULT_PORT = 8765
 
 

@@ -123,7 +123,7 @@ class Recorder:
         """The recording, in the format the suffix names: `.mcap` (every channel, `happenings` (t,
         topic, JSON object) and `metadata` records), else CSV (the rows alone)."""
         if Path(path).suffix.lower() == ".mcap":
-            from ..recording import write_recording
+            from ..recording import write_recording  # mcap only when an .mcap is written
 
             changes = self.state_changes()
             return write_recording(path, self.columns(), sorted([*changes, *happenings], key=lambda h: h[0]),

@@ -23,7 +23,7 @@ def project(model: IntentModel, X: np.ndarray) -> np.ndarray:
 
 
 def plot_lda(model: IntentModel, dataset: Dataset, path: str | Path, scores: dict | None = None) -> Path:
-    import matplotlib
+    import matplotlib  # matplotlib only when a plot is drawn
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.statecharts import fields
 from proactive_hri.statecharts.source import LocDict, LocList, SourceError, Where, load_yaml
 
@@ -150,7 +151,7 @@ def _number(node, key, context, *, integer=False, low=None, low_open=False, defa
 def _check_subjects(subjects, population: str, path: Path, where, partner) -> None:
     """A human partner's subjects are the population's, and each with the protocol's `parameters` is a
     subject the plant accepts: else its trials would fail one by one, located in the generated files."""
-    from proactive_hri.plant.humans import HumanConfigError
+    from proactive_hri.plant.humans import HumanConfigError  # the partner model only for human subjects
     from proactive_hri.plant.humans.factory import human_params
 
     from ..partner_files import load_population  # the one population reader (partner_files imports the runtime's schemas)
@@ -196,7 +197,6 @@ def load_protocol(path: str | Path) -> Protocol:
         _check_keys(node, allowed, name, _where(raw, name))
         sections[name] = node
     goals = dict(raw.get("goals") or {})
-    from proactive_hri.plant.goals import GoalLayout
 
     try:
         layout = GoalLayout(**{k: (tuple(v) if k == "angles_deg" else v) for k, v in goals.items()})

@@ -23,7 +23,7 @@ class TrainingError(SourceError, ValueError):
 
 
 def _lda(training: dict, shrinkage=None):
-    from sklearn.discriminant_analysis import LinearDiscriminantAnalysis
+    from sklearn.discriminant_analysis import LinearDiscriminantAnalysis  # scikit-learn only for training
 
     solver = training.get("solver", "svd")
     kwargs = {"solver": solver, "tol": float(training.get("tol", 1e-4))}
@@ -62,7 +62,7 @@ def ess_ledoit_wolf(X: np.ndarray, y: np.ndarray, groups: np.ndarray) -> dict:
     small. So: tau, the median integrated autocorrelation time of the standardised features over
     the train trials; every trial's samples thinned to one per tau; the Ledoit-Wolf shrinkage of
     those, centred per class and standardised (as scikit-learn's `auto` does)."""
-    from sklearn.covariance import ledoit_wolf_shrinkage
+    from sklearn.covariance import ledoit_wolf_shrinkage  # scikit-learn only for training
 
     Z = (X - X.mean(axis=0)) / np.where(X.std(axis=0) < 1e-12, 1.0, X.std(axis=0))
     taus = [_integrated_time(Z[groups == g, j]) for g in np.unique(groups) for j in range(Z.shape[1])
@@ -84,7 +84,7 @@ def ess_ledoit_wolf(X: np.ndarray, y: np.ndarray, groups: np.ndarray) -> dict:
 
 def train(dataset: Dataset, training: dict | None = None, idle_force: float | None = None) -> IntentModel:
     """Fit on the action-phase samples of the train trials; scores on every split."""
-    import sklearn
+    import sklearn  # scikit-learn only for training
 
     training = dict(training if training is not None else dataset.protocol.get("training") or {})
     training.setdefault("solver", "svd")

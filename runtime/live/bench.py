@@ -28,6 +28,8 @@ from ..paths import specs_dir
 from .frames import Publisher
 from .server import LiveView
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 TRIAL = "soft_vs_soft_diff.yaml"
 READER = ("import socket, sys\n"
           "s = socket.create_connection(('127.0.0.1', int(sys.argv[1])))\n"

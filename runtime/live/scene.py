@@ -95,7 +95,7 @@ def _base(mode: str, name: str, behaviour: str, parameters: dict, goals: dict, p
 
 def scene_of_trial(config, robot: bool = False) -> dict:
     """The scene of a trial about to run (a TrialConfig)."""
-    from ..trial import trial_behaviour
+    from ..trial import trial_behaviour  # the trial machinery only for a trial about to run
 
     spec, chart, _, _ = trial_behaviour(config)
     return _base("live", config.name, spec.name, dict(spec.parameters), config.goals, config.plant, config.partner,

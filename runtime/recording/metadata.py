@@ -52,14 +52,14 @@ def plant_sensor_rate(plant: dict | None) -> float | None:
     plant = dict(plant)
     try:
         if plant.get("kind", "sim") == "ur":
-            from types import SimpleNamespace
+            from types import SimpleNamespace  # the UR's modules only for a UR plant
 
             from proactive_hri.plant.ur.factory import load_for_trial
             from proactive_hri.plant.ur.plant import UrPlant
 
             return float(UrPlant.sensor_rate.fget(SimpleNamespace(config=load_for_trial(plant))))
         if plant.get("kind", "sim") == "sim":
-            from proactive_hri.plant.tray import TrayParams
+            from proactive_hri.plant.tray import TrayParams  # pymunk's tray only for a simulated plant
 
             return float(TrayParams(**dict(plant.get("tray") or {})).sensor_rate)
     except Exception:  # noqa: BLE001 - a record is no place to fail: the replay then reads the readings' stamps
@@ -89,7 +89,7 @@ def trial_record(result) -> tuple[list[tuple[float, str, dict]], dict[str, dict[
             charts[entry.pop("file")] = entry
     model = None  # the recogniser's model: replay must decide as the trial did
     if result.parameters.get("intent_lda", True) is not False:
-        from ..intent.factory import DEFAULT_MODEL
+        from ..intent.factory import DEFAULT_MODEL  # the intent package only for a chart that uses the LDA
 
         model = _file(DEFAULT_MODEL)
         del model["text"]  # the model is data, not a config: its digest names it

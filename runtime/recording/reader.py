@@ -152,7 +152,7 @@ def read_recording(path: str | Path) -> Recording:
     """Every record of the file, read in order with every CRC checked (each chunk's, the data
     section's, the summary's), the message counts checked against the file's statistics."""
     from mcap.records import Channel, DataEnd, Footer, Message, Metadata, Schema, Statistics
-    from mcap.stream_reader import StreamReader
+    from mcap.stream_reader import StreamReader  # mcap only when a file is read
 
     path = Path(path)
     raw = _read_regular(path)

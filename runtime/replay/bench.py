@@ -14,6 +14,8 @@ import tempfile
 import time
 from pathlib import Path
 
+# Each bench imports what it measures when it runs: `proactive bench` loads only the figures asked for.
+
 
 def figures(repeat: int = 7) -> dict:
     from ..paths import specs_dir

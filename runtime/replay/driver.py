@@ -105,7 +105,7 @@ def sensor_rate(recorded: Recorded) -> float:
         except ValueError:
             pass
     try:  # an older recording: its plant config says, if its hardware file still loads
-        from ..recording.metadata import plant_sensor_rate
+        from ..recording.metadata import plant_sensor_rate  # an older recording's fallback only
 
         rate = plant_sensor_rate(json.loads(recorded.config.get("plant") or "null"))
     except ValueError:

@@ -91,7 +91,7 @@ def recorded_raw(recorded: Recorded) -> tuple[LocDict, Path]:
 def _study_trial(recorded: Recorded, text: str, path: Path) -> LocDict:
     """The trial config of a study's trial (its recording holds the study's text): planned again from
     the study, found by the trial's name (`<study>-<id>`)."""
-    from ..study.config import parse_study_config
+    from ..study.config import parse_study_config  # the study layer only for a study's trial
 
     study = parse_study_config(text, path)
     name = recorded.config.get("trial", "")

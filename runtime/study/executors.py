@@ -344,7 +344,7 @@ def probe_scheduler(address: str, timeout: float) -> None:
     """`address` is a Dask scheduler's, and one answers there, within `timeout` seconds in all; else an
     ExecutorError. (Client's own timeout bounds the connection, not the handshake: a server that
     accepts and says nothing would hold it for good.)"""
-    import asyncio
+    import asyncio  # Dask only with --executor dask
 
     from distributed.comm import connect
     from distributed.comm.addressing import parse_address, parse_host_port
@@ -405,7 +405,7 @@ class Dask(Executor):
 
     def start(self) -> None:
         try:
-            from distributed import Client
+            from distributed import Client  # Dask only with --executor dask
         except ImportError:
             raise ExecutorError("the dask executor needs the dask extra: pip install 'proactive-hri[dask]'") from None
         probe_scheduler(self.scheduler, min(self.timeout, PROBE_SECONDS))
@@ -417,7 +417,7 @@ class Dask(Executor):
         self.workers = max(1, threads)  # how many batches the study cuts its trials into: two per thread
 
     def map(self, fn: Callable, jobs: list[tuple]) -> Iterator:
-        from distributed import as_completed
+        from distributed import as_completed  # Dask only with --executor dask
 
         futures = [self.client.submit(fn, *args, pure=False) for args in jobs]
         try:
