@@ -26,6 +26,8 @@ from .paths import behaviours_dir, specs_dir
 from .control.vocabulary import ROBOT_VOCABULARY
 from .schemas import kind_of
 
+# Each kind's checker imports its loader: checking one file loads only what its kind needs (a chart, no trial).
+
 SUFFIXES = (".yaml", ".yml", ".json")
 
 # What proactive itself writes that is no config (by file name and the keys it always has): `check
