@@ -322,12 +322,27 @@ def _assigned(targets: list, value) -> list:
     return [ast.Assign(targets, value)]
 
 
-def driver(fn):
-    """A scalar driver: `fn` compiled with every call to a law's float form that stands alone
-    (`a, b = law.floats(...)`, `return law(...)`) written in place, so one trial's period pays
-    no call per law (tracebacks name the driver's line of the call)."""
-    if fn.__code__.co_freevars:
-        raise TypeError(f"driver {fn.__qualname__}: a closure or super() cannot be recompiled")
+class driver:
+    """A scalar driver, a method: compiled with every call to a law's float form that stands alone
+    (`a, b = law.floats(...)`, `return law(...)`) written in place, so one trial's period pays no
+    call per law (tracebacks name the driver's line of the call). It is compiled when first looked
+    up, so a process that runs no trial does not pay for it."""
+
+    def __init__(self, fn):
+        if fn.__code__.co_freevars:
+            raise TypeError(f"driver {fn.__qualname__}: a closure or super() cannot be recompiled")
+        self.fn = fn
+
+    def __set_name__(self, owner, name):
+        self.owner, self.name = owner, name
+
+    def __get__(self, obj, owner=None):
+        compiled = _written_in_place(self.fn)
+        setattr(self.owner, self.name, compiled)  # (looked up from now on as any method)
+        return compiled if obj is None else compiled.__get__(obj, owner)
+
+
+def _written_in_place(fn):
     tree = _WriteInPlace(fn.__globals__).visit(_own_tree(fn))  # (every node it writes has its place)
     namespace: dict = {}
     exec(compile(tree, fn.__code__.co_filename, "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
