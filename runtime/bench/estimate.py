@@ -27,18 +27,20 @@ def estimate_figures(trials: int = 1000, workers: int = 2, repeat: int = 1, seed
     seen = {}
     with tempfile.TemporaryDirectory() as tmp:
         for w in sorted({1, workers}):
-            walls, cpus, checks, report = [], [], [], None
+            walls, cpus, seconds, checks, report = [], [], [], [], None
             for _ in range(repeat):
                 started = time.perf_counter()
                 report = estimate(CHART, trials=trials, workers=w, seed=seed, out=Path(tmp) / "out")
                 walls.append(time.perf_counter() - started)
                 cpus.append(report.cpu_seconds / max(report.periods, 1))
+                seconds.append(report.cpu_seconds)
                 checks.append(report.check_seconds / max(report.cpu_seconds, 1e-9))
             seen[w] = _figures(report)
             wall = statistics.median(walls)
             name = f"{CHART}: {trials} trials x {len(report.results)} properties, {w} worker(s)"
             figures[f"{name}, wall [s]"] = round(wall, 1)
             figures[f"{CHART}: trials per second, {w} worker(s)"] = round(trials / wall, 1)
+            figures[f"{CHART}: CPU of the trial processes, {w} worker(s) [s]"] = round(statistics.median(seconds), 1)
             figures[f"{CHART}: CPU per trial-step, {w} worker(s) [us]"] = round(statistics.median(cpus) * 1e6, 2)
             figures[f"{CHART}: share of the CPU in the array checks, {w} worker(s)"] = \
                 round(statistics.median(checks), 3)
