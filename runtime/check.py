@@ -141,9 +141,33 @@ def _check_hardware(path: Path) -> None:
 
 
 def _check_protocol(path: Path) -> None:
-    from .intent.protocol import load_protocol
+    """The protocol, then the first trial of each kind it runs (passive, active), built as `intent
+    collect` builds it: a chart that does not compile is found here, not by the collection. An error
+    located in the generated trial file is put at the section's `behaviour:` line."""
+    import tempfile
 
-    load_protocol(path)
+    import yaml
+
+    from .config import load_trial_config
+    from .intent.protocol import load_protocol, plan
+    from .trial import build
+
+    protocol = load_protocol(path)
+    firsts = {}
+    for trial in plan(protocol):
+        firsts.setdefault("passive" if trial.split != "active" else "active", trial)
+    with tempfile.TemporaryDirectory() as folder:
+        for section, trial in firsts.items():
+            generated = Path(folder) / f"{trial.name}.yaml"
+            generated.write_text(yaml.safe_dump(trial.trial_config(protocol), sort_keys=False), encoding="utf-8")
+            try:
+                _, _, _, plant, _ = build(load_trial_config(generated))
+                plant.close()
+            except SourceError as exc:
+                if exc.where is not None and Path(exc.where.file) != generated:
+                    raise
+                at = protocol.raw[section].at("behaviour") if "behaviour" in protocol.raw[section] else None
+                raise SourceError(f"{section}.behaviour: {exc.message}", at, key=f"{section}.behaviour") from None
 
 
 def _check_model(path: Path) -> None:

@@ -1,7 +1,11 @@
 """The protocol file: the shipped one, the plan, and errors that point at the line."""
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
+from proactive_hri.runtime.check import check_file
+from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
 from proactive_hri.runtime.intent.annotation import action_phase
 from proactive_hri.runtime.cli.intent import default_protocol
 from proactive_hri.runtime.intent.protocol import ProtocolError, load_protocol, plan
@@ -64,3 +68,29 @@ def test_action_phase_needs_a_sustained_push_after_the_onset():
     assert action_phase(t, force, rate, 1.5, 0.2) == (100, 400)
     assert action_phase(t, force, rate, 1.5, 0.2, onset=1.2) == (300, 400)
     assert action_phase(t, force * 0, rate, 1.5, 0.2) is None
+
+
+ACTIONS = set(ROBOT_VOCABULARY.actions)
+BEHAVIOURS = PROTOCOL.parent.parent.parent / "behaviours"
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(section=st.sampled_from(["passive", "active"]),
+       action=st.from_regex(r"[a-z][a-z_]{2,12}", fullmatch=True).filter(lambda a: a not in ACTIONS))
+def test_check_finds_a_protocol_chart_that_does_not_compile_at_the_charts_line(tmp_path_factory, section, action):
+    """`check` builds the first trial of each kind a protocol runs, as `intent collect` would: a chart
+    it names with an action no runtime has is one error at the chart's own line (it said `protocol: ok`)."""
+    specs = PROTOCOL.parent.parent.parent / "specs" / "intent"
+    chart = (specs / f"{section}.yaml").read_text().replace("../../behaviours/", f"{BEHAVIOURS}/")
+    bad = chart.replace("enter: [release]", f"enter: [{action}(3)]", 1) if section == "passive" else \
+        chart.replace("  push:\n", f"  push:\n    enter: [{action}(3)]\n", 1)
+    assert bad != chart
+    folder = tmp_path_factory.mktemp("protocol")
+    (folder / "mine.yaml").write_text(bad)
+    path = _protocol(folder, f"{section}: {{behaviour: {specs}/{section}.yaml",
+                     f"{section}: {{behaviour: {folder / 'mine.yaml'}")
+    kind, errors, _ = check_file(path)
+    assert kind == "protocol" and len(errors) == 1, errors
+    assert errors[0].startswith(f"{folder / 'mine.yaml'}:") and f"unknown action '{action}'" in errors[0], errors
+    (folder / "mine.yaml").write_text(chart)
+    assert check_file(path)[:2] == ("protocol", [])
