@@ -248,12 +248,15 @@ def test_bad_ur_argument_is_one_line_exit_2(args, words):
     assert time.monotonic() - started < 10
 
 
+@pytest.mark.deadline(75)
 def test_link_drop_bench_reports_figures(tmp_path):
-    """`ur-bench --link-drop` runs and prints its figures (the numbers themselves are the bench's)."""
+    """`ur-bench --link-drop` runs and prints its figures (the numbers themselves are the bench's).
+    It takes 2.5 s of CPU and about 11 s on a machine at load 24; 20 s was exceeded with one more core
+    kept busy, so the bound is a hang's, not a speed."""
     reason = _skip_reason("127.0.0.45")
     if reason:
         pytest.skip(reason)
-    result = _proactive("ur-bench", "--link-drop", "1", "--json", timeout=20)
+    result = _proactive("ur-bench", "--link-drop", "1", "--json", timeout=60)
     assert result.returncode == 0, result.stderr
     figures = json.loads(result.stdout)
     assert figures["ur_link_drop_runs"] == 1 and sum(figures["ur_link_drop_endings"].values()) == 1
