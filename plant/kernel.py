@@ -46,6 +46,11 @@ class FLOATS:
         return (0.0, 0.0) if zero else (a / d, b / d)
 
     @staticmethod
+    def ratio(a, d, zero):
+        """a / d, or 0.0 where `zero` (a divisor near 0 the law tests for)."""
+        return 0.0 if zero else a / d
+
+    @staticmethod
     def positive(v):
         """Python's `max(0.0, v)`: 0.0 unless v > 0 (NaN included)."""
         return v if v > 0.0 else 0.0
@@ -97,6 +102,13 @@ class ARRAYS:
         return qa, qb
 
     @staticmethod
+    def ratio(a, d, zero):
+        q = a / d
+        if np.count_nonzero(zero):
+            np.copyto(q, 0.0, where=zero)
+        return q
+
+    @staticmethod
     def positive(v):
         out = np.array(v, dtype=float)
         np.putmask(out, ~(out > 0.0), 0.0)
@@ -127,6 +139,7 @@ _INLINE = {
     "clip": "a2 if a0 > a2 else (a1 if a0 < a1 else a0)",
     "where": "a1 if a0 else a2",
     "ratios": "(0.0, 0.0) if a3 else (a0 / a2, a1 / a2)",
+    "ratio": "0.0 if a2 else a0 / a1",
     "positive": "a0 if a0 > 0.0 else 0.0",
     "smaller": "a1 if a1 < a0 else a0",
     "larger": "a1 if a1 > a0 else a0",

@@ -22,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..pool import BlockPool
-from .perception import _COS_READ, _NOISE_BLOCK
+from ..kernel import ARRAYS
+from .perception import _COS_READ, _NOISE_BLOCK, felt_partner, goal_cosine
 
 MODES = ("wait", "hold", "lead", "follow", "help")
 _HOLD, _LEAD, _FOLLOW, _HELP = 1, 2, 3, 4
@@ -258,18 +259,13 @@ class BatchLooks:
         """Perception.update of partners `rows`: their readings (-1: none)."""
         n0, n1 = self._draws(rows, sel)
         sigma, damping, gain = self.sigma[sel], self.damping[sel], self.gain[sel]
-        raw_x = damping * vx + felt_x + sigma * n0
-        raw_y = damping * vy + felt_y + sigma * n1
-        px, py = self.px[sel], self.py[sel]
-        px = px + (raw_x - px) * gain
-        py = py + (raw_y - py) * gain
+        px = felt_partner(self.px[sel], damping, vx, felt_x, sigma, n0, gain)
+        py = felt_partner(self.py[sel], damping, vy, felt_y, sigma, n1, gain)
         self.px[sel], self.py[sel] = px, py
         # Perception.read: the goal the force points at best, within the reading cone, if decisive
         magnitude = np.sqrt(px * px + py * py)
-        dx, dy = self.goal_x[:, sel] - cx, self.goal_y[:, sel] - cy  # (G, rows)
-        d = np.sqrt(dx * dx + dy * dy)
-        cos = (px * dx + py * dy) / (magnitude * d)
-        within = ~(d < 1e-6) & (cos > _COS_READ)
+        near, cos = goal_cosine(px, py, magnitude, self.goal_x[:, sel], self.goal_y[:, sel], cx, cy, ARRAYS)  # (G, rows)
+        within = ~near & (cos > _COS_READ)
         cos = np.where(within, cos, -np.inf)
         best = np.argmax(cos, axis=0)  # the first of equals, as the scalar loop's strict `>`
         read = ~(magnitude < self.decisive[sel]) & within.any(axis=0)

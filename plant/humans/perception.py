@@ -19,8 +19,30 @@ from __future__ import annotations
 
 import math
 
+from ..kernel import FLOATS, driver, law
+
 MAX_READ_ANGLE_DEG = 60.0  # a pull further than this from every goal (e.g. backwards) reads as no goal
 _COS_READ = math.cos(math.radians(MAX_READ_ANGLE_DEG))
+
+
+@law
+def felt_partner(p, damping, v, felt, sigma, noise, gain):
+    """One axis of the partner's force as the hand perceives it, low-passed with `gain`: the tray's
+    drag at its velocity `v` and its push back `felt`, with a noisy reading (`noise` standard normal)."""
+    raw = damping * v + felt + sigma * noise
+    return p + (raw - p) * gain
+
+
+@law
+def goal_cosine(px, py, magnitude, gx, gy, cx, cy, ops):
+    """Whether the goal at (gx, gy) is under the tray centre (cx, cy), within 1e-6 m (no direction
+    to read), and else the cosine between the perceived force (px, py) of `magnitude` and the way to it."""
+    dx, dy = gx - cx, gy - cy
+    d = ops.sqrt(dx * dx + dy * dy)
+    near = d < 1e-6
+    dot = px * dx + py * dy
+    scale = magnitude * d
+    return near, ops.ratio(dot, scale, near)
 _NOISE_BLOCK = 2048
 
 
@@ -69,17 +91,18 @@ class Perception:
     def force(self) -> float:
         return math.sqrt(self.px * self.px + self.py * self.py)
 
+    @driver
     def update(self, dt: float, cx: float, cy: float, vx: float, vy: float, felt_x: float, felt_y: float) -> int | None:
         """One look, `dt` after the previous: tray centre (cx, cy) moving at (vx, vy), the tray
         pushing back on the hand with (felt_x, felt_y). Returns this look's reading."""
-        sigma = self.noise_std
-        raw_x = self.partner_damping * vx + felt_x + sigma * self.noise.next()
-        raw_y = self.partner_damping * vy + felt_y + sigma * self.noise.next()
+        sigma, damping = self.noise_std, self.partner_damping
+        n0 = self.noise.next()
+        n1 = self.noise.next()
         a = dt / self.tau
         if a > 1.0:
             a = 1.0
-        self.px += (raw_x - self.px) * a
-        self.py += (raw_y - self.py) * a
+        self.px = felt_partner(self.px, damping, vx, felt_x, sigma, n0, a)
+        self.py = felt_partner(self.py, damping, vy, felt_y, sigma, n1, a)
         self.reading = self.read(cx, cy)
         if self.reading is None:
             self.quiet_time += dt
@@ -93,6 +116,7 @@ class Perception:
                 evidence[k] = max(0.0, evidence[k] - dt)
         return self.reading
 
+    @driver
     def read(self, cx: float, cy: float) -> int | None:
         """The goal the current perceived force points at, or None (not decisive / no goal)."""
         px, py = self.px, self.py
@@ -101,11 +125,9 @@ class Perception:
             return None
         best, best_cos = None, _COS_READ
         for k, (gx, gy) in enumerate(self.goals):
-            dx, dy = gx - cx, gy - cy
-            d = math.sqrt(dx * dx + dy * dy)
-            if d < 1e-6:
+            near, cos = goal_cosine(px, py, magnitude, gx, gy, cx, cy, FLOATS)
+            if near:
                 continue
-            cos = (px * dx + py * dy) / (magnitude * d)
             if cos > best_cos:
                 best, best_cos = k, cos
         return best

@@ -18,6 +18,7 @@ from proactive_hri.plant import kernel
 from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.plant.humans.minjerk import MinJerk
 from proactive_hri.plant.humans.model import HumanPartner
+from proactive_hri.plant.humans.perception import Perception
 from proactive_hri.plant.kernel import FLOATS, driver, law
 from proactive_hri.plant.tray import TrayWorld
 from proactive_hri.runtime.control.action_force import ActionForce
@@ -38,6 +39,8 @@ DRIVERS = {
     "GoalLayout.direction": (GoalLayout.direction, {"direction"}),
     "MinJerk.at": (MinJerk.at, {"quintic"}),
     "TrayWorld.step": (TrayWorld.step, {"handle", "hand_torque", "lever", "grip_wrench"}),
+    "Perception.update": (Perception.update, {"felt_partner"}),
+    "Perception.read": (Perception.read, {"goal_cosine"}),
     "HumanPartner.act": (HumanPartner.act, {"hand_point", "impedance", "onto", "lag", "push_used", "pushed",
                                             "walking", "ripple", "wrist"}),
 }
@@ -189,3 +192,17 @@ _TWO = 2.0
 @law
 def _reads_kernel_global(x):
     return x * _TWO
+
+
+@settings(max_examples=100)
+@given(st.lists(ANY, min_size=6, max_size=6), st.floats(0.001, 0.2), st.lists(FINITE, min_size=2, max_size=2))
+def test_the_perception_written_in_place(values, dt, force):
+    import numpy as np
+
+    from proactive_hri.plant.humans.perception import Noise
+
+    seen = Perception(GoalLayout().positions, 3.0, 0.5, 0.1, 0.5, 0.4, Noise(np.random.default_rng(1)))
+    seen.px, seen.py = force
+    (a, sa), (b, sb) = _both(Perception.update, seen, dt, *values)
+    assert _same(a, b) and _same([sa["px"], sa["py"], sa["quiet_time"]], [sb["px"], sb["py"], sb["quiet_time"]])
+    assert _same(sa["evidence"], sb["evidence"])

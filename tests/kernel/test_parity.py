@@ -16,7 +16,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from proactive_hri.plant import goals, tray
-from proactive_hri.plant.humans import minjerk, model, restart
+from proactive_hri.plant.humans import minjerk, model, perception, restart
 from proactive_hri.plant.kernel import ARRAYS, FLOATS
 from proactive_hri.runtime.control import action_force, admittance, filters, safety
 from proactive_hri.runtime.intent import recognizer
@@ -69,6 +69,8 @@ LAWS = {
     "model.walking": (model.walking, (ANY, POSITIVE), False),
     "model.ripple": (model.ripple, (FINITE,) * 4 + (POSITIVE,), True),
     "model.wrist": (model.wrist, (ANY,) * 4, False),
+    "perception.felt_partner": (perception.felt_partner, (ANY,) * 6 + (POSITIVE,), False),
+    "perception.goal_cosine": (perception.goal_cosine, (ANY, ANY, POSITIVE, FINITE, FINITE, ANY, ANY), True),
     "restart.standoff": (restart.standoff, (ANY, FLAG, ANY, ANY), True),
 }
 
