@@ -1,7 +1,8 @@
 """A trial's recording written as one MCAP file: every channel of `channels.py`, then metadata.
 
 The file is written beside its name and renamed into place when whole, so a reader never meets a
-half-written recording under the name asked for.
+half-written recording under the name asked for. A symlink's file is the one written (the link
+stays); a device (/dev/null, /dev/full) is written straight into, never renamed onto.
 """
 
 from __future__ import annotations
@@ -35,26 +36,35 @@ def write_recording(path: str | Path, columns: dict, sparse: list[tuple[float, s
         raise ValueError(f"the recording lacks the columns {', '.join(missing)}")
     ns = nanoseconds(columns["t"])
     n = len(ns)
-    part = path.with_name(path.name + ".part")
+
+    def write(out) -> None:
+        mcap = McapFile(out, f"proactive {version()}")
+        mcap.start()
+        ids = {}
+        for channel in CHANNELS:
+            schema = mcap.add_schema(channel.schema, channel.schema_encoding, channel.schema_data())
+            ids[channel.topic] = mcap.add_channel(channel.topic, channel.encoding, schema)
+        for name, data in metadata.items():
+            mcap.add_metadata(name, data)
+        seq = np.arange(n, dtype=np.int64)
+        for a in range(0, n, CHUNK_PERIODS):
+            b = min(a + CHUNK_PERIODS, n)
+            piece = {k: (None if v is None else v[a:b]) for k, v in columns.items()}
+            mcap.add_chunk(*periodic_chunk(piece, ns[a:b], seq[a:b], ids))
+        happenings = [(int(nanoseconds(t)), ids[topic], obj) for t, topic, obj in sparse]
+        mcap.add_chunk(*sparse_chunk(happenings, {}))
+        mcap.finish()
+
+    target = Path(os.path.realpath(path))
+    if target.exists() and not target.is_file():
+        with target.open("wb") as out:
+            write(out)
+        return path
+    part = target.with_name(target.name + ".part")
     try:
         with part.open("wb") as out:
-            mcap = McapFile(out, f"proactive {version()}")
-            mcap.start()
-            ids = {}
-            for channel in CHANNELS:
-                schema = mcap.add_schema(channel.schema, channel.schema_encoding, channel.schema_data())
-                ids[channel.topic] = mcap.add_channel(channel.topic, channel.encoding, schema)
-            for name, data in metadata.items():
-                mcap.add_metadata(name, data)
-            seq = np.arange(n, dtype=np.int64)
-            for a in range(0, n, CHUNK_PERIODS):
-                b = min(a + CHUNK_PERIODS, n)
-                piece = {k: (None if v is None else v[a:b]) for k, v in columns.items()}
-                mcap.add_chunk(*periodic_chunk(piece, ns[a:b], seq[a:b], ids))
-            happenings = [(int(nanoseconds(t)), ids[topic], obj) for t, topic, obj in sparse]
-            mcap.add_chunk(*sparse_chunk(happenings, {}))
-            mcap.finish()
-        os.replace(part, path)
+            write(out)
+        os.replace(part, target)
     finally:
         part.unlink(missing_ok=True)
     return path
