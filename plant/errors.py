@@ -1,6 +1,6 @@
 """The errors a plant, goal layout or partner raises for a config it cannot use."""
 
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 
 class PlantConfigError(ValueError, InputError):

@@ -16,10 +16,10 @@ from pathlib import Path
 
 from proactive_hri.plant.errors import PlantConfigError
 from proactive_hri.plant.ur.config import HARDWARE, HardwareConfigError, load_hardware_config
-from proactive_hri.statecharts import fields, provenance
+from proactive_hri.config import fields, provenance
 from proactive_hri.statecharts.lint import lint
 from proactive_hri.statecharts.loader import load
-from proactive_hri.statecharts.source import SourceError, Where, load_yaml, read_regular
+from proactive_hri.config.source import SourceError, Where, load_yaml, read_regular
 
 from .charts import search_path
 from .paths import behaviours_dir, specs_dir

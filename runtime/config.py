@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from proactive_hri.plant.goals import GoalLayout
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
+from proactive_hri.config import fields
+from proactive_hri.config.source import LocDict, SourceError, Where, load_yaml
 
 from .charts import resolve as resolve_chart
 from .charts import search_path

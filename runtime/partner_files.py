@@ -13,8 +13,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from proactive_hri.plant.humans import HumanConfigError, Population
-from proactive_hri.statecharts import fields, provenance
-from proactive_hri.statecharts.source import SourceError, Where, load_yaml
+from proactive_hri.config import fields, provenance
+from proactive_hri.config.source import SourceError, Where, load_yaml
 
 from .config import ConfigError, TrialConfig
 from .paths import specs_dir

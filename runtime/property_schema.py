@@ -22,8 +22,8 @@ from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
 from dataclasses import dataclass
 
 from proactive_hri import statecharts
-from proactive_hri.statecharts.source import LocDict, LocList, SourceError, Where, is_number, shown
-from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, _problem
+from proactive_hri.config.source import LocDict, LocList, SourceError, Where, is_number, shown
+from proactive_hri.config.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, _problem
 
 
 FORMS = ("always", "never", "eventually", "whenever", "at_end")

@@ -22,7 +22,7 @@ from pathlib import Path
 from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
 from proactive_hri.plant.tray import TrayParams
 from proactive_hri.plant.ur.config import HARDWARE  # declared with the loader it drives
-from proactive_hri.statecharts.fields import (AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Provenance, Str,
+from proactive_hri.config.fields import (AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Provenance, Str,
                                               Tagged, json_schema)
 
 from .paths import specs_dir

@@ -24,7 +24,7 @@ from .machine import Machine, RunawayError
 from .search import ChartNotFound, find_chart
 from .expressions import ExpressionError
 from .model import ActionCall, Constraint, Expr, Include, OutcomeRule, Param, Spec, SpecError, State, Transition
-from .source import LocDict, LocList, SourceError, Where, load_yaml, parse_yaml
+from ..config.source import LocDict, LocList, SourceError, Where, load_yaml, parse_yaml
 from .vocabulary import ActionDecl, Arg, Bindings, FunctionDecl, InputDecl, Vocabulary
 
 __all__ = [

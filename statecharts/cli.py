@@ -14,7 +14,7 @@ from .diagram import FORMATS, DiagramError, render
 from .lint import lint
 from .loader import load
 from .schema import schema_text
-from .source import SourceError
+from ..config.source import SourceError
 
 
 def cli_check(paths, vocabulary, out=None, search=()) -> int:

@@ -39,7 +39,7 @@ from .expressions import (MAX_NUMBER, Compiled, Scope, Symbol, accepts, compile_
 from .language import did_you_mean
 from .machine import Machine, event_of, machine_shape
 from .model import Spec, SpecError, State, Transition
-from .source import Where
+from ..config.source import Where
 from .vocabulary import Vocabulary
 
 TIMER_EPSILON = 1e-9  # s: `after: 0.5` fires at t - t_entry >= 0.5 - 1e-9 (ticks of 0.02 s sum inexactly)

@@ -16,7 +16,7 @@ import shutil
 import subprocess
 import tokenize
 
-from .errors import InputError
+from ..config.errors import InputError
 from .meaning import classes_of
 
 FORMATS = ("mermaid", "dot", "svg", "png")

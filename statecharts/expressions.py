@@ -28,7 +28,7 @@ from typing import Callable
 
 from .language import GOAL_WORD, did_you_mean
 from .model import ActionCall, Expr, SpecError
-from .source import SourceError, Where
+from ..config.source import SourceError, Where
 from .vocabulary import Arg, FunctionDecl
 
 MAX_LENGTH = 500

@@ -18,11 +18,11 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from . import provenance
+from ..config import provenance
 from .compiler import compile as compile_spec
 from .loader import load
 from .model import Diagnostic, Spec, SpecError
-from .source import SourceError
+from ..config.source import SourceError
 
 
 def lint(path_or_spec, vocabulary, overrides=None, search=(), require_sources: bool = False) -> list[Diagnostic]:

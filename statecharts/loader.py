@@ -14,13 +14,13 @@ import re
 from pathlib import Path
 
 from .expressions import MAX_NUMBER, is_goal_literal, parse_action, parse_expr, type_of_value
-from . import provenance
+from ..config import provenance
 from .language import (CHART_KEYS, COMMITMENTS, CONSTRAINT_KEYS, GOAL_WORD, OUTCOME_CLASSES, OUTCOME_GOALS,
                        OUTCOME_KEYS, PARAMETER_KEYS, RESERVED, STATE_KEYS, TRANSITION_KEYS, did_you_mean, valid_name)
 from .model import Constraint, Include, OutcomeRule, Param, Spec, SpecError, State, Transition
 from .search import ChartNotFound, find_chart, shown
-from .source import LocDict, LocList, SourceError, Where, finite_number, parse_yaml, read_source
-from .source import shown as shown_value
+from ..config.source import LocDict, LocList, SourceError, Where, finite_number, parse_yaml, read_source
+from ..config.source import shown as shown_value
 
 _COMMENT = re.compile(r"\s#\s?(.*)$")
 

@@ -22,7 +22,7 @@ configuration: only `tick()` sends events.
 from __future__ import annotations
 
 from .analysis import entry_leaf
-from .errors import ProactiveError
+from ..config.errors import ProactiveError
 
 MAX_MICROSTEPS = 1000  # transitions in one tick before the machine declares a runaway loop
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import ast
 from dataclasses import dataclass, field
 
-from .provenance import Source
-from .source import SourceError, Where
+from ..config.provenance import Source
+from ..config.source import SourceError, Where
 
 
 class SpecError(SourceError):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from . import provenance
+from ..config import provenance
 from .language import (CHART_KEYS, COMMITMENTS, CONSTRAINT_KEYS, OUTCOME_CLASSES, OUTCOME_GOALS, OUTCOME_KEYS,
                        PARAMETER_KEYS, STATE_KEYS, TRANSITION_KEYS)
 

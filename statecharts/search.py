@@ -12,9 +12,9 @@ import os
 import re
 from pathlib import Path
 
-from .errors import InputError
+from ..config.errors import InputError
 from .language import did_you_mean
-from .source import SourceError, read_source
+from ..config.source import SourceError, read_source
 
 # A top-level `statechart:` key: at the start of a line, so not inside an indented block.
 _CHART_KEY = re.compile(r"^statechart[ \t]*:", re.M)

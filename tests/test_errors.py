@@ -1,4 +1,4 @@
-"""One error root: every exception class proactive defines is a `ProactiveError` (statecharts/errors.py),
+"""One error root: every exception class proactive defines is a `ProactiveError` (proactive_hri/config/errors.py),
 and the command line maps its two branches to their exit codes, one line each."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import pkgutil
 
 import pytest
 
-from proactive_hri.statecharts.errors import InputError, ProactiveError, RobotStopped
+from proactive_hri.config.errors import InputError, ProactiveError, RobotStopped
 
 BY_DESIGN = {"_Terminated"}  # SIGTERM raised as a KeyboardInterrupt, so it stops a study as Ctrl-C does
 OPTIONAL = ("playwright", "rtde_control", "rtde_receive", "dask", "distributed", "pyarrow", "matplotlib")
@@ -49,7 +49,7 @@ def test_user_errors_and_robot_stops_are_the_two_branches():
     from proactive_hri.plant.errors import PlantConfigError
     from proactive_hri.runtime.cli.errors import UserError
     from proactive_hri.runtime.study.runner import StudyError
-    from proactive_hri.statecharts.source import SourceError
+    from proactive_hri.config.source import SourceError
 
     for cls in (SourceError, UserError, StudyError, PlantConfigError):
         assert issubclass(cls, InputError) and not issubclass(cls, RobotStopped)

@@ -14,8 +14,8 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
-from proactive_hri.statecharts.fields import AnyOf, Bool, Field, Int, ListOf, Map, Num, Str
-from proactive_hri.statecharts.source import SourceError, load_yaml
+from proactive_hri.config.fields import AnyOf, Bool, Field, Int, ListOf, Map, Num, Str
+from proactive_hri.config.source import SourceError, load_yaml
 
 from ..errors import PlantConfigError
 from .sensor_packet import read_key_file

@@ -31,7 +31,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 from . import rtde_wire as wire
 from .sensor_packet import pack_reading, parse_bias_request, read_key_file

@@ -15,7 +15,7 @@ import select
 import socket
 import time
 
-from proactive_hri.statecharts.errors import RobotStopped
+from proactive_hri.config.errors import RobotStopped
 
 from .sensor_packet import BAD_MAC, MALFORMED, UNSIGNED, pack_bias_request, parse_reading
 

@@ -30,7 +30,7 @@ import socket
 import time
 from array import array
 
-from proactive_hri.statecharts.errors import RobotStopped
+from proactive_hri.config.errors import RobotStopped
 
 from ..protocol import Pose, Sample, Twist, Wrench, ZERO_WRENCH
 from . import native_output

@@ -9,9 +9,9 @@ from pathlib import Path
 from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.plant.humans import Population
 from proactive_hri.plant.tray import TrayParams
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts import provenance
-from proactive_hri.statecharts.source import LocDict, Where, load_yaml
+from proactive_hri.config import fields
+from proactive_hri.config import provenance
+from proactive_hri.config.source import LocDict, Where, load_yaml
 
 from ..config import ConfigError
 from ..partner_files import load_population

@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from proactive_hri.statecharts.errors import ProactiveError
+from proactive_hri.config.errors import ProactiveError
 
 from ..study.log import RESULTS, check_log, read_rows
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from proactive_hri.statecharts.source import SourceError, load_yaml
+from proactive_hri.config.source import SourceError, load_yaml
 
 from ..check import is_recording, own_output
 from ..schemas import kind_of

@@ -15,9 +15,9 @@ import signal
 import sys
 from pathlib import Path
 
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.errors import InputError, RobotStopped
-from proactive_hri.statecharts.source import Where
+from proactive_hri.config import fields
+from proactive_hri.config.errors import InputError, RobotStopped
+from proactive_hri.config.source import Where
 
 from . import baseline as baseline_cli
 from . import export as export_cli
@@ -499,7 +499,7 @@ def main(argv: list[str] | None = None) -> int:
         code = run(args)
     except OSError as exc:
         return _write_failed(args.command, exc, exc.filename or "an output (a file or standard output)")
-    except InputError as exc:  # a file, a flag, a folder that cannot be used (statecharts/errors.py)
+    except InputError as exc:  # a file, a flag, a folder that cannot be used (proactive_hri/config/errors.py)
         for line in str(exc).splitlines() or [""]:  # one line per problem
             print(f"proactive {args.command}: {line}", file=sys.stderr)
         return EXIT_USER_ERROR

@@ -54,7 +54,7 @@ def twin_options(args) -> dict | None:
         if twin_flags:
             raise _user_error(ValueError(f"{twin_flags[0]} needs --partner human"))
         return None
-    from proactive_hri.statecharts.source import SourceError
+    from proactive_hri.config.source import SourceError
 
     from ..partner_files import load_population, population_path
     from .kinds import expect_kind
@@ -178,8 +178,8 @@ HOST = re.compile(r"[A-Za-z0-9]([A-Za-z0-9.:-]{0,251}[A-Za-z0-9])?")  # a host n
 
 def check_host(flag: str, host: str) -> None:
     """`host` as the hardware config's `robot.host` declares it, and a host name or an address; else one line."""
-    from proactive_hri.statecharts import fields
-    from proactive_hri.statecharts.source import Where
+    from proactive_hri.config import fields
+    from proactive_hri.config.source import Where
 
     from ..schemas import UR_PLANT
 

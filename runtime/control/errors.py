@@ -5,7 +5,7 @@ assembly) can point at the line that set them without reading the message."""
 
 from __future__ import annotations
 
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 
 class ParameterError(InputError, ValueError):

@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from proactive_hri.statecharts.source import MAX_BYTES, SourceError, read_regular
+from proactive_hri.config.source import MAX_BYTES, SourceError, read_regular
 
 from .features import FEATURE_VERSION, feature_spec
 

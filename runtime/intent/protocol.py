@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from proactive_hri.plant.goals import GoalLayout
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.source import LocDict, LocList, SourceError, Where, load_yaml
+from proactive_hri.config import fields
+from proactive_hri.config.source import LocDict, LocList, SourceError, Where, load_yaml
 
 PROTOCOL_KEYS = {
     "protocol": "a name for the protocol (the dataset's name)",

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.source import SourceError
 
 from .dataset import Dataset
 from .evaluate import evaluate

@@ -30,7 +30,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from importlib import resources
 from urllib.parse import urlsplit
 
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 from .frames import Publisher
 from .scene import scene_of_trial

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 from .channels import PERIODIC, SPARSE, column_unit
 from .encode import DOUBLES_AT, HEAD, N_DOUBLES, yaw_of

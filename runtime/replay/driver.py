@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from proactive_hri.plant.tray import TrayParams
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.source import SourceError
 
 from ..config import TrialConfig
 from ..control.loop import LoopEnd

@@ -33,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.fields import Goal, Map, Num, Str
-from proactive_hri.statecharts.source import LocDict, Where, load_yaml
+from proactive_hri.config import fields
+from proactive_hri.config.fields import Goal, Map, Num, Str
+from proactive_hri.config.source import LocDict, Where, load_yaml
 
 from ..config import TrialConfig
 from ..recording import RecordingError, read_recording

@@ -13,8 +13,8 @@ import re
 from dataclasses import replace
 from pathlib import Path
 
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.source import LocDict, SourceError, Where, parse_yaml
+from proactive_hri.config import fields
+from proactive_hri.config.source import LocDict, SourceError, Where, parse_yaml
 
 from ..charts import load as load_chart
 from ..charts import resolve as resolve_chart

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 from ..recording import RecordingError, read_recording
 from ..recording.channels import by_topic

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from proactive_hri.statecharts.search import charts_in
-from proactive_hri.statecharts.source import LocDict, SourceError
+from proactive_hri.config.source import LocDict, SourceError
 
 from ..charts import load as load_chart
 from ..charts import resolve as resolve_chart

@@ -22,9 +22,9 @@ from typing import Iterator
 import numpy as np
 
 from proactive_hri import statecharts
-from proactive_hri.statecharts.source import LocDict, Where, parse_yaml, read_source
+from proactive_hri.config.source import LocDict, Where, parse_yaml, read_source
 
-from proactive_hri.statecharts import fields
+from proactive_hri.config import fields
 from proactive_hri.statecharts.language import COMMITMENTS
 
 from ..charts import chart_files

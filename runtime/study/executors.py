@@ -38,7 +38,7 @@ import time
 import traceback
 from typing import Callable, Iterator
 
-from proactive_hri.statecharts.errors import InputError, ProactiveError
+from proactive_hri.config.errors import InputError, ProactiveError
 
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 

@@ -40,7 +40,7 @@ RESULTS = "results.jsonl"
 REJECTED = "results.rejected.jsonl"
 LOCK = "study.lock"
 
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 
 class LogError(InputError):

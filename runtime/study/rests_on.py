@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from proactive_hri import statecharts
-from proactive_hri.statecharts import provenance
+from proactive_hri.config import provenance
 
 from ..config import ConfigError, resolve_behaviour
 from ..partner_files import population_path, population_rows
@@ -115,7 +115,7 @@ def study_assumptions(config) -> list[dict]:
 
 def baseline_assumptions(config) -> list[dict]:
     """The assumptions a human-human baseline ran: its config's own, then its population's."""
-    from proactive_hri.statecharts.source import load_yaml
+    from proactive_hri.config.source import load_yaml
 
     path = Path(config.path)
     raw = load_yaml(path)  # checked when the baseline loaded it

@@ -24,8 +24,8 @@ from typing import Callable
 
 import numpy as np
 
-from proactive_hri.statecharts.errors import InputError, ProactiveError
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.errors import InputError, ProactiveError
+from proactive_hri.config.source import SourceError
 
 from ..config import trial_config_from
 from ..outcome import summarise

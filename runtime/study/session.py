@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
-from proactive_hri.statecharts.errors import ProactiveError
+from proactive_hri.config.errors import ProactiveError
 
 from .config import StudyConfig, Task
 from .log import RESULTS, Appender, FolderLock, check_log, repair, seal

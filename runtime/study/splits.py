@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from proactive_hri.statecharts import provenance
+from proactive_hri.config import provenance
 
 FIXED = "paper"  # an entry sourced so is the reference's own count
 

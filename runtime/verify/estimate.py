@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from proactive_hri.statecharts.source import SourceError, parse_yaml
+from proactive_hri.config.source import SourceError, parse_yaml
 
 from ..config import trial_config_from
 from ..trial import run_trials

@@ -22,11 +22,11 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from proactive_hri.statecharts import fields
+from proactive_hri.config import fields
 from proactive_hri.statecharts.expressions import Scope, Symbol, compile_expr, parse_expr
-from proactive_hri.statecharts.fields import SourceErrors
+from proactive_hri.config.fields import SourceErrors
 from proactive_hri.statecharts.language import did_you_mean
-from proactive_hri.statecharts.source import LocDict, SourceError, Where, load_yaml
+from proactive_hri.config.source import LocDict, SourceError, Where, load_yaml
 
 from .. import charts
 from .scenario import ScenarioSpace, chart_spec

@@ -36,7 +36,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, reject, settings
 
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace
 from .runner import OUT, outcomes, refused, trace_of

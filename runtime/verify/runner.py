@@ -33,8 +33,8 @@ from hypothesis import HealthCheck, Phase, Verbosity, given, reject, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis.database import DirectoryBasedExampleDatabase
 
-from proactive_hri.statecharts.errors import ProactiveError
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.errors import ProactiveError
+from proactive_hri.config.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace, default_properties, load_properties
 from .scenario import Scenario, chart_path, forget_charts, human_values, run_text, trial_text

@@ -23,8 +23,8 @@ from scipy.special import ndtr, ndtri
 
 from proactive_hri.plant.humans import HumanConfigError
 from proactive_hri.plant.humans.params import DECLARED, HumanParams
-from proactive_hri.statecharts.errors import ProactiveError
-from proactive_hri.statecharts.source import Where, is_number
+from proactive_hri.config.errors import ProactiveError
+from proactive_hri.config.source import Where, is_number
 
 from ..partner_files import load_population, population_path
 from .scenario import DEFAULT_DURATION, DEFAULT_SEEDS, Scenario

@@ -20,8 +20,8 @@ from hypothesis import reject
 from hypothesis import strategies as st
 
 from proactive_hri.plant.humans.params import DECLARED
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.source import LocDict, SourceError, Where, is_number, parse_yaml
+from proactive_hri.config import fields
+from proactive_hri.config.source import LocDict, SourceError, Where, is_number, parse_yaml
 
 from .. import charts
 from ..config import ConfigError, trial_config_from

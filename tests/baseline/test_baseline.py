@@ -10,7 +10,7 @@ from proactive_hri.runtime.baseline import load_baseline_config, markdown, run_b
 from proactive_hri.runtime.baseline.runner import measure
 from proactive_hri.runtime.cli.main import main
 from proactive_hri.plant.dyad import DyadRun
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.source import SourceError
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = ROOT / "specs" / "baseline" / "hh.yaml"

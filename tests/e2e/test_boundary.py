@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 from proactive_hri.runtime.check import check_file
 from proactive_hri.runtime.schemas import KINDS, kind_of, schema_text, shipped_schema
-from proactive_hri.statecharts.source import load_yaml
+from proactive_hri.config.source import load_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 SPECS = ROOT / "specs"

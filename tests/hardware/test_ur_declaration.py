@@ -9,9 +9,9 @@ import pytest
 from proactive_hri.plant.ur import HardwareConfigError, load_hardware_config
 from proactive_hri.plant.ur.config import _HELD, HARDWARE
 from proactive_hri.runtime.schemas import KINDS
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.fields import Map, Num
-from proactive_hri.statecharts.source import load_yaml
+from proactive_hri.config import fields
+from proactive_hri.config.fields import Map, Num
+from proactive_hri.config.source import load_yaml
 
 from .conftest import ROOT
 

@@ -6,7 +6,7 @@ import pytest
 
 from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.runtime.intent import DEFAULT_MODEL, IntentModelError, LdaRecognizer, load_model, make_recognizer
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.source import SourceError
 
 
 def test_round_trip_is_exact(small_model, tmp_path):

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from proactive_hri.plant.humans import HumanParams, Population
-from proactive_hri.statecharts.source import load_yaml
+from proactive_hri.config.source import load_yaml
 from proactive_hri.runtime.partner_files import plain_sources  # the sources as the runtime hands a population on
 
 POPULATION = Path(__file__).resolve().parents[2] / "specs" / "humans" / "population.yaml"

@@ -17,7 +17,7 @@ from proactive_hri.plant.goals import GoalLayout
 from proactive_hri.plant.humans import HumanPartner, Population
 from proactive_hri.plant.humans.batch import HumanBatch, batchable
 from proactive_hri.plant.protocol import Pose, Twist, Wrench
-from proactive_hri.statecharts.source import load_yaml
+from proactive_hri.config.source import load_yaml
 from proactive_hri.runtime.partner_files import plain_sources  # the sources as the runtime hands a population on
 
 from .conftest import POPULATION

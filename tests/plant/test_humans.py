@@ -26,7 +26,7 @@ from proactive_hri.plant.humans import (
 )
 from proactive_hri.plant.protocol import Pose, Twist, Wrench, ZERO_WRENCH
 from proactive_hri.plant.tray import TrayParams
-from proactive_hri.statecharts.source import load_yaml, parse_yaml
+from proactive_hri.config.source import load_yaml, parse_yaml
 from proactive_hri.runtime.partner_files import plain_sources  # the sources as the runtime hands a population on
 
 ROOT = Path(__file__).resolve().parents[2]

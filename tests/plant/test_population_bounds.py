@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from proactive_hri.plant.humans import HumanConfigError, Population
 from proactive_hri.plant.humans.params import DECLARED
-from proactive_hri.statecharts.source import load_yaml
+from proactive_hri.config.source import load_yaml
 from proactive_hri.runtime.partner_files import plain_sources  # the sources as the runtime hands a population on
 
 SHIPPED = plain_sources(load_yaml(Path(__file__).resolve().parents[2] / "specs" / "humans" / "population.yaml"))

@@ -13,7 +13,7 @@ from proactive_hri.runtime.control.action_force import ActionForce
 from proactive_hri.runtime.control.errors import ParameterError
 from proactive_hri.runtime.control.filters import design_lowpass
 from proactive_hri.runtime.control.loop import Rates
-from proactive_hri.statecharts.errors import InputError
+from proactive_hri.config.errors import InputError
 
 
 @pytest.mark.parametrize("make, parameters", [

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from proactive_hri.statecharts.source import SourceError, Where, load_yaml
+from proactive_hri.config.source import SourceError, Where, load_yaml
 
 
 def test_a_missing_file_names_it_as_a_field(tmp_path):

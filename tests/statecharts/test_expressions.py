@@ -5,7 +5,8 @@ import builtins
 
 import pytest
 
-from proactive_hri.statecharts import SpecError, Where
+from proactive_hri.statecharts import SpecError
+from proactive_hri.config.source import Where
 from proactive_hri.statecharts.expressions import Scope, Symbol, compile_expr, parse_action, parse_expr
 
 W = Where("t.yaml", 3, 5)

@@ -7,7 +7,7 @@ from hypothesis import given, strategies as st
 
 from proactive_hri import statecharts
 from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
-from proactive_hri.statecharts import SourceError, Where
+from proactive_hri.config.source import SourceError, Where
 from proactive_hri.statecharts.expressions import Scope, Symbol, compile_expr, parse_expr
 
 BEHAVIOURS = Path(__file__).resolve().parents[2] / "behaviours"

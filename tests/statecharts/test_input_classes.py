@@ -12,8 +12,8 @@ import re
 from hypothesis import given
 from hypothesis import strategies as st
 
-from proactive_hri.statecharts import fields
-from proactive_hri.statecharts.source import SHOWN_CHARACTERS, parse_yaml, shown
+from proactive_hri.config import fields
+from proactive_hri.config.source import SHOWN_CHARACTERS, parse_yaml, shown
 
 BOUNDED = fields.Map(fields={
     "n": fields.Num(unit="s", above=0.0, maximum=0.5),

@@ -13,10 +13,11 @@ from hypothesis import strategies as st
 
 from proactive_hri import statecharts
 from proactive_hri.runtime.control.vocabulary import ROBOT_VOCABULARY
-from proactive_hri.statecharts import SpecError, provenance
+from proactive_hri.statecharts import SpecError
+from proactive_hri.config import provenance
 from proactive_hri.statecharts.language import PARAMETER_KEYS
 from proactive_hri.statecharts.schema import schema
-from proactive_hri.statecharts.source import Where
+from proactive_hri.config.source import Where
 
 from .conftest import VOCAB
 
@@ -168,8 +169,8 @@ def test_a_shipped_chart_compiles_to_the_same_machine_without_its_sources(name, 
     ("s: {literature: Fitts 1954}", []),
 ])
 def test_a_declared_file_kind_checks_a_source_the_same_way(text, lines):
-    from proactive_hri.statecharts import fields
-    from proactive_hri.statecharts.source import parse_yaml
+    from proactive_hri.config import fields
+    from proactive_hri.config.source import parse_yaml
 
     declared = fields.Map(fields={"s": fields.Provenance()})
     assert [p.line() for p in fields.check(declared, parse_yaml(text, "x.yaml"))] == lines

@@ -6,9 +6,9 @@ import time
 import pytest
 from hypothesis import given, strategies as st
 
-from proactive_hri.statecharts import source
-from proactive_hri.statecharts.fields import Free, require
-from proactive_hri.statecharts.source import LocDict, SourceError, Where, finite_number, parse_yaml, read_source
+from proactive_hri.config import source
+from proactive_hri.config.fields import Free, require
+from proactive_hri.config.source import LocDict, SourceError, Where, finite_number, parse_yaml, read_source
 
 
 @pytest.fixture(params=["libyaml", "python"], autouse=True)

@@ -4,7 +4,7 @@ import yaml
 from hypothesis import example, given
 from hypothesis import strategies as st
 
-from proactive_hri.statecharts.source import SourceError, parse_yaml
+from proactive_hri.config.source import SourceError, parse_yaml
 
 KEY = st.text("abcdefgh_", min_size=1, max_size=6)
 TREE = st.recursive(st.integers(0, 9), lambda inner: st.dictionaries(KEY, inner, min_size=1, max_size=3), max_leaves=8)

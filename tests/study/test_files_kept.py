@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import proactive_hri.runtime.cli.main as cli_main
-from proactive_hri.statecharts.source import SourceError
+from proactive_hri.config.source import SourceError
 from proactive_hri.runtime.study.config import load_study_config, parse_study_config, trial_seeds
 from proactive_hri.runtime.study.log import LOCK, REJECTED, RESULTS, FolderLock, LogError, check_log, read_rows, seal
 from proactive_hri.runtime.study.runner import Planned, StudyError, StudyRun

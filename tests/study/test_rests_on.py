@@ -87,7 +87,7 @@ class _Config:
     """What splits reads of a study config: the raw roles (located), goals' odds, the reference."""
 
     def __init__(self, text: str):
-        from proactive_hri.statecharts.source import parse_yaml
+        from proactive_hri.config.source import parse_yaml
 
         self.raw = parse_yaml(text, "x.yaml")
         self.different_goals = 2 / 3

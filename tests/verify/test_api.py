@@ -37,7 +37,7 @@ def test_trial_of_rejects_a_subject_the_plant_refuses_as_the_command_does(trial_
     from hypothesis import strategies as st
     from hypothesis.errors import Unsatisfiable
 
-    from proactive_hri.statecharts.source import SourceError
+    from proactive_hri.config.source import SourceError
 
     scenario = Scenario(robot_goal="g1", partner={"kind": "human", "commitment": "hard", "goal": "g1",
                                                   "population": "population", "subject": "typical",

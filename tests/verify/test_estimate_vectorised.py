@@ -23,7 +23,7 @@ from proactive_hri.runtime.verify.sampling import Sampler
 from proactive_hri.runtime.verify.scenario import human_values, run_text, trial_text
 from proactive_hri.runtime.verify.signals import Trace
 from proactive_hri.runtime.verify.vectorised import Batch, check
-from proactive_hri.statecharts.source import parse_yaml
+from proactive_hri.config.source import parse_yaml
 
 FORMS = """\
 behaviour: {chart}

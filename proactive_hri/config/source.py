@@ -18,7 +18,7 @@ Bounds (module constants; a file beyond one is one located error, never a hang o
 is refused at the alias that exceeds the budget, before anything is built).
 
 YAML 1.2 reads `.nan`, `.inf` and `1e999` (which overflows) as floats; schema code rejects them
-with `finite_number` (one value) or `statecharts.fields` (a whole tree, every problem located).
+with `finite_number` (one value) or `fields` (a whole tree, every problem located).
 """
 
 from __future__ import annotations
