@@ -56,7 +56,8 @@ def test_version_comes_from_the_installed_distribution():
 def test_the_package_list_names_every_folder_the_wheel_needs():
     listed = set(PYPROJECT["tool"]["setuptools"]["packages"])
     assert PYPROJECT["tool"]["setuptools"]["package-dir"] == {f"{PACKAGE}.{top}": top for top in (*CODE, *DATA)}
-    wanted = {PACKAGE}
+    wanted = {PACKAGE, *(".".join(folder.relative_to(ROOT).parts) for folder in (ROOT / PACKAGE).rglob("*")
+                         if folder.is_dir() and any(p.suffix == ".py" for p in folder.iterdir()))}
     for top in (*CODE, *DATA):
         for folder in [ROOT / top, *(ROOT / top).rglob("*")]:
             if folder.is_dir() and folder.name != "__pycache__" and (top in DATA or any(

@@ -1,6 +1,6 @@
 """The one error a human-partner config can raise, located when the caller's mapping knows where.
 
-`plant/` reads no chart or trial file (it may import only `statecharts.source`, the located reader); the runtime hands it `statecharts.source.LocDict`s,
+`plant/` reads no chart or trial file (it may import only the config layer, `proactive_hri.config`); the runtime hands it `config.source.LocDict`s,
 which answer `at(key)` with a `file:line:col`. The error asks the mapping duck-typed, so a plain
 dict gives a key-only message and a loaded file gives `file:line:col: key: message`.
 """
@@ -15,7 +15,7 @@ class HumanConfigError(PartnerConfigError):
 
     `key` is dotted and relative to the trial's `partner:` mapping (`commitment`,
     `parameters.stiffness`), as `PartnerConfigError` has it, so the runtime can point at the
-    trial file; `where` is the position (a `statecharts.source.Where`, or anything whose `str()`
+    trial file; `where` is the position (a `config.source.Where`, or anything whose `str()`
     is `file:line:col`) when the value came from elsewhere (a line of the population file). The message names the offending key itself; `str()` is one line."""
 
     def __init__(self, message: str, key: str | None = None, where=None):
