@@ -59,6 +59,12 @@ _TWO_PI = 2.0 * math.pi
 # clock (a running sum of dt) and the multiple (n / perception_rate), which round apart, agree on it
 LOOK_SLACK = 1e-9
 
+# Every event a simulated human logs, (t, name, detail): what an intent protocol's annotation may
+# start its action phase on (a decision is logged as decide_<action> one reaction time before it acts).
+ACTIONS = ("help", "lead", "pause", "give_up")
+EVENTS = ("start_signal", "grasp", "indecisive", "lead", "goal_swap", "help", "follow", "escalate", "escalate_stop",
+          "pause", *(f"decide_{action}" for action in ACTIONS))
+
 
 @law
 def hand_point(hx, hy, hvx, hvy, wz, c, s, L):

@@ -94,3 +94,35 @@ def test_check_finds_a_protocol_chart_that_does_not_compile_at_the_charts_line(t
     assert errors[0].startswith(f"{folder / 'mine.yaml'}:") and f"unknown action '{action}'" in errors[0], errors
     (folder / "mine.yaml").write_text(chart)
     assert check_file(path)[:2] == ("protocol", [])
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(name=st.text(alphabet="abcdefghijklmnopqrstuvwxyz_", min_size=1, max_size=14))
+def test_an_annotation_starts_only_on_an_event_a_partner_logs(tmp_path, name):
+    """`start_event: leadx` collected trials with no action phase ("action from nan s"): a name no
+    partner logs is one located line, with the nearest event when there is one."""
+    from proactive_hri.plant.humans.model import EVENTS
+
+    path = _protocol(tmp_path, "start_event: null", f"start_event: {name}")
+    if name in EVENTS:
+        assert load_protocol(path)
+        return
+    with pytest.raises(ProtocolError, match="annotation.start_event: no partner event") as info:
+        load_protocol(path)
+    assert f"{path}:12:" in str(info.value)
+
+
+def test_every_event_the_simulated_humans_log_is_declared():
+    """The declared events are what the partners log: each shipped pairing's trial, every event it
+    logged in EVENTS."""
+    from proactive_hri.plant.humans.model import EVENTS
+    from proactive_hri.runtime.config import load_trial_config
+    from proactive_hri.runtime.paths import specs_dir
+    from proactive_hri.runtime.trial import run_trial
+
+    logged = set()
+    for trial in sorted((specs_dir() / "trials").glob("*_vs_*.yaml")):
+        result = run_trial(load_trial_config(trial))
+        logged |= {name for _, name, _ in result.partner_events}
+    assert logged and logged <= set(EVENTS), sorted(logged - set(EVENTS))
+    assert {"grasp", "lead", "follow"} <= logged
