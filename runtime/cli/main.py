@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from proactive_hri.config import fields
-from proactive_hri.config.errors import InputError, RobotStopped
+from proactive_hri.config.errors import InputError, RobotStopped, WriteRefused
 from proactive_hri.config.source import Where
 
 from . import baseline as baseline_cli
@@ -506,6 +506,9 @@ def main(argv: list[str] | None = None) -> int:
     except RobotStopped as exc:  # the adapter has stopped the arm
         print(f"proactive {args.command}: the robot stopped: {exc}", file=sys.stderr)
         return EXIT_ROBOT_STOPPED
+    except WriteRefused as exc:  # the disk refused a write; the line says what was kept
+        print(f"proactive {args.command}: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(f"proactive {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from proactive_hri.config.errors import InputError, ProactiveError
+from proactive_hri.config.errors import InputError, ProactiveError, WriteRefused
 from proactive_hri.config.source import SourceError
 
 from ..config import trial_config_from
@@ -395,7 +395,7 @@ class StudyRun:
             while round_ := list(itertools.islice(tasks, self._executor.workers * SHARE)):
                 self._run_round(round_, results, bar)
         except _Unwritten as exc:
-            raise StudyError(f"{self.out / RESULTS}: cannot write a finished trial's row: {exc.args[0].strerror}; "
+            raise WriteRefused(f"{self.out / RESULTS}: cannot write a finished trial's row: {exc.args[0].strerror}; "
                              f"{self._kept()}; make room and continue with --resume") from None
         except BrokenProcessPool:  # a worker was killed (the OOM killer, kill -9): its trials run again on resume
             raise StudyError(f"a worker process died before its trials ended; {self._kept()}; "
@@ -465,7 +465,7 @@ class StudyRun:
             return write_report(self.config, rows, self.out, plots, self.inputs.digest,
                                 recordings=self._figures.recordings, compare=compare)
         except OSError as exc:
-            raise StudyError(f"{exc.filename or self.out}: cannot write the report: {exc.strerror}; every trial's row "
+            raise WriteRefused(f"{exc.filename or self.out}: cannot write the report: {exc.strerror}; every trial's row "
                              f"is in {self.out / RESULTS}; make room and run again with --resume") from None
         except SideProcessError as exc:  # its text may be a traceback: its last line says what
             raise StudyError(f"the report's figures were not drawn: {str(exc).strip().splitlines()[-1]}; "

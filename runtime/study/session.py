@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
-from proactive_hri.config.errors import ProactiveError
+from proactive_hri.config.errors import ProactiveError, WriteRefused
 
 from .config import StudyConfig, Task
 from .log import RESULTS, Appender, FolderLock, check_log, repair, seal
@@ -229,7 +229,7 @@ class Session:
         try:
             self._log.append(row)
         except OSError as exc:
-            raise StudyError(f"{self.out / SESSION_LOG}: cannot write: {exc.strerror}; every finished trial is in "
+            raise WriteRefused(f"{self.out / SESSION_LOG}: cannot write: {exc.strerror}; every finished trial is in "
                              f"{self.out}; make room and continue with --resume") from None
         self.history.events += 1
         return row
@@ -320,7 +320,7 @@ class Session:
         try:
             self._results.append(last.row)
         except OSError as exc:
-            raise StudyError(f"{self.out / RESULTS}: cannot write trial {last.trial}'s row: {exc.strerror}; it is in "
+            raise WriteRefused(f"{self.out / RESULTS}: cannot write trial {last.trial}'s row: {exc.strerror}; it is in "
                              f"{self.out / SESSION_LOG}; make room and continue with --resume") from None
         self.history.counted[last.trial] = last.row
         del self.history.open[last.trial]

@@ -386,7 +386,7 @@ def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
     target = tmp_path / "out"
     done = _study_on_a_small_disk(target, limit=len((out / "manifest.json").read_bytes()) + 2000)
     kept = read_rows(target / RESULTS)
-    assert done.returncode == 2, done.stderr
+    assert done.returncode == 1, done.stderr
     assert done.stderr.strip() == (f"proactive study: {target / RESULTS}: cannot write a finished trial's row: File too "
                                    f"large; {len(kept)} of 6 trials are in {target / RESULTS}; make room and continue "
                                    "with --resume"), done.stderr
@@ -399,11 +399,11 @@ def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
 def test_a_disk_that_fills_at_the_report_keeps_every_row_and_resume_writes_it(clean, tmp_path):
     """Room for every row but not for the figures: one line, every row verified, the report on resume."""
     out, rows = clean
-    limit = max(len((out / name).read_bytes()) for name in (RESULTS, "manifest.json", "report.json", "report.md")) + 1000
-    assert limit < len((out / "outcomes.png").read_bytes())
+    limit = max(len((out / name).read_bytes()) for name in (RESULTS, "manifest.json")) + 1000
+    assert limit < max(len(png.read_bytes()) for png in out.glob("*.png"))  # the figures come before the report
     target = tmp_path / "out"
     done = _study_on_a_small_disk(target, limit)
-    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert done.returncode == 1 and "Traceback" not in done.stderr, done.stderr
     assert done.stderr.strip().endswith(f"cannot write the report: File too large; every trial's row is in "
                                         f"{target / RESULTS}; make room and run again with --resume"), done.stderr
     assert len(done.stderr.strip().splitlines()) == 1 and not (target / "report.md").exists()
