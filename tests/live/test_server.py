@@ -261,7 +261,7 @@ def test_a_recordings_chart_is_drawn_from_the_texts_it_holds(tmp_path):
     (["run", "{kcg}", "--live", "0", "--pace", "-1"], "proactive run: --pace: expects a number from 0"),
     (["run", "{bad_population}", "--live", "0"], "proactive run: "),
     (["view", "missing.mcap", "--port", "0"], "proactive view: missing.mcap: cannot read it"),
-    (["view", "{kcg}", "--port", "0"], "proactive view: {kcg}: not a whole MCAP recording"),
+    (["view", "{kcg}", "--port", "0"], "proactive view: {kcg}: this is a trial config, not a recording (view takes a recording (.mcap)"),
     (["view", "x.mcap", "--port", "http"], "proactive view: --port: expects a port from 0 to 65535, got 'http'"),
 ])
 def test_bad_input_is_one_line(args, line, tmp_path):
