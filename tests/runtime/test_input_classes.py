@@ -124,12 +124,16 @@ hostile = st.sampled_from([".inf", "-.inf", ".nan", "-1", "0", "1.0e-300", "1.0e
 
 
 def _protocol(tmp_path: Path, text: str) -> list[str]:
-    (tmp_path / "intent").mkdir(exist_ok=True)
-    (tmp_path / "humans").mkdir(exist_ok=True)
+    """`text` as a protocol in a copy of the shipped layout (check builds its charts, which use the behaviours)."""
+    specs = tmp_path / "specs"
+    (specs / "intent").mkdir(parents=True, exist_ok=True)
+    (specs / "humans").mkdir(exist_ok=True)
+    if not (tmp_path / "behaviours").exists():
+        (tmp_path / "behaviours").symlink_to(ROOT / "behaviours")
     for name in ("passive.yaml", "active.yaml"):
-        (tmp_path / "intent" / name).write_text((ROOT / "specs" / "intent" / name).read_text())
-    (tmp_path / "humans" / "population.yaml").write_text((ROOT / "specs" / "humans" / "population.yaml").read_text())
-    path = tmp_path / "intent" / "protocol.yaml"
+        (specs / "intent" / name).write_text((ROOT / "specs" / "intent" / name).read_text())
+    (specs / "humans" / "population.yaml").write_text((ROOT / "specs" / "humans" / "population.yaml").read_text())
+    path = specs / "intent" / "protocol.yaml"
     path.write_text(text)
     return check_file(path)[1]
 
