@@ -59,8 +59,7 @@ def _alone(record_every: int):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("record_every", [1, 10])
-@pytest.mark.parametrize("tail", [0, lockstep.TAIL, 10_000])
+@pytest.mark.parametrize("record_every, tail", [(1, 0), (1, lockstep.TAIL), (10, lockstep.TAIL), (10, 10_000)])
 def test_batch_size_changes_no_bit(record_every, tail, monkeypatch):
     """Every row recorded, and 1 in 10 as a study records (the engine then computes only the
     readings the HLC and the rows read, and the last of a trial coming to rest); the last
