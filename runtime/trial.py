@@ -294,7 +294,7 @@ def build(config: TrialConfig):
         raise ConfigError(f"plant.tray.sensor_rate: {sensor_rate!r} Hz cannot carry the force filter's "
                           f"{p['filter_cutoff']!r} Hz cutoff (filter_cutoff): a sensor rate must be more than twice it "
                           "(Nyquist)", config.where("plant", "tray", "sensor_rate"), key="plant.tray.sensor_rate")
-    sos = checked(lambda: design_lowpass(float(p["filter_cutoff"]), sensor_rate, int(p["filter_order"])),
+    sos = checked(lambda: design_lowpass(float(p["filter_cutoff"]), sensor_rate, _whole(p["filter_order"])),
                   "filter_cutoff", "filter_order")
     try:
         recognizer = make_recognizer(p, layout)  # the shipped LDA model (runtime/intent/models/default.json)
@@ -425,3 +425,9 @@ def _result(config, spec, layout, robot_goal, plant, loop, end: LoopEnd, last_po
         machine.release()  # its engine instance serves the next trial of the same chart shape
     result.outcome = Outcome(outcome, *judgement(result))
     return result
+
+
+def _whole(value):
+    """A whole number as an int (a chart's `2` may arrive as 2.0); anything else as it is, for the
+    check that refuses it (int() made a filter_order of 2.5 a 2 without a word)."""
+    return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) and float(value).is_integer() else value

@@ -29,7 +29,8 @@ def test_the_parameters_at_fault_are_a_field_of_the_error(make, parameters):
 
 
 @pytest.mark.parametrize("override, name", [
-    ("filter_order: 0", "filter_order"), ("hlc_rate: 7", "hlc_rate"), ("F_min: 20", "F_min"), ("F_max: 0.5", "F_max"),
+    ("filter_order: 0", "filter_order"), ("filter_order: 2.5", "filter_order"),  # 2.5 was made a 2 without a word
+    ("hlc_rate: 7", "hlc_rate"), ("F_min: 20", "F_min"), ("F_max: 0.5", "F_max"),
 ])
 def test_a_refused_override_is_blamed_on_its_own_line(tmp_path: Path, override, name):
     path = tmp_path / "trial.yaml"
