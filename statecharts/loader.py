@@ -609,7 +609,7 @@ def _set(param: Param, sub, value, key: str, where) -> None:
         index = old == "goal" and new == "number" and isinstance(value, int) and value >= 0  # a goal by its index
         same = (old == new or {old, new} <= {"odds", "table"} or param.required or old == "any" or index)
         if not same:
-            raise SpecError(f"override {key!r}: {param.name!r} is a {old} ({param.value!r}), got {value!r}",
+            raise SpecError(f"override {key!r}: {param.name!r} is {'an' if old[0] in 'aeiou' else 'a'} {old} ({param.value!r}), got {value!r}",
                             where, key=key)
         param.value = copy.deepcopy(value)
     param.bound_by = "override"
