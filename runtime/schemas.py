@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from proactive_hri.plant.humans.model import EVENTS
 from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
 from proactive_hri.plant.tray import TrayParams
 from proactive_hri.plant.ur.config import HARDWARE  # declared with the loader it drives
@@ -294,7 +295,7 @@ PROTOCOL = Map("the intent recogniser's data-collection protocol (runtime/intent
     "active": Map("trials with the robot pushing", {"behaviour": PATH, "repeats": Int(minimum=0, maximum=1000)},
                   nullable=True),
     "annotation": Map("the action phase", {
-        "start_event": Str("a partner event name", max_length=100, nullable=True),
+        "start_event": Str("a partner event name", enum=EVENTS, nullable=True),
         "action_force": Num(unit="N", above=0.0, maximum=1000.0),
         "action_min_time": Num(unit="s", minimum=0.0, maximum=MAX_TRIAL_SECONDS)}, nullable=True),
     "training": Map("LDA settings", {

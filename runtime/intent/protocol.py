@@ -22,9 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from proactive_hri.plant.goals import GoalLayout
-from proactive_hri.plant.humans.model import EVENTS
 from proactive_hri.config import fields
-from proactive_hri.config.source import LocDict, LocList, SourceError, Where, load_yaml, shown
+from proactive_hri.config.source import LocDict, LocList, SourceError, Where, load_yaml
 
 PROTOCOL_KEYS = {
     "protocol": "a name for the protocol (the dataset's name)",
@@ -267,11 +266,6 @@ def load_protocol(path: str | Path) -> Protocol:
     start_event = sections["annotation"].get("start_event")
     if start_event is not None and not isinstance(start_event, str):
         raise ProtocolError(f"annotation.start_event must be a partner event name or null, got {start_event!r}",
-                            _where(sections["annotation"], "start_event"), key="start_event")
-    if start_event is not None and start_event not in EVENTS:
-        close = difflib.get_close_matches(start_event, EVENTS, n=1)
-        raise ProtocolError(f"annotation.start_event: no partner event {shown(start_event)}"
-                            + (f" (did you mean {close[0]}?)" if close else f" (one of {', '.join(EVENTS)})"),
                             _where(sections["annotation"], "start_event"), key="start_event")
     annotation["start_event"] = start_event
     training = dict(sections["training"])

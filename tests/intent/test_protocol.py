@@ -107,7 +107,7 @@ def test_an_annotation_starts_only_on_an_event_a_partner_logs(tmp_path, name):
     if name in EVENTS:
         assert load_protocol(path)
         return
-    with pytest.raises(ProtocolError, match="annotation.start_event: no partner event") as info:
+    with pytest.raises(ProtocolError, match="annotation.start_event: needs one of start_signal, ") as info:
         load_protocol(path)
     assert f"{path}:12:" in str(info.value)
 
