@@ -3,6 +3,11 @@
 Exit 0 when every property held, 1 when one failed (its shrunk counterexample written as a
 trial config), 2 on bad input (one `file:line:col` line per problem).
 
+`--shrink FILE`: a failing trial config (one `--estimate --write` wrote, or any whose scenario lies in
+the `given:` space) run again and each property it violates shrunk to its smallest failing scenario,
+printed and written as the search's counterexamples are (runtime/verify/shrink.py); exit 1 when it
+still fails, 0 (one line saying so) when it holds every property.
+
 `--estimate`: how often each property fails over the `given:` population instead (exit 0 whatever
 the rates, 2 on bad input), by seeded Monte Carlo with exact intervals (runtime/verify/estimate.py).
 """
@@ -32,6 +37,9 @@ def add_arguments(p) -> None:
     p.add_argument("--out", metavar="DIR", default="counterexamples", help="where counterexamples go")
     p.add_argument("--database", metavar="DIR", default=".proactive/hypothesis",
                    help="hypothesis's example database: failures found before are tried first ('' for none)")
+    p.add_argument("--shrink", metavar="TRIAL",
+                   help="instead of searching: run this failing trial config (one --estimate --write wrote, or any in "
+                        "the given: space) and shrink each property it violates to its smallest failing scenario")
     p.add_argument("--no-plot", action="store_true", help="no plot beside a counterexample")
     p.add_argument("--json", action="store_true", help="print the report as one JSON object")
     e = p.add_argument_group("how often a property fails (--estimate)")
@@ -94,6 +102,8 @@ def run(args) -> int:
         if args.write or args.executor != "process" or args.confidence != 0.95:
             raise UserError(f"--{'write' if args.write else 'executor' if args.executor != 'process' else 'confidence'}"
                             " goes with --estimate")
+    if args.shrink is not None:
+        _shrink_flags(args)
     expect_kind(args.chart, "chart", "verify")  # a file of another kind: one line naming it
     if args.properties:
         expect_kind(args.properties, "properties", "verify --properties", "--properties")
@@ -126,6 +136,8 @@ def run(args) -> int:
         writable_folder(args.database, "--database")
     if args.estimate:
         return run_estimate(args, chart, props, out)
+    if args.shrink is not None:
+        return run_shrink(args, chart, props, out)
     print(f"verify {args.chart} against {props}", file=sys.stderr)
     report = verify(chart, props, args.examples, args.workers, args.seed, args.database or None, out,
                     not args.no_plot, Progress(sys.stderr))
@@ -138,13 +150,62 @@ def run(args) -> int:
             elif r.status == "vacuous":
                 print(f"VACUOUS {r.name}: {r.violation}")
             else:
-                print(f"FAILED  {r.name} (after {r.examples} examples; shrunk, {r.trials} trials in all)")
-                print(f"        {r.violation}")
-                print(f"        counterexample: {r.counterexample}" + (f", plot: {r.plot}" if r.plot else "")
-                      + ("" if r.reproduced else " (NOT reproduced from the file)"))
+                _failed(r, f"after {r.examples} examples")
         passed = sum(r.status == "passed" for r in report.results)
         print(f"{passed} of {len(report.results)} properties held ({report.seconds:.1f} s, seed {report.seed})")
     return 1 if report.failed else 0
+
+
+def _failed(r, found: str) -> None:
+    """A failed property's lines: the search's and the shrink's alike."""
+    print(f"FAILED  {r.name} ({found}; shrunk, {r.trials} trials in all)")
+    print(f"        {r.violation}")
+    print(f"        counterexample: {r.counterexample}" + (f", plot: {r.plot}" if r.plot else "")
+          + ("" if r.reproduced else " (NOT reproduced from the file)"))
+
+
+def _shrink_flags(args) -> None:
+    from .kinds import expect_kind
+
+    for flag, given in (("estimate", args.estimate), ("examples", args.examples is not None),
+                        ("workers", args.workers != 1), ("seed", args.seed != 0),
+                        ("database", args.database != ".proactive/hypothesis")):
+        if given:
+            raise UserError(f"--{flag} goes with the search, not --shrink (a shrink draws nothing: it runs the "
+                            "trial's simpler neighbours one after another)")
+    expect_kind(args.shrink, "trial", "verify --shrink", "--shrink")
+    if not Path(args.shrink).is_file():
+        raise UserError(f"--shrink {args.shrink}: no such file")
+
+
+def run_shrink(args, chart: Path, props: Path, out: Path) -> int:
+    """`--shrink TRIAL`: the trial run again; each property it violates shrunk and written."""
+    from ..verify.properties import load_properties
+    from ..verify.runner import Report
+    from ..verify.scenario import forget_charts
+    from ..verify.shrink import shrink_failure
+
+    forget_charts()
+    pf = load_properties(props, chart)  # every problem of the properties, before the trial's
+    print(f"shrink {args.shrink} against {props}", file=sys.stderr)
+    started = time.perf_counter()
+    results = shrink_failure(pf, Path(args.shrink), out, not args.no_plot, Progress(sys.stderr))
+    report = Report(str(args.chart), str(props), 0, 0, 1, round(time.perf_counter() - started, 2), results)
+    if args.json:
+        print(json.dumps({**report.to_dict(), "shrunk_from": str(args.shrink)}))
+        return 1 if report.failed else 0
+    if not report.failed:
+        print(f"{args.shrink}: holds every property of {props} on its trial: nothing to shrink")
+        return 0
+    for r in results:
+        if r.status == "failed":
+            _failed(r, f"on {args.shrink}")
+        else:
+            print(f"{r.status:<7} {r.name} (on this trial; nothing to shrink)")
+    failed = sum(r.status == "failed" for r in results)
+    print(f"{failed} of {len(results)} properties failed on {args.shrink}, each shrunk to its smallest failing "
+          f"scenario ({report.seconds:.1f} s)")
+    return 1
 
 
 def _percent(x: float) -> str:

@@ -193,7 +193,7 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
     result = PropertyResult(name, "failed" if failure else "vacuous" if vacuous else "passed", counts["examples"],
                             counts["trials"], 0.0, prop.doc, violation=vacuous)
     if failure:
-        _write_counterexample(pf, prop.name, failure["scenario"], failure["violation"], out_dir, plot, result)
+        write_counterexample(pf, prop.name, failure["scenario"], failure["violation"], out_dir, plot, result)
     result.seconds = round(time.perf_counter() - started, 2)
     return result
 
@@ -213,7 +213,7 @@ def _vacuous(prop, examples: int) -> str | None:
     return None
 
 
-def _write_counterexample(pf, name, scenario, violation, out_dir: Path, plot: bool, result: PropertyResult) -> None:
+def write_counterexample(pf, name, scenario, violation, out_dir: Path, plot: bool, result: PropertyResult) -> None:
     """The shrunk scenario as a trial config, run again from the file: it must fail the same way."""
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{trial_name(pf, name)}.yaml"
