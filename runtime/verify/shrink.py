@@ -76,8 +76,10 @@ class Slot:
         return int(target) if self.integer else float(target)
 
     def outside(self, x, where: Where) -> SourceError:
+        """`x`, the trial config's value at `where`, is not one of this field's."""
         stated = _shown(self.value) if isinstance(self.value, (list, dict)) else f"fixed at {self.value}"
-        return SourceError(f"{self.name()}: {shown(x)} lies outside the properties' given: space "
+        key = {"tray": "plant.tray", "duration": "limits.duration"}.get(self.path[0], self.path[0])
+        return SourceError(f"{'.'.join(map(str, (key, *self.path[1:])))}: {shown(x)} lies outside the properties' given: space "
                            f"(given.{self.name()} is {stated}, at {self.where})", where)
 
     def shrink(self, current, fails):
@@ -218,7 +220,7 @@ class Space:
 
         if "robot_goal" in self.pf.space.parameters:
             if raw.get("robot_goal") is None:
-                raise SourceError("robot_goal: missing; the given: space draws the robot's goal", raw.where)
+                raise SourceError("robot_goal: missing; the given: space draws the robot's goal", _at(raw, "robot_goal"))
             take(("robot_goal",), raw["robot_goal"], raw.value_at("robot_goal"))
         elif raw.get("robot_goal") is not None:
             raise SourceError("robot_goal: the chart has no robot_goal parameter", raw.value_at("robot_goal"))
