@@ -134,6 +134,7 @@ def run(args) -> int:
     writable_folder(args.out, "--out")  # a read-only folder found now, not after the search
     if args.database:
         writable_folder(args.database, "--database")
+    _some_properties(props, chart)
     if args.estimate:
         return run_estimate(args, chart, props, out)
     if args.shrink is not None:
@@ -154,6 +155,18 @@ def run(args) -> int:
         passed = sum(r.status == "passed" for r in report.results)
         print(f"{passed} of {len(report.results)} properties held ({report.seconds:.1f} s, seed {report.seed})")
     return 1 if report.failed else 0
+
+
+def _some_properties(props: Path, chart: Path) -> None:
+    """A file of no properties would be 'held' or estimated over trials that check nothing: refused, at its line."""
+    from proactive_hri.config.source import SourceError
+
+    from ..verify.properties import load_properties
+
+    pf = load_properties(props, chart)  # every problem of the file, one line each, before any trial
+    if not pf.properties:
+        raise SourceError(f"{props} declares no properties: nothing to verify (name one under `properties:`)",
+                          pf.listed_at)
 
 
 def _failed(r, found: str) -> None:

@@ -146,6 +146,7 @@ class PropertyFile:
     properties: list[Property] = field(default_factory=list)
     examples: int = DEFAULT_EXAMPLES
     doc: str = ""
+    listed_at: Where | None = None  # where `properties:` is written
 
     def property(self, name: str) -> Property:
         return next(p for p in self.properties if p.name == name)
@@ -254,7 +255,7 @@ def load_properties(path: str | Path, chart: str | Path | None = None) -> Proper
     if problems:
         raise SourceErrors(sorted(problems, key=lambda p: (p.where.line, p.where.col) if p.where else (0, 0)))
     return PropertyFile(path, str(tree.get("name", spec.name)), Path(chart_file), spec, shape, space, out,
-                        int(tree.get("examples", DEFAULT_EXAMPLES)), str(tree.get("doc", "")))
+                        int(tree.get("examples", DEFAULT_EXAMPLES)), str(tree.get("doc", "")), tree.at("properties"))
 
 
 def check_trace(props: PropertyFile, trace: Trace) -> dict:

@@ -85,3 +85,19 @@ def test_the_shipped_properties_validate_against_their_json_schema():
     schema = json.loads((specs_dir() / "schemas" / "properties.json").read_text())
     for path in behaviours_dir().glob("*.props.yaml"):
         jsonschema.validate(yaml.safe_load(path.read_text()), schema)
+
+
+@pytest.mark.parametrize("text, line", [("behaviour: hard\nproperties:\n", 2), ("# c\nbehaviour: hard\nproperties: {}\n", 3),
+                                        ("behaviour: hard\ngiven: {duration: 3}\nproperties: null\n", 3)])
+@pytest.mark.parametrize("mode", [[], ["--estimate"]])
+def test_a_file_of_no_properties_is_one_line_naming_it_and_exit_2(tmp_path, capsys, monkeypatch, text, line, mode):
+    """It would 'hold' (0 of 0) or be estimated over trials that check nothing; `check` still accepts it."""
+    monkeypatch.chdir(tmp_path)
+    path = tmp_path / "none.props.yaml"
+    path.write_text(text)
+    assert main(["verify", "hard", "--properties", str(path), *mode]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1] == (f"proactive verify: {path}:{line}:1: {path} declares no properties: nothing to verify "
+                       "(name one under `properties:`)"), err
+    assert not any("held" in e for e in err) and not (tmp_path / "counterexamples").exists()
+    assert main(["check", str(path)]) == 0
