@@ -1,12 +1,11 @@
 """A counterexample's trial config names its schema by the command that prints it, not by a path
 into wherever the package is installed."""
 
-import subprocess
-import sys
-
 from proactive_hri.runtime.paths import specs_dir
 from proactive_hri.runtime.schemas import schema_text
 from proactive_hri.runtime.verify.scenario import Scenario, run_text, trial_text
+
+from .in_process import proactive
 
 
 def test_the_header_names_no_path_and_its_command_prints_the_trial_schema(tmp_path):
@@ -16,8 +15,7 @@ def test_the_header_names_no_path_and_its_command_prints_the_trial_schema(tmp_pa
     assert header == ["# a proactive trial config; its JSON Schema: proactive schema --kind trial", "# why it failed"]
     assert str(specs_dir()) not in text and "site-packages" not in text and "$schema" not in text
     command = header[0].split(": ", 1)[1].split()
-    out = subprocess.run([sys.executable, "-m", "proactive_hri", *command[1:]], capture_output=True, text=True,
-                         timeout=120)
+    out = proactive(*command[1:], cwd=tmp_path)
     assert out.returncode == 0 and out.stdout == schema_text("trial")
     at.parent.mkdir(parents=True)
     at.write_text(text)

@@ -4,7 +4,8 @@ A property decided by the scenario (`at_end: robot_goal != g1`, `robot_goal` dra
 three goals) fails with probability exactly 1/3; with weights, with their weight; over a uniform or
 a truncated normal override, with its CDF. The estimate's interval must cover it, the draws must be
 the same on 1 and 2 workers and on Dask, `--width` must stop at its first look where every interval
-is narrower than the width, and a bad distribution is one `file:line:col` line, exit 2.
+is narrower than the width, and a bad distribution is one `file:line:col` line, exit 2. The flag
+and file checks run the command in this process; one test runs it as a user does, a subprocess.
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from proactive_hri.runtime.verify.estimate import estimate
 from proactive_hri.runtime.verify.intervals import clopper_pearson
 from proactive_hri.runtime.verify.sampling import Sampler
 from proactive_hri.runtime.verify.sequential import schedule, spent
+
+from .in_process import proactive, verify
 
 # Cheap trials: nobody holds the other end, one second each; every property reads the scenario only.
 KNOWN = """\
@@ -152,6 +155,7 @@ def test_the_same_seed_gives_the_same_figures_on_one_and_two_workers_and_on_dask
 
 
 def cli(*args, cwd):
+    """`proactive verify ARGS` as a user runs it: a subprocess (the end-to-end test below)."""
     return subprocess.run([sys.executable, "-m", "proactive_hri", "verify", *map(str, args)], capture_output=True,
                           text=True, timeout=600, cwd=cwd)
 
@@ -167,14 +171,13 @@ def test_the_command_prints_each_rate_with_its_interval_and_population_and_write
     assert any(line.startswith("interval: exact Clopper-Pearson") for line in lines)
     written = sorted((tmp_path / "counterexamples").glob("*-robot_goal_is_g1-*.yaml"))
     assert written
-    report = json.loads(cli("hard", "--estimate", "--properties", "known.props.yaml", "--trials", "60", "--json",
-                            cwd=tmp_path).stdout)
+    report = json.loads(verify("hard", "--estimate", "--properties", "known.props.yaml", "--trials", "60", "--json",
+                               cwd=tmp_path).stdout)
     by = {r["name"]: r for r in report["results"]}
     assert len(written) == by["robot_goal_is_g1"]["failures"] > 0
     # a written trial is an ordinary config: proactive run reproduces its violation
     first = written[0]
-    run = subprocess.run([sys.executable, "-m", "proactive_hri", "run", str(first), "--json"], capture_output=True,
-                         text=True, timeout=600, cwd=tmp_path)
+    run = proactive("run", first, "--json", cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert json.loads(run.stdout)["robot_goal"] != "g1"
 
@@ -191,7 +194,7 @@ def test_the_command_prints_each_rate_with_its_interval_and_population_and_write
 ])
 def test_a_bad_distribution_is_one_located_line_and_exit_2(tmp_path, robot_goal, f_abort, where, message):
     known(tmp_path, robot_goal, f_abort)
-    done = cli("hard", "--estimate", "--properties", "known.props.yaml", "--trials", "10", cwd=tmp_path)
+    done = verify("hard", "--estimate", "--properties", "known.props.yaml", "--trials", "10", cwd=tmp_path)
     assert done.returncode == 2
     errors = [line for line in done.stderr.splitlines() if not line.startswith("estimate ")]
     assert len(errors) == 1 and "Traceback" not in done.stderr, done.stderr
@@ -205,9 +208,9 @@ def test_a_bad_distribution_is_one_located_line_and_exit_2(tmp_path, robot_goal,
 ])
 def test_bad_estimate_flags_name_the_flag(tmp_path, args, flag):
     known(tmp_path)
-    done = cli("hard", "--estimate", "--properties", "known.props.yaml", *args, cwd=tmp_path)
+    done = verify("hard", "--estimate", "--properties", "known.props.yaml", *args, cwd=tmp_path)
     assert done.returncode == 2 and flag in done.stderr and "Traceback" not in done.stderr
-    plain = cli("hard", "--properties", "known.props.yaml", "--trials", "5", cwd=tmp_path)
+    plain = verify("hard", "--properties", "known.props.yaml", "--trials", "5", cwd=tmp_path)
     assert plain.returncode == 2 and "--trials goes with --estimate" in plain.stderr
 
 

@@ -26,7 +26,7 @@ from proactive_hri.runtime.verify.scenario import trial_text
 from proactive_hri.runtime.verify.shrink import RESOLUTION, Slot, Space
 from proactive_hri.config.source import Where
 
-from .in_process import verify
+from .in_process import proactive, verify
 
 PROPS = """\
 behaviour: hard
@@ -69,8 +69,7 @@ def test_a_written_failure_shrinks_to_the_known_smallest_scenario_end_to_end(tmp
     assert 2 < shrunk["limits"]["duration"] <= 2 + 2 / RESOLUTION  # the bound's neighbourhood
     assert shrunk["partner"] == {"kind": "none"}
     # the shrunk file is an ordinary counterexample: plain `proactive run` reproduces the failure
-    run = subprocess.run([sys.executable, "-m", "proactive_hri", "run", "shrunk/hard-g3_long.yaml", "--json"],
-                         capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    run = proactive("run", "shrunk/hard-g3_long.yaml", "--json", cwd=tmp_path)
     assert run.returncode == 0 and json.loads(run.stdout)["robot_goal"] == "g3"
 
 
