@@ -29,25 +29,49 @@ made this route several times slower than the command). Unless a hypothesis prof
 (`--hypothesis-profile`, or `settings.load_profile` before this plugin loads), the plugin loads
 the `proactive` profile: hypothesis's defaults without a deadline or the too-slow health check.
 On a CI machine hypothesis loads its own `ci` profile, which has neither either; it is kept.
+
+Loading the plugin imports neither hypothesis nor the runtime (pytest loads it before it knows
+whether a test will use it), and hypothesis is imported without pytest's assertion rewriting:
+see `_hypothesis_unrewritten`.
 """
 
 from __future__ import annotations
 
+import sys
+from typing import TYPE_CHECKING
+
 import pytest
-from hypothesis import HealthCheck, reject, settings
 
-from proactive_hri.config.source import SourceError
-
-from .properties import PropertyFile, Violation, check_trace
-from .runner import OUT, outcomes, refused, trace_of
-from .scenario import Scenario, run_scenario
-from .signals import Trace
+if TYPE_CHECKING:
+    from .properties import PropertyFile
+    from .scenario import Scenario
+    from .signals import Trace
 
 PROFILE = "proactive"
-settings.register_profile(PROFILE, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
+def _hypothesis_unrewritten(config) -> None:
+    # pytest rewrites the asserts of every module of a distribution that ships a pytest plugin, so that
+    # a plugin's helpers fail with a diff: for hypothesis that is some 80 internal modules, about 1 s of
+    # CPU. pytest keeps what it rewrote beside the bytecode, so it does it again on every run where no
+    # bytecode is written (PYTHONDONTWRITEBYTECODE, a read-only install). A user's test gains nothing by
+    # it (their own files are still rewritten). The marks are pytest's private state: if they change, nothing does.
+    hook = getattr(config.pluginmanager, "rewrite_hook", None)
+    marked = getattr(hook, "_must_rewrite", None)
+    if "hypothesis" in sys.modules or not isinstance(marked, set) or "hypothesis" not in marked:
+        return
+    marked.discard("hypothesis")
+    cache = getattr(hook, "_marked_for_rewrite_cache", None)
+    if isinstance(cache, dict):
+        cache.clear()
+
+
+@pytest.hookimpl(tryfirst=True)  # before hypothesis's own plugin imports hypothesis for a --hypothesis-* option
 def pytest_configure(config):
+    _hypothesis_unrewritten(config)
+    from hypothesis import HealthCheck, settings
+
+    settings.register_profile(PROFILE, deadline=None, suppress_health_check=[HealthCheck.too_slow])
     # "default" is what hypothesis loads when nobody chose; its "ci" (loaded by itself on CI machines) is kept.
     chosen = config.getoption("hypothesis_profile", None) or settings.get_current_profile_name() != "default"
     if not chosen:
@@ -56,6 +80,8 @@ def pytest_configure(config):
 
 def assert_properties(props: PropertyFile, trace: Trace) -> None:
     """Fail with every violated property of the file, one line each."""
+    from .properties import Violation, check_trace
+
     broken = [f"{name}: {v.line()}" for name, v in check_trace(props, trace).items() if isinstance(v, Violation)]
     assert not broken, "\n".join(broken)
 
@@ -63,6 +89,13 @@ def assert_properties(props: PropertyFile, trace: Trace) -> None:
 @pytest.fixture(scope="session")
 def trial_of():
     """`trial_of(props_or_chart, scenario)` -> the scenario's `Trace` (a PropertyFile names its chart)."""
+    from hypothesis import reject
+
+    from proactive_hri.config.source import SourceError
+
+    from .properties import PropertyFile
+    from .runner import OUT, refused, trace_of
+    from .scenario import run_scenario
 
     def run(chart, scenario: Scenario) -> Trace:
         if not isinstance(chart, PropertyFile):
@@ -91,6 +124,8 @@ def property_holds():
     As `proactive verify` does, a trial is run once per scenario and checked against every property
     of its file, the results kept: a test parametrized over the file's properties with one `@seed`
     draws the same scenarios for each, so its trials are run once, not once per property."""
+    from .properties import Violation
+    from .runner import OUT, outcomes
 
     def check(props: PropertyFile, name: str, scenario: Scenario) -> None:
         result = outcomes(props, scenario, OUT.resolve())[name]

@@ -79,6 +79,40 @@ def test_a_profile_loaded_before_the_plugin_is_kept(tmp_path):
     assert out.returncode == 0 and "PROFILE mine 0:00:00.200000" in out.stdout, out.stdout + out.stderr
 
 
+def test_loading_the_plugin_imports_neither_hypothesis_nor_the_runtime():
+    # pytest loads the plugin before it knows whether a test uses it; the fixtures import what they need.
+    probe = ("import sys, proactive_hri.runtime.verify.pytest_plugin\n"
+             "print(sorted({m.split('.')[0] for m in sys.modules} & {'hypothesis', 'numpy', 'pymunk', 'statemachine'}),"
+             " 'proactive_hri.runtime.trial' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=60)
+    assert out.stdout.split() == ["[]", "False"], out.stdout + out.stderr
+
+
+REWRITE_PROBE = """import hypothesis.core
+
+
+def test_where_hypothesis_came_from():
+    print("LOADER", type(hypothesis.core.__spec__.loader).__name__)
+
+
+def test_a_users_assert_still_explains_itself():
+    pair = [1, 2]
+    assert pair == [1, 3]
+"""
+
+
+@pytest.mark.parametrize("conftest, loader", [(CONFTEST, "SourceFileLoader"), ("", "AssertionRewritingHook")],
+                         ids=["with the plugin", "without"])
+def test_hypothesis_is_imported_without_assertion_rewriting_and_a_users_test_with_it(tmp_path, conftest, loader):
+    # pytest rewrites a plugin distribution's every module: hypothesis's 80, redone on each run that
+    # writes no bytecode (about 1 s of CPU); the user's own test keeps its explained asserts.
+    (tmp_path / "conftest.py").write_text(conftest)
+    (tmp_path / "test_probe.py").write_text(REWRITE_PROBE)
+    out = pytest_in(tmp_path, "-s", "test_probe.py")
+    assert f"LOADER {loader}" in out.stdout, out.stdout + out.stderr
+    assert "1 failed, 1 passed" in out.stdout and "assert [1, 2] == [1, 3]" in out.stdout, out.stdout
+
+
 PER_PROPERTY_PROPS = """behaviour: kcg
 given:
   robot_goal: [g1, g2, g3]
