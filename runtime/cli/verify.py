@@ -19,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from proactive_hri.config.wording import counted
+
 from .errors import UserError
 from .outputs import writable_folder
 
@@ -71,7 +73,8 @@ class Progress:
     def __call__(self, name, counts, total_or_result) -> None:
         if counts is not None:
             now = self.clock()
-            text = (f"{name}: {counts['examples']}/{total_or_result} examples, {counts['trials']} trials"
+            text = (f"{name}: {counts['examples']}/{counted(total_or_result, 'example')}, "
+                    f"{counted(counts['trials'], 'trial')}"
                     + (", shrinking a failure" if counts["shrinking"] else ""))
             if self.live:
                 self.stream.write(f"\r\x1b[K  {text}")
@@ -85,7 +88,8 @@ class Progress:
         r = total_or_result
         self.last.pop(name, None)
         self.stream.write(("\r\x1b[K" if self.live else "")
-                          + f"  {r.name}: {r.status} ({r.examples} examples, {r.trials} trials, {r.seconds:.1f} s)\n")
+                          + f"  {r.name}: {r.status} ({counted(r.examples, 'example')}, {counted(r.trials, 'trial')}, "
+                          f"{r.seconds:.1f} s)\n")
         self.stream.flush()
 
 
@@ -147,11 +151,11 @@ def run(args) -> int:
     else:
         for r in report.results:
             if r.status == "passed":
-                print(f"passed  {r.name} ({r.examples} examples)")
+                print(f"passed  {r.name} ({counted(r.examples, 'example')})")
             elif r.status == "vacuous":
                 print(f"VACUOUS {r.name}: {r.violation}")
             else:
-                _failed(r, f"after {r.examples} examples")
+                _failed(r, f"after {counted(r.examples, 'example')}")
         passed = sum(r.status == "passed" for r in report.results)
         print(f"{passed} of {len(report.results)} properties held ({report.seconds:.1f} s, seed {report.seed})")
     return 1 if report.failed else 0
@@ -171,7 +175,7 @@ def _some_properties(props: Path, chart: Path) -> None:
 
 def _failed(r, found: str) -> None:
     """A failed property's lines: the search's and the shrink's alike."""
-    print(f"FAILED  {r.name} ({found}; shrunk, {r.trials} trials in all)")
+    print(f"FAILED  {r.name} ({found}; shrunk, {counted(r.trials, 'trial')} in all)")
     print(f"        {r.violation}")
     print(f"        counterexample: {r.counterexample}" + (f", plot: {r.plot}" if r.plot else "")
           + ("" if r.reproduced else " (NOT reproduced from the file)"))
@@ -254,13 +258,13 @@ def run_estimate(args, chart: Path, props: Path, out: Path) -> int:
         print(json.dumps(report.to_dict()))
         return 0
     c = f"{100 * report.confidence:g} %"
-    print(f"{report.trials} trials of {report.chart} drawn from the population of {report.properties} "
+    print(f"{counted(report.trials, 'trial')} of {report.chart} drawn from the population of {report.properties} "
           f"(seed {report.seed}; {report.refused} refused by the plant and left out); stopped: {report.stopped}")
     print("the population (given:):")
     for line in report.population:
         print(f"  {line}")
     for r in report.results:
-        scope = f"the {r.trials} trials its where: admits" if r.where else f"{r.trials} trials"
+        scope = f"the {counted(r.trials, 'trial')} its where: admits" if r.where else counted(r.trials, "trial")
         if not r.trials:
             print(f"{r.name}: no trial met its where: ({r.where}); nothing estimated")
             continue

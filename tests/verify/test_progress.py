@@ -67,7 +67,7 @@ def test_a_terminal_gets_every_example_in_place():
     progress("p", None, result("p"))
     text = stream.getvalue()
     assert text.count("\n") == 1 and text.endswith("\r\x1b[K  p: passed (3 examples, 4 trials, 1.0 s)\n")
-    assert [part for part in text.split("\r\x1b[K") if part][:3] == [f"  p: {i}/3 examples, {i} trials" for i in (1, 2, 3)]
+    assert [part for part in text.split("\r\x1b[K") if part][:3] == [f"  p: {i}/3 examples, {i} trial{'s' if i > 1 else ''}" for i in (1, 2, 3)]
 
 
 @given(order=st.lists(st.sampled_from("pq"), max_size=80), every=st.floats(0.5, 10))
