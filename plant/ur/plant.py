@@ -94,7 +94,7 @@ def import_ur_rtde():
         import rtde_control
         import rtde_receive
     except ImportError as exc:
-        raise HardwareError(f"ur_rtde is not importable ({exc}); install it with pip install 'proactive[hardware]'"
+        raise HardwareError(f"ur_rtde is not importable ({exc}); install it with pip install 'proactive-hri[hardware]'"
                             ) from None
     return rtde_control, rtde_receive, dashboard_client
 

@@ -41,7 +41,7 @@ def free_udp_port() -> int:
 
 def _skip_reason(host: str) -> str | None:
     if importlib.util.find_spec("rtde_control") is None:
-        return "ur_rtde is not installed (pip install 'proactive[hardware]')"
+        return "ur_rtde is not installed (pip install 'proactive-hri[hardware]')"
     from proactive_hri.plant.ur.emulator import ports_free
 
     problem = ports_free(host)
