@@ -5,7 +5,9 @@
 relative to the trial config. The file is read with source positions and checked whole, so a
 bad entry is reported at its own `file:line:col`. Each entry's `source:` (paper, literature or
 assumption) is read off here: the simulated subjects get it as one line of text, which is all
-they keep of it.
+they keep of it. A properties file's `given.partner.subject` is checked here against the
+population it names (`subject_problems`): the properties declaration (property_schema.py), which
+`schemas.py` builds on, loads no file.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from pathlib import Path
 
 from proactive_hri.plant.humans import HumanConfigError, Population
 from proactive_hri.config import fields, provenance
-from proactive_hri.config.source import SourceError, Where, load_yaml
+from proactive_hri.config.source import LocDict, LocList, SourceError, Where, load_yaml
 
 from .config import ConfigError, TrialConfig
 from .paths import specs_dir
@@ -53,6 +55,28 @@ def load_population(name: str, relative_to: Path, where, key: str = "partner.pop
         raise ConfigError(exc.message, exc.where or where, key=key) from None
     except SourceError:
         raise
+
+
+def subject_problems(given, relative_to: Path) -> list[SourceError]:
+    """Each subject a properties file's `given.partner.subject` names that its population does not have,
+    at its line (a subject beyond it would only be found while drawing scenarios, every draw refused)."""
+    partner = (given or {}).get("partner") or {}
+    subjects = partner.get("subject")
+    population_name = partner.get("population", "population")
+    if subjects is None or not isinstance(population_name, str):
+        return []
+    where = partner.value_at("subject") if isinstance(partner, LocDict) else None
+    if isinstance(subjects, dict):
+        subjects = subjects.get("one_of") or []
+    items = subjects if isinstance(subjects, list) else [subjects]
+    at = items.at if isinstance(items, LocList) else (lambda i: where)
+    numbered = [(i, s) for i, s in enumerate(items) if isinstance(s, int) and not isinstance(s, bool)]
+    if not numbered:
+        return []
+    population = load_population(population_name, relative_to, where, "given.partner.population")
+    return [SourceError(f"given.partner.subject: population {population.name!r} has subjects 0 to "
+                        f"{population.size - 1}, not {s}", at(i), key="given.partner.subject")
+            for i, s in numbered if s >= population.size]
 
 
 def checked_population(path: Path):

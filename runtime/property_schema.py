@@ -16,14 +16,12 @@ subject, ...), so a properties file and a trial config read the same, and nothin
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
 from dataclasses import dataclass
 
 from proactive_hri import statecharts
-from proactive_hri.config.source import LocDict, LocList, SourceError, Where, is_number, shown
 from proactive_hri.config.fields import AnyOf, Bool, Field, Free, Goal, Int, ListOf, Map, Num, Str, _problem
+from proactive_hri.config.source import SourceError, Where, is_number, shown
+from proactive_hri.plant.humans.params import COMMITMENTS, DECLARED
 
 
 FORMS = ("always", "never", "eventually", "whenever", "at_end")
@@ -202,30 +200,6 @@ def declare(*, goals: Field, tray_bounds: dict, subject: Field, path: Field, tex
         "properties": Map("property name -> property", extra=PROPERTY, key_pattern=name, max_keys=200, nullable=True),
     }, required=("properties",))
     return PROPERTIES
-
-
-def subject_problems(given, relative_to: Path) -> list[SourceError]:
-    """Each subject of `given.partner.subject` the population does not have, at its line (a subject
-    beyond it would only be found while drawing scenarios, every draw refused)."""
-    from .partner_files import load_population  # imported here: partner_files imports the schemas declared above
-
-    partner = (given or {}).get("partner") or {}
-    subjects = partner.get("subject")
-    population_name = partner.get("population", "population")
-    if subjects is None or not isinstance(population_name, str):
-        return []
-    where = partner.value_at("subject") if isinstance(partner, LocDict) else None
-    if isinstance(subjects, dict):
-        subjects = subjects.get("one_of") or []
-    items = subjects if isinstance(subjects, list) else [subjects]
-    at = items.at if isinstance(items, LocList) else (lambda i: where)
-    numbered = [(i, s) for i, s in enumerate(items) if isinstance(s, int) and not isinstance(s, bool)]
-    if not numbered:
-        return []
-    population = load_population(population_name, relative_to, where, "given.partner.population")
-    return [SourceError(f"given.partner.subject: population {population.name!r} has subjects 0 to "
-                        f"{population.size - 1}, not {s}", at(i), key="given.partner.subject")
-            for i, s in numbered if s >= population.size]
 
 
 def goal_problems(spec, n_goals: int) -> list[SourceError]:

@@ -31,7 +31,8 @@ from proactive_hri.config.source import LocDict, SourceError, Where, load_yaml
 from .. import charts
 from .scenario import ScenarioSpace, chart_spec
 from ..schemas import PROPERTIES
-from ..property_schema import FORMS, goal_problems, subject_problems
+from ..partner_files import subject_problems
+from ..property_schema import FORMS, goal_problems
 from .signals import (OTHER_OUTCOMES, PARTNER_EVENTS, PARTNER_KINDS, ROW_SIGNALS, SCENARIO_FUNCTIONS, SCENARIO_NAMES,
                       TRIAL_SIGNALS, ChartShape, Trace, chart_shape, env_of, vocabulary_for)
 
