@@ -5,6 +5,8 @@ from __future__ import annotations
 import statistics
 from pathlib import Path
 
+from proactive_hri.config.wording import counted
+
 from ..study import rests_on
 from .config import BaselineConfig
 
@@ -79,8 +81,8 @@ def markdown(config: BaselineConfig, rows: list[dict], plot_name: str | None) ->
         "",
         config.doc,
         "",
-        f"Config `{config.path}`, seed {config.seed}, {config.trials} trials per pairing, population "
-        f"`{config.population.name}` ({config.population.size} subjects; two different subjects per trial). "
+        f"Config `{config.path}`, seed {config.seed}, {counted(config.trials, 'trial')} per pairing, population "
+        f"`{config.population.name}` ({counted(config.population.size, 'subject')}; two different subjects per trial). "
         "Partner a holds the -x handle, b the +x end. Durations and decisions count from the start (both hands grasped) "
         "to the tray on a goal site; a decision is the moment from which both partners head to the goal the tray reached "
         "(leading, helping or following); a conflict episode is a stretch of time in which both head to different goals.",

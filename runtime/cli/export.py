@@ -14,6 +14,8 @@ import shutil
 import sys
 from pathlib import Path
 
+from proactive_hri.config.wording import counted
+
 from .errors import UserError
 from .outputs import distinct, writable_file
 
@@ -76,7 +78,7 @@ def run(args) -> int:
         os.replace(part, output)
     finally:
         part.unlink(missing_ok=True)
-    print(f"{rows} rows, {len(table)} columns written to {output}")
+    print(f"{counted(rows, 'row')}, {counted(len(table), 'column')} written to {output}")
     return 0
 
 
@@ -93,7 +95,9 @@ def study_table(folder: Path) -> dict[str, list]:
         raise UserError(str(exc)) from None
     if check.rejected:
         first = check.rejected[0]
-        print(f"proactive export: {len(check.rejected)} lines of {log} are not verified rows and are left out "
+        one = len(check.rejected) == 1
+        print(f"proactive export: {counted(len(check.rejected), 'line')} of {log} "
+              f"{'is not a verified row and is' if one else 'are not verified rows and are'} left out "
               f"(line {first.line}: {first.reason})", file=sys.stderr)
     rows = [flat_row(row) for row in check.rows.values()]
     names = list(dict.fromkeys(name for row in rows for name in row))

@@ -12,6 +12,8 @@ import argparse
 import json
 from pathlib import Path
 
+from proactive_hri.config.wording import counted
+
 from .errors import UserError
 from .kinds import expect_kind
 from .outputs import distinct, image_formats, own_folder, writable_file
@@ -62,7 +64,7 @@ def _collect(args) -> int:
     _dataset_folder(args.out, "--out", protocol)
     dataset = collect(protocol, args.out, _progress(args.quiet))
     counts = {s: len(dataset.trial_index(s)) for s in ("train", "test", "active")}
-    print(f"dataset: {len(dataset.trials)} trials ({counts['train']} train, {counts['test']} test, {counts['active']} active), "
+    print(f"dataset: {counted(len(dataset.trials), 'trial')} ({counts['train']} train, {counts['test']} test, {counts['active']} active), "
           f"{len(dataset.samples)} samples at {dataset.rate:g} Hz -> {args.out}")
     return 0
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from proactive_hri.statecharts.search import charts_in
 from proactive_hri.config.source import LocDict, SourceError
+from proactive_hri.config.wording import counted
 
 from ..charts import load as load_chart
 from ..charts import resolve as resolve_chart
@@ -240,7 +241,7 @@ def table_lines(report: FolderReplay) -> list[str]:
     asked = (f"through {report.behaviour}" if report.behaviour else "through each trial's own chart") + (
         " with " + " ".join(f"{k}={json.dumps(v)}" for k, v in report.overrides.items()) if report.overrides else "")
     changed = sum(map(_changed, report.rows))
-    lines = [f"{report.folder}: {len(report.rows)} trials replayed {asked} "
+    lines = [f"{report.folder}: {counted(len(report.rows), 'trial')} replayed {asked} "
              f"({SOURCES[report.source]}); "
              f"{changed} would have decided differently",
              "",
@@ -256,7 +257,7 @@ def table_lines(report: FolderReplay) -> list[str]:
         lines.append(f"{str(role):<12} {str(human):<6} {goals:<5} {len(rows):>6} {len(diverged):>17} "
                      f"{sum(map(_outcome_changed, rows)):>15} {forced:>15} {at:>15}  {said}")
     if report.left_out:
-        lines += ["", f"left out: {len(report.left_out)} trials whose robot had no goal of its own "
+        lines += ["", f"left out: {counted(len(report.left_out), 'trial')} whose robot had no goal of its own "
                       f"({', '.join(report.left_out[:5])}{', ...' if len(report.left_out) > 5 else ''}): "
                       f"{report.behaviour} needs one"]
     if changed:

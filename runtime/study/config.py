@@ -25,6 +25,7 @@ from proactive_hri import statecharts
 from proactive_hri.config.source import LocDict, Where, parse_yaml, read_source
 
 from proactive_hri.config import fields
+from proactive_hri.config.wording import counted
 from proactive_hri.statecharts.language import COMMITMENTS
 
 from ..charts import chart_files
@@ -476,7 +477,8 @@ def _check_population(name: str, subjects: int, path: Path, where) -> None:
     """The population file loads and has a subject for every one the roles need (before any trial runs)."""
     population = load_population(name, path.parent, where, key="population")
     if population.size < subjects:
-        _fail(f"the roles need {subjects} subjects, population {name!r} has {population.size}", where, "population")
+        _fail(f"the roles need {counted(subjects, 'subject')}, population {name!r} has {population.size}", where,
+              "population")
 
 
 def _chart_names(spec) -> set[str]:

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from proactive_hri.config import wording
+
 from . import rests_on, splits
 
 CLASSES = ("success", "failure", "abort", "stalemate")
@@ -223,7 +225,7 @@ def _not_judged(s: dict, sim: dict | None = None) -> list[str]:
     for role, o in s["roles"].items():
         theirs = (sim["roles"].get(role) or {}).get("not_judged_reasons", {}) if sim is not None else {}
         for reason in dict.fromkeys([*o["not_judged_reasons"], *theirs]):
-            lines.append(f"- {role}: {o['not_judged_reasons'].get(reason, 0)} trials {reason}"
+            lines.append(f"- {role}: {wording.counted(o['not_judged_reasons'].get(reason, 0), 'trial')} {reason}"
                          + (f" ({SIMULATED}: {theirs.get(reason, 0)})" if sim is not None else ""))
     return (["Not judged:", "", *lines, ""]) if lines else []
 
@@ -443,6 +445,11 @@ def _distributions(s: dict, reference: dict, sim: dict | None = None) -> list[st
     return lines + [""]
 
 
+def point_label(point: dict) -> str:
+    """A sweep point as the report and its figures name it: `hard.agree_hold = 0.3, common.F_C = 16`."""
+    return ", ".join(f"{k} = {v}" for k, v in point.items())
+
+
 SWEPT = ("success", "failure", "abort", "stalemate")  # a sweep's columns per role: every class a chart gives
 
 
@@ -458,7 +465,7 @@ def _sweep(summaries: list[tuple[dict, dict]], compare: list[tuple[dict, dict]] 
     heads = _heads([*(f"{role} {kind}" for role in roles for kind in SWEPT), "errors"], compare is not None)
     lines = ["## Sweep", "", "| point | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
     for i, (point, s) in enumerate(summaries):
-        label = ", ".join(f"{k} = {v}" for k, v in point.items())
+        label = point_label(point)
         cells = _beside(_sweep_cells(s, roles), None if compare is None else _sweep_cells(compare[i][1], roles))
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return lines + [""]
@@ -510,9 +517,10 @@ def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows:
     counted = "one per counted trial" if session is not None else "one per planned trial"
     lines = [f"# Study {config.name}", "", config.raw.get("doc", "") or "", "",
              f"Config `{config.path}` ({'inputs digest ' + digest if digest else 'digest ' + config.digest}), seed {config.seed}, "
-             f"{config.subjects} subjects × {config.trials_per_subject} trials"
+             f"{wording.counted(config.subjects, 'subject')} × {wording.counted(config.trials_per_subject, 'trial')}"
              + (f", {len(summaries)} sweep points" if len(summaries) > 1 else "") + ".",
-             "", *([f"Built from {rows} verified rows of results.jsonl, {counted}.", ""] if rows is not None else [])]
+             "", *([f"Built from {wording.counted(rows, 'verified row')} of results.jsonl, {counted}.", ""]
+                   if rows is not None else [])]
     if session is not None:
         lines += _session_head(session, rows if rows is not None else sum(s["trials"] for _, s in summaries))
     if reference.get("roles") or "intent_accuracy" in reference:
@@ -525,7 +533,7 @@ def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows:
     for i, (point, s) in enumerate(summaries):
         sim = None if compare is None else compare[i][1]
         if len(summaries) > 1:
-            lines += [f"## Point: {', '.join(f'{k} = {v}' for k, v in point.items())}", ""]
+            lines += [f"## Point: {point_label(point)}", ""]
         lines += ["## Outcomes per robot role", "", *_role_table(s, reference, config.behaviours, sim), ""]
         lines += (_not_judged(s, sim) + _by_human(s, sim) + _pairings(s, reference, sim) + _goals_differ(s, reference, sim)
                   + _tagged(s, reference, sim) + _distributions(s, reference, sim))
@@ -533,7 +541,8 @@ def markdown(config, summaries: list[tuple[dict, dict]], plots: list[str], rows:
             lines += splits.markdown(splits_of, label)
         lines += _recogniser_lines(s, label, reference.get("intent_accuracy"), passive_test, sim)
         if s["errors"]:
-            lines += [f"**{s['errors']} trials raised errors**; see the rows with an `error` in results.jsonl.", ""]
+            lines += [f"**{wording.counted(s['errors'], 'trial')} raised errors**; see the rows with an `error` in "
+                      "results.jsonl.", ""]
     if assumptions is not None:
         lines += rests_on.markdown(assumptions)
     if plots:

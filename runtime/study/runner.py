@@ -26,6 +26,7 @@ import numpy as np
 
 from proactive_hri.config.errors import InputError, ProactiveError, WriteRefused
 from proactive_hri.config.source import SourceError
+from proactive_hri.config.wording import counted
 
 from ..config import trial_config_from
 from ..outcome import summarise
@@ -443,7 +444,8 @@ class StudyRun:
         missing = [task.id for task in tasks if task.id not in check.rows]
         if check.rejected or missing:
             raise StudyError(f"{self.out / RESULTS}: {len(check.rows)} of {len(tasks)} trials have a verified row"
-                             + (f", {len(check.rejected)} lines are damaged, duplicated or off-plan" if check.rejected else "")
+                             + (f", {counted(len(check.rejected), 'line')} {'is' if len(check.rejected) == 1 else 'are'} "
+                                f"damaged, duplicated or off-plan" if check.rejected else "")
                              + "; no report written; continue with --resume")
         return [check.rows[task.id] for task in tasks]
 

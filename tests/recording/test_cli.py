@@ -228,8 +228,8 @@ def test_a_damaged_row_is_left_out_and_named(study, tmp_path):
     log.write_text("\n".join(lines) + "\n")
     out = proactive("export", "s", "--format", "csv", cwd=tmp_path)
     assert out.returncode == 0, out.stderr
-    assert out.stderr.splitlines() == [f"proactive export: 1 lines of {Path('s') / 'results.jsonl'} are not verified "
-                                       "rows and are left out (line 3: trial " + json.loads(lines[2])["id"]
+    assert out.stderr.splitlines() == [f"proactive export: 1 line of {Path('s') / 'results.jsonl'} is not a verified "
+                                       "row and is left out (line 3: trial " + json.loads(lines[2])["id"]
                                        + ": checksum does not match)"]
     assert len((tmp_path / "s" / "results.csv").read_text().splitlines()) == 1 + 5
 
