@@ -26,7 +26,7 @@ from ..trial import run_trial
 from .config import StudyConfig, parsed_study
 from .executors import SideProcess
 from .log import seal
-from .report import ceilings_of, plain, summarise_rows, write_atomic
+from .report import ceilings_of, plain, point_label, summarise_rows, write_atomic
 from . import splits
 
 
@@ -62,6 +62,13 @@ def expected_examples(config: StudyConfig) -> set[str]:
     return set(first.values())
 
 
+def sweep_point(config: StudyConfig) -> str:
+    """What a sweep's figures show, said in their titles: its first point (`sweep point common.F_C = 16`);
+    "" for a study without a sweep."""
+    grid = config.grid()
+    return f"sweep point {point_label(dict(grid[0]))}" if len(grid) > 1 else ""
+
+
 RECORDINGS = "recordings"  # the examples' recordings, a folder of the study's
 
 
@@ -81,14 +88,14 @@ def draw_figure(kind: str, *args) -> bytes | tuple[bytes, bytes]:
 
     png = io.BytesIO()
     if kind == "outcomes":
-        summary, reference = args
-        plots.outcomes_plot(summary, png, reference)
+        summary, reference, point = args
+        plots.outcomes_plot(summary, png, reference, point)
     elif kind == "splits":
-        analyses, label = args
-        plots.splits_plot(analyses, png, label)
+        analyses, label, point = args
+        plots.splits_plot(analyses, png, label, point)
     elif kind == "dwell":
-        rows, reference, roles = args
-        plots.dwell_plot(rows, png, reference, roles)
+        rows, reference, roles, point = args
+        plots.dwell_plot(rows, png, reference, roles, point)
     else:
         study_text, study_path, row = args  # an example trial, re-run with every period recorded
         config = parsed_study(study_text, study_path)
@@ -149,13 +156,14 @@ class ReportFigures:
         without `examples`, no example trial is re-run in simulation (a robot study's trials are the robot's)."""
         reference = plain(self.config.reference or {})
         first = [r for r in rows if r["grid"] == 0]
+        point = sweep_point(self.config)
         summary = summarise_rows(first, list(self.config.behaviours))
-        self._jobs = {"outcomes.png": ("outcomes", summary, reference),
-                      "dwell.png": ("dwell", first, reference, list(summary["roles"]))}  # the report's order
+        self._jobs = {"outcomes.png": ("outcomes", summary, reference, point),
+                      "dwell.png": ("dwell", first, reference, list(summary["roles"]), point)}  # the report's order
         analyses = splits.splits(self.config, summarise_rows(first, list(self.config.behaviours),
                                                              ceilings_of(self.config)))
         if analyses:
-            self._jobs["splits.png"] = ("splits", analyses, reference.get("label", "reference"))
+            self._jobs["splits.png"] = ("splits", analyses, reference.get("label", "reference"), point)
         if examples:
             self._jobs.update((example_name(row), self._example_job(row)) for row in pick_examples(self.config, rows))
         if self._side is None:

@@ -12,6 +12,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure  # not pyplot: files only, no GUI state, a lighter import
 from matplotlib.ticker import MaxNLocator
 
+from .report import point_label
+
 DPI = 110
 
 
@@ -27,12 +29,14 @@ KINDS = {"success": "tab:green", "failure": "tab:red", "abort": "tab:orange", "s
          "not_judged": "tab:gray", "errors": "black"}
 
 
-def outcomes_plot(summary: dict, out: Path | BinaryIO, reference: dict | None = None) -> Path | BinaryIO:
-    """One bar per role, split by class; a pale bar beside it for the role's reference numbers."""
-    return save_png(outcomes_figure(summary, reference), out)
+def outcomes_plot(summary: dict, out: Path | BinaryIO, reference: dict | None = None,
+                  point: str = "") -> Path | BinaryIO:
+    """One bar per role, split by class; a pale bar beside it for the role's reference numbers; `point`:
+    the sweep point the summary is of, for the title ("" without a sweep)."""
+    return save_png(outcomes_figure(summary, reference, point), out)
 
 
-def outcomes_figure(summary: dict, reference: dict | None = None) -> Figure:
+def outcomes_figure(summary: dict, reference: dict | None = None, point: str = "") -> Figure:
     refs = (reference or {}).get("roles") or {}
     label = (reference or {}).get("label", "reference")
     roles = list(summary["roles"])
@@ -53,7 +57,8 @@ def outcomes_figure(summary: dict, reference: dict | None = None) -> Figure:
     ax.set_xticklabels(roles)
     ax.set_ylim(0, 1.15)
     ax.set_ylabel("share of trials")
-    ax.set_title("Outcomes per robot role" + (f" (solid: this study, pale: the {label})" if refs else ""))
+    ax.set_title("Outcomes per robot role" + (f" (solid: this study, pale: the {label})" if refs else "")
+                 + (f"\n{point}" if point else ""))
     # beside the axes, not in them: every share up to 1 is a bar's, so no corner inside is free
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
     fig.tight_layout()
@@ -61,10 +66,11 @@ def outcomes_figure(summary: dict, reference: dict | None = None) -> Figure:
 
 
 def dwell_plot(rows: list[dict], out: Path | BinaryIO, reference: dict | None = None,
-               roles: list[str] | None = None) -> Path | BinaryIO:
+               roles: list[str] | None = None, point: str = "") -> Path | BinaryIO:
     """Per role with tagged states: the distribution of time per trial in each tag (dashed: the reference's
-    means); `roles`: the report's order of the roles (others the rows name follow)."""
-    return save_png(dwell_figure(rows, reference, roles), out)
+    means); `roles`: the report's order of the roles (others the rows name follow); `point`: the sweep
+    point of the rows, for the title."""
+    return save_png(dwell_figure(rows, reference, roles, point), out)
 
 
 def dwell_roles(rows: list[dict], roles: list[str] | None = None) -> list[str]:
@@ -73,7 +79,8 @@ def dwell_roles(rows: list[dict], roles: list[str] | None = None) -> list[str]:
     return [role for role in dict.fromkeys([*(roles or ()), *(r["robot_role"] for r in rows)]) if role in tagged]
 
 
-def dwell_figure(rows: list[dict], reference: dict | None = None, roles: list[str] | None = None) -> Figure:
+def dwell_figure(rows: list[dict], reference: dict | None = None, roles: list[str] | None = None,
+                 point: str = "") -> Figure:
     refs = (reference or {}).get("roles") or {}
     roles = dwell_roles(rows, roles)
     ok = [r for r in rows if not r.get("error") and r.get("dwell_s")]
@@ -100,6 +107,8 @@ def dwell_figure(rows: list[dict], reference: dict | None = None, roles: list[st
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))  # counts of trials
         ax.legend(fontsize=8)
     axes[0].set_ylabel("trials")
+    if point:
+        fig.suptitle(point, fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -120,14 +129,21 @@ def projected_power(rec, layout, force_cols) -> np.ndarray:
 
 
 def example_plot(result, row: dict, out: Path | BinaryIO) -> Path | BinaryIO:
+    """The paper's example-trial figure of `row`'s trial, re-run with every period recorded (`result`)."""
+    return save_png(example_figure(result, row), out)
+
+
+def example_figure(result, row: dict) -> Figure:
     rec, layout = result.recorder, result.layout
     t = rec.column("t") - (result.end.grasp_t or 0.0)
     human = projected_power(rec, layout, (rec.column("FH_x"), rec.column("FH_y")))
     robot = projected_power(rec, layout, (-rec.column("FR_x"), -rec.column("FR_y")))
     fig = Figure(figsize=(8, 10))
     axes = fig.subplots(5, 1, sharex=True, gridspec_kw={"height_ratios": [1, 1, 1, 1, 0.9]})
+    swept = point_label(row.get("sweep") or {})  # the row's sweep point, "" without a sweep
     fig.suptitle(f"{row['robot_role']} robot (g_R = {row['robot_goal']}) vs {row['human']} human "
-                 f"(g_H = {row['human_goal']}): tray on {row.get('tray_goal')}", fontsize=10)
+                 f"(g_H = {row['human_goal']}): tray on {row.get('tray_goal')}"
+                 + (f"\nsweep point {swept}" if swept else ""), fontsize=10)
     for i in range(len(layout.positions)):
         axes[0].plot(t, human[i], label=f"g{i + 1}")
         axes[1].plot(t, robot[i], label=f"g{i + 1}")
@@ -153,12 +169,18 @@ def example_plot(result, row: dict, out: Path | BinaryIO) -> Path | BinaryIO:
         ax.axvline(0.0, color="tab:blue", lw=1)  # the grasp (second beep)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    return save_png(fig, out)
+    return fig
 
 
-def splits_plot(analyses: list[dict], out: Path | BinaryIO, label: str = "reference") -> Path | BinaryIO:
+def splits_plot(analyses: list[dict], out: Path | BinaryIO, label: str = "reference",
+                point: str = "") -> Path | BinaryIO:
     """Per robot role, its success and safety aborts over every split of its undetermined trials
-    (runtime/study/splits.py), the range the reference's counts allow shaded, its counts as lines."""
+    (runtime/study/splits.py), the range the reference's counts allow shaded, its counts as lines;
+    `point`: the sweep point of the analyses, for the title."""
+    return save_png(splits_figure(analyses, label, point), out)
+
+
+def splits_figure(analyses: list[dict], label: str = "reference", point: str = "") -> Figure:
     fig = Figure(figsize=(5.2 * len(analyses), 3.8))
     axes = fig.subplots(1, len(analyses), squeeze=False)[0]
     for ax, a in zip(axes, analyses):
@@ -175,5 +197,7 @@ def splits_plot(analyses: list[dict], out: Path | BinaryIO, label: str = "refere
         ax.set_title(f"{a['role']}: rows over the split")
         ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     axes[-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0)
+    if point:
+        fig.suptitle(point, fontsize=10)
     fig.tight_layout()
-    return save_png(fig, out)
+    return fig

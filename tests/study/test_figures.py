@@ -138,7 +138,7 @@ def test_the_dwell_panels_are_in_the_reports_order(tmp_path):
     assert report_order != sorted(report_order)
     figs = ReportFigures(config, tmp_path, beside=False)
     figs.draw(rows)
-    kind, drawn_rows, reference, roles = figs._jobs["dwell.png"]
+    kind, drawn_rows, reference, roles, _ = figs._jobs["dwell.png"]
     assert kind == "dwell" and roles == report_order
     fig = plots.dwell_figure(drawn_rows, reference, roles)
     assert [ax.get_title().split(":")[0] for ax in fig.axes] == report_order
