@@ -2,13 +2,14 @@
 the user gets one line and an exit code (1: the robot stopped or could not be driven; 2: a bad
 argument), never a traceback, and the arm a stop.
 
-The emulators here run on loopback addresses next to the conftest's (`HOST` + 1, + 2), so these
-tests run beside the other hardware tests' emulator.
+Each emulator here runs on a loopback address whose UR ports are free when it starts (127.0.0.100
+to .254, past the fixed ones the other hardware tests use), so these tests run beside the conftest's
+emulator and beside another run of the suite on a shared machine, and never skip for a busy address.
 """
 
 from __future__ import annotations
 
-import ipaddress
+import importlib.util
 import json
 import math
 import os
@@ -22,12 +23,11 @@ import pytest
 
 from proactive_hri.plant.ur.sim_controller import SPEEDL
 
-from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, HOST, ROOT, _skip_reason
+from .conftest import EMULATOR_CONFIG, FREEZE_TOLERANT, HOST, ROOT, UNREACHABLE, _skip_reason
 
 pytestmark = pytest.mark.hardware
 
-KILL_HOST = str(ipaddress.ip_address(HOST) + 1)
-FAULT_HOST = str(ipaddress.ip_address(HOST) + 2)
+HOSTS = [f"127.0.0.{x}" for x in range(100, 255)]  # where these tests' emulators may run
 KILLS = 8  # kills, one in each eighth of the loop's first 0.1 s
 
 
@@ -65,13 +65,49 @@ def _trial(tmp_path, host: str, duration: float = 20.0) -> str:
     return str(path)
 
 
-def _emulator(host: str, **options):
-    reason = _skip_reason(host)
-    if reason:
-        pytest.skip(reason)
-    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess
+def _emulator(**options):
+    """An emulator on a loopback address whose UR ports (fixed: ur_rtde cannot be pointed elsewhere)
+    nobody holds; its address is `em.options.host`. A busy address, another run's on a shared
+    machine, is passed over; so is one taken between the look and the emulator's bind."""
+    from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
 
-    return EmulatorProcess(EmulatorOptions(host=host, **options)).start()
+    if importlib.util.find_spec("rtde_control") is None:
+        pytest.skip(_skip_reason(HOST))  # what it says first: ur_rtde is not installed
+    start = os.getpid() % len(HOSTS)  # runs side by side begin their search at different addresses
+    tried = []
+    for host in HOSTS[start:] + HOSTS[:start]:
+        if host in (HOST, UNREACHABLE) or ports_free(host) is not None:
+            continue
+        try:
+            return EmulatorProcess(EmulatorOptions(host=host, **options)).start()
+        except RuntimeError as exc:  # its bind lost a race for the address
+            tried.append(f"{host}: {exc}")
+            if len(tried) == 3:
+                break
+    pytest.fail(f"no UR emulator could start on 127.0.0.100 to .254: {'; '.join(tried) or 'every address is busy'}")
+
+
+def test_a_busy_address_is_passed_over_not_skipped():
+    """Another run's emulator holds the address this run would try first: the emulator starts on the next."""
+    import socket
+
+    from proactive_hri.plant.ur.emulator import DASHBOARD_PORT, ports_free
+
+    start = os.getpid() % len(HOSTS)
+    first = next(h for h in HOSTS[start:] + HOSTS[:start] if h not in (HOST, UNREACHABLE) and ports_free(h) is None)
+    holder = socket.socket()
+    holder.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        holder.bind((first, DASHBOARD_PORT))
+        holder.listen()
+        em = _emulator()
+        try:
+            assert em.options.host != first and em.options.host in HOSTS
+            assert em.control.state()["program_running"] is not None  # it answers on its own address
+        finally:
+            em.stop()
+    finally:
+        holder.close()
 
 
 def _wait(predicate, timeout: float):
@@ -105,8 +141,8 @@ KILL_WAIT = 40.0  # s for each of arming and looping; the test's deadline below 
 def test_emulator_killed_mid_trial(run, tmp_path):
     """SIGKILL the controller while the arm moves under the armed watchdog: one line, exit 1, and
     the line says how the arm was stopped (RTDE's speedStop, or with the link gone the watchdog)."""
-    trial = _trial(tmp_path, KILL_HOST)
-    em = _emulator(KILL_HOST)
+    em = _emulator()
+    trial = _trial(tmp_path, em.options.host)
     client = subprocess.Popen([*PROACTIVE, "run", trial], stdout=subprocess.PIPE,
                               stderr=subprocess.PIPE, text=True, cwd=ROOT, env=_env(tmp_path))
 
@@ -150,10 +186,11 @@ def test_the_time_before_reset_does_not_count_against_the_watchdog():
     from proactive_hri.plant.ur import UrPlant
     from proactive_hri.plant.ur.config import load_hardware_config
 
-    config = load_hardware_config(EMULATOR_CONFIG, {"robot.host": FAULT_HOST, "forces.robot": {"source": "ur_tcp"},
-                                                    "forces.human": {"source": "none"}, **FREEZE_TOLERANT})
-    em = _emulator(FAULT_HOST)
+    em = _emulator()
     try:
+        config = load_hardware_config(EMULATOR_CONFIG, {"robot.host": em.options.host, **FREEZE_TOLERANT,
+                                                        "forces.robot": {"source": "ur_tcp"},
+                                                        "forces.human": {"source": "none"}})
         with UrPlant(config) as plant:
             assert em.control.state()["watchdog"] is None, "armed before the arm is driven"
             time.sleep(4 / config.watchdog_min_frequency)  # the caller builds its trial: 4 watchdog periods
@@ -176,16 +213,17 @@ def test_the_time_before_reset_does_not_count_against_the_watchdog():
     ("refuse_script", "Failed to start control script"),
 ])
 def test_ur_rtde_constructor_failure_is_one_line_exit_1(fault, words, tmp_path):
-    em = _emulator(FAULT_HOST, faults=(fault,))
+    em = _emulator(faults=(fault,))
+    host = em.options.host
     try:
-        result = _proactive("run", _trial(tmp_path, FAULT_HOST), "--dry-run", tmp=tmp_path)
+        result = _proactive("run", _trial(tmp_path, host), "--dry-run", tmp=tmp_path)
         state = em.control.state()
     finally:
         em.stop()
     assert result.returncode == 1, result.stderr
     line = _one_line(result.stderr)
     assert line.startswith("proactive run: the robot stopped: UR stopped (connect): ur_rtde's ") and words in line
-    assert FAULT_HOST in line
+    assert host in line
     assert not state["program_running"]
 
 
