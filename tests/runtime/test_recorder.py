@@ -4,9 +4,14 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from proactive_hri.runtime.config import load_trial_config
+from proactive_hri.runtime.control import recorder as recorder_module
 from proactive_hri.runtime.control.lane_rows import CHUNK, LaneRows
 from proactive_hri.runtime.control.recorder import COLUMNS, Recorder
+from proactive_hri.runtime.paths import specs_dir
+from proactive_hri.runtime.trial import build
 
 
 def _row(i: int) -> tuple:
@@ -38,3 +43,40 @@ def test_lane_rows_keep_each_trial_in_order_across_blocks():
         rows = log.take(lane, int(slots[lane]), int(fill[lane]))
         assert rows[:, 0].tolist() == list(range(n)) and set(rows[:, 1]) == {lane}
     assert sorted(log.pool.free) == sorted(slots.tolist())  # every slot given back
+
+
+def _recorded_trial(name="soft_vs_soft_diff.yaml", fault_at=None):
+    """A shipped trial run recorded by the scalar loop; with `fault_at`, its plant raises at that read."""
+    config = load_trial_config(specs_dir() / "trials" / name)
+    spec, layout, robot_goal, plant, loop = build(config)
+    loop.recorder = Recorder()
+    if fault_at is not None:
+        read, calls = plant.read, [0]
+
+        def failing_read():
+            calls[0] += 1
+            if calls[0] > fault_at:
+                raise ConnectionError("the link dropped")
+            return read()
+
+        plant.read = failing_read
+        with pytest.raises(ConnectionError):
+            loop.run(config.duration)
+    else:
+        loop.run(config.duration)
+    plant.close()
+    return loop.recorder
+
+
+def test_periods_packed_across_buffers_read_as_in_one(monkeypatch):
+    whole = _recorded_trial()
+    monkeypatch.setattr(recorder_module, "CHUNK", 7)  # a buffer fills every 7 periods: hundreds of hand-overs
+    chunked = _recorded_trial()
+    assert len(whole) > 7 * 100
+    assert repr(chunked.rows) == repr(whole.rows) and repr(chunked.extras) == repr(whole.extras)
+
+
+def test_a_fault_mid_trial_keeps_the_periods_before_it():
+    rec = _recorded_trial(fault_at=300)
+    assert len(rec) == 300 and len(rec.extras) == 300
+    assert rec.column("t")[-1] == pytest.approx(299 * 0.002)
