@@ -325,7 +325,8 @@ def run_trial(config: TrialConfig | str | Path, record: bool = True, record_ever
 
 
 def run_trials(configs: list, record: bool = True, record_every: int = 1, batch: int = BATCH,
-               narrowest: int = NARROWEST, on_result=None, observer=None) -> list[TrialResult | Exception]:
+               narrowest: int = NARROWEST, on_result=None, observer=None,
+               columns: tuple | None = None) -> list[TrialResult | Exception]:
     """Run trials together: simulated trials that share their rates, goals and filter order
     advance in lock-step, `batch` running at once, the next taking a lane as one ends
     (runtime/control/lockstep.py); a group of fewer than `narrowest` (a group of one at least), and a trial on another plant (the UR), runs the scalar
@@ -333,14 +334,16 @@ def run_trials(configs: list, record: bool = True, record_every: int = 1, batch:
     batch, nor on which loop ran it. One entry per config, in order: its result, or the exception
     it raised (the others still run); `on_result(i, entry)` hears of each as soon as it is known.
     With an `observer` (ControlLoop.observer, called every `observer.every` periods with the period's
-    row, recorded or not) every trial runs the scalar loop."""
+    row, recorded or not) every trial runs the scalar loop. `columns`: the recorder columns a reader
+    of the results needs (None: all); the lock-step engine fills only those, the others are NaN in its
+    rows, and it recognises no intent for rows alone when `intent` is not one of them."""
     if batch < 1:
         raise ValueError(f"batch must be >= 1, got {batch}")
     with uncollected():  # a collection would walk the pooled machine engines and the results again and again
-        return _run_trials(configs, record, record_every, batch, narrowest, on_result, observer)
+        return _run_trials(configs, record, record_every, batch, narrowest, on_result, observer, columns)
 
 
-def _run_trials(configs, record, record_every, batch, narrowest, on_result, observer=None) -> list:
+def _run_trials(configs, record, record_every, batch, narrowest, on_result, observer=None, columns=None) -> list:
     results: list = [None] * len(configs)
 
     def known(i: int, entry) -> None:
@@ -378,7 +381,7 @@ def _run_trials(configs, record, record_every, batch, narrowest, on_result, obse
             i = members[lane]
             known(i, end if isinstance(end, BaseException) else _result(*built[i], end, last))
 
-        LockStep([built[i][-1] for i in members], batch).run([built[i][0].duration for i in members], on_end=ended)
+        LockStep([built[i][-1] for i in members], batch, columns).run([built[i][0].duration for i in members], on_end=ended)
     return results
 
 

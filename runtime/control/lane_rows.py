@@ -18,8 +18,14 @@ CHUNK = 64  # rows in one block of a trial
 
 
 class LaneRows:
-    def __init__(self):
-        self.pool = BlockPool((CHUNK, len(COLUMNS)))
+    """`columns`: the recorder columns kept (None: all); a trial's rows are handed over with every
+    column, those not kept NaN (a reader of the recording, an estimate's checks, reads only some)."""
+
+    def __init__(self, columns: tuple | None = None):
+        self.columns = None if columns is None or set(columns) >= set(COLUMNS) else \
+            tuple(c for c in COLUMNS if c in set(columns))
+        self.at = None if self.columns is None else [COLUMNS.index(c) for c in self.columns]  # their places
+        self.pool = BlockPool((CHUNK, len(COLUMNS) if self.at is None else len(self.at)))
         self.full: dict[int, list[np.ndarray]] = {}  # lane -> its filled blocks, in order
 
     def join(self, n: int) -> np.ndarray:
@@ -43,4 +49,8 @@ class LaneRows:
         blocks.append(self.pool.blocks[slot, :fill])
         rows = np.concatenate(blocks)  # (a copy: the slot is given back next)
         self.pool.give([slot])
+        if self.at is not None:
+            every = np.full((len(rows), len(COLUMNS)), np.nan)
+            every[:, self.at] = rows
+            rows = every
         return rows

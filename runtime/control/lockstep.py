@@ -155,7 +155,9 @@ class LockStep:
     periods where every rate's phase is the same for all (multiples of the recogniser's, the HLC's
     and the recording periods), so `k % every` is every trial's own."""
 
-    def __init__(self, loops: list[ControlLoop], width: int | None = None):
+    def __init__(self, loops: list[ControlLoop], width: int | None = None, columns: tuple | None = None):
+        # `columns`: the recorder columns the rows fill (None: all; lane_rows.py), for a reader that needs few
+        self.columns = columns
         keys = {batch_key(loop) for loop in loops}
         if len(keys) != 1:
             raise ValueError("a lock-step batch needs trials with the same rates, goals and filter order")
@@ -277,11 +279,12 @@ class LockStep:
         align = math.lcm(intent_every, hlc_every, *(e for e in every if e > 0))
         # A reading is read if an HLC tick or a recorded row falls before the next replaces it (as the
         # scalar loop, unrecorded, computes only those): per phase of `align`, whether it is.
-        read_by = [k for k in range(align) if k % hlc_every == 0 or (self._every is not None and self._every > 0
-                                                                      and k % self._every == 0)]
+        self._rows = LaneRows(self.columns)
+        self._rows_intent = self._rows.columns is None or "intent" in self._rows.columns  # rows that need a reading
+        read_by = [k for k in range(align) if k % hlc_every == 0 or (self._rows_intent and self._every is not None
+                                                                      and self._every > 0 and k % self._every == 0)]
         self._read = [self._every is None or any(j <= k < j + intent_every for k in read_by) for j in range(align)]
         self.plant.reset()
-        self._rows = LaneRows()
         self._unread = None  # the last reading's inputs while it is not recognised (_catch_up)
         self._failed = np.zeros(0, dtype=bool)
         self._lanes = []
@@ -414,7 +417,7 @@ class LockStep:
         else:  # all at one rate (0: none records)
             record = None if not every else stop if k % every else np.ones(n, dtype=bool)
         if record is not None and np.count_nonzero(record):
-            if self._unread is not None:  # rows recorded as they stop, their intent not yet recognised
+            if self._unread is not None and self._rows_intent:  # rows recorded as they stop, their intent unread
                 self._catch_up(np.flatnonzero(record))
             self._record(t, pose, twist, command, filtered, str_x, str_y, str_t, record)
         done = stop | timeout
@@ -577,9 +580,13 @@ class LockStep:
         """The recorded row (recorder.COLUMNS) of every trial where `record`, into its block."""
         a = self.lanes
         rows = slice(None) if np.count_nonzero(record) == len(record) else np.flatnonzero(record)
-        values = np.concatenate([t[None, rows], pose[:, rows], twist[:, rows], command[:, rows], filtered[:, rows],
-                                 str_x[None, rows], str_y[None, rows], str_t[None, rows], a.ref[:, rows],
-                                 a.force[:, rows], a.intent[None, rows], a.state[None, rows]])
+        if self._rows.at is None:
+            values = np.concatenate([t[None, rows], pose[:, rows], twist[:, rows], command[:, rows], filtered[:, rows],
+                                     str_x[None, rows], str_y[None, rows], str_t[None, rows], a.ref[:, rows],
+                                     a.force[:, rows], a.intent[None, rows], a.state[None, rows]])
+        else:  # only the columns kept, in COLUMNS's order
+            every = (t, *pose, *twist, *command, *filtered, str_x, str_y, str_t, *a.ref, *a.force, a.intent, a.state)
+            values = np.stack([every[i][rows] for i in self._rows.at])
         lanes = a.lane[rows].tolist()
         a.rec_fill[rows] = self._rows.write(lanes, a.rec_slot[rows], a.rec_fill[rows], values.T)
 

@@ -33,7 +33,7 @@ from .runner import OUT, refused
 from .sampling import Sampler
 from .scenario import chart_path, forget_charts, human_values, trial_text
 from .sequential import FIRST, Sequence, schedule
-from .signals import Trace
+from .signals import Trace, columns_read
 from .vectorised import Batch, check
 
 DEFAULT_TRIALS = 1000  # without --trials or --width
@@ -176,7 +176,8 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
         if periods[1] >= CHECK_ROWS:
             flush()
 
-    run_trials(configs, record=True, on_result=ended)
+    # only the recorder columns the properties read are recorded (the others are NaN, never read)
+    run_trials(configs, record=True, on_result=ended, columns=columns_read(n for p in pf.properties for n in p.names))
     flush()
     return Chunk(start, stop, applies, violated, refusals, messages, periods[0], time.process_time() - cpu, spent[0])
 

@@ -52,6 +52,22 @@ ROW_SIGNALS = (
     InputDecl("final", "bool", doc="The active state is a final state of the chart."),
 )
 
+# The recorder columns each per-period signal is made from (Trace.arrays); every trace reads `t` and `state`.
+ROW_COLUMNS = {
+    "t": (), "since_grasp": (), "x": ("x",), "y": ("y",), "yaw": ("yaw",), "vx": ("vx",), "vy": ("vy",),
+    "speed": ("vx", "vy"), "yaw_rate": ("wz",), "cmd_vx": ("cmd_vx",), "cmd_vy": ("cmd_vy",), "cmd_wz": ("cmd_wz",),
+    "cmd_ax": ("cmd_vx",), "cmd_ay": ("cmd_vy",), "cmd_awz": ("cmd_wz",), "stretch": ("Fstr_x", "Fstr_y"),
+    "F_H": ("FH_x", "FH_y"), "F_R": ("FR_x", "FR_y"), "F_ref": ("Fref_x", "Fref_y"), "F_act": ("Fact_x", "Fact_y"),
+    "intent": ("intent",), "partner_heading": (), "tick": (), "final": (),
+}
+TRACE_COLUMNS = ("t", "state")
+
+
+def columns_read(names) -> tuple:
+    """The recorder columns that the signals `names` are made from, with those every trace reads."""
+    return tuple(dict.fromkeys((*TRACE_COLUMNS, *(c for n in names for c in ROW_COLUMNS.get(n, ())))))
+
+
 TRIAL_SIGNALS = (
     InputDecl("robot_goal", "goal", doc="The robot's goal (none for a follower)."),
     InputDecl("partner_goal", "goal", doc="The partner's assigned goal (none: no goal, or no human)."),
