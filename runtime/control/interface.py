@@ -7,6 +7,7 @@ generator.
 
 from __future__ import annotations
 
+from proactive_hri.plant.kernel import FLOATS, driver, law
 from proactive_hri.statecharts.vocabulary import Bindings
 
 from .action_force import ActionForce
@@ -25,20 +26,38 @@ class ConflictTimer:
         self.held = 0.0
 
 
+@law
+def conflicting(active, intent, goal):
+    """`conflict`: the human is active and its recognised goal is not the aimed one (-1: none, either)."""
+    return active & (intent >= 0) & (goal >= 0) & (intent != goal)
+
+
+@law
+def held_for(conflict, was, held, period, ops):
+    """How long `conflict` has kept its value, after a tick of `period` (0 for a change within a
+    tick): from 0 at a change, a period more without one; with `conflict_for` and `no_conflict_for`."""
+    changed = conflict != was
+    longer = held + period
+    held = ops.where(changed, 0.0, longer)
+    return held, ops.where(conflict, held, 0.0), ops.where(conflict, 0.0, held)
+
+
+@law
+def idle_for(active, idle, period, ops):
+    """How long the human has been idle after a tick of `period` (0 while active)."""
+    longer = idle + period
+    return ops.where(active, 0.0, longer)
+
+
 def update_conflict(inputs: dict, goal, timer: ConflictTimer, tick: bool) -> None:
-    """Set `conflict` (the human is active and its recognised goal is not the aimed one) and its
-    timers: a change starts the count at 0; a tick (`tick`) without one adds a period."""
+    """Set `conflict` and its timers (the laws above) in `inputs`: a change starts the count at 0; a
+    tick (`tick`) without one adds a period."""
     intent = inputs["intent"]
-    conflict = bool(inputs["human_active"] and intent is not None and goal is not None and intent != goal)
-    if conflict != inputs["conflict"]:
-        held = timer.held = 0.0
-    elif tick:
-        held = timer.held = timer.held + timer.period
-    else:
-        held = timer.held
-    inputs["conflict"] = conflict
-    inputs["conflict_for"] = held if conflict else 0.0
-    inputs["no_conflict_for"] = 0.0 if conflict else held
+    conflict = conflicting.floats(inputs["human_active"], -1 if intent is None else intent, -1 if goal is None else goal)
+    held, conflict_for, no_conflict_for = held_for.floats(conflict, inputs["conflict"], timer.held,
+                                                          timer.period if tick else 0.0, FLOATS)
+    timer.held = held
+    inputs["conflict"], inputs["conflict_for"], inputs["no_conflict_for"] = conflict, conflict_for, no_conflict_for
 
 
 def perceived_goal(evidence: list[float], aimed, last_reading):
@@ -105,6 +124,7 @@ class RobotInterface:
         ux, uy = self.layout.direction(goal, x, y)
         return vx * ux + vy * uy
 
+    @driver
     def refresh(self, t: float, speed_to_goal: float, intent, human_active: bool, stretch: float):
         """The inputs of the tick about to run: `speed_to_goal` as `speed_to_goal()` gives it (the
         lock-step engine computes it for all its trials at once)."""
@@ -114,7 +134,7 @@ class RobotInterface:
         goal = force.goal
         inputs["intent"] = intent
         inputs["human_active"] = human_active
-        inputs["idle_for"] = 0.0 if human_active else inputs["idle_for"] + self.hlc_period
+        inputs["idle_for"] = idle_for.floats(human_active, inputs["idle_for"], self.hlc_period, FLOATS)
         update_conflict(inputs, goal, self._conflict_timer, True)
         inputs["stretch"] = stretch
         inputs["speed_to_goal"] = speed_to_goal

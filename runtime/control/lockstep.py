@@ -52,7 +52,8 @@ from .action_force import approach
 from .admittance import admit, toward
 from .filters import section
 from .lane_rows import LaneRows
-from .loop import ControlLoop, LoopEnd, Resume, uncollected
+from .interface import conflicting, held_for, idle_for
+from .loop import BEHAVIOUR_ABORT, ControlLoop, LoopEnd, Resume, uncollected
 from .safety import at_rest, finite_sample, ramp, stale
 
 
@@ -74,6 +75,11 @@ def _last(values: np.ndarray) -> np.ndarray:
 def _aimed_at(goals: np.ndarray, goal: np.ndarray) -> np.ndarray:
     """(2, n): the position of each trial's aimed goal (of goal 0 where none is aimed)."""
     return goals[:, np.where(goal >= 0, goal, 0), np.arange(len(goal))]
+
+
+def _none(values: np.ndarray) -> list:
+    """A goal's index per lane (-1: none) as the chart reads it (None: none)."""
+    return np.where(values >= 0, values, None).tolist()
 
 
 def _rows(m: int, values: list) -> np.ndarray:
@@ -113,6 +119,8 @@ class Lanes:
     idle2: np.ndarray
     stop_time: np.ndarray
     stale_after: np.ndarray
+    grasp2: np.ndarray  # the grasp's |F_H|^2
+    hlc_period: np.ndarray
     record_every: np.ndarray
     lane: np.ndarray  # each column's trial
     k0: np.ndarray  # the shared period each trial joined at
@@ -121,7 +129,8 @@ class Lanes:
     commanded: np.ndarray  # (3, n)
     force: np.ndarray  # the action force F_act (2, n)
     ref: np.ndarray  # its F_ref (2, n)
-    aimed_magnitude: np.ndarray  # (2, n), as F_ref
+    aimed_magnitude: np.ndarray  # (2, n), as F_ref: |F_ref| where a goal is aimed, else 0
+    magnitude: np.ndarray  # |F_ref|
     goal: np.ndarray  # the aimed goal, -1: none
     aim: np.ndarray  # its position (2, n)
     z: np.ndarray  # the filters' state: (sections, (z0, z1), 6 channels: the robot's F_x, F_y, T_z, the human's, n)
@@ -134,6 +143,13 @@ class Lanes:
     rec_slot: np.ndarray  # its block of rows (lane_rows.py) and the rows in it
     rec_fill: np.ndarray
     grasped: np.ndarray
+    # the HLC's own (RobotInterface's): the human's last recognised goal (-1: none), idle time, conflict and its timer
+    human_goal: np.ndarray
+    idle_for: np.ndarray
+    conflict: np.ndarray
+    held: np.ndarray
+    done: np.ndarray  # the machine is in a final state
+    aborted: np.ndarray  # its abort_ramp ran
     tripped_at: np.ndarray  # NaN: not tripped
     n_steps: np.ndarray
     last_k: np.ndarray  # its last period (shared index)
@@ -199,6 +215,8 @@ class LockStep:
             idle2=np.array([loop.idle_force * loop.idle_force for loop in loops], dtype=float),
             stop_time=np.array([loop.safety.stop_time for loop in loops], dtype=float),
             stale_after=np.array([loop.safety.stale_after for loop in loops], dtype=float),
+            grasp2=np.array([loop.grasp_force * loop.grasp_force for loop in loops], dtype=float),
+            hlc_period=np.array([loop.interface.hlc_period for loop in loops], dtype=float),
             record_every=np.array([loop.recorder.every if loop.recorder is not None else 0 for loop in loops],
                                   dtype=np.int64),
             lane=np.arange(first, first + n),
@@ -206,12 +224,15 @@ class LockStep:
             velocity=np.zeros((3, n)), commanded=_last(np.array([loop.commanded for loop in loops], dtype=float).reshape(n, 3)),
             force=np.zeros((2, n)), ref=np.zeros((2, n)),
             aimed_magnitude=_rows(2, [0.0 if f.goal is None else f.magnitude for f in forces]),
+            magnitude=np.array([f.magnitude for f in forces], dtype=float),
             goal=goal, aim=_aimed_at(goals, goal),
             z=np.zeros((sections.shape[0], 2, 6, n)), filtered=np.zeros((6, n)), last_force_t=np.full(n, np.nan),
             intent=np.full(n, -1), human_active=np.zeros(n, dtype=bool), peak2=np.zeros(n),
             state=np.zeros(n, dtype=np.int64),
             rec_slot=np.zeros(n, dtype=np.int64), rec_fill=np.zeros(n, dtype=np.int64),
             grasped=np.zeros(n, dtype=bool), tripped_at=np.full(n, np.nan),
+            human_goal=np.full(n, -1), idle_for=np.zeros(n), conflict=np.zeros(n, dtype=bool), held=np.zeros(n),
+            done=np.zeros(n, dtype=bool), aborted=np.zeros(n, dtype=bool),
             n_steps=np.zeros(n, dtype=np.int64), last_k=np.zeros(n, dtype=np.int64),
         )
 
@@ -521,58 +542,109 @@ class LockStep:
         return intent
 
     def _hlc(self, k, t, speed_to_goal, human2, stretch, on_goal, lanes, ended) -> None:
-        """Each running trial's HLC tick (ControlLoop.hlc_tick); then the arrays take what it changed,
-        each column in one assignment (a failed trial's row keeps its values)."""
+        """Each running trial's HLC tick (ControlLoop.hlc_tick): the grasp and the machine's inputs
+        computed here for every lane (interface.py's laws), each lane's machine started or ticked on
+        them, its record (`RobotInterface.inputs`, the conflict timer) given them before and read
+        back after, what the actions changed (the aim, |F_ref|, the timer, an abort) taken into the
+        arrays; then the ends, as the scalar tick decides them."""
         a = self.lanes
+        grasping = ~a.grasped & (human2 >= a.grasp2)  # (NaN grasps nothing)
+        started = a.grasped | grasping
+        if np.count_nonzero(self._failed):
+            started &= ~self._failed
+        if not np.count_nonzero(started):
+            return
+        run = started & ~a.done  # the machines that start or tick
+        rows = slice(None) if np.count_nonzero(run) == len(run) else np.flatnonzero(run)
+        intent, active, goal, period = a.intent, a.human_active, a.goal, a.hlc_period
+        human_goal = a.human_goal[rows] = np.where(intent >= 0, intent, a.human_goal)[rows]
+        idle = a.idle_for[rows] = idle_for(active, a.idle_for, period, ARRAYS)[rows]
+        conflict = conflicting(active, intent, goal)
+        held, conflict_for, no_conflict_for = held_for(conflict, a.conflict, a.held, period, ARRAYS)
         parts = self._hlc_parts(lanes)
-        failed = self._failed.tolist() if np.count_nonzero(self._failed) else None
-        magnitudes = a.aimed_magnitude[0].tolist()
-        goals, grasped, states = a.goal.tolist(), a.grasped.tolist(), a.state.tolist()
-        tripped = None  # the rows whose supervisor tripped, with the time it did
-        columns = zip(t.tolist(), k.tolist(), speed_to_goal.tolist(), human2.tolist(), a.intent.tolist(),
-                      a.human_active.tolist(), stretch.tolist(), on_goal.tolist(), a.peak2.tolist())
-        for row, ((lane, tick, force, loop, safety), (ti, ki, speed, h2, intent, active, st, goal, peak2)) \
-                in enumerate(zip(parts, columns)):
-            if failed is not None and failed[row]:
-                continue
+        if isinstance(rows, slice):
+            running = parts
+        else:
+            running = [parts[row] for row in rows.tolist()]
+            conflict, held, conflict_for, no_conflict_for = (v[rows] for v in (conflict, held, conflict_for,
+                                                                                no_conflict_for))
+        ts = t[rows].tolist()
+        values = zip(running, _none(intent[rows]), active[rows].tolist(), idle.tolist(), conflict.tolist(),
+                     conflict_for.tolist(), no_conflict_for.tolist(), held.tolist(), stretch[rows].tolist(),
+                     speed_to_goal[rows].tolist(), _none(goal[rows]), a.magnitude[rows].tolist(), ts,
+                     _none(on_goal[rows]), _none(human_goal))
+        if np.count_nonzero(grasping):
+            for row in np.flatnonzero(grasping & started).tolist():
+                loop = parts[row][1]
+                loop.grasp_t = ti = float(t[row])
+                loop.interface.events.append((ti, "grasp detected", "beep 2: the trial starts"))
+        a.grasped |= started
+        failed = []
+        for (row, loop, iface, inputs, timer, clock), seen, active_, idle_, conflict_, for_, not_for, held_, stretch_, speed, \
+                aimed, magnitude, ti, on, last in values:  # (RobotInterface.refresh, its values from the arrays)
+            inputs["intent"], inputs["human_active"], inputs["idle_for"] = seen, active_, idle_
+            inputs["conflict"], inputs["conflict_for"], inputs["no_conflict_for"] = conflict_, for_, not_for
+            inputs["stretch"], inputs["speed_to_goal"], inputs["aimed_goal"] = stretch_, speed, aimed
+            inputs["f_ref"], inputs["time_in_trial"] = magnitude, ti
+            iface.on_goal, iface.last_human_goal, timer.held, clock.t = on, last, held_, ti
             try:
-                end = tick(ti, ki, speed, h2, None if intent < 0 else intent, active, st, None if goal < 0 else goal,
-                           peak2)
+                machine = loop.machine
+                if machine is None:  # the HLC starts at the grasp
+                    machine = loop.machine = loop.chart.start(iface.bindings())
+                else:
+                    machine.tick()
             except Exception as exc:  # noqa: BLE001 - this trial fails, the batch goes on
                 self._fail(row, exc)
+                failed.append(row)
                 continue
-            if end is not None:
-                self.ends[lane] = end
+            if machine.leaf is not loop._recorded_leaf and loop.recorder is not None:
+                loop._recorded_leaf = leaf = machine.leaf  # the state's index changes only with the leaf
+                loop.state = a.state[row] = loop.recorder.state_id(leaf)
+        if failed:  # a failed trial's row keeps its values
+            started[failed] = False
+            running = [p for p in running if not self._failed[p[0]]]
+            rows = np.array([p[0] for p in running], dtype=np.intp)
+        # what the actions changed, into the arrays
+        forces = [p[2].force for p in running]
+        aimed = [f.goal for f in forces]
+        goal[rows] = [-1 if g is None else g for g in aimed]
+        a.magnitude[rows] = [f.magnitude for f in forces]
+        a.conflict[rows] = [p[3]["conflict"] for p in running]
+        a.held[rows] = [p[4].held for p in running]
+        a.done[rows] = [p[1].machine.done for p in running]
+        a.aborted[rows] = [p[2].aborted for p in running]
+        a.aimed_magnitude[:] = np.where(goal >= 0, a.magnitude, 0.0)
+        a.aim = _aimed_at(a.goals, goal)
+        # the ends (ControlLoop.hlc_tick's)
+        aborted = started & a.aborted
+        if np.count_nonzero(aborted):
+            for row in np.flatnonzero(aborted).tolist():
+                safety = parts[row][1].safety
+                safety.trip(float(t[row]), BEHAVIOUR_ABORT)
+                a.tripped_at[row] = safety.tripped_at
+        final = started & a.done & ~a.aborted
+        placed = started & (on_goal >= 0) & ~final & (a.tripped_at != a.tripped_at)  # (NaN: not tripped)
+        if np.count_nonzero(final) or np.count_nonzero(placed):
+            for row in np.flatnonzero(final | placed).tolist():
+                loop = parts[row][1]
+                ti, lane = float(t[row]), lanes[row]
+                self.ends[lane] = LoopEnd("final" if final[row] else "goal site", ti, int(k[row]), loop.grasp_t,
+                                          loop.safety.reason, math.sqrt(float(a.peak2[row])))
+                if on_goal[row] >= 0:
+                    loop.interface.events.append((ti, "goal reached", f"beep 3: g{int(on_goal[row]) + 1}"))
                 ended[row] = True
-            aimed = force.goal
-            if aimed is None:
-                magnitudes[row], goals[row] = 0.0, -1
-            else:
-                magnitudes[row], goals[row] = force.magnitude, aimed
-            grasped[row] = loop.grasp_t is not None
-            states[row] = loop.state
-            if safety.tripped_at is not None:
-                if tripped is None:
-                    tripped = []
-                tripped.append((row, safety.tripped_at))
-        a.aimed_magnitude[:] = magnitudes
-        a.goal[:] = goals
-        a.aim = _aimed_at(a.goals, a.goal)
-        a.grasped[:] = grasped
-        a.state[:] = states
-        if tripped:
-            rows, times = zip(*tripped)
-            a.tripped_at[list(rows)] = times
 
     def _hlc_parts(self, lanes: list[int]) -> list[tuple]:
-        """(lane, its bound `hlc_tick`, its action force, its loop, its safety supervisor) of each
-        running lane, looked up again only when the running lanes change (`_lanes` is then a new list)."""
+        """(row, loop, interface, its inputs, its conflict timer, its clock) of each running lane, looked up
+        again only when the running lanes change (`_lanes` is then a new list)."""
         cached = getattr(self, "_hlc_cached", None)
         if cached is not None and cached[0] is lanes:
             return cached[1]
-        loops = self.loops
-        parts = [(lane, loops[lane].hlc_tick, loops[lane].interface.force, loops[lane], loops[lane].safety)
-                 for lane in lanes]
+        parts = []
+        for row, lane in enumerate(lanes):
+            loop = self.loops[lane]
+            iface = loop.interface
+            parts.append((row, loop, iface, iface.inputs, iface._conflict_timer, loop.clock))
         self._hlc_cached = (lanes, parts)
         return parts
 

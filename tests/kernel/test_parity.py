@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from proactive_hri.plant import goals, tray
 from proactive_hri.plant.humans import minjerk, model, perception, restart
 from proactive_hri.plant.kernel import ARRAYS, FLOATS
-from proactive_hri.runtime.control import action_force, admittance, filters, safety
+from proactive_hri.runtime.control import action_force, admittance, filters, interface, safety
 from proactive_hri.runtime.intent import recognizer
 from proactive_hri.runtime.intent.features import goal_features
 
@@ -28,6 +28,7 @@ FINITE = st.floats(-1e6, 1e6)
 POSITIVE = st.floats(1e-6, 1e6)
 SMALL = st.floats(-2.0, 2.0)
 FLAG = st.booleans()
+GOAL = st.integers(-1, 3)  # a goal's index, -1: none
 
 
 def _finite_sample(px, py, pyaw, vx, vy, wz, r0, r1, r2, h0, h1, h2, new_reading, ops):
@@ -71,6 +72,9 @@ LAWS = {
     "model.wrist": (model.wrist, (ANY,) * 4, False),
     "perception.felt_partner": (perception.felt_partner, (ANY,) * 6 + (POSITIVE,), False),
     "perception.goal_cosine": (perception.goal_cosine, (ANY, ANY, POSITIVE, FINITE, FINITE, ANY, ANY), True),
+    "interface.conflicting": (interface.conflicting, (FLAG, GOAL, GOAL), False),
+    "interface.held_for": (interface.held_for, (FLAG, FLAG, ANY, POSITIVE), True),
+    "interface.idle_for": (interface.idle_for, (FLAG, ANY, POSITIVE), True),
     "restart.standoff": (restart.standoff, (ANY, FLAG, ANY, ANY), True),
 }
 
