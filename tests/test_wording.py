@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -25,13 +26,37 @@ def test_an_irregular_noun():
         ("1 property", "6 properties", "0 entries")
 
 
-def test_verify_with_one_example_says_one_example(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "proactive_hri", "verify", "kcg", "--examples", "1", "--no-plot",
-                          "--database", "", "--out", str(tmp_path / "out")],
+ONE_PROPERTY = """behaviour: kcg
+given:
+  robot_goal: [g1, g2, g3]
+  partner: {kind: none}
+  duration: 4
+properties:
+  action_force_within_F_max:
+    always: F_act <= F_max + 1e-9
+"""
+
+
+def test_verify_with_one_example_of_one_property_says_so(tmp_path):
+    (tmp_path / "one.props.yaml").write_text(ONE_PROPERTY)
+    out = subprocess.run([sys.executable, "-m", "proactive_hri", "verify", "kcg", "--properties", "one.props.yaml",
+                          "--examples", "1", "--no-plot", "--database", "", "--out", str(tmp_path / "out")],
                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     assert "passed  action_force_within_F_max (1 example)" in out.stdout, out.stdout
+    assert "1 of 1 property held" in out.stdout, out.stdout
     assert "1 examples" not in out.stdout + out.stderr and "1 trials" not in out.stdout + out.stderr
+
+
+def test_a_study_whose_roles_add_up_to_one_trial_says_one_trial(tmp_path):
+    from proactive_hri.config.source import SourceError
+    from proactive_hri.runtime.study.config import load_study_config
+
+    path = tmp_path / "s.yaml"
+    path.write_text("study: s\npopulation: population\ntrials_per_subject: 3\nseed: 1\n"
+                    "roles:\n  - {robot: soft, human: none, trials: 1}\n")
+    with pytest.raises(SourceError, match="the roles add up to 1 trial, not a multiple of trials_per_subject = 3"):
+        load_study_config(path)
 
 
 def test_a_study_of_one_subject_and_one_trial_says_so():

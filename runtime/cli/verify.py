@@ -157,7 +157,7 @@ def run(args) -> int:
             else:
                 _failed(r, f"after {counted(r.examples, 'example')}")
         passed = sum(r.status == "passed" for r in report.results)
-        print(f"{passed} of {len(report.results)} properties held ({report.seconds:.1f} s, seed {report.seed})")
+        print(f"{passed} of {counted(len(report.results), 'property')} held ({report.seconds:.1f} s, seed {report.seed})")
     return 1 if report.failed else 0
 
 
@@ -220,7 +220,7 @@ def run_shrink(args, chart: Path, props: Path, out: Path) -> int:
         else:
             print(f"{r.status:<7} {r.name} (on this trial; nothing to shrink)")
     failed = sum(r.status == "failed" for r in results)
-    print(f"{failed} of {len(results)} properties failed on {args.shrink}, each shrunk to its smallest failing "
+    print(f"{failed} of {counted(len(results), 'property')} failed on {args.shrink}, each shrunk to its smallest failing "
           f"scenario ({report.seconds:.1f} s)")
     return 1
 

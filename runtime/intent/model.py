@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from proactive_hri.config.source import MAX_BYTES, SourceError, read_regular
+from proactive_hri.config.wording import counted
 
 from .features import FEATURE_VERSION, feature_spec
 
@@ -161,12 +162,13 @@ def model_from_dict(data, source: str = "<model>") -> IntentModel:
         if not isinstance(value, list):
             fail(key, f"expected a list of numbers, got {type(value).__name__}")
         if length is not None and len(value) != length:
-            fail(key, f"expected {length} numbers, got {len(value)}")
+            fail(key, f"expected {counted(length, 'number')}, got {len(value)}")
         return tuple(number(v, f"{key}[{i}]") for i, v in enumerate(value))
 
     def matrix(value, key, rows, cols):
         if not isinstance(value, list) or len(value) != rows:
-            fail(key, f"expected {rows} rows, got {len(value) if isinstance(value, list) else type(value).__name__}")
+            fail(key, f"expected {counted(rows, 'row')}, "
+                      f"got {len(value) if isinstance(value, list) else type(value).__name__}")
         return tuple(vector(r, f"{key}[{i}]", cols) for i, r in enumerate(value))
 
     goals = data["goals"]

@@ -392,11 +392,12 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
     if total == 0:
         _fail("the roles add up to no trial", raw.at("roles"), "roles")
     if total % per_subject:
-        _fail(f"the roles add up to {total} trials, not a multiple of trials_per_subject = {per_subject}",
+        _fail(f"the roles add up to {counted(total, 'trial')}, not a multiple of trials_per_subject = {per_subject}",
               raw.at("roles"), "roles")
     subjects = total // per_subject
     if "subjects" in raw and raw["subjects"] != subjects:
-        _fail(f"subjects = {raw['subjects']} but the roles add up to {total} trials = {subjects} x {per_subject}",
+        _fail(f"subjects = {raw['subjects']} but the roles add up to {counted(total, 'trial')} = "
+              f"{subjects} x {per_subject}",
               raw.at("subjects"), "subjects")
 
     _check_population(population, subjects, path, raw.at("population"))
@@ -411,7 +412,7 @@ def parse_study_config(text: str, path: Path) -> StudyConfig:
         _fail(f"the sweep has {points:,} points, more than {MAX_SWEEP_POINTS}: every point's charts are checked "
               "before the first trial", raw.at("sweep"), "sweep", "sweep fewer values, or split the study")
     if total * points > MAX_STUDY_TRIALS:
-        _fail(f"{total} trials x {points} sweep points is more than {MAX_STUDY_TRIALS:,} trials",
+        _fail(f"{counted(total, 'trial')} x {counted(points, 'sweep point')} is more than {MAX_STUDY_TRIALS:,} trials",
               raw.at("sweep") if sweep else raw.at("roles"), "sweep" if sweep else "roles")
 
     name = str(raw.get("study", path.stem))
@@ -459,12 +460,14 @@ def _reference_adds_up(numbers: LocDict, key: str) -> None:
     classes = [c for c in ("success", "failure", "abort", "stalemate") if c in numbers]
     for name in classes:
         if trials is not None and numbers[name] > trials:
-            fail(name, f"{numbers[name]} is more than the role's {trials} trials")
+            fail(name, f"{numbers[name]} is more than the role's {counted(trials, 'trial')}")
     if trials is not None and sum(numbers[c] for c in classes) > trials:
-        fail(classes[-1], f"{' + '.join(f'{c} {numbers[c]}' for c in classes)} is more than the role's {trials} trials")
+        fail(classes[-1], f"{' + '.join(f'{c} {numbers[c]}' for c in classes)} is more than the role's "
+                          f"{counted(trials, 'trial')}")
     causes = numbers.get("causes") or {}
     if "failure" in numbers and sum(causes.values()) > numbers["failure"]:
-        fail("causes", f"the causes add up to {sum(causes.values())}, more than the {numbers['failure']} failures")
+        fail("causes", f"the causes add up to {sum(causes.values())}, "
+                       f"more than the {counted(numbers['failure'], 'failure')}")
     for human, split in (numbers.get("goals_differ") or {}).items():
         won = split.get("robot_goal", 0) + split.get("human_goal", 0)
         if won > split["trials"] or (trials is not None and split["trials"] > trials):
