@@ -13,11 +13,14 @@ for tuples; nothing is encoded during the trial: the recording is written from t
 from __future__ import annotations
 
 import csv
+import io
 import math
 import struct
 from pathlib import Path
 
 import numpy as np
+
+from ..files import replace_file
 
 COLUMNS = (
     "t",
@@ -220,18 +223,25 @@ class Recorder:
 
     def write_csv(self, path: str | Path) -> None:
         """Every row, numbers as Python writes them; the intent as a goal's name (`g1`, ..., `none` when
-        idle) and the state as its path, as a user's files name them."""
+        idle) and the state as its path, as a user's files name them. Written beside and renamed over
+        `path`: a disk that refuses part of it leaves no torn CSV."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         state_col, intent_col = COLUMNS.index("state"), COLUMNS.index("intent")
-        with path.open("w", newline="") as f:
-            writer = csv.writer(f)
+
+        def write(stream) -> None:
+            text = io.TextIOWrapper(stream, encoding="utf-8", newline="")
+            writer = csv.writer(text)
             writer.writerow(COLUMNS)
             for row in self.rows:
                 out = [repr(v) for v in row]
                 out[state_col] = self.states[int(row[state_col])]
                 out[intent_col] = goal_name(int(row[intent_col]))
                 writer.writerow(out)
+            text.flush()
+            text.detach()  # the stream is replace_file's to close
+
+        replace_file(path, write)
 
 
 def goal_name(index: int) -> str:

@@ -7,11 +7,11 @@ stays); a device (/dev/null, /dev/full) is written straight into, never renamed 
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 
+from ..files import replace_file
 from ..version import version
 from .channels import CHANNELS, PERIODIC
 from .encode import CHUNK_PERIODS, check_layout, periodic_chunk, sparse_chunk
@@ -55,16 +55,5 @@ def write_recording(path: str | Path, columns: dict, sparse: list[tuple[float, s
         mcap.add_chunk(*sparse_chunk(happenings, {}))
         mcap.finish()
 
-    target = Path(os.path.realpath(path))
-    if target.exists() and not target.is_file():
-        with target.open("wb") as out:
-            write(out)
-        return path
-    part = target.with_name(target.name + ".part")
-    try:
-        with part.open("wb") as out:
-            write(out)
-        os.replace(part, target)
-    finally:
-        part.unlink(missing_ok=True)
+    replace_file(path, write)  # a disk that refuses part of it leaves no torn recording
     return path

@@ -26,7 +26,8 @@ from ..trial import run_trial
 from .config import StudyConfig, parsed_study
 from .executors import SideProcess
 from .log import seal
-from .report import ceilings_of, plain, point_label, summarise_rows, write_atomic
+from ..files import write_atomic
+from .report import ceilings_of, plain, point_label, summarise_rows
 from . import splits
 
 

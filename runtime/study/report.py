@@ -18,7 +18,6 @@ shown as what it is, beside the simulated passive test set's.
 from __future__ import annotations
 
 import json
-import os
 from collections import Counter
 from pathlib import Path
 
@@ -26,6 +25,7 @@ import numpy as np
 
 from proactive_hri.config import wording
 
+from ..files import write_atomic
 from . import rests_on, splits
 
 CLASSES = ("success", "failure", "abort", "stalemate")
@@ -562,12 +562,6 @@ def _relative(path: str) -> str:
 def plain(value):
     """A located YAML tree as plain JSON values (for report.json and worker processes)."""
     return json.loads(json.dumps(value))
-
-
-def write_atomic(path: Path, content: str | bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(content) if isinstance(content, bytes) else tmp.write_text(content)
-    os.replace(tmp, path)
 
 
 def commit_states(config) -> dict[str, set]:

@@ -37,7 +37,8 @@ from .figures import RECORDINGS, ReportFigures, pick_examples
 from .inputs import Inputs, inputs_of
 from .log import LOCK, REJECTED, RESULTS, Appender, FolderLock, check_log, repair
 from .progress import Progress
-from .report import write_atomic, write_report
+from ..files import write_atomic
+from .report import write_report
 
 STUDY_RECORD_EVERY = 10  # record at the HLC rate: exact dwell times, a fifth of the cost of every period
 MANIFEST = "manifest.json"

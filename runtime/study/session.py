@@ -34,7 +34,7 @@ from proactive_hri.config.errors import ProactiveError, WriteRefused
 
 from .config import StudyConfig, Task
 from .log import RESULTS, Appender, FolderLock, check_log, repair, seal
-from .report import write_atomic
+from ..files import write_atomic
 from .runner import MANIFEST, Planned, StudyError, StudyRun
 
 SESSION_LOG = "session.jsonl"
