@@ -1,4 +1,5 @@
-"""An install hint (a message's, the README's) names the distribution as it is on the package index (proactive-hri) and an extra it declares."""
+"""An install hint (a message's, the README's) names the distribution as it is on the package index
+(proactive-hri) and an extra it declares."""
 
 import re
 import sys

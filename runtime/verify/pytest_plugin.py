@@ -55,7 +55,8 @@ def _hypothesis_unrewritten(config) -> None:
     # a plugin's helpers fail with a diff: for hypothesis that is some 80 internal modules, about 1 s of
     # CPU. pytest keeps what it rewrote beside the bytecode, so it does it again on every run where no
     # bytecode is written (PYTHONDONTWRITEBYTECODE, a read-only install). A user's test gains nothing by
-    # it (their own files are still rewritten). The marks are pytest's private state: if they change, nothing does.
+    # it (their own files are still rewritten). The marks are pytest's private state: should pytest keep
+    # them otherwise, this does nothing and hypothesis is rewritten as before.
     hook = getattr(config.pluginmanager, "rewrite_hook", None)
     marked = getattr(hook, "_must_rewrite", None)
     if "hypothesis" in sys.modules or not isinstance(marked, set) or "hypothesis" not in marked:

@@ -72,5 +72,6 @@ def test_the_finder_sees_a_cycle_made_inside_a_function():
 def test_no_module_of_ours_is_in_an_import_cycle():
     known = modules()
     graph = {name: imports(name, path, known) for name, path in known.items()}
-    assert len(graph) > 100 and "proactive_hri.runtime.partner_files" in graph["proactive_hri.runtime.verify.properties"]
+    assert len(graph) > 100  # the finder found the modules, and their imports:
+    assert "proactive_hri.runtime.partner_files" in graph["proactive_hri.runtime.verify.properties"]
     assert [c for c in cycles(graph) if c not in KNOWN] == []
