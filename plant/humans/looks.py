@@ -13,8 +13,9 @@ While a partner is in the batch these arrays own its perception (force, reading,
 time, noise stream) and its escalation's running state (`last_conflict`, `last_resisted`, `push`,
 `resisted_time`); `store` hands them back to the partner object.
 
-As in batch.py: only + - * / sqrt and comparisons on arrays, in the scalar code's order; Python's
-`min(a, b)` is `where(b < a, b, a)` and `max(0.0, v)` is `where(v > 0.0, v, 0.0)` (NaN included).
+The perception's rules (the reading's goal pick, the evidence's vote, the perceived goal) and the
+leading partner's (its escalation and patience, when a move is re-timed) are the laws perception.py
+and model.py run on one partner's floats, here on arrays over the partners.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ import numpy as np
 
 from ..pool import BlockPool
 from ..kernel import ARRAYS
-from .perception import _COS_READ, _NOISE_BLOCK, felt_partner, goal_cosine
+from .model import leading, resisted_for, retime_due
+from .perception import _COS_READ, _NOISE_BLOCK, felt_partner, first_reached, goal_cosine, pick, quiet_for, vote
 
 MODES = ("wait", "hold", "lead", "follow", "help")
 _HOLD, _LEAD, _FOLLOW, _HELP = 1, 2, 3, 4
@@ -31,17 +33,9 @@ _HOLD, _LEAD, _FOLLOW, _HELP = 1, 2, 3, 4
 # Per partner, filtered together by `keep` along the last axis; evidence is (G, n), the goals' x and y (G, n) each.
 _FIELDS = ("mode", "soft", "lead_goal", "adopted", "pending_t", "onset_t", "escalating", "release_rate",
            "planned_t", "last_conflict", "last_resisted", "push", "resisted_time", "reaction_time",
-           "escalation_rate", "limit_max", "patience_time", "patience_force", "initiative_after",
+           "escalation_rate", "release_time", "limit_max", "patience_time", "patience_force", "initiative_after",
            "damping", "sigma", "gain", "decisive", "perceive_time", "goal_x", "goal_y", "px", "py", "evidence",
            "quiet_time", "reading", "slot", "noise_i")
-
-
-def _where_min(a, b):
-    return np.where(b < a, b, a)  # Python's min(a, b)
-
-
-def _positive(v):
-    return np.where(v > 0.0, v, 0.0)  # Python's max(0.0, v)
 
 
 class BatchLooks:
@@ -59,6 +53,7 @@ class BatchLooks:
         par = [h.params for h in partners]
         for name, values in (("reaction_time", (p.reaction_time for p in par)),
                              ("escalation_rate", (p.escalation_rate for p in par)),
+                             ("release_time", (p.release_time for p in par)),
                              ("limit_max", (h.limit_max for h in partners)),
                              ("patience_time", (p.patience_time for p in par)),
                              ("patience_force", (p.patience_force for p in par)),
@@ -176,58 +171,47 @@ class BatchLooks:
         idle = ~pending
         python |= idle & (mode == _HOLD) & (t >= self.onset_t[sel])
         rt = self.reaction_time[sel]
-        # where HumanPartner._retime would re-plan (for a goal): past a reaction time since the last
-        # plan (its `t - planned_t < reaction_time: return`), at the limit or carried ahead by one agreeing
-        planned_due = ~(t - self.planned_t[sel] < rt)
-        ahead = behind < 0.0
+        planned_t = self.planned_t[sel]
 
-        def retimes(goal):
-            return planned_due & (saturated | ((reading == goal) & ahead))
+        def retimes(goal):  # where HumanPartner._retime would re-plan for `goal`
+            return retime_due(t, planned_t, rt, saturated, reading, goal, behind, ARRAYS)
 
-        leading = idle & (mode == _LEAD)
-        if np.count_nonzero(leading):
-            python |= self._lead(rows, sel, t, dt, reading, leading, rt, retimes, lagging, arm_force)
+        leads = idle & (mode == _LEAD)
+        if np.count_nonzero(leads):
+            python |= self._lead(rows, sel, t, dt, reading, leads, rt, retimes, lagging, arm_force)
         following = idle & (mode == _FOLLOW)
         helping = idle & (mode == _HELP)
         if np.count_nonzero(following) or np.count_nonzero(helping):
-            reached = self.evidence[:, sel] >= self.perceive_time[sel]
-            perceived = np.where(reached.any(axis=0), np.argmax(reached, axis=0), -1)  # Perception.perceived
+            perceived, evidence, perceive_time = np.full(len(rows), -1), self.evidence[:, sel], self.perceive_time[sel]
+            for g in range(self.G):  # Perception.perceived
+                perceived = first_reached(perceived, g, evidence[g], perceive_time, ARRAYS)
             python |= following & ((perceived >= 0) | (self.quiet_time[sel] >= self.initiative_after[sel]))
             adopted = self.adopted[sel]
             other = (perceived >= 0) & (perceived != adopted)
             python |= helping & (other | retimes(adopted))
         return rows[python]
 
-    def _lead(self, rows, sel, t, dt, reading, leading, rt, retimes, lagging, arm_force) -> np.ndarray:
+    def _lead(self, rows, sel, t, dt, reading, lead, rt, retimes, lagging, arm_force) -> np.ndarray:
         """HumanPartner._while_leading for the leading `rows`: its arithmetic done where nothing else
         happens; returns where something else would (re-timing, the escalation's start or stop,
         giving up)."""
-        goal = self.lead_goal[sel]
-        conflict = (reading >= 0) & (reading != goal)
-        last_conflict = np.where(conflict, t, self.last_conflict[sel])
-        recent = t - last_conflict < rt
+        goal, escalating = self.lead_goal[sel], self.escalating[sel]
+        recent, resisted, released, last_conflict, last_resisted, _, push = leading(
+            t, dt, reading, goal, self.last_conflict[sel], self.last_resisted[sel], lagging, escalating, self.push[sel],
+            self.release_rate[sel], rt, self.escalation_rate[sel], self.release_time[sel], self.limit_max[sel], ARRAYS)
         python = ~recent & retimes(goal)
-        resisted = conflict | (lagging & recent)
-        escalating = self.escalating[sel]
-        last_resisted = np.where(resisted, t, self.last_resisted[sel])
-        python |= resisted & ~escalating
-        released = ~resisted & (t - last_resisted >= rt)
-        python |= released & escalating
-        push = self.push[sel]
-        push = np.where(resisted, _where_min(self.limit_max[sel], push + self.escalation_rate[sel] * dt),
-                        np.where(released, _positive(push - self.release_rate[sel] * dt), push))
+        python |= resisted & ~escalating  # the escalation starts
+        python |= released & escalating  # or stops (its release rate set)
         soft = self.soft[sel]
-        resisted_time = self.resisted_time[sel]
-        resisted_time = np.where(soft, np.where(resisted, resisted_time + dt, _positive(resisted_time - dt)),
-                                 resisted_time)
+        resisted_time = np.where(soft, resisted_for(self.resisted_time[sel], resisted, dt, ARRAYS), self.resisted_time[sel])
         python |= soft & ((resisted_time >= self.patience_time[sel]) | (arm_force >= self.patience_force[sel]))
-        quiet = leading & ~python
+        quiet = lead & ~python
         commit = rows[quiet]
         self.last_conflict[commit] = last_conflict[quiet]
         self.last_resisted[commit] = last_resisted[quiet]
         self.push[commit] = push[quiet]
         self.resisted_time[commit] = resisted_time[quiet]
-        return leading & python
+        return lead & python
 
     def _draws(self, rows, sel):
         """Each partner's next two standard normals (Noise.next twice), its block refilled from its
@@ -265,19 +249,15 @@ class BatchLooks:
         # Perception.read: the goal the force points at best, within the reading cone, if decisive
         magnitude = np.sqrt(px * px + py * py)
         near, cos = goal_cosine(px, py, magnitude, self.goal_x[:, sel], self.goal_y[:, sel], cx, cy, ARRAYS)  # (G, rows)
-        within = ~near & (cos > _COS_READ)
-        cos = np.where(within, cos, -np.inf)
-        best = np.argmax(cos, axis=0)  # the first of equals, as the scalar loop's strict `>`
-        read = ~(magnitude < self.decisive[sel]) & within.any(axis=0)
+        best, best_cos = np.full(len(px), -1), np.full(len(px), _COS_READ)
+        for g in range(self.G):
+            best, best_cos = pick(best, best_cos, g, near[g], cos[g], ARRAYS)
+        read = ~(magnitude < self.decisive[sel]) & (best >= 0)
         reading = np.where(read, best, -1)
         self.reading[sel] = reading
-        # the evidence: the goal read gains dt, the others lose it (not below 0); no reading: quiet
-        quiet = self.quiet_time[sel]
-        self.quiet_time[sel] = np.where(read, 0.0, quiet + dt)
-        if np.count_nonzero(read):
+        self.quiet_time[sel] = quiet_for(self.quiet_time[sel], read, dt, ARRAYS)
+        if np.count_nonzero(read):  # the evidence
             hit = rows[read]
-            e = self.evidence[:, hit]
-            ddt = dt[read]
             on = np.arange(self.G)[:, None] == reading[read]
-            self.evidence[:, hit] = np.where(on, e + ddt, np.where(e > 0.0, _positive(e - ddt), e))
+            self.evidence[:, hit] = vote(self.evidence[:, hit], on, dt[read], ARRAYS)
         return reading

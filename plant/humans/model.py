@@ -133,6 +133,55 @@ def wrist(yaw, wz, neg_stiffness, damping):
     return neg_stiffness * yaw - damping * wz
 
 
+@law
+def leading(t, dt, reading, goal, last_conflict, last_resisted, lagging, escalating, push, release_rate,
+            reaction_time, escalation_rate, release_time, limit_max, ops):
+    """A leading partner's look at `t` (HumanPartner._while_leading), its `reading` of the partner
+    (-1: none) against its own `goal`: whether a conflict was `recent` (within a reaction time),
+    whether the hand is `resisted` (a conflict now, or lagging its plan after a recent one) or
+    `released` (not resisted for a reaction time); the times of the last conflict and resistance;
+    the escalated push, grown while resisted (never past `limit_max`), let go once released at the
+    rate that lets it all go over `release_time` (fixed as the release begins)."""
+    conflict = (reading >= 0) & (reading != goal)
+    last_conflict = ops.where(conflict, t, last_conflict)
+    since = t - last_conflict
+    recent = since < reaction_time
+    resisted = conflict | (lagging & recent)
+    last_resisted = ops.where(resisted, t, last_resisted)
+    quiet = t - last_resisted
+    released = ops.invert(resisted) & (quiet >= reaction_time)
+    stopping = released & escalating
+    going_on = ops.invert(stopping)
+    rate = ops.ratio(push, release_time, going_on)
+    release_rate = ops.where(stopping, rate, release_rate)
+    grown = push + escalation_rate * dt
+    grown = ops.smaller(limit_max, grown)
+    eased = push - release_rate * dt
+    eased = ops.positive(eased)
+    kept = ops.where(released, eased, push)
+    push = ops.where(resisted, grown, kept)
+    return recent, resisted, released, last_conflict, last_resisted, release_rate, push
+
+
+@law
+def resisted_for(resisted_time, resisted, dt, ops):
+    """How long a soft partner has been resisted: dt more while resisted, dt less (not below 0) while not."""
+    longer = resisted_time + dt
+    shorter = resisted_time - dt
+    shorter = ops.positive(shorter)
+    return ops.where(resisted, longer, shorter)
+
+
+@law
+def retime_due(t, planned_t, reaction_time, saturated, reading, goal, behind, ops):
+    """Whether a move toward `goal` is re-timed now (HumanPartner._retime): a reaction time since the
+    last plan, and the hand at its limit, or the tray ahead of the plan with the partner read
+    (`reading`, -1: none) as heading to the same goal."""
+    early = t - planned_t < reaction_time
+    ahead = behind < 0.0
+    return ops.invert(early) & (saturated | ((reading == goal) & ahead))
+
+
 class HumanPartner:
     """A simulated subject holding the handle `handle_offset` behind the tray centre (a negative
     offset: ahead of it, the far end of the tray, facing the other way)."""
@@ -314,6 +363,7 @@ class HumanPartner:
             else:
                 self._retime(t, reading, self.adopted, cx, cy, vx, vy)
 
+    @driver
     def _while_leading(self, t: float, dt: float, reading: int | None, cx: float, cy: float, vx: float, vy: float) -> None:
         """Hard and soft both push harder while resisted: the partner reads as heading elsewhere
         (a goal conflict), or the hand lags its plan at its comfortable limit within a reaction
@@ -324,47 +374,42 @@ class HumanPartner:
         reaction time, the escalated push is let go over `release_time`. Soft also runs out of
         patience, hard never does."""
         p = self.params
-        conflict = reading is not None and reading != self.lead_goal
-        if conflict:
-            self.last_conflict = t
-        recent = t - self.last_conflict < p.reaction_time
+        escalating, push = self.escalating, self.push
+        recent, resisted, released, self.last_conflict, self.last_resisted, self.release_rate, self.push = leading(
+            t, dt, -1 if reading is None else reading, self.lead_goal, self.last_conflict, self.last_resisted,
+            self.lagging, escalating, push, self.release_rate, p.reaction_time, p.escalation_rate, p.release_time,
+            self.limit_max, FLOATS)
         if not recent:
             self._retime(t, reading, self.lead_goal, cx, cy, vx, vy)
-        resisted = conflict or (self.lagging and recent)
-        if resisted:
-            self.last_resisted = t
-            if not self.escalating:
-                self._log(t, "escalate", f"resisted: pushes harder than its {self.limit:.1f} N")
-                self.escalating = True
-            self.push = min(self.limit_max, self.push + p.escalation_rate * dt)
-        elif t - self.last_resisted >= p.reaction_time:
-            if self.escalating:
-                self._log(t, "escalate_stop", f"no longer resisted: lets go of its {self.push:.1f} N push")
-                self.escalating = False
-                self.release_rate = self.push / p.release_time
-            self.push = max(0.0, self.push - self.release_rate * dt)
+        if resisted and not escalating:
+            self._log(t, "escalate", f"resisted: pushes harder than its {self.limit:.1f} N")
+            self.escalating = True
+        elif released and escalating:
+            self._log(t, "escalate_stop", f"no longer resisted: lets go of its {push:.1f} N push")
+            self.escalating = False
         if self.commitment != "soft":
             if self.will_restart:
                 self.standoff_time, due = standoff.floats(self.standoff_time, resisted, dt, p.restart_after, FLOATS)
                 if due:
                     self._decide(t, "pause", None, f"a standoff for {self.standoff_time:.2f} s: stops to restart")
             return
-        self.resisted_time = self.resisted_time + dt if resisted else max(0.0, self.resisted_time - dt)
+        self.resisted_time = resisted_for(self.resisted_time, resisted, dt, FLOATS)
         if self.resisted_time >= p.patience_time:
             self._decide(t, "give_up", None, f"resisted for {self.resisted_time:.2f} s: gives up and follows")
         elif self.arm_force >= p.patience_force:
             self._decide(t, "give_up", None, f"own push {self.arm_force:.1f} N past its patience: gives up and follows")
 
+    @driver
     def _retime(self, t: float, reading: int | None, goal: int, cx: float, cy: float, vx: float, vy: float) -> None:
         """Re-time the move from where the tray is (a fresh plan at its pace, at most once per
         reaction time) when it is not going as planned with no goal in dispute: the hand is at its
         limit, behind or ahead of its plan, or the partner reads as heading to the same goal and
         carries the tray ahead of the plan (partners who agree share one pace: Reed, Patton &
         Peshkin 2007 found dyads splitting a move's acceleration and braking between them)."""
-        if t - self.planned_t < self.params.reaction_time:
-            return
-        ahead = self.behind < 0.0  # the tray is ahead of the plan: a re-plan need not arrive later
-        if self.saturated or (reading == goal and ahead):
+        now = retime_due(t, self.planned_t, self.params.reaction_time, self.saturated, -1 if reading is None else reading,
+                         goal, self.behind, FLOATS)
+        if now:
+            ahead = self.behind < 0.0  # the tray is ahead of the plan: a re-plan need not arrive later
             due = self.path.t0 + self.path.duration if ahead and self.path is not None else None
             self.path = self._path_to(t, cx, cy, vx, vy, goal, due=due)
             self.planned_t = t

@@ -43,6 +43,42 @@ def goal_cosine(px, py, magnitude, gx, gy, cx, cy, ops):
     dot = px * dx + py * dy
     scale = magnitude * d
     return near, ops.ratio(dot, scale, near)
+@law
+def pick(best, best_cos, goal, near, cos, ops):
+    """Goal `goal`'s turn in a reading, the goals taken in order: it is the goal read so far (`best`,
+    -1: none) if it is not under the tray (`near`) and the force points at it closer than at the best
+    so far (`best_cos`, the reading cone's edge to begin with)."""
+    better = ops.invert(near) & (cos > best_cos)
+    return ops.where(better, goal, best), ops.where(better, cos, best_cos)
+
+
+@law
+def vote(evidence, read, dt, ops):
+    """One goal's evidence after a look `dt` after the last: the goal read (`read`) gains dt, any
+    other loses it (never below 0)."""
+    gained = evidence + dt
+    lost = evidence - dt
+    lost = ops.positive(lost)
+    some = evidence > 0.0
+    lost = ops.where(some, lost, evidence)
+    return ops.where(read, gained, lost)
+
+
+@law
+def quiet_for(quiet_time, read, dt, ops):
+    """Time since the last decisive reading, after a look `dt` after the last."""
+    longer = quiet_time + dt
+    return ops.where(read, 0.0, longer)
+
+
+@law
+def first_reached(found, goal, evidence, perceive_time, ops):
+    """The goal perceived so far (`found`, -1: none), the goals taken in order: `goal` if none
+    before it was and its evidence has reached `perceive_time`."""
+    first = (found < 0) & (evidence >= perceive_time)
+    return ops.where(first, goal, found)
+
+
 _NOISE_BLOCK = 2048
 
 
@@ -103,18 +139,16 @@ class Perception:
             a = 1.0
         self.px = felt_partner(self.px, damping, vx, felt_x, sigma, n0, a)
         self.py = felt_partner(self.py, damping, vy, felt_y, sigma, n1, a)
-        self.reading = self.read(cx, cy)
-        if self.reading is None:
-            self.quiet_time += dt
+        reading = self.read(cx, cy)
+        read = reading is not None
+        self.quiet_time = quiet_for(self.quiet_time, read, dt, FLOATS)
+        self.reading = reading
+        if not read:
             return None
-        self.quiet_time = 0.0
         evidence = self.evidence
         for k in range(len(evidence)):
-            if k == self.reading:
-                evidence[k] += dt
-            elif evidence[k] > 0.0:
-                evidence[k] = max(0.0, evidence[k] - dt)
-        return self.reading
+            evidence[k] = vote(evidence[k], k == reading, dt, FLOATS)
+        return reading
 
     @driver
     def read(self, cx: float, cy: float) -> int | None:
@@ -123,18 +157,16 @@ class Perception:
         magnitude = math.sqrt(px * px + py * py)
         if magnitude < self.decisive_force:
             return None
-        best, best_cos = None, _COS_READ
+        best, best_cos = -1, _COS_READ
         for k, (gx, gy) in enumerate(self.goals):
             near, cos = goal_cosine(px, py, magnitude, gx, gy, cx, cy, FLOATS)
-            if near:
-                continue
-            if cos > best_cos:
-                best, best_cos = k, cos
-        return best
+            best, best_cos = pick(best, best_cos, k, near, cos, FLOATS)
+        return None if best < 0 else best
 
+    @driver
     def perceived(self) -> int | None:
         """The goal whose evidence has reached `perceive_time`, or None."""
+        found, perceive_time = -1, self.perceive_time
         for k, e in enumerate(self.evidence):
-            if e >= self.perceive_time:
-                return k
-        return None
+            found = first_reached(found, k, e, perceive_time, FLOATS)
+        return None if found < 0 else found
