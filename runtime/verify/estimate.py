@@ -3,7 +3,8 @@
 Scenarios are drawn from the file's `given:` by plain seeded Monte Carlo (`sampling.py`), run as
 ordinary trials in the lock-step engine (`runtime.trial.run_trials`) in chunks of consecutive
 trial numbers, and every property is checked on every trial on the recorded arrays
-(`vectorised.py`), a batch of ended trials at a time, their recordings dropped once checked. Per
+(`vectorised.py`), a batch of ended trials at a time, their recordings dropped once checked; only
+the recorder columns the properties read are recorded (`signals.columns_read`). Per
 property the report gives the fraction of the trials its `where:` admits that violated it, with
 an exact Clopper-Pearson interval (`intervals.py`): at confidence C for a fixed `trials`; for a
 target `width`, the confidence sequence of `sequential.py`, valid whichever look it stops at.

@@ -28,7 +28,7 @@ from ..config import trial_config_from
 from ..schemas import TRIAL
 from .properties import PropertyFile, Violation, check_trace
 from .runner import PropertyResult, refused, trace_of, trial_name, write_counterexample
-from .sampling import _shown, new_subject
+from .sampling import TRIES, _shown, new_subject
 from .scenario import DEFAULT_DURATION, DEFAULT_SEEDS, Scenario, human_values, run_text
 from .signals import Trace
 
@@ -151,6 +151,15 @@ def _slot(path: tuple, value, where: Where, numeric: bool = False, integer: bool
     return Slot(path, value, where, options=[value])
 
 
+def _low(value):
+    """The low end of a range, `[lo, hi]`, `{uniform: ...}` or a normal's `within:`; None for a choice."""
+    if isinstance(value, list):
+        return value[0]
+    if isinstance(value, dict) and ("uniform" in value or "within" in value):
+        return (value.get("uniform") or value["within"])[0]
+    return None
+
+
 def _at(mapping, key) -> Where:
     if isinstance(mapping, LocDict) and key in mapping:
         return mapping.value_at(key)
@@ -178,10 +187,8 @@ class Space:
         params = partner.get("parameters") or LocDict()
         for name, value in params.items():
             d = DECLARED[name]  # its declared low end is open: a range starting there leaves it out
-            low = value[0] if isinstance(value, list) else (value.get("uniform") or value.get("within") or [None])[0] \
-                if isinstance(value, dict) else None
             slots.append(_slot(("partner", "parameters", name), value, _at(params, name), True,
-                               open_low=d.low_open and low == d.low))
+                               open_low=d.low_open and _low(value) == d.low))
         self.population_subject = "population" in (next(s for s in slots if s.path == ("partner", "subject")).options
                                                    or [])
         if self.population_subject:
@@ -291,15 +298,20 @@ class Space:
 
     def _simplest(self, s: Slot):
         if s.path == SUBJECT_VALUES:
-            return self._new_subject(0) or {}
+            return self._first_subject() or {}
         if s.options is None and s.open_low and s.simplest() == s.lo:  # an open low end: the middle
             return (s.lo + s.hi) / 2
         return s.simplest()
 
-    def _new_subject(self, number: int) -> dict | None:
-        drawn = new_subject(self.population, self.folder, number)
+    def _first_subject(self) -> dict | None:
+        """The values of the population's first new subject its model accepts (numbers from 0, as
+        hypothesis would shrink to), without those `given:` states itself."""
         stated = self.partner.get("parameters") or {}
-        return None if drawn is None else {k: v for k, v in drawn.items() if k not in stated}
+        for number in range(TRIES):
+            drawn = new_subject(self.population, self.folder, number)
+            if drawn is not None:
+                return {k: v for k, v in drawn.items() if k not in stated}
+        return None
 
     # ---- values of the slots -> a scenario
     def scenario(self, values: dict) -> Scenario:
@@ -326,8 +338,8 @@ class Space:
                         self.pf.space.goals)
 
     def shrink_slot(self, s: Slot, current, fails):
-        if s.path == SUBJECT_VALUES:  # new subject 0, the number hypothesis would shrink to
-            first = self._new_subject(0)
+        if s.path == SUBJECT_VALUES:  # the first new subject, the number hypothesis would shrink to
+            first = self._first_subject()
             return first if first is not None and first != current and fails(first) else current
         return s.shrink(current, fails)
 

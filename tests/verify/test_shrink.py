@@ -242,3 +242,24 @@ def test_the_readme_commands_parse():
     assert any("--shrink" in argv for argv in argvs)
     for argv in argvs:
         parser(argv).parse_args(argv)
+
+
+def test_a_population_subject_shrinks_to_the_first_new_subject(tmp_path):
+    from proactive_hri.runtime.verify.sampling import new_subject
+    from proactive_hri.runtime.verify.shrink import SUBJECT_VALUES
+
+    path = tmp_path / "pop.props.yaml"
+    path.write_text("behaviour: hard\ngiven:\n  partner:\n    subject: population\n    parameters: {swap_prob: 0.0}\n"
+                    "properties:\n  ends:\n    at_end: final\n")
+    pf = load_properties(path)
+    space = Space(pf)
+    drawn = Sampler(pf.space, tmp_path).draw(1, 5)
+    at = tmp_path / "t.yaml"
+    values = space.values_of(parse_yaml(trial_text(drawn, str(pf.chart), "t", at=at), str(at)))
+    slot = next(s for s in space.slots if s.path == SUBJECT_VALUES)
+    first = {k: v for k, v in new_subject("population", tmp_path, 0).items() if k != "swap_prob"}
+    assert space.shrink_slot(slot, values[SUBJECT_VALUES], lambda v: True) == first
+    assert space.shrink_slot(slot, values[SUBJECT_VALUES], lambda v: v == values[SUBJECT_VALUES]) == \
+        values[SUBJECT_VALUES]  # the first subject holds: the drawn one is kept
+    shrunk = space.scenario({**values, SUBJECT_VALUES: first})
+    assert shrunk.partner["subject"] == "typical" and shrunk.partner["parameters"] == {**first, "swap_prob": 0.0}
