@@ -184,7 +184,10 @@ def _failed(r, found: str) -> None:
 def _shrink_flags(args) -> None:
     from .kinds import expect_kind
 
-    for flag, given in (("estimate", args.estimate), ("examples", args.examples is not None),
+    if args.estimate:
+        raise UserError("--shrink goes without --estimate (a shrink reruns one failing trial's simpler neighbours; "
+                        "an estimate draws trials from the population)")
+    for flag, given in (("examples", args.examples is not None),
                         ("workers", args.workers != 1), ("seed", args.seed != 0),
                         ("database", args.database != ".proactive/hypothesis")):
         if given:

@@ -191,8 +191,9 @@ def test_a_folder_a_damaged_file_another_chart_and_stray_flags_are_one_line(tmp_
     other = failing.parent / "other.yaml"
     other.write_text(failing.read_text().replace("behaviours/hard.yaml", "behaviours/soft.yaml"))
     assert "not the chart verified" in _error(verify(*args, other, cwd=tmp_path))
-    for flag in (["--estimate"], ["--examples", "3"], ["--workers", "2"], ["--seed", "4"]):
+    for flag in (["--examples", "3"], ["--workers", "2"], ["--seed", "4"], ["--database", "db"]):
         assert f"{flag[0]} goes with the search, not --shrink" in _error(verify(*args, failing, *flag, cwd=tmp_path))
+    assert "--shrink goes without --estimate" in _error(verify(*args, failing, "--estimate", cwd=tmp_path))
     assert not (tmp_path / "counterexamples").exists()
 
 
