@@ -163,7 +163,7 @@ class ControlLoop:
 
     def hlc_tick(self, t: float, k: int, speed_to_goal: float, human2: float, intent, human_active: bool,
                  stretch: float, on_goal: int | None, peak2: float) -> LoopEnd | None:
-        """The 50 Hz part of one trial, shared by this loop and the lock-step engine: grasp
+        """The 50 Hz part of one trial (the lock-step engine's `_hlc` does it over its lanes): grasp
         detection (|F_H|^2 = `human2`), the machine's start or tick, and the end it decides;
         `speed_to_goal` as `RobotInterface.speed_to_goal` gives it, `stretch` the stretch force's magnitude."""
         iface = self.interface
