@@ -12,9 +12,11 @@ population it names (`subject_problems`): the properties declaration (property_s
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 from proactive_hri.plant.humans import HumanConfigError, Population
+from proactive_hri.plant.humans.params import DECLARED, HumanParams
 from proactive_hri.config import fields, provenance
 from proactive_hri.config.source import LocDict, LocList, SourceError, Where, load_yaml
 
@@ -132,3 +134,23 @@ def resolve_partner_files(config: TrialConfig) -> None:
     if not partner or partner.get("kind") != "human" or not isinstance(partner.get("population"), str):
         return
     partner["population"] = load_population(partner["population"], config.path.parent, config.where("partner", "population"))
+
+
+NEW_SUBJECTS = 2**31  # subject numbers a new subject is drawn under (the file's own are 0 .. size-1)
+
+
+def new_subject(population: str, folder: Path, number: int) -> dict | None:
+    """The values of a new subject of a population (by name or path from `folder`), numbered
+    `number`, as the population draws its own; None when the human model refuses them."""
+    return _new_subject(str(population_path(population, folder)), population, str(folder), number)
+
+
+@lru_cache(maxsize=4096)
+def _new_subject(path: str, population: str, folder: str, number: int) -> dict | None:
+    pop = load_population(population, Path(folder), Where(path, 1, 1), "given.partner.population")
+    values = {name: pop.draw(name, pop.size + number) for name in DECLARED}
+    try:
+        HumanParams.from_mapping(values, label=f"{pop.label} new subject {number}")
+    except HumanConfigError:
+        return None
+    return values

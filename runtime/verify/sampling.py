@@ -15,21 +15,18 @@ worker or the executor that ran it, nor on how many trials were drawn before it.
 
 from __future__ import annotations
 
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 from scipy.special import ndtr, ndtri
 
-from proactive_hri.plant.humans import HumanConfigError
-from proactive_hri.plant.humans.params import DECLARED, HumanParams
+from proactive_hri.plant.humans.params import DECLARED
 from proactive_hri.config.errors import ProactiveError
 from proactive_hri.config.source import Where, is_number
 
-from ..partner_files import load_population, population_path
+from ..partner_files import NEW_SUBJECTS, load_population, new_subject, population_path
 from .scenario import DEFAULT_DURATION, DEFAULT_SEEDS, Scenario
 
-NEW_SUBJECTS = 2**31  # subject numbers a new subject is drawn under (the file's own are 0 .. size-1)
 TRIES = 100  # new subjects drawn before giving up on a population whose draws its model refuses
 
 
@@ -80,23 +77,6 @@ def draw_value(value, rng: np.random.Generator, numeric: bool = False, integer: 
         u = 1.0 - rng.random() if open_low else rng.random()  # (0, 1] keeps an open low end out
         return float(lo) + (float(hi) - float(lo)) * u
     return value
-
-
-def new_subject(population: str, folder: Path, number: int) -> dict | None:
-    """The values of a new subject of a population (by name or path from `folder`), numbered
-    `number`, as the population draws its own; None when the human model refuses them."""
-    return _new_subject(str(population_path(population, folder)), population, str(folder), number)
-
-
-@lru_cache(maxsize=4096)
-def _new_subject(path: str, population: str, folder: str, number: int) -> dict | None:
-    pop = load_population(population, Path(folder), Where(path, 1, 1), "given.partner.population")
-    values = {name: pop.draw(name, pop.size + number) for name in DECLARED}
-    try:
-        HumanParams.from_mapping(values, label=f"{pop.label} new subject {number}")
-    except HumanConfigError:
-        return None
-    return values
 
 
 # ---------------------------------------------------------------- one scenario

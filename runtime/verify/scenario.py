@@ -25,7 +25,7 @@ from proactive_hri.config.source import LocDict, SourceError, Where, is_number, 
 
 from .. import charts
 from ..config import ConfigError, trial_config_from
-from ..partner_files import load_population
+from ..partner_files import NEW_SUBJECTS, load_population, new_subject
 from ..property_schema import range_problems
 from ..paths import specs_dir
 from ..schemas import PROPERTIES, TRIAL
@@ -246,8 +246,6 @@ class ScenarioSpace:
             out["subject"] = draw(subject)
             values = draw(parameters)
             if out["subject"] == "population":  # a new subject: its number searched, its values the population's
-                from .sampling import NEW_SUBJECTS, new_subject
-
                 drawn_subject = new_subject(population, folder, draw(st.integers(0, NEW_SUBJECTS - 1)))
                 if drawn_subject is None:
                     reject()

@@ -28,7 +28,8 @@ from ..config import trial_config_from
 from ..schemas import TRIAL
 from .properties import PropertyFile, Violation, check_trace
 from .runner import PropertyResult, refused, trace_of, trial_name, write_counterexample
-from .sampling import TRIES, _shown, new_subject
+from ..partner_files import new_subject
+from .sampling import TRIES, _shown
 from .scenario import DEFAULT_DURATION, DEFAULT_SEEDS, Scenario, human_values, run_text
 from .signals import Trace
 

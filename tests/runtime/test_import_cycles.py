@@ -7,9 +7,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = {"runtime": "proactive_hri.runtime", "plant": "proactive_hri.plant",
             "statecharts": "proactive_hri.statecharts", "proactive_hri/config": "proactive_hri.config"}
-# Known and not yet undone: verify's scenario strategy draws a population's new subject through sampling,
-# which builds the scenario module's Scenarios.
-KNOWN = [{"proactive_hri.runtime.verify.scenario", "proactive_hri.runtime.verify.sampling"}]
 
 
 def modules() -> dict[str, Path]:
@@ -74,4 +71,4 @@ def test_no_module_of_ours_is_in_an_import_cycle():
     graph = {name: imports(name, path, known) for name, path in known.items()}
     assert len(graph) > 100  # the finder found the modules, and their imports:
     assert "proactive_hri.runtime.partner_files" in graph["proactive_hri.runtime.verify.properties"]
-    assert [c for c in cycles(graph) if c not in KNOWN] == []
+    assert cycles(graph) == []

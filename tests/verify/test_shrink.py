@@ -246,7 +246,7 @@ def test_the_readme_commands_parse():
 
 
 def test_a_population_subject_shrinks_to_the_first_new_subject(tmp_path):
-    from proactive_hri.runtime.verify.sampling import new_subject
+    from proactive_hri.runtime.partner_files import new_subject
     from proactive_hri.runtime.verify.shrink import SUBJECT_VALUES
 
     path = tmp_path / "pop.props.yaml"
