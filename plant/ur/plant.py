@@ -348,9 +348,14 @@ class UrPlant:
 
     def report(self) -> dict:
         """What a trial's summary adds about this plant: the sensor datagrams refused, by reason
-        (sender, malformed, unsigned, mac, sensor, sequence); empty when none were."""
+        (sender, malformed, unsigned, mac, sensor, sequence), and the cycles that missed their
+        period (longer than `checks.overrun_factor` periods) out of all, each only when there were any:
+        a trial whose 500 Hz period did not hold is not the controller the chart describes."""
         rejected = dict(self._sensors.rejected) if self._sensors is not None else {}
-        return {"sensor_rejected": rejected} if rejected else {}
+        report = {"sensor_rejected": rejected} if rejected else {}
+        if self.stats.missed:
+            report.update(missed_cycles=self.stats.missed, cycles=self.stats.cycles)
+        return report
 
     def step(self, dt: float) -> None:
         self._guard(self._step, dt)

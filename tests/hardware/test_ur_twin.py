@@ -171,29 +171,47 @@ def twin_emulator():
     yield from start_twin(TWIN_HOST)
 
 
+TRIES = 3  # a trial whose real time broke (below) is run again, as an experimenter repeats a trial
+MISSED_AT_MOST = 0.05  # of the adapter's cycles longer than checks.overrun_factor periods
+
+
 def on_the_twin(em, config, participant: dict, overrides: dict | None = None):
     """`config` run on the emulated UR10e, `participant` handed to the twin first (the card);
-    the result judged as a simulated trial is, with the participant it was assigned and its events."""
+    the result judged as a simulated trial is, with the participant it was assigned and its events.
+
+    Both ends run in real time on a machine the test shares: a trial during which the emulator fell
+    behind its controller period (its `overruns`) or the adapter missed more than MISSED_AT_MOST of
+    its cycles ran another controller than the chart's, and is run again, up to TRIES times."""
     from proactive_hri.plant.ur import UrFault
     from proactive_hri.runtime.outcome import Outcome, judgement
     from proactive_hri.runtime.trial import run_trial
 
-    em.control.request("participant", **participant)
     judged_by = ({"kind": "scripted", "goal": participant["goal"], "profile": participant["profile"]}
                  if participant.get("kind") == "scripted" else
                  {"kind": "human", **{k: v for k, v in participant.items() if k in ("commitment", "goal")}})
     config.plant = {"kind": "ur", "hardware": str(EMULATOR_CONFIG), "host": TWIN_HOST,
                     "overrides": {"sensor_stream.port": em.sensor_port, "sensor_stream.source.host": TWIN_HOST,
                                   **FREEZE_TOLERANT, **(overrides or {})}}
-    config.partner = None  # on the UR the partner is whoever holds the handle: here, the twin
     config.overrides["sensor_timeout"] = FREEZE_TOLERANT["sensor_stream.stale_after"]
-    try:
-        result = run_trial(config)
-    except UrFault as fault:
-        pytest.fail(f"{fault}; emulator log: {em.control.state()['log'][-8:]}")
-    twin = em.control.state()["twin"]
+    broken = []
+    for _ in range(TRIES):
+        em.control.request("participant", **participant)
+        config.partner = None  # on the UR the partner is whoever holds the handle: here, the twin
+        behind = em.control.state()["overruns"]
+        try:
+            result = run_trial(config)
+        except UrFault as fault:
+            pytest.fail(f"{fault}; emulator log: {em.control.state()['log'][-8:]}")
+        twin = em.control.state()
+        report = result.plant_report
+        missed = report.get("missed_cycles", 0) / max(1, report.get("cycles", 1))
+        if twin["overruns"] == behind and missed <= MISSED_AT_MOST:
+            break
+        broken.append(f"emulator {twin['overruns'] - behind} periods behind, adapter missed {missed:.1%} of cycles")
+    else:
+        pytest.fail(f"real time did not hold in {TRIES} tries ({'; '.join(broken)}): the machine is too busy")
     config.partner = judged_by
-    result.partner_events = [tuple(e) for e in twin["events"]]
+    result.partner_events = [tuple(e) for e in twin["twin"]["events"]]
     result.outcome = Outcome(str(result.outcome), *judgement(result))
     return result
 
