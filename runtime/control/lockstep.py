@@ -598,9 +598,12 @@ class LockStep:
                 self._fail(row, exc)
                 failed.append(row)
                 continue
-            if machine.leaf is not loop._recorded_leaf and loop.recorder is not None:
-                loop._recorded_leaf = leaf = machine.leaf  # the state's index changes only with the leaf
-                loop.state = a.state[row] = loop.recorder.state_id(leaf)
+            leaf = machine.leaf
+            if leaf is not loop._recorded_leaf:  # whether it is done, and the state's index, change only with the leaf
+                loop._recorded_leaf = leaf
+                if loop.recorder is not None:
+                    loop.state = a.state[row] = loop.recorder.state_id(leaf)
+                a.done[row] = machine.done
         if failed:  # a failed trial's row keeps its values
             started[failed] = False
             running = [p for p in running if not self._failed[p[0]]]
@@ -612,7 +615,6 @@ class LockStep:
         a.magnitude[rows] = [f.magnitude for f in forces]
         a.conflict[rows] = [p[3]["conflict"] for p in running]
         a.held[rows] = [p[4].held for p in running]
-        a.done[rows] = [p[1].machine.done for p in running]
         a.aborted[rows] = [p[2].aborted for p in running]
         a.aimed_magnitude[:] = np.where(goal >= 0, a.magnitude, 0.0)
         a.aim = _aimed_at(a.goals, goal)
