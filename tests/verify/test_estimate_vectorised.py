@@ -13,17 +13,17 @@ from pathlib import Path
 
 import pytest
 
-from proactive_hri.runtime.config import trial_config_from
 from proactive_hri.runtime.paths import behaviours_dir
 from proactive_hri.runtime.trial import run_trials
 from proactive_hri.runtime.verify import load_properties
 from proactive_hri.runtime.verify.estimate import estimate
 from proactive_hri.runtime.verify.properties import check_trace
 from proactive_hri.runtime.verify.sampling import Sampler
-from proactive_hri.runtime.verify.scenario import human_values, run_text, trial_text
+from proactive_hri.runtime.verify.scenario import human_values, run_text
 from proactive_hri.runtime.verify.signals import Trace
 from proactive_hri.runtime.verify.vectorised import Batch, check
-from proactive_hri.config.source import parse_yaml
+
+from .drawn import drawn_configs
 
 FORMS = """\
 behaviour: {chart}
@@ -62,14 +62,7 @@ properties:
 @pytest.fixture(scope="module")
 def traces(tmp_path_factory):
     folder = tmp_path_factory.mktemp("vectorised")
-    path = folder / "forms.props.yaml"
-    path.write_text(FORMS.format(chart=behaviours_dir() / "hard.yaml"))
-    pf = load_properties(path)
-    sampler = Sampler(pf.space, folder)
-    at = folder / "scenario.yaml"
-    scenarios = [sampler.draw(2, i) for i in range(60)]
-    configs = [trial_config_from(parse_yaml(trial_text(s, str(pf.chart.resolve()), f"t{i}", at=at), str(at)), at)
-               for i, s in enumerate(scenarios)]
+    pf, scenarios, configs = drawn_configs(folder, "forms.props.yaml", FORMS, 2, 60)
     results = run_trials(configs)
     return pf, [Trace(r, pf.shape, human_values(s.partner, folder)) for r, s in zip(results, scenarios)]
 

@@ -14,15 +14,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from proactive_hri.config.source import parse_yaml
-from proactive_hri.runtime.config import trial_config_from
 from proactive_hri.runtime.control.recorder import COLUMNS, Recorder
-from proactive_hri.runtime.paths import behaviours_dir
 from proactive_hri.runtime.trial import run_trials
-from proactive_hri.runtime.verify import load_properties
-from proactive_hri.runtime.verify.sampling import Sampler
-from proactive_hri.runtime.verify.scenario import human_values, trial_text
+from proactive_hri.runtime.verify.scenario import human_values
 from proactive_hri.runtime.verify.signals import ROW_COLUMNS, ROW_SIGNALS, TRACE_COLUMNS, Trace, columns_read
+
+from .drawn import drawn_configs
 
 SPACE = """\
 behaviour: {chart}
@@ -45,14 +42,7 @@ TRIALS = 16  # more than the engine's tail (lockstep.TAIL), so some rows are the
 @pytest.fixture(scope="module")
 def trials(tmp_path_factory):
     folder = tmp_path_factory.mktemp("columns")
-    path = folder / "space.props.yaml"
-    path.write_text(SPACE.format(chart=behaviours_dir() / "hard.yaml"))
-    pf = load_properties(path)
-    sampler = Sampler(pf.space, folder)
-    at = folder / "scenario.yaml"
-    scenarios = [sampler.draw(4, i) for i in range(TRIALS)]
-    configs = [trial_config_from(parse_yaml(trial_text(s, str(pf.chart.resolve()), f"t{i}", at=at), str(at)), at)
-               for i, s in enumerate(scenarios)]
+    pf, scenarios, configs = drawn_configs(folder, "space.props.yaml", SPACE, 4, TRIALS)
     return pf, folder, scenarios, configs, run_trials(configs, narrowest=2)
 
 
