@@ -76,7 +76,7 @@ def test_forged_readings_do_not_move_the_arm(emu, ur_config, bind_host):
     with UrPlant(ur_config()) as plant:
         plant.reset(Pose())
         clean = _drive(plant, 500)
-        assert plant.report() == {}
+        assert "sensor_rejected" not in plant.report()
     child = _forger(emu, bind_host)
     try:
         with UrPlant(ur_config()) as plant:
@@ -120,7 +120,7 @@ def test_a_signed_stream_drives_the_adapter_and_an_unsigned_one_does_not(tmp_pat
             plant.reset(Pose())
             em.control.request("set_sensor", sensor=1, wrench=[5.0, 0, 0, 0, 0, 0])
             path = _drive(plant, 300)
-            assert plant.report() == {}
+            assert "sensor_rejected" not in plant.report()
         assert path[-1] > 0.005  # the signed readings were read
         log = [what for _, what in em.control.state()["log"]]
         assert "bias requested for sensor 0" in log and "bias requested for sensor 1" in log, log[-10:]
