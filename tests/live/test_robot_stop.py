@@ -66,7 +66,15 @@ def test_the_page_stops_a_robot_trial_as_ctrl_c_does(page, tmp_path, artifacts):
         assert "ur" in page.inner_text("#config")
         assert shutil.which("dot") is None or page.is_visible("#chart svg")  # the chart, where Graphviz draws it
         page.click("#stop")
-        page.wait_for_selector("#outcome[data-ended='1']", timeout=30_000)
+        try:
+            page.wait_for_selector("#outcome[data-ended='1']", timeout=30_000)
+        except Exception:  # the page never heard the end: say what the command and the emulator did
+            run.kill()
+            _, err = run.communicate(timeout=10)
+            state = emulator.control.state()
+            pytest.fail(f"the page saw no end 30 s after Stop; the command's stderr: {err[-2000:]!r}; the emulator: "
+                        f"program_running {state['program_running']}, commands {state['commands']}, "
+                        f"log {state['log'][-8:]}")
         assert "stopped" in page.inner_text("#outcome").lower()
         page.screenshot(path=str(artifacts / "robot-stopped.png"), full_page=True)
         out, err = run.communicate(timeout=30)
