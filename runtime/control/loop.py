@@ -215,17 +215,18 @@ class ControlLoop:
         rf, hf = self.robot_filter, self.human_filter
         dt = self.rates.dt
         intent_every, hlc_every = self.rates.intent_every, self.rates.hlc_every
-        recorder = self.recorder
+        rows = self.recorder.rows if self.recorder is not None else None
+        extras = self.recorder.extras if self.recorder is not None else None
         scored = hasattr(recognizer, "last_scores")  # the recording keeps the LDA's scores too
-        record_every = recorder.every if recorder is not None else 1
+        record_every = self.recorder.every if self.recorder is not None else 1
         observe, observe_every = self.observer, self.observe_every
         idle2 = self.idle_force * self.idle_force
         # A recogniser is a pure function of its sample, so a reading nothing reads need not be
         # computed in the loop: only those an HLC tick reads before the next replaces it (1 in 5 at
         # 250 Hz under a 50 Hz HLC). Recorded, the rows hold every reading: with every period
         # recorded, the rest are computed from the rows once the run ends (Recorder.fill_readings).
-        every_reading = recorder is not None and record_every != 1
-        first_row = len(recorder) if recorder is not None else 0
+        every_reading = rows is not None and record_every != 1
+        first_row = len(rows) if rows is not None else 0
         n_steps = int(round(duration / dt))
         end = None
         if resume is None:
@@ -250,84 +251,73 @@ class ControlLoop:
         robot_update, human_update = rf.update, hf.update
         cos, sin = math.cos, math.sin
         k = self.k
-        if recorder is not None:  # each period packed as doubles into buffers made before it (recorder.Periods)
-            periods = recorder.periods((n_steps - k) // record_every + 1)
-            buffer, offset, full, size, pack = periods.buffer, 0, periods.full, periods.size, periods.pack
-            keep_scores = periods.scores.append
-        try:
-            while k < n_steps:
-                t = k * dt
-                sample = read()
-                _, pose, twist, robot_wrench, human_wrench, force_t = sample
-                new_reading = force_t != last_force_t  # the 200 Hz sensor: filter it, hold it between
-                if sample_ok(t, sample, new_reading) and new_reading:
-                    last_force_t = force_t
-                    frx, fry, frt = robot_update(force_t, robot_wrench)
-                    fhx, fhy, fht = human_update(force_t, human_wrench)
-                x, y, yaw = pose
-                c, s = cos(yaw), sin(yaw)
-                # F_str = F_H - F_R with F_R the robot's wrench on the tray (= -sensor reading).
-                swx, swy = fhx + frx, fhy + fry
-                str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
-                stretch2 = str_x * str_x + str_y * str_y
-                if stretch2 > peak2 and grasp_t is not None:
-                    peak2 = stretch2
-                on_goal = at_goal(x, y)
+        while k < n_steps:
+            t = k * dt
+            sample = read()
+            _, pose, twist, robot_wrench, human_wrench, force_t = sample
+            new_reading = force_t != last_force_t  # the 200 Hz sensor: filter it, hold it between
+            if sample_ok(t, sample, new_reading) and new_reading:
+                last_force_t = force_t
+                frx, fry, frt = robot_update(force_t, robot_wrench)
+                fhx, fhy, fht = human_update(force_t, human_wrench)
+            x, y, yaw = pose
+            c, s = cos(yaw), sin(yaw)
+            # F_str = F_H - F_R with F_R the robot's wrench on the tray (= -sensor reading).
+            swx, swy = fhx + frx, fhy + fry
+            str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
+            stretch2 = str_x * str_x + str_y * str_y
+            if stretch2 > peak2 and grasp_t is not None:
+                peak2 = stretch2
+            on_goal = at_goal(x, y)
 
-                if k % intent_every == 0:
-                    human_active = fhx * fhx + fhy * fhy >= idle2
-                    phase = k % hlc_every  # an HLC tick reads this reading if one falls before the next reading
-                    if every_reading or phase == 0 or phase > hlc_every - intent_every:
-                        intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))
+            if k % intent_every == 0:
+                human_active = fhx * fhx + fhy * fhy >= idle2
+                phase = k % hlc_every  # an HLC tick reads this reading if one falls before the next reading
+                if every_reading or phase == 0 or phase > hlc_every - intent_every:
+                    intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))
 
-                if k % hlc_every == 0 and end is None:
-                    end = self.hlc_tick(t, k, speed_to_goal(x, y, twist[0], twist[1]), fhx * fhx + fhy * fhy, intent,
-                                        human_active, math.sqrt(stretch2), on_goal, peak2)
-                    grasp_t = self.grasp_t
+            if k % hlc_every == 0 and end is None:
+                end = self.hlc_tick(t, k, speed_to_goal(x, y, twist[0], twist[1]), fhx * fhx + fhy * fhy, intent,
+                                    human_active, math.sqrt(stretch2), on_goal, peak2)
+                grasp_t = self.grasp_t
 
-                goal = force.goal
-                tripped = safety.reason is not None
-                if goal is not None and not tripped:
-                    ux, uy = direction(goal, x, y)
-                else:
-                    ux = uy = 0.0
-                fax, fay = force_step(ux, uy, on_goal is not None)
-                vx, vy, wz = admittance_step(fax + frx, fay + fry, frt)
-                if tripped:  # the abort ramp, within the acceleration limits
-                    scale = safety.scale(t)
-                    vx, vy, wz = adm.toward(commanded, (vx * scale, vy * scale, wz * scale))
-                commanded = new(Twist, (vx, vy, wz))
-                command(commanded)
-                advance(dt)
+            goal = force.goal
+            tripped = safety.reason is not None
+            if goal is not None and not tripped:
+                ux, uy = direction(goal, x, y)
+            else:
+                ux = uy = 0.0
+            fax, fay = force_step(ux, uy, on_goal is not None)
+            vx, vy, wz = admittance_step(fax + frx, fay + fry, frt)
+            if tripped:  # the abort ramp, within the acceleration limits
+                scale = safety.scale(t)
+                vx, vy, wz = adm.toward(commanded, (vx * scale, vy * scale, wz * scale))
+            commanded = new(Twist, (vx, vy, wz))
+            command(commanded)
+            advance(dt)
 
-                stop = end is not None or (tripped and safety.at_rest(t))
-                recorded = recorder is not None and (k % record_every == 0 or stop)
-                observed = observe is not None and (k % observe_every == 0 or stop)
-                if recorded or observed:
-                    row = (
-                        t, x, y, yaw, twist[0], twist[1], twist[2], vx, vy, wz,
-                        frx, fry, frt, fhx, fhy, fht, str_x, str_y, str_t,
-                        force.ref_x, force.ref_y, fax, fay,
-                        -1 if intent is None else intent, self.state,
-                    )
-                    if recorded:
-                        if offset == full:
-                            buffer, offset, full = periods.more()
-                        pack(buffer, offset, *row, *robot_wrench, *human_wrench, force_t)
-                        offset += size
-                        keep_scores(recognizer.last_scores if scored else None)
-                    if observed:
-                        observe(row, self)
-                k += 1
-                if stop:
-                    if end is None:
-                        end = LoopEnd("abort", t, k, grasp_t, safety.reason, math.sqrt(peak2))
-                    break
-        finally:  # a fault mid-trial (an exception from the plant) keeps the periods recorded before it
-            if recorder is not None:
-                periods.close(offset)
-        if recorder is not None and not every_reading:
-            recorder.fill_readings(first_row, recognizer, self.rates)
+            stop = end is not None or (tripped and safety.at_rest(t))
+            recorded = rows is not None and (k % record_every == 0 or stop)
+            observed = observe is not None and (k % observe_every == 0 or stop)
+            if recorded or observed:
+                row = (
+                    t, x, y, yaw, twist[0], twist[1], twist[2], vx, vy, wz,
+                    frx, fry, frt, fhx, fhy, fht, str_x, str_y, str_t,
+                    force.ref_x, force.ref_y, fax, fay,
+                    -1 if intent is None else intent, self.state,
+                )
+                if recorded:
+                    rows.append(row)
+                    extras.append((robot_wrench, human_wrench, recognizer.last_scores if scored else None, force_t))
+                if observed:
+                    observe(row, self)
+            k += 1
+            if stop:
+                if end is None:
+                    end = LoopEnd("abort", t, k, grasp_t, safety.reason, math.sqrt(peak2))
+                break
+        if rows is not None and not every_reading:
+            self.recorder.fill_readings(first_row, recognizer, self.rates)
         self.k, self.commanded = k, commanded
         if end is None:
             end = LoopEnd("timeout" if grasp_t is not None else "no-grasp", k * dt, k, grasp_t, safety.reason,

@@ -1,13 +1,13 @@
 """Records every signal of a trial, one row per 500 Hz period, and writes it: an MCAP recording
 (runtime/recording/, every channel) or, as an export, CSV (the rows' columns).
 
-The scalar loop packs each period's row, its raw wrenches and their reading's time as doubles
-into preallocated buffers (`Periods`), and keeps a reference to the recogniser's scores: a row
-kept as a tuple would keep its ~30 float objects alive, and on the robot those fresh objects
-cost the 500 Hz loop more than packing them does. The readings the loop skips because no HLC
-tick reads them are computed from the rows after its periods (`fill_readings`). The lock-step
-engine hands its rows over as one array (`add_block`). Rows stay one array until someone asks
-for tuples; nothing is encoded during the trial: the recording is written from the rows after it.
+The scalar loop appends rows as tuples (one append per period), turned into a numpy array once,
+at the end, and beside each row the period's raw wrenches, their reading's time and the
+recogniser's scores (`extras`: references to objects the period made anyway); the readings the
+loop skips because no HLC tick reads them are computed from the rows after its periods
+(`fill_readings`). The lock-step engine hands its rows over as one
+array (`add_block`), which stays an array until someone asks for the tuples. Nothing is encoded
+during the trial: the recording is written from the rows after it.
 """
 
 from __future__ import annotations
@@ -15,7 +15,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import struct
 from pathlib import Path
 
 import numpy as np
@@ -35,37 +34,6 @@ COLUMNS = (
     "intent",  # recognised goal index, -1 = idle (the CSV writes g1, g2, ... and none)
     "state",  # index into Recorder.states
 )
-RAW = ("FRraw_x", "FRraw_y", "FRraw_tz", "FHraw_x", "FHraw_y", "FHraw_tz", "force_t")  # the raw readings, as read
-PACKED = struct.Struct(f"<{len(COLUMNS) + len(RAW)}d")  # a scalar-loop period: its row, then RAW
-CHUNK = 4096  # periods per buffer (~1 MB): allocated, and so touched, before the periods that fill it
-
-
-class Periods:
-    """Where the scalar loop packs its periods: `pack(buffer, offset, *row, *raw)` with `offset`
-    stepping by `size` until `full`, then `more()` for a fresh buffer; `scores` the
-    recogniser's scores per period; `close(offset)` hands everything to the recorder."""
-
-    size = PACKED.size
-    pack = staticmethod(PACKED.pack_into)
-
-    def __init__(self, recorder: "Recorder", periods: int):
-        self._recorder = recorder
-        self._filled: list[bytearray] = []
-        self.scores: list = []
-        self.buffer = bytearray(self.size * max(1, min(periods, CHUNK)))
-        self.full = len(self.buffer)
-
-    def more(self) -> tuple[bytearray, int, int]:
-        """(buffer, offset, full) of a fresh buffer, this one being full."""
-        self._filled.append(self.buffer)
-        self.buffer = bytearray(self.size * CHUNK)
-        self.full = len(self.buffer)
-        return self.buffer, 0, self.full
-
-    def close(self, offset: int) -> None:
-        chunks = [*self._filled, memoryview(self.buffer)[:offset]]
-        packed = np.frombuffer(bytearray().join(chunks), dtype="<f8").reshape(-1, len(COLUMNS) + len(RAW))
-        self._recorder._add_periods(packed, self.scores)
 
 
 class Recorder:
@@ -78,9 +46,8 @@ class Recorder:
         self.every = every
         self._rows: list[tuple] = []
         self._block: np.ndarray | None = None  # rows handed over as an array, before `_rows`
-        # Per scalar-loop row (the last rows: the engine's have none): RAW, and the recogniser's scores or None.
-        self._raw = np.empty((0, len(RAW)))
-        self._scores: list = []
+        self.extras: list[tuple] = []  # per scalar-loop row: (raw robot wrench, raw human wrench, scores or None,
+        #                                the raw readings' time on the plant's clock)
         self.states: list[str] = []
         self._state_index: dict[str, int] = {}
         self._data: np.ndarray | None = None
@@ -99,23 +66,6 @@ class Recorder:
         elif len(block):
             self._block = block if self._block is None else np.concatenate([self._block, block])
         self._data = None
-
-    def periods(self, expected: int) -> Periods:
-        """Buffers for the scalar loop's next periods, about `expected` of them."""
-        return Periods(self, expected)
-
-    def _add_periods(self, packed: np.ndarray, scores: list) -> None:
-        width = len(COLUMNS)
-        self.add_block(packed[:, :width])
-        self._raw = np.concatenate([self._raw, packed[:, width:]])
-        self._scores.extend(scores)
-
-    @property
-    def extras(self) -> list[tuple]:
-        """Per scalar-loop row: (raw robot wrench, raw human wrench, scores or None, the raw readings'
-        time on the plant's clock)."""
-        return [(tuple(raw[:3]), tuple(raw[3:6]), scores, raw[6])
-                for raw, scores in zip(self._raw.tolist(), self._scores)]
 
     @property
     def rows(self) -> list[tuple]:
@@ -149,36 +99,28 @@ class Recorder:
         from rows `first` on -- rows of consecutive periods, the first at a period the loop
         computed or was handed its reading -- with the inputs the loop would have passed, so the
         rows hold what a loop computing every reading would have recorded, bit for bit."""
-        data = self._as_array()
-        intent_col = COLUMNS.index("intent")
+        rows, extras = self._rows, self.extras
+        t_col, intent_col = COLUMNS.index("t"), COLUMNS.index("intent")
         x, fh, fstr = COLUMNS.index("x"), COLUMNS.index("FH_x"), COLUMNS.index("Fstr_x")
         scored = hasattr(recognizer, "last_scores")
         intent_every, hlc_every = rates.intent_every, rates.hlc_every
-        scores = self._scores
-        shift = len(scores) - len(data)  # rows handed over as a block (the engine's) have no scores
+        shift = len(extras) - len(rows)  # rows handed over as a block (the engine's) have no extras
         held = None  # (intent, scores) of a skipped reading, until the next reading
-        for i, t in enumerate(data[first:, 0].tolist(), start=first):
-            k = round(t * rates.control)  # the row's period (t = k / control rate)
+        for i in range(first, len(rows)):
+            row = rows[i]
+            k = round(row[t_col] * rates.control)  # the row's period (t = k / control rate)
             if k % intent_every == 0:
                 phase = k % hlc_every
                 if phase == 0 or phase > hlc_every - intent_every:  # the loop computed it
                     held = None
                     continue
-                row = data[i].tolist()
-                intent = recognizer(tuple(row[fh:fh + 3]), tuple(row[x:x + 3]), tuple(row[x + 3:x + 6]),
-                                    tuple(row[fstr:fstr + 3]))
+                intent = recognizer(row[fh:fh + 3], row[x:x + 3], row[x + 3:x + 6], row[fstr:fstr + 3])
                 held = (-1 if intent is None else intent, recognizer.last_scores if scored else None)
             if held is not None:
-                data[i, intent_col] = held[0]
-                scores[i + shift] = held[1]
-
-    def _as_array(self) -> np.ndarray:
-        """Every row as one array, kept as this recorder's rows from now on (writable)."""
-        data = self.data
-        if not data.flags.writeable:
-            data = data.copy()
-        self._block, self._rows, self._data = data, [], None
-        return data
+                rows[i] = (*row[:intent_col], held[0], row[intent_col + 1])
+                extra = extras[i + shift]
+                extras[i + shift] = (extra[0], extra[1], held[1], *extra[3:])
+        self._data = None  # an array made before is of the rows as they were
 
     def write(self, path: str | Path, happenings=(), metadata=None) -> Path:
         """The recording, in the format the suffix names: `.mcap` (every channel, `happenings` (t,
@@ -197,18 +139,18 @@ class Recorder:
         (`FRraw_x`, ..., `FHraw_tz`) and their reading's time `force_t` (s, the plant's clock), and
         `scores` (rows x goals; NaN before the first reading)."""
         data = self.data
-        if len(self._raw) != len(data):
+        if len(self.extras) != len(data):
             raise ValueError("the raw wrenches and the recogniser's scores are recorded by the scalar loop only "
-                             f"({len(self._raw)} of {len(data)} rows have them)")
+                             f"({len(self.extras)} of {len(data)} rows have them)")
         out = {name: data[:, i] for i, name in enumerate(COLUMNS)}
         out["intent"] = out["intent"].astype(np.int64)
-        for i, name in enumerate(RAW):
-            out[name] = self._raw[:, i]
-        widths = {len(scores) for scores in self._scores if scores is not None}
+        raw = np.array([(*e[0], *e[1], e[3]) for e in self.extras], dtype=float).reshape(-1, 7)
+        for i, name in enumerate(("FRraw_x", "FRraw_y", "FRraw_tz", "FHraw_x", "FHraw_y", "FHraw_tz", "force_t")):
+            out[name] = raw[:, i]
+        widths = {len(e[2]) for e in self.extras if e[2] is not None}
         if len(widths) == 1:
             (width,) = widths
-            out["scores"] = np.array([scores if scores is not None else (math.nan,) * width for scores in self._scores],
-                                     dtype=float)
+            out["scores"] = np.array([e[2] if e[2] is not None else (math.nan,) * width for e in self.extras], dtype=float)
         else:  # a recogniser without scores (or none yet)
             out["scores"] = None
         return out

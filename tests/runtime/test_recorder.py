@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from proactive_hri.runtime.config import load_trial_config
-from proactive_hri.runtime.control import recorder as recorder_module
 from proactive_hri.runtime.control.lane_rows import CHUNK, LaneRows
 from proactive_hri.runtime.control.recorder import COLUMNS, Recorder
 from proactive_hri.runtime.paths import specs_dir
@@ -66,14 +65,6 @@ def _recorded_trial(name="soft_vs_soft_diff.yaml", fault_at=None):
         loop.run(config.duration)
     plant.close()
     return loop.recorder
-
-
-def test_periods_packed_across_buffers_read_as_in_one(monkeypatch):
-    whole = _recorded_trial()
-    monkeypatch.setattr(recorder_module, "CHUNK", 7)  # a buffer fills every 7 periods: hundreds of hand-overs
-    chunked = _recorded_trial()
-    assert len(whole) > 7 * 100
-    assert repr(chunked.rows) == repr(whole.rows) and repr(chunked.extras) == repr(whole.extras)
 
 
 def test_a_fault_mid_trial_keeps_the_periods_before_it():
