@@ -95,6 +95,10 @@ def _run(args) -> int:
         except LiveError as exc:
             raise UserError(str(exc)) from None
         publisher = view.attach(config, robot=robot, pace=pace)
+        if signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+            # Started with Ctrl-C ignored (a script's `&`, a test runner's worker): the page's Stop
+            # interrupts as Ctrl-C does, and without Python's handler that interrupt does nothing.
+            signal.signal(signal.SIGINT, signal.default_int_handler)
         print(f"live view: {view.url}" + (" (its Stop button is a convenience, not a safety function)" if robot else ""),
               file=sys.stderr, flush=True)
     try:

@@ -11,6 +11,7 @@ import ipaddress
 import json
 import os
 import shutil
+import signal
 
 import pytest
 
@@ -52,7 +53,10 @@ def _trial(tmp_path) -> str:
 def test_the_page_stops_a_robot_trial_as_ctrl_c_does(page, tmp_path, artifacts):
     trial = _trial(tmp_path)
     emulator = _emulator()
-    run = proactive("run", trial, "--live", "127.0.0.1:0", cwd=tmp_path, env={**os.environ, "TMPDIR": str(tmp_path)})
+    # Started with Ctrl-C ignored, as a script's `&` starts it (and as a test runner's worker may
+    # pass on): the Stop button must work all the same.
+    run = proactive("run", trial, "--live", "127.0.0.1:0", cwd=tmp_path, env={**os.environ, "TMPDIR": str(tmp_path)},
+                    preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     try:
         url = url_from(run.stderr)
         page.goto(url)
