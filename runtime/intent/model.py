@@ -17,6 +17,7 @@ from pathlib import Path
 from proactive_hri.config.source import MAX_BYTES, SourceError, read_regular
 from proactive_hri.config.wording import counted
 
+from ..files import write_atomic
 from .features import FEATURE_VERSION, feature_spec
 
 FORMAT = "proactive-intent-lda"
@@ -77,9 +78,7 @@ class IntentModel:
     def save(self, path: str | Path) -> Path:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(self.to_json(), encoding="utf-8")
-        tmp.replace(path)
+        write_atomic(path, self.to_json())  # beside and renamed over: a refused write leaves the old model
         return path
 
 
