@@ -28,8 +28,9 @@ $(TEST_STAMP): pyproject.toml | $(BIN)/python
 run: $(RUN_STAMP)
 	$(BIN)/proactive study specs/studies/paper.yaml --resume
 
+# `-r s`: a skipped test says why at the end (a robot test skips when its loopback ports are taken).
 test: $(TEST_STAMP)
-	$(BIN)/python -m pytest -n 2 --dist loadgroup $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -r s $(PYTEST_ARGS)
 
 bench: $(RUN_STAMP)
 	$(BIN)/proactive bench
