@@ -781,9 +781,20 @@ def parse_sensor_target(text: str) -> tuple:
     return host, int(port)
 
 
-def ports_free(host: str = "127.0.0.1", port_base: int = 0, sensor_source_port: int = 5006) -> str | None:
+def ports_free(host: str = "127.0.0.1", port_base: int = 0, sensor_source_port: int = 5006,
+               within: float = 0.0) -> str | None:
     """None if the emulator's ports (and its sensor stream's UDP source port) can be bound on
-    `host`, else why not (for test skips)."""
+    `host`, else why not (for test skips). `within`: seconds to keep asking while they are taken
+    (an emulator that has just stopped may still be closing its sockets)."""
+    deadline = time.monotonic() + within
+    while True:
+        problem = _ports_taken(host, port_base, sensor_source_port)
+        if problem is None or time.monotonic() >= deadline:
+            return problem
+        time.sleep(0.1)
+
+
+def _ports_taken(host: str, port_base: int, sensor_source_port: int) -> str | None:
     ports = [(port_base + p, socket.SOCK_STREAM) for p in (RTDE_PORT, DASHBOARD_PORT, SCRIPT_PORT, CONTROL_PORT)]
     for port, kind in [*ports, (sensor_source_port, socket.SOCK_DGRAM)]:
         s = socket.socket(socket.AF_INET, kind)

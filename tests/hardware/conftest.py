@@ -22,6 +22,7 @@ EMULATOR_CONFIG = ROOT / "specs" / "hardware" / "ur10e_emulator.yaml"
 HOST = os.environ.get("PROACTIVE_UR_TEST_HOST", "127.0.0.42")
 UNREACHABLE = "127.0.0.50" if HOST != "127.0.0.50" else "127.0.0.49"  # a loopback address nothing serves
 TEST_DEADLINE = 25.0  # s, per test
+PORTS_WAIT = 5.0  # s a test waits for its loopback ports (an emulator that just stopped may still hold them) before it skips
 # A virtual machine on a CPU quota is frozen whole, now and then, for up to its host's 100 ms
 # accounting period (measured here: a 1 ms sleep loop in an idle process sees 100 ms gaps on
 # 100 ms boundaries while the suite runs). Emulator and client freeze together, but a real robot
@@ -44,7 +45,7 @@ def _skip_reason(host: str) -> str | None:
         return "ur_rtde is not installed (pip install 'proactive-hri[hardware]')"
     from proactive_hri.plant.ur.emulator import ports_free
 
-    problem = ports_free(host)
+    problem = ports_free(host, within=PORTS_WAIT)
     return f"UR emulator ports unavailable: {problem}" if problem else None
 
 

@@ -18,7 +18,7 @@ import pytest
 
 from proactive_hri.plant.protocol import Pose, Twist
 
-from .conftest import FREEZE_TOLERANT, UNREACHABLE
+from .conftest import FREEZE_TOLERANT, PORTS_WAIT, UNREACHABLE
 
 pytestmark = pytest.mark.hardware
 
@@ -257,7 +257,7 @@ def test_wrong_controller_version_is_refused(ur_config):
     from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
 
     host = "127.0.0.44"
-    if ports_free(host):
+    if ports_free(host, within=PORTS_WAIT):
         pytest.skip(f"UR emulator ports unavailable on {host}")
     with EmulatorProcess(EmulatorOptions(host=host, version=(3, 15, 7, 106331))) as old:
         with pytest.raises(HardwareError, match=r"robot\.controller\.min_version: .*PolyScope 3\.15\.7"):

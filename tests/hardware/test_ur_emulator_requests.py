@@ -22,7 +22,7 @@ from proactive_hri.plant.ur import rtde_wire as wire
 from proactive_hri.plant.ur.emulator import (CONTROL_PORT, DASHBOARD_PORT, MAX_LINE, MAX_SCRIPT, OPS, RTDE_PORT,
                                              SCRIPT_PORT, EmulatorOptions, EmulatorProcess, ports_free)
 
-from .conftest import HOST, free_udp_port
+from .conftest import HOST, PORTS_WAIT, free_udp_port
 
 pytestmark = pytest.mark.hardware
 
@@ -31,8 +31,9 @@ EM_HOST = str(ipaddress.ip_address(HOST) + 5)
 
 @pytest.fixture(scope="module")
 def hostile(tmp_path_factory):
-    if ports_free(EM_HOST):
-        pytest.skip(f"UR emulator ports unavailable on {EM_HOST}: {ports_free(EM_HOST)}")
+    problem = ports_free(EM_HOST, within=PORTS_WAIT)
+    if problem:
+        pytest.skip(f"UR emulator ports unavailable on {EM_HOST}: {problem}")
     log = tmp_path_factory.mktemp("emulator") / "stderr.txt"
     with open(log, "wb") as stderr:
         em = EmulatorProcess(EmulatorOptions(host=EM_HOST, sensor_target=("127.0.0.1", free_udp_port())),

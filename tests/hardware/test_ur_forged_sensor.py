@@ -16,7 +16,7 @@ import pytest
 
 from proactive_hri.plant.protocol import Pose, Twist
 
-from .conftest import HOST, free_udp_port
+from .conftest import HOST, PORTS_WAIT, free_udp_port
 
 pytestmark = pytest.mark.hardware
 
@@ -107,7 +107,7 @@ def test_a_signed_stream_drives_the_adapter_and_an_unsigned_one_does_not(tmp_pat
     from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
 
     host = str(ipaddress.ip_address(HOST) + 6)
-    if ports_free(host):
+    if ports_free(host, within=PORTS_WAIT):
         pytest.skip(f"UR emulator ports unavailable on {host}")
     key = tmp_path / "sensor.key"
     key.write_text(os.urandom(32).hex() + "\n")

@@ -20,7 +20,7 @@ from proactive_hri.plant.ur.sensor_packet import pack_reading, unpack_reading
 from proactive_hri.plant.ur.sim_controller import (MAX_TOOL_ROTATION, MAX_TOOL_SPEED, SimController,
                                                     matrix_to_rotvec, rotvec_to_matrix)
 
-from .conftest import EMULATOR_CONFIG, ROOT  # noqa: F401  (pytest puts tests/hardware on the path)
+from .conftest import EMULATOR_CONFIG, PORTS_WAIT, ROOT  # noqa: F401  (pytest puts tests/hardware on the path)
 
 UR10E = ROOT / "specs" / "hardware" / "ur10e.yaml"
 
@@ -165,7 +165,7 @@ def test_emulator_speaks_rtde_to_a_raw_client():
     from proactive_hri.plant.ur.emulator import Emulator, EmulatorOptions, ports_free
 
     host = "127.0.0.48"
-    if ports_free(host):
+    if ports_free(host, within=PORTS_WAIT):
         pytest.skip(f"ports taken on {host}")
     em = Emulator(EmulatorOptions(host=host))
     em.start_servers()  # listening before the client connects
@@ -242,3 +242,19 @@ def test_the_controller_model_stays_finite_and_at_rest_when_stopped_under_any_co
     for _ in range(int(max(MAX_TOOL_SPEED, MAX_TOOL_ROTATION) / c.stop_deceleration / c.period) + 2):
         c.tick()
     assert not c.speed.any()
+
+
+def test_ports_free_waits_for_a_port_being_released_and_names_one_still_taken():
+    from proactive_hri.plant.ur.emulator import RTDE_PORT, ports_free
+
+    host = "127.0.0.54"  # no other test's emulator
+    held = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    held.bind((host, RTDE_PORT))
+    held.listen()
+    try:
+        assert ports_free(host) == f"cannot bind port {RTDE_PORT} on {host} (Address already in use)"
+        assert "Address already in use" in ports_free(host, within=0.3)  # still taken when the wait ends
+        threading.Timer(0.2, held.close).start()  # an emulator that has just stopped, closing its sockets
+        assert ports_free(host, within=PORTS_WAIT) is None
+    finally:
+        held.close()

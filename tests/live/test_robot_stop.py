@@ -24,6 +24,7 @@ HOST = str(ipaddress.ip_address(os.environ.get("PROACTIVE_UR_TEST_HOST", "127.0.
 SPEED_STOP, STOP_SCRIPT = 15, 255  # the emulator's command numbers (plant/ur/sim_controller.py)
 # Silence checks that outlast a frozen, loaded machine (as the hardware tests' conftest has them).
 TOLERANT = {"watchdog.min_frequency": 4.0, "checks.stale_cycles": 150, "sensor_stream.stale_after": 0.3}
+PORTS_WAIT = 5.0  # s to wait for the ports (an emulator that just stopped may still hold them) before skipping
 
 
 def _emulator():
@@ -31,7 +32,7 @@ def _emulator():
         pytest.skip("ur_rtde is not installed (pip install -e '.[test]')")
     from proactive_hri.plant.ur.emulator import EmulatorOptions, EmulatorProcess, ports_free
 
-    problem = ports_free(HOST)
+    problem = ports_free(HOST, within=PORTS_WAIT)
     if problem:
         pytest.skip(f"UR emulator ports unavailable: {problem}")
     return EmulatorProcess(EmulatorOptions(host=HOST)).start()
@@ -101,8 +102,9 @@ def test_ur_bench_times_the_publisher_in_the_500_hz_loop(tmp_path):
         pytest.skip("ur_rtde is not installed (pip install -e '.[test]')")
     from proactive_hri.plant.ur.emulator import ports_free
 
-    if ports_free(HOST):
-        pytest.skip(f"UR emulator ports unavailable: {ports_free(HOST)}")
+    problem = ports_free(HOST, within=PORTS_WAIT)
+    if problem:
+        pytest.skip(f"UR emulator ports unavailable: {problem}")
     from proactive_hri.runtime.live.bench import ur_live_figures
 
     faulthandler.dump_traceback_later(120, exit=True)  # a call stuck in ur_rtde holds the GIL: nothing softer ends it
