@@ -9,7 +9,9 @@ safety claim needs: "fails in at most 3.3 % of trials, 95 % confidence".
 
 from __future__ import annotations
 
-from scipy.stats import beta
+# The Beta quantile as scipy.special has it (scipy.stats.beta.ppf gives the same bits, and costs a
+# second of import in every process that estimates: the CLI and each worker).
+from scipy.special import betaincinv
 
 
 def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
@@ -21,6 +23,6 @@ def clopper_pearson(k: int, n: int, confidence: float) -> tuple[float, float]:
     if n == 0:
         return 0.0, 1.0
     alpha = 1.0 - confidence
-    lo = 0.0 if k == 0 else float(beta.ppf(alpha / 2, k, n - k + 1))
-    hi = 1.0 if k == n else float(beta.ppf(1 - alpha / 2, k + 1, n - k))
+    lo = 0.0 if k == 0 else float(betaincinv(k, n - k + 1, alpha / 2))
+    hi = 1.0 if k == n else float(betaincinv(k + 1, n - k, 1 - alpha / 2))
     return lo, hi

@@ -17,7 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.stats import norm
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.stats import beta, binom, norm
 
 from proactive_hri.runtime.verify import load_properties
 from proactive_hri.runtime.verify.estimate import estimate
@@ -57,6 +59,19 @@ def test_clopper_pearson_is_the_exact_binomial_interval():
     assert (round(lo, 4), round(hi, 4)) == (0.0062, 0.0852)  # the textbook values for 3 in 100
     assert clopper_pearson(0, 10, 0.95)[0] == 0.0 and clopper_pearson(10, 10, 0.95)[1] == 1.0
     assert clopper_pearson(0, 0, 0.95) == (0.0, 1.0)
+
+
+@given(n=st.integers(1, 20_000), at=st.floats(0, 1), confidence=st.sampled_from([0.5, 0.9, 0.95, 0.99, 0.999]))
+def test_the_interval_ends_are_the_beta_quantiles_and_solve_the_binomial_tails(n, at, confidence):
+    k = round(at * n)
+    lo, hi = clopper_pearson(k, n, confidence)
+    alpha = 1 - confidence
+    assert lo == (0.0 if k == 0 else beta.ppf(alpha / 2, k, n - k + 1))  # the same bits as scipy.stats'
+    assert hi == (1.0 if k == n else beta.ppf(1 - alpha / 2, k + 1, n - k))
+    if k > 0:  # at the low end, k or more failures are just alpha/2 likely; at the high end, k or fewer
+        assert binom.sf(k - 1, n, lo) == pytest.approx(alpha / 2, rel=1e-6)
+    if k < n:
+        assert binom.cdf(k, n, hi) == pytest.approx(alpha / 2, rel=1e-6)
 
 
 def test_the_looks_spend_at_most_alpha():
