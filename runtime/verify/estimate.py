@@ -205,6 +205,7 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
     props = Path(properties) if properties is not None else default_properties(chart_file)
     _FILES.clear(), forget_charts()
     pf = load_properties(props, chart_file)  # every problem, before any trial
+    _FILES[(str(props), str(chart_file))] = pf  # the jobs' own: a forked worker does not read the file again
     sampler = Sampler(pf.space, pf.path.parent)
     population = sampler.describe()
     cap = trials if trials is not None else (DEFAULT_CAP if width is not None else DEFAULT_TRIALS)
