@@ -149,15 +149,16 @@ class Sampler:
             every = [f"g{k + 1}" for k in range(self.space.n_goals)]
             lines.append(f"robot goal: {_shown(given.get('robot_goal', every))}")
         partner = given.get("partner") or {}
-        for key, default in (("kind", "human"), ("commitment", ["hard", "soft", "none"]), ("goal", "every goal"),
-                             ("subject", "typical")):
-            value = partner.get(key, default)
-            if key == "subject" and value == "population":
-                value = self._population_text(partner.get("population", "population"))
-            lines.append(f"partner {key}: {_shown(value)}")
-        for name, value in (partner.get("parameters") or {}).items():
-            unit = DECLARED[name].unit if DECLARED[name].unit not in ("", "1") else ""
-            lines.append(f"partner {name}: {_shown(value)} {unit}".rstrip())
+        lines.append(f"partner kind: {_shown(partner.get('kind', 'human'))}")
+        if partner.get("kind", "human") != "none":  # (nobody at the other end: no human's fields to state)
+            for key, default in (("commitment", ["hard", "soft", "none"]), ("goal", "every goal"), ("subject", "typical")):
+                value = partner.get(key, default)
+                if key == "subject" and value == "population":
+                    value = self._population_text(partner.get("population", "population"))
+                lines.append(f"partner {key}: {_shown(value)}")
+            for name, value in (partner.get("parameters") or {}).items():
+                unit = DECLARED[name].unit if DECLARED[name].unit not in ("", "1") else ""
+                lines.append(f"partner {name}: {_shown(value)} {unit}".rstrip())
         for section in ("tray", "overrides"):
             for key, value in (given.get(section) or {}).items():
                 lines.append(f"{'chart ' if section == 'overrides' else 'tray '}{key}: {_shown(value)}")

@@ -22,6 +22,8 @@ from hypothesis import strategies as st
 from scipy.stats import beta, binom, norm
 
 from proactive_hri.runtime.verify import load_properties
+from proactive_hri.runtime.verify.properties import default_properties
+from proactive_hri.runtime.verify.scenario import chart_path
 from proactive_hri.runtime.verify.estimate import estimate
 from proactive_hri.runtime.verify.intervals import clopper_pearson
 from proactive_hri.runtime.verify.sampling import Sampler
@@ -130,6 +132,15 @@ def test_weights_and_normals_are_drawn_with_their_stated_shape(tmp_path):
     assert lo <= (norm.cdf(0) - a) / (b - a) <= hi
 
 
+def test_the_population_states_a_human_partner_s_fields_and_none_for_nobody(tmp_path):
+    shipped = load_properties(default_properties(chart_path("hard")))
+    lines = Sampler(shipped.space, shipped.path.parent).describe()
+    assert "partner kind: human" in lines and "partner commitment: one of hard, soft, none (even)" in lines
+    nobody = load_properties(known(tmp_path))
+    lines = Sampler(nobody.space, nobody.path.parent).describe()
+    assert "partner kind: none" in lines and [line for line in lines if line.startswith("partner")] == ["partner kind: none"]
+
+
 def test_the_draws_depend_on_the_seed_and_the_trial_number_alone(tmp_path):
     pf = load_properties(known(tmp_path))
     sampler = Sampler(pf.space, pf.path.parent)
@@ -183,6 +194,8 @@ def test_the_command_prints_each_rate_with_its_interval_and_population_and_write
     goal = next(line for line in lines if line.startswith("robot_goal_is_g1: fails in "))
     assert "of 60 trials [" in goal and "] at 95 %, over the stated population" in goal
     assert "  robot goal: one of g1, g2, g3 (even)" in lines and "  chart F_abort: uniform on [20, 36]" in lines
+    assert "  partner kind: none" in lines and not any(line.startswith("  partner ") for line in lines
+                                                          if line != "  partner kind: none")  # no human's fields
     assert any(line.startswith("interval: exact Clopper-Pearson") for line in lines)
     written = sorted((tmp_path / "counterexamples").glob("*-robot_goal_is_g1-*.yaml"))
     assert written
