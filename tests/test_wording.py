@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from proactive_hri.config.wording import IRREGULAR, counted, plural
+from proactive_hri.config.wording import IRREGULAR, among, counted, plural
 
 
 @given(st.integers(min_value=0, max_value=10**6), st.sampled_from(["example", "trial", "subject", "row", "property"]))
@@ -19,6 +19,12 @@ def test_one_takes_the_singular_every_other_count_the_plural(n, noun):
     else:
         assert said == f"{n} {IRREGULAR.get(noun, noun + 's')}" and said.endswith("s")
     assert plural(n, noun) == said.split(" ", 1)[1]
+
+
+@given(st.integers(min_value=0, max_value=10**6), st.integers(min_value=0, max_value=10**6))
+def test_a_part_agrees_with_the_whole_and_its_verb_with_the_part(n, m):
+    said = among(n, m, "trial")
+    assert said == f"{n} of {m} {'trial' if m == 1 else 'trials'} {'is' if n == 1 else 'are'}"
 
 
 def test_an_irregular_noun():

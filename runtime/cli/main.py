@@ -18,6 +18,7 @@ from pathlib import Path
 from proactive_hri.config import fields
 from proactive_hri.config.errors import InputError, RobotStopped, WriteRefused
 from proactive_hri.config.source import Where
+from proactive_hri.config.wording import among
 
 from . import baseline as baseline_cli
 from . import export as export_cli
@@ -336,7 +337,7 @@ def _run_study(args) -> int:
             raise UserError(str(exc)) from None
         except KeyboardInterrupt as exc:
             how, code = ("terminated", 128 + signal.SIGTERM) if isinstance(exc, _Terminated) else ("interrupted", 130)
-            print(f"\nproactive study: {how}; {len(run.rows())} of {config.trial_count()} trials are in "
+            print(f"\nproactive study: {how}; {among(len(run.rows()), config.trial_count(), 'trial')} in "
                   f"{out / 'results.jsonl'}; continue with --resume", file=sys.stderr)
             return code
         rows = run.rows()

@@ -15,6 +15,8 @@ import signal
 import sys
 from pathlib import Path
 
+from proactive_hri.config.wording import among
+
 from .errors import UserError
 
 # Each handler imports its command's modules when it runs: a command loads only what it needs.
@@ -197,7 +199,7 @@ def run_session(args, config) -> int:
                 how = session.run()
             except KeyboardInterrupt as exc:
                 code = 128 + signal.SIGTERM if type(exc).__name__ == "_Terminated" else 130
-                print(f"\nproactive study: interrupted; {len(session.rows())} of {config.trial_count()} trials are "
+                print(f"\nproactive study: interrupted; {among(len(session.rows()), config.trial_count(), 'trial')} "
                       f"counted in {out / 'results.jsonl'}; continue with --resume", file=sys.stderr)
                 return code
             report = _report(args, config, out, session)

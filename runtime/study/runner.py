@@ -26,7 +26,7 @@ import numpy as np
 
 from proactive_hri.config.errors import InputError, ProactiveError, WriteRefused
 from proactive_hri.config.source import SourceError
-from proactive_hri.config.wording import counted
+from proactive_hri.config.wording import among, counted
 
 from ..config import trial_config_from
 from ..outcome import summarise
@@ -428,7 +428,7 @@ class StudyRun:
         self._executor.run_emitting(run_tasks, jobs, written)
 
     def _kept(self) -> str:
-        return f"{len(self.rows())} of {self.config.trial_count()} trials are in {self.out / RESULTS}"
+        return f"{among(len(self.rows()), self.config.trial_count(), 'trial')} in {self.out / RESULTS}"
 
     def rows(self) -> list[dict]:
         """The verified rows of planned trials, one per trial, in the study's own order (not the

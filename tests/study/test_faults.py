@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 import proactive_hri.runtime.cli.main as cli_main
+from proactive_hri.config.wording import among
 from proactive_hri.runtime.study.config import load_study_config
 from proactive_hri.runtime.study.log import REJECTED, RESULTS, check_log, read_rows
 from proactive_hri.runtime.study.runner import StudyError, StudyRun
@@ -300,7 +301,7 @@ def test_a_signalled_study_takes_its_workers_with_it_and_resume_completes_identi
     if signal_name == "SIGTERM":
         assert child.returncode == 143, err
         kept = len(read_rows(out / RESULTS))
-        assert err.strip() == (f"proactive study: terminated; {kept} of 240 trials are in {out / RESULTS}; "
+        assert err.strip() == (f"proactive study: terminated; {among(kept, 240, 'trial')} in {out / RESULTS}; "
                                "continue with --resume")
     else:
         assert child.returncode == -signal.SIGKILL
@@ -388,7 +389,7 @@ def test_a_full_disk_is_one_line_and_loses_no_finished_row(clean, tmp_path):
     kept = read_rows(target / RESULTS)
     assert done.returncode == 1, done.stderr
     assert done.stderr.strip() == (f"proactive study: {target / RESULTS}: cannot write a finished trial's row: File too "
-                                   f"large; {len(kept)} of 6 trials are in {target / RESULTS}; make room and continue "
+                                   f"large; {among(len(kept), 6, 'trial')} in {target / RESULTS}; make room and continue "
                                    "with --resume"), done.stderr
     assert 1 <= len(kept) < 6 and all(r in rows for r in kept) and not (target / "report.md").exists()
     resumed = cli(SMALL, "--out", target, "--resume", "--quiet")
