@@ -26,10 +26,20 @@ from .schemas import POPULATION
 
 
 def population_path(name: str, relative_to: Path) -> Path:
-    if "/" in name or name.endswith((".yaml", ".yml")):
+    if _by_path(name):
         path = Path(name)
         return path if path.is_absolute() else relative_to / path
     return specs_dir() / "humans" / f"{name}.yaml"
+
+
+def population_reference(name: str, relative_to: Path) -> str:
+    """`name` as a config written elsewhere names the same population: a shipped one by its name, a
+    file by its absolute path (a relative one would be read from the new config's folder)."""
+    return str(population_path(name, relative_to).resolve()) if _by_path(name) else name
+
+
+def _by_path(name: str) -> bool:
+    return "/" in name or name.endswith((".yaml", ".yml"))
 
 
 # (resolved path, mtime, size) -> Population, process-wide: each trial of a study (or a worker's share of them) is

@@ -269,7 +269,8 @@ def run_estimate(args, chart: Path, props: Path, out: Path) -> int:
     for r in report.results:
         scope = f"the {counted(r.trials, 'trial')} its where: admits" if r.where else counted(r.trials, "trial")
         if not r.trials:
-            print(f"{r.name}: no trial met its where: ({r.where}); nothing estimated")
+            print(f"{r.name}: no trial met its where: ({r.where}); nothing estimated" if r.where else
+                  f"{r.name}: no trial ran; nothing estimated")
             continue
         lo, hi = r.interval
         print(f"{r.name}: fails in {_percent(r.fraction)} of {scope} [{_percent(lo)}, {_percent(hi)}] at {c}, "

@@ -25,13 +25,14 @@ from pathlib import Path
 import numpy as np
 
 from proactive_hri.config.source import SourceError, parse_yaml
+from proactive_hri.config.wording import counted
 
 from ..config import trial_config_from
 from ..trial import run_trials
 from .intervals import clopper_pearson
 from .properties import PropertyFile, default_properties, load_properties
 from .runner import OUT, refused
-from .sampling import Sampler
+from .sampling import Sampler, SamplingError
 from .scenario import chart_path, forget_charts, human_values, trial_text
 from .sequential import FIRST, Sequence, schedule
 from .signals import Trace, columns_read
@@ -56,6 +57,7 @@ class Chunk:
     applies: np.ndarray  # (properties, trials) bool
     violated: np.ndarray
     refused: list  # trial numbers the plant refused
+    why_refused: str | None  # the first refusal's reason
     messages: dict  # (property index, trial number) -> the violation's line
     periods: int  # recorded periods (trial-steps) run
     cpu: float  # s of this job's process
@@ -129,6 +131,7 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
     applies, violated = np.zeros((count, n), bool), np.zeros((count, n), bool)
     messages: dict = {}
     refusals: list = []
+    why: list = []  # the refusals' reasons (the first is reported)
     scenarios = [sampler.draw(seed, i) for i in range(start, stop)]
     configs, ran = [], []  # the configs built, and which trial (j) each is
     for j, (i, scenario) in enumerate(zip(range(start, stop), scenarios)):
@@ -139,6 +142,7 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
             if not refused(exc):
                 raise
             refusals.append(i)
+            why.append(exc.problem)
             continue
         ran.append(j)
     pending: list = []  # (j, Trace) of ended trials not yet checked
@@ -167,6 +171,7 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
         j = ran[k]
         if isinstance(entry, SourceError) and refused(entry):
             refusals.append(start + j)
+            why.append(entry.problem)
             return
         if isinstance(entry, BaseException):
             raise entry
@@ -180,7 +185,8 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
     # only the recorder columns the properties read are recorded (the others are NaN, never read)
     run_trials(configs, record=True, on_result=ended, columns=columns_read(n for p in pf.properties for n in p.names))
     flush()
-    return Chunk(start, stop, applies, violated, refusals, messages, periods[0], time.process_time() - cpu, spent[0])
+    return Chunk(start, stop, applies, violated, refusals, why[0] if why else None, messages, periods[0],
+                 time.process_time() - cpu, spent[0])
 
 
 # ---------------------------------------------------------------- the whole estimate
@@ -245,6 +251,10 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
     finally:
         pool.close()
     applies, violated, refusals = _stack(chunks, len(pf.properties))
+    if done and len(refusals) == done:  # no scenario of the population could be built: nothing was estimated
+        first = next(c.why_refused for c in sorted(chunks, key=lambda c: c.start) if c.why_refused)
+        raise SamplingError(f"the plant refused every one of the {counted(done, 'trial')} drawn from `given:` (the "
+                            f"first: {first}); give the partner values it can be built with")
     messages = {key: line for c in chunks for key, line in c.messages.items()}
     results = []
     for p, prop in enumerate(pf.properties):

@@ -32,11 +32,13 @@ from pathlib import Path
 from hypothesis import HealthCheck, Phase, Verbosity, given, reject, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis.database import DirectoryBasedExampleDatabase
+from hypothesis.errors import Unsatisfiable
 
 from proactive_hri.config.errors import ProactiveError
 from proactive_hri.config.source import SourceError
 
 from .properties import PropertyFile, Violation, check_trace, default_properties, load_properties
+from .sampling import SamplingError
 from .scenario import Scenario, chart_path, forget_charts, human_values, run_text, trial_text
 from .signals import Trace
 
@@ -127,8 +129,9 @@ def refused(exc: SourceError) -> bool:
     return (exc.key or "").startswith("partner")
 
 
-def outcomes(pf: PropertyFile, scenario: Scenario, out: Path) -> dict:
-    """name -> Violation | None | 'n/a' for every property of the file, once per scenario and process."""
+def outcomes(pf: PropertyFile, scenario: Scenario, out: Path, refusals: list | None = None) -> dict:
+    """name -> Violation | None | 'n/a' for every property of the file, once per scenario and process.
+    A scenario the plant refuses is rejected (hypothesis draws another), its reason put in `refusals`."""
     key = (str(pf.path), str(pf.chart), scenario.key())
     cached = _CACHE.get(key)
     if cached is None:
@@ -137,13 +140,15 @@ def outcomes(pf: PropertyFile, scenario: Scenario, out: Path) -> dict:
         except SourceError as exc:
             if not refused(exc):
                 raise
-            cached = "rejected"
+            cached = ("refused", exc.problem)  # (its place is the scratch config's, not the user's)
         else:
             cached = check_trace(pf, trace)
         if len(_CACHE) >= CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
         _CACHE[key] = cached
-    if cached == "rejected":
+    if isinstance(cached, tuple):
+        if refusals is not None:
+            refusals.append(cached[1])
         reject()
     return cached
 
@@ -161,6 +166,7 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
     out_dir = Path(out).resolve()
     counts = {"examples": 0, "trials": 0}
     failure: dict = {}
+    refusals: list = []
     started = time.perf_counter()
 
     @settings(max_examples=examples, deadline=None, derandomize=False, report_multiple_bugs=False,
@@ -171,7 +177,7 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
     @given(pf.space.strategy())
     def search(scenario):
         counts["trials"] += 1
-        result = outcomes(pf, scenario, out_dir)[name]
+        result = outcomes(pf, scenario, out_dir, refusals)[name]
         if result != "n/a" and not failure:
             counts["examples"] += 1
         if progress:
@@ -189,6 +195,10 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
         search()
     except PropertyFailed:
         pass
+    except Unsatisfiable:  # every scenario drawn was refused: nothing was tried
+        raise SamplingError(f"{name}: the plant refused every one of the {len(refusals)} scenarios drawn from `given:` "
+                            f"(the last: {refusals[-1] if refusals else 'none'}); give the partner values it can "
+                            "be built with") from None
     vacuous = None if failure else _vacuous(prop, counts["examples"])
     result = PropertyResult(name, "failed" if failure else "vacuous" if vacuous else "passed", counts["examples"],
                             counts["trials"], 0.0, prop.doc, violation=vacuous)

@@ -21,17 +21,18 @@ import numpy as np
 from scipy.special import ndtr, ndtri
 
 from proactive_hri.plant.humans.params import DECLARED
-from proactive_hri.config.errors import ProactiveError
+from proactive_hri.config.errors import InputError
 from proactive_hri.config.source import Where, is_number
 
-from ..partner_files import NEW_SUBJECTS, load_population, new_subject, population_path
+from ..partner_files import NEW_SUBJECTS, load_population, new_subject, population_path, population_reference
 from .scenario import DEFAULT_DURATION, DEFAULT_SEEDS, Scenario
 
 TRIES = 100  # new subjects drawn before giving up on a population whose draws its model refuses
 
 
-class SamplingError(ProactiveError):
-    """The population's draws are refused by the human model too often to draw a subject."""
+class SamplingError(InputError):
+    """The `given:` space's draws are refused (by the human model, or the plant) too often to draw a
+    scenario: the file's population cannot be built, a user's input to fix."""
 
 
 # ---------------------------------------------------------------- one value
@@ -134,7 +135,7 @@ class Sampler:
         out = {"kind": "human", "commitment": commitment}
         if commitment != "none":
             out["goal"] = goal
-        out["population"] = population
+        out["population"] = population_reference(population, self.folder)  # the trial's config is written elsewhere
         out["subject"] = subject
         if values:
             out["parameters"] = values

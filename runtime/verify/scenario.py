@@ -25,7 +25,7 @@ from proactive_hri.config.source import LocDict, SourceError, Where, is_number, 
 
 from .. import charts
 from ..config import ConfigError, trial_config_from
-from ..partner_files import NEW_SUBJECTS, load_population, new_subject
+from ..partner_files import NEW_SUBJECTS, load_population, new_subject, population_reference
 from ..property_schema import range_problems
 from ..paths import specs_dir
 from ..schemas import PROPERTIES, TRIAL
@@ -242,7 +242,7 @@ class ScenarioSpace:
             out = {"kind": "human", "commitment": c}
             if c != "none":
                 out["goal"] = draw(goal)
-            out["population"] = population
+            out["population"] = population_reference(population, folder)  # the trial's config is written elsewhere
             out["subject"] = draw(subject)
             values = draw(parameters)
             if out["subject"] == "population":  # a new subject: its number searched, its values the population's

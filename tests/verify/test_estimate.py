@@ -264,3 +264,57 @@ def test_the_readme_given_loads_and_its_commands_parse(tmp_path):
         argv = line.split("#")[0].split()[1:]
         args = parser(argv).parse_args(argv)
         assert args.estimate
+
+
+BY_PATH = """\
+behaviour: hard
+given:
+  robot_goal: [g1, g2, g3]
+  partner: {kind: human, commitment: [hard, soft], subject: population, population: pops/lab.yaml}
+  duration: 2
+properties:
+  never_g1:
+    at_end: robot_goal != g1
+"""
+
+
+@pytest.mark.parametrize("how", [("--estimate", "--trials", "6", "--write"), ("--examples", "5", "--no-plot")])
+def test_a_population_named_by_a_relative_path_draws_its_subjects_and_the_written_trials_find_it(tmp_path, how):
+    from proactive_hri.runtime.paths import specs_dir
+
+    (tmp_path / "pops").mkdir()
+    (tmp_path / "pops" / "lab.yaml").write_bytes((specs_dir() / "humans" / "population.yaml").read_bytes())
+    (tmp_path / "lab.props.yaml").write_text(BY_PATH)
+    done = verify("hard", "--properties", "lab.props.yaml", *how, cwd=tmp_path)
+    assert done.returncode in (0, 1), done.stderr  # (1: the property failed, as it must in some trials)
+    assert "refused by the plant" not in done.stdout or "; 0 refused by the plant" in done.stdout, done.stdout
+    written = sorted((tmp_path / "counterexamples").glob("*.yaml"))
+    assert written, done.stdout
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    run = proactive("run", written[0], "--json", cwd=elsewhere)  # its population is found from any folder
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["robot_goal"] == "g1"
+
+
+REFUSED = """\
+behaviour: hard
+given:
+  robot_goal: [g1, g2, g3]
+  partner: {kind: human, commitment: [hard, soft], parameters: {force_limit_max: {uniform: [0.5, 1]}}}
+  duration: 2
+properties:
+  never_g1:
+    at_end: robot_goal != g1
+"""
+
+
+@pytest.mark.parametrize("how", [("--estimate", "--trials", "5"), ("--examples", "5", "--no-plot")])
+def test_a_population_the_plant_refuses_whole_is_one_line_exit_2(tmp_path, how):
+    (tmp_path / "refused.props.yaml").write_text(REFUSED)  # every drawn force_limit_max is below the force limit
+    done = verify("hard", "--properties", "refused.props.yaml", *how, cwd=tmp_path)
+    assert done.returncode == 2, done.stdout + done.stderr
+    (line,) = done.stderr.strip().splitlines()[-1:]
+    assert line.startswith("proactive verify: ") and "the plant refused every one of the " in line, done.stderr
+    assert "force_limit_max: must be >= force_limit" in line and "scenario.yaml" not in line
+    assert "Traceback" not in done.stderr
