@@ -222,6 +222,11 @@ class ScenarioSpace:
         goal = self._goal_choice(partner, "goal", all_goals)
         subject = _values(partner.get("subject", "typical"), "partner.subject", _where(partner, "subject"), self.problems)
         population = partner.get("population", "population")
+        folder = Path(where.file).parent if where is not None else Path.cwd()
+        try:  # a missing or broken population file, named where `given:` names it
+            load_population(str(population), folder, _where(partner, "population"), "given.partner.population")
+        except SourceError as exc:
+            self.problems.append(exc)
         params = partner.get("parameters") or {}
         drawn = {}
         for name, value in params.items():
@@ -232,7 +237,6 @@ class ScenarioSpace:
                 drawn[name] = _values(value, f"given.partner.parameters.{name}", _where(params, name), self.problems, True,
                                       False)
         parameters = st.fixed_dictionaries(drawn)
-        folder = Path(where.file).parent if where is not None else Path.cwd()
 
         @st.composite
         def partners(draw):

@@ -318,3 +318,13 @@ def test_a_population_the_plant_refuses_whole_is_one_line_exit_2(tmp_path, how):
     assert line.startswith("proactive verify: ") and "the plant refused every one of the " in line, done.stderr
     assert "force_limit_max: must be >= force_limit" in line and "scenario.yaml" not in line
     assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("how", [("--estimate", "--trials", "5"), ("--examples", "5", "--no-plot")])
+def test_a_missing_population_file_is_blamed_where_given_names_it(tmp_path, how):
+    (tmp_path / "lab.props.yaml").write_text(BY_PATH)  # pops/lab.yaml is not there
+    done = verify("hard", "--properties", "lab.props.yaml", *how, cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines()[-1] == (
+        "proactive verify: lab.props.yaml:4:85: given.partner.population: no population file 'pops/lab.yaml' "
+        "(shipped: population)")
