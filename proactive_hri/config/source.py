@@ -322,6 +322,20 @@ def parse_yaml(text: str, name: str = "<string>"):
         raise SourceError("YAML: nested too deeply", Where(name, 1, 1)) from None
 
 
+def located(value, where: Where):
+    """A plain value (mappings, lists, scalars) as `parse_yaml` gives it, every position `where`: a
+    config built in code from the values a file of it would hold, without writing and reading the file."""
+    if isinstance(value, dict):
+        out = LocDict((key, located(item, where)) for key, item in value.items())
+        out.where, out.key_where, out.value_where = where, dict.fromkeys(out, where), dict.fromkeys(out, where)
+        return out
+    if isinstance(value, list):
+        items = LocList(located(item, where) for item in value)
+        items.where, items.item_where = where, [where] * len(items)
+        return items
+    return value
+
+
 def _syntax_hint(exc: yaml.MarkedYAMLError) -> str | None:
     """What PyYAML's wording means for a person: most of its scanner's and parser's errors are a
     line indented one step too far or too little."""

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from proactive_hri.config.source import SourceError, parse_yaml
+from proactive_hri.config.source import SourceError, Where, located
 from proactive_hri.config.wording import counted
 
 from ..config import trial_config_from
@@ -134,10 +134,12 @@ def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str
     why: list = []  # the refusals' reasons (the first is reported)
     scenarios = [sampler.draw(seed, i) for i in range(start, stop)]
     configs, ran = [], []  # the configs built, and which trial (j) each is
+    here = Where(str(at), 1, 1)
     for j, (i, scenario) in enumerate(zip(range(start, stop), scenarios)):
-        text = trial_text(scenario, behaviour, f"{pf.name}-{i}", at=at)
+        # the mapping `trial_text` would write, as reading it back gives it (a written failure is that text)
+        raw = located(scenario.trial(behaviour, f"{pf.name}-{i}"), here)
         try:
-            configs.append(trial_config_from(parse_yaml(text, str(at)), at))
+            configs.append(trial_config_from(raw, at))
         except SourceError as exc:
             if not refused(exc):
                 raise

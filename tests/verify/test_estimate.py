@@ -328,3 +328,35 @@ def test_a_missing_population_file_is_blamed_where_given_names_it(tmp_path, how)
     assert done.stderr.strip().splitlines()[-1] == (
         "proactive verify: lab.props.yaml:4:85: given.partner.population: no population file 'pops/lab.yaml' "
         "(shipped: population)")
+
+
+def _same_tree(a, b) -> bool:
+    """The same values of the same types, mapping keys in the same order (NaN equal to NaN)."""
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return list(a) == list(b) and all(_same_tree(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_same_tree(x, y) for x, y in zip(a, b))
+    return a == b or (a != a and b != b)
+
+
+@pytest.mark.parametrize("chart", ["hard", "soft", "kcg", "follower"])
+def test_a_trial_built_in_code_is_the_trial_its_written_config_reads_as(tmp_path, chart):
+    """The estimate builds each trial's config from the drawn scenario directly; a failure is written
+    as `trial_text`: reading that text back must give the very same config."""
+    from proactive_hri.config.source import Where, located, parse_yaml
+    from proactive_hri.runtime.config import trial_config_from
+    from proactive_hri.runtime.verify.scenario import trial_text
+
+    pf = load_properties(default_properties(chart_path(chart)))
+    sampler, at = Sampler(pf.space, pf.path.parent), tmp_path / "scenario.yaml"
+    for i in range(150):
+        scenario = sampler.draw(3, i)
+        built = located(scenario.trial(str(pf.chart), f"t{i}"), Where(str(at), 1, 1))
+        read = parse_yaml(trial_text(scenario, str(pf.chart), f"t{i}"), str(at))
+        assert _same_tree(built, read), (i, built, read)
+        a, b = trial_config_from(built, at), trial_config_from(read, at)
+        assert (a.name, a.behaviour_path, a.robot_goal, a.partner, a.plant, a.goals, a.seed, a.duration) == \
+            (b.name, b.behaviour_path, b.robot_goal, b.partner, b.plant, b.goals, b.seed, b.duration)
+        assert _same_tree(dict(a.overrides), dict(b.overrides))
