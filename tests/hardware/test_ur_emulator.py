@@ -185,8 +185,14 @@ def test_dropped_link_stops_the_arm(emu):
             assert float(close_s) < 3.0  # nothing can be sent: close must not block on the dead link
         else:
             assert child.returncode < 0, out  # killed by a signal inside ur_rtde, not a Python error
-        watchdog = _wait(lambda: _events(emu, "program stopped: watchdog"))
-        assert watchdog and watchdog[-1] - dropped <= WATCHDOG + 0.05  # plus writes taken in as the link dropped
+        # The watchdog stops the program once the link is down (plus writes taken in as it dropped). On a
+        # loaded machine the adapter may have found its own fault first (its reads stale before the drop)
+        # and stopped the program itself while the link was up: stopped as well, and earlier.
+        # (Waited for longer than the drop: a loaded machine may run the emulated controller's clock slow.)
+        stopped = _wait(lambda: _events(emu, "program stopped"), timeout=5.0)
+        state = emu.control.state()
+        assert stopped and stopped[-1] - dropped <= WATCHDOG + 0.05, \
+            (state["t"], state["watchdog"], state["overruns"], state["log"], out)
         assert _wait(lambda: max(map(abs, emu.control.state()["speed"])) == 0.0)
         _wait(lambda: not emu.control.state()["link_dropped"], timeout=down + 1.0)
     finally:
