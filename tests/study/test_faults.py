@@ -26,9 +26,9 @@ def cli(*args, cwd=None):
                           text=True, timeout=600, cwd=cwd)
 
 
-def start(*args):
+def start(*args, **popen):
     return subprocess.Popen([sys.executable, "-m", "proactive_hri", "study", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
 
 
 def comparable(rows):
@@ -281,27 +281,31 @@ def alive(pids):
     return living
 
 
-@pytest.mark.parametrize("signal_name", ["SIGTERM", "SIGKILL"])
+@pytest.mark.parametrize("signal_name", ["SIGINT", "SIGTERM", "SIGKILL"])
 def test_a_signalled_study_takes_its_workers_with_it_and_resume_completes_identically(tmp_path, paper_rows, signal_name):
     import os
     import signal
 
     psutil = pytest.importorskip("psutil")
     out = tmp_path / "out"
-    child = start(PAPER, "--out", out, "--workers", "2", "--quiet")
+    child = start(PAPER, "--out", out, "--workers", "2", "--quiet", start_new_session=True)
     wait_for_rows(out, child)
     workers = [p.pid for p in psutil.Process(child.pid).children(recursive=True)]
     assert child.poll() is None and len(workers) >= 3  # two trial workers, the figures' side process (and a figure it draws)
-    os.kill(child.pid, getattr(signal, signal_name))  # the parent only, as `kill` or an OOM killer would
+    if signal_name == "SIGINT":  # Ctrl-C: the terminal sends it to the whole process group
+        os.killpg(child.pid, signal.SIGINT)
+    else:  # the parent only, as `kill` or an OOM killer would
+        os.kill(child.pid, getattr(signal, signal_name))
     _, err = child.communicate(timeout=60)
     deadline = time.monotonic() + 5
     while alive(workers) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not alive(workers)
-    if signal_name == "SIGTERM":
-        assert child.returncode == 143, err
+    if signal_name in ("SIGINT", "SIGTERM"):
+        how, code = ("interrupted", 130) if signal_name == "SIGINT" else ("terminated", 143)
+        assert child.returncode == code, err
         kept = len(read_rows(out / RESULTS))
-        assert err.strip() == (f"proactive study: terminated; {among(kept, 240, 'trial')} in {out / RESULTS}; "
+        assert err.strip() == (f"proactive study: {how}; {among(kept, 240, 'trial')} in {out / RESULTS}; "
                                "continue with --resume")
     else:
         assert child.returncode == -signal.SIGKILL
@@ -357,8 +361,8 @@ def test_a_killed_worker_is_one_line_keeps_the_finished_rows_and_resume_complete
     _, err = child.communicate(timeout=120)
     kept = read_rows(out / RESULTS)
     assert child.returncode == 2, err
-    assert err.strip() == (f"proactive study: a worker process died before its trials ended; {len(kept)} of 240 trials "
-                           f"are in {out / RESULTS}; continue with --resume"), err
+    assert err.strip() == (f"proactive study: a worker process died before its trials ended; "
+                           f"{among(len(kept), 240, 'trial')} in {out / RESULTS}; continue with --resume"), err
     assert 1 <= len(kept) < 240 and not (out / "report.md").exists()
     resumed = cli(PAPER, "--out", out, "--resume", "--workers", "2", "--quiet")
     assert resumed.returncode == 0, resumed.stderr

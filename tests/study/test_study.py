@@ -309,31 +309,3 @@ def test_worker_count_below_one_and_unreachable_scheduler_exit_2(tmp_path):
     out = cli(SMALL, "--out", tmp_path / "b", "--executor", "dask", "--scheduler", f"tcp://127.0.0.1:{port}", "--quiet")
     assert out.returncode == 2 and "cannot reach the Dask scheduler" in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
-
-
-def test_ctrl_c_keeps_every_finished_trial_and_resume_completes(tmp_path):
-    import os
-    import signal
-    import time
-
-    out = tmp_path / "out"
-    child = subprocess.Popen([sys.executable, "-m", "proactive_hri", "study", str(SMALL), "--out", str(out),
-                              "--workers", "2", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not read_rows(out / RESULTS) and child.poll() is None:
-        time.sleep(0.05)
-    if child.poll() is not None:
-        pytest.skip("the study finished before it could be interrupted")
-    os.killpg(child.pid, signal.SIGINT)  # what Ctrl-C sends: the whole process group
-    _, err = child.communicate(timeout=120)
-    kept = read_rows(out / RESULTS)
-    if child.returncode == 0:
-        pytest.skip("the study finished before the interrupt landed")
-    assert child.returncode == 130, err
-    assert "interrupted" in err and "--resume" in err and "Traceback" not in err
-    assert 1 <= len(kept) < 6 and not (out / "report.md").exists()
-    resumed = cli(SMALL, "--out", out, "--resume", "--quiet")
-    assert resumed.returncode == 0, resumed.stderr
-    assert {r["id"] for r in read_rows(out / RESULTS)} == {t.id for t in load_study_config(SMALL).tasks()}
-    assert (out / "report.md").exists()
