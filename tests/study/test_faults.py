@@ -288,7 +288,9 @@ def test_a_signalled_study_takes_its_workers_with_it_and_resume_completes_identi
 
     psutil = pytest.importorskip("psutil")
     out = tmp_path / "out"
-    child = start(PAPER, "--out", out, "--workers", "2", "--quiet", start_new_session=True)
+    # As from a terminal: Ctrl-C not ignored (a test runner's worker may ignore it, and a child inherits that)
+    child = start(PAPER, "--out", out, "--workers", "2", "--quiet", start_new_session=True,
+                  preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     wait_for_rows(out, child)
     workers = [p.pid for p in psutil.Process(child.pid).children(recursive=True)]
     assert child.poll() is None and len(workers) >= 3  # two trial workers, the figures' side process (and a figure it draws)
