@@ -95,6 +95,7 @@ class Edge:
     after: float | None
     make: Callable  # env -> () -> bool, the guard incl. the timer
     instance: int = 0  # the chart instance that declares it (names in its guard belong to that scope)
+    timer: Compiled | None = None  # `after` of bound parameters (read per machine); None: `after` as is
 
     @property
     def eventless_only(self) -> bool:
@@ -138,6 +139,7 @@ class Chart:
         self.outcomes: list[meaning.Judgement] | None = outcomes  # None: the chart does not judge trials
         self.chains = {n.index: self._chain(n.index) for n in nodes if n.atomic}
         self.configurations = frozenset(tuple(nodes[i].path for i in chain) for chain in self.chains.values())
+        self.shared: dict = {}  # what its bound copies share, made when first needed (statecharts/arrays.py)
 
     @functools.cached_property
     def engine_class(self):
@@ -638,7 +640,7 @@ class _Compiler:
             return
         k = len(self.edges)
         self.edges.append(Edge(k, node.index, target, t, when, after, _guard(node.index, when, after, timer),
-                               node.instance))
+                               node.instance, timer))
         node.edges.append(k)
 
 

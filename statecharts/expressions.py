@@ -349,6 +349,11 @@ class Compiled:
     # reads `env.inputs[name]` in its own closure instead of calling one more (a guard runs every tick).
     read: tuple | None = None
     at: Callable | None = None  # a constant of bound parameters: params -> its value in one binding
+    # The same expression as data, for evaluating it over many machines at once (statecharts/arrays.py):
+    # ("const", v), ("bound", at, type), ("input", name), ("slot", i), ("not"|"neg"|"pos", x),
+    # ("op", operator, a, b), ("div", a, b) (a divisor known only while running), ("all"|"any", [x, ...]),
+    # ("builtin", name, [x, ...]), ("call", name, [x, ...]) (a vocabulary function)
+    ir: tuple | None = None
 
     def value_in(self, env):
         """The constant's value for one machine (its binding's, for a bound one)."""
@@ -363,13 +368,13 @@ def _where_read(c: Compiled, env) -> tuple:
 
 def _const(value, type_, at: Callable | None = None) -> Compiled:
     if at is None:
-        return Compiled(type_, True, value, lambda env: (lambda: value))
+        return Compiled(type_, True, value, lambda env: (lambda: value), ir=("const", value))
 
     def make(env):
         bound = at(env.params)
         return lambda: bound
 
-    return Compiled(type_, True, value, make, at=at)
+    return Compiled(type_, True, value, make, at=at, ir=("bound", at, type_))
 
 
 def _at_of(c: Compiled) -> Callable:
@@ -439,7 +444,7 @@ class _Compiler:
         if sym.kind == "const":
             if isinstance(sym.value, (dict, list)):
                 value = sym.value
-                return Compiled(sym.type, True, value, lambda env: (lambda: value))
+                return Compiled(sym.type, True, value, lambda env: (lambda: value), ir=("const", value))
             return _const(sym.value, sym.type, sym.at)
         if sym.kind == "input":
             key = sym.key
@@ -448,14 +453,14 @@ class _Compiler:
                 inputs = env.inputs
                 return lambda: inputs[key]
 
-            return Compiled(sym.type, False, None, make_input, ("inputs", key))
+            return Compiled(sym.type, False, None, make_input, ("inputs", key), ir=("input", key))
         index = sym.key
 
         def make_slot(env):
             slots = env.slots
             return lambda: slots[index]
 
-        return Compiled(sym.type, False, None, make_slot, ("slots", index))
+        return Compiled(sym.type, False, None, make_slot, ("slots", index), ir=("slot", index))
 
     def visit_UnaryOp(self, node):
         if isinstance(node.op, ast.Not):
@@ -463,14 +468,15 @@ class _Compiler:
             folded = self.fold([a], operator.not_, "bool", node)
             if folded:
                 return folded
-            return Compiled("bool", False, None, _negate(a))
+            return Compiled("bool", False, None, _negate(a), ir=("not", a.ir))
         a = self.number(node.operand)
         fn = operator.neg if isinstance(node.op, ast.USub) else operator.pos
         folded = self.fold([a], fn, "number", node)
         if folded:
             return folded
         ma = a.make
-        return Compiled("number", False, None, lambda env: (lambda f: lambda: fn(f()))(ma(env)))
+        return Compiled("number", False, None, lambda env: (lambda f: lambda: fn(f()))(ma(env)),
+                        ir=("neg" if fn is operator.neg else "pos", a.ir))
 
     def visit_BinOp(self, node):
         a, b = self.number(node.left), self.number(node.right)
@@ -486,8 +492,9 @@ class _Compiler:
                     at = b.at
                     self.scope.decide(lambda params: at(params) == 0, False)
             else:
-                return Compiled("number", False, None, _divide(a, b, self.expr.where, _fragment(node, self.expr.text)))
-        return Compiled("number", False, None, _binary(fn, a, b))
+                return Compiled("number", False, None, _divide(a, b, self.expr.where, _fragment(node, self.expr.text)),
+                                ir=("div", a.ir, b.ir))
+        return Compiled("number", False, None, _binary(fn, a, b), ir=("op", fn, a.ir, b.ir))
 
     def visit_BoolOp(self, node):
         parts = [self.boolean(v) for v in node.values]
@@ -504,7 +511,8 @@ class _Compiler:
             return _const(is_and, "bool")
         if len(live) == 1:
             return live[0]
-        return Compiled("bool", False, None, _all(live) if is_and else _any(live))
+        return Compiled("bool", False, None, _all(live) if is_and else _any(live),
+                        ir=("all" if is_and else "any", [p.ir for p in live]))
 
     def visit_Compare(self, node):
         operands = [node.left, *node.comparators]
@@ -522,7 +530,7 @@ class _Compiler:
                     if not accepts("number", c.type):
                         raise self.error(f"`{_SYMBOL[type(op)]}` needs numbers, got {_describe(c.type)}", n)
             folded = self.fold([left, right], fn, "bool", node)
-            pairs.append(folded or Compiled("bool", False, None, _binary(fn, left, right)))
+            pairs.append(folded or Compiled("bool", False, None, _binary(fn, left, right), ir=("op", fn, left.ir, right.ir)))
         result = pairs[0]
         for nxt in pairs[1:]:
             if result.const and nxt.const:
@@ -530,7 +538,7 @@ class _Compiler:
                 at = (lambda params, ra=ra, na=na: ra(params) and na(params)) if _bound(result, nxt) else None
                 result = _const(result.value and nxt.value, "bool", at)
             else:
-                result = Compiled("bool", False, None, _all([result, nxt]))
+                result = Compiled("bool", False, None, _all([result, nxt]), ir=("all", [result.ir, nxt.ir]))
         return result
 
     def visit_Call(self, node):
@@ -541,7 +549,7 @@ class _Compiler:
             folded = self.fold(args, fn, "number", node)
             if folded:
                 return folded
-            return Compiled("number", False, None, _call(lambda env: fn, args))
+            return Compiled("number", False, None, _call(lambda env: fn, args), ir=("builtin", name, [a.ir for a in args]))
         decl = self.scope.functions.get(name)
         if decl is None:
             if name in self.scope.actions:
@@ -553,7 +561,8 @@ class _Compiler:
             raise self.error(f"unknown function {name!r}", node, hint=hint or
                              f"declared functions: {', '.join(sorted(self.scope.functions)) or 'none'}")
         args = self.arguments(decl, node.args, node, "function")
-        return Compiled(decl.returns, False, None, _call(lambda env: env.functions[name], args))
+        return Compiled(decl.returns, False, None, _call(lambda env: env.functions[name], args),
+                        ir=("call", name, [a.ir for a in args]))
 
     def arguments(self, decl, arg_nodes, node, kind: str) -> list[Compiled]:
         if len(arg_nodes) != len(decl.args):
@@ -774,4 +783,5 @@ def compile_action(call: ActionCall, scope: Scope) -> Callable:
         fs = [m(env) for m in makers]
         return lambda: fn(*[f() for f in fs])
 
+    make.arguments = tuple(args)  # the compiled arguments (their `ir`: statecharts/arrays.py)
     return make

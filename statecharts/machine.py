@@ -87,6 +87,11 @@ class Machine:
             action()
 
     @property
+    def leaf_index(self) -> int:
+        """The active atomic state's index in `chart.nodes`."""
+        return self._leaf
+
+    @property
     def configuration(self) -> tuple[str, ...]:
         """Dotted paths of the active states, outermost first."""
         return self._configurations[self._leaf]

@@ -46,12 +46,14 @@ import numpy as np
 from proactive_hri.plant.goals import direction, on_site
 from proactive_hri.plant.kernel import ARRAYS
 from proactive_hri.plant.trays import TrayBatch
+from proactive_hri.statecharts.arrays import Values, array_plan
 
 from ..intent.features import goal_features
 from ..intent.recognizer import score
 from .action_force import approach
 from .admittance import admit, toward
 from .filters import section
+from .hlc_arrays import Perception, functions, run_durings, usable
 from .lane_rows import LaneRows
 from .interface import conflicting, held_for, idle_for
 from .loop import BEHAVIOUR_ABORT, ControlLoop, LoopEnd, Resume, uncollected
@@ -154,6 +156,19 @@ class Lanes:
     tripped_at: np.ndarray  # NaN: not tripped
     n_steps: np.ndarray
     last_k: np.ndarray  # its last period (shared index)
+    # the machine as the arrays tick it when it fires nothing (hlc_arrays.py): its chart's plan (-1: none,
+    # it always ticks alone), its active leaf (-1: not started), its bound constants, include slots and
+    # timers' entry times (rows: the plan's), |F_ref|'s limits, the perception block's evidence (G, n)
+    plan: np.ndarray
+    leaf: np.ndarray
+    bound: np.ndarray
+    slots: np.ndarray
+    entered: np.ndarray
+    f_min: np.ndarray
+    f_max: np.ndarray
+    evidence: np.ndarray
+    evidence_time: np.ndarray
+    likely_goal: np.ndarray
 
     def join(self, other: "Lanes") -> None:
         """`other`'s trials join as the last columns."""
@@ -181,6 +196,12 @@ class LockStep:
         self.loops = list(loops)
         self.width = len(self.loops) if width is None else max(1, int(width))
         self.rates = loops[0].rates
+        self.plans: list = []  # the charts' ArrayPlans, as `Lanes.plan` numbers them
+        for loop in loops:
+            plan = array_plan(loop.chart)
+            if usable(plan) and plan not in self.plans:
+                self.plans.append(plan)
+        self._tables = [max((len(getattr(p, name)) for p in self.plans), default=0) for name in ("bound", "slots", "owners")]
         self.plant = TrayBatch([loop.plant for loop in loops[:self.width]])
         self.lanes = self._arrays(self.loops[:self.width], 0)
         n = len(self.loops)
@@ -190,8 +211,7 @@ class LockStep:
         self.lanes_run = 0  # running lanes summed over the periods (its mean: lanes_run / periods)
         self.periods = 0
 
-    @staticmethod
-    def _arrays(loops: list[ControlLoop], first: int) -> Lanes:
+    def _arrays(self, loops: list[ControlLoop], first: int) -> Lanes:
         """The parameters and starting state of `loops` (lanes first, first + 1, ...)."""
         n = len(loops)
         axes = _last(np.array([loop.admittance.axes for loop in loops]).reshape(n, 3, 4))  # (3 axes, (B, inv, a_max, v_max), n)
@@ -235,7 +255,16 @@ class LockStep:
             human_goal=np.full(n, -1), idle_for=np.zeros(n), conflict=np.zeros(n, dtype=bool), held=np.zeros(n),
             done=np.zeros(n, dtype=bool), aborted=np.zeros(n, dtype=bool),
             n_steps=np.zeros(n, dtype=np.int64), last_k=np.zeros(n, dtype=np.int64),
+            plan=np.array([self._plan_of(loop) for loop in loops], dtype=np.int64), leaf=np.full(n, -1),
+            bound=np.zeros((self._tables[0], n)), slots=np.zeros((self._tables[1], n)),
+            entered=np.zeros((self._tables[2], n)),
+            f_min=np.array([f.F_min for f in forces], dtype=float), f_max=np.array([f.F_max for f in forces], dtype=float),
+            evidence=np.zeros((G, n)), evidence_time=np.zeros(n), likely_goal=np.full(n, -1),
         )
+
+    def _plan_of(self, loop: ControlLoop) -> int:
+        plan = array_plan(loop.chart)
+        return self.plans.index(plan) if plan in self.plans else -1
 
     def run(self, durations: list[float], on_end=None) -> list[LoopEnd | BaseException]:
         """Run every trial until it ends (as `ControlLoop.run`); a trial that raises gets its exception.
@@ -463,6 +492,7 @@ class LockStep:
                       a.intent.tolist(), a.human_active.tolist(), a.peak2.tolist(), a.commanded.T.tolist(),
                       a.velocity.T.tolist(), a.force.T.tolist(), a.ref.T.tolist(),
                       z.transpose(3, 0, 2, 1).reshape(n, sections, 12).tolist())
+        self._hand_hlc(np.arange(len(self._lanes)))
         for row, (lane, world, local, filtered, last_t, intent, active, peak2, commanded, velocity, f_act, f_ref, zs) \
                 in enumerate(columns):
             loop = self.loops[lane]
@@ -484,6 +514,21 @@ class LockStep:
             self.ends[lane], self.last_pose[lane] = end, last
             self._ended(lane)
         self._lanes = []
+
+    def _hand_hlc(self, rows: np.ndarray) -> None:
+        """What the arrays' ticks (`_quiet`) changed since each trial's own last tick, into its interface:
+        the record its next refresh starts from (RobotInterface.refresh), |F_ref| and the evidence."""
+        a = self.lanes
+        for row in rows[a.plan[rows] >= 0].tolist():
+            iface = self.loops[self._lanes[row]].interface
+            inputs = iface.inputs
+            inputs["idle_for"], inputs["conflict"] = float(a.idle_for[row]), bool(a.conflict[row])
+            inputs["f_ref"] = iface.force.magnitude = float(a.magnitude[row])
+            inputs["evidence_time"] = float(a.evidence_time[row])
+            likely, last = int(a.likely_goal[row]), int(a.human_goal[row])
+            inputs["likely_goal"], iface.last_human_goal = (None if likely < 0 else likely), (None if last < 0 else last)
+            iface.evidence = a.evidence[:, row].tolist()
+            iface._conflict_timer.held = float(a.held[row])
 
     def _catch_up(self, rows: np.ndarray) -> None:
         """The intent of running `rows` from the last reading, which was left unrecognised (`_unread`:
@@ -544,10 +589,11 @@ class LockStep:
 
     def _hlc(self, k, t, speed_to_goal, human2, stretch, on_goal, lanes, ended) -> None:
         """Each running trial's HLC tick (ControlLoop.hlc_tick): the grasp and the machine's inputs
-        computed here for every lane (interface.py's laws), each lane's machine started or ticked on
-        them, its record (`RobotInterface.inputs`, the conflict timer) given them before and read
-        back after, what the actions changed (the aim, |F_ref|, the timer, an abort) taken into the
-        arrays; then the ends, as the scalar tick decides them."""
+        computed here for every lane (interface.py's laws); the machines that fire nothing run their
+        `during` actions as arrays (hlc_arrays.py), the others are started or ticked on their inputs,
+        copied into their record (`RobotInterface.inputs`, the conflict timer) before and read back
+        after, what the actions changed (the aim, |F_ref|, the evidence, the timer, an abort) taken into
+        the arrays; then the ends, as the scalar tick decides them."""
         a = self.lanes
         grasping = ~a.grasped & (human2 >= a.grasp2)  # (NaN grasps nothing)
         started = a.grasped | grasping
@@ -556,66 +602,25 @@ class LockStep:
         if not np.count_nonzero(started):
             return
         run = started & ~a.done  # the machines that start or tick
-        rows = slice(None) if np.count_nonzero(run) == len(run) else np.flatnonzero(run)
         intent, active, goal, period = a.intent, a.human_active, a.goal, a.hlc_period
-        human_goal = a.human_goal[rows] = np.where(intent >= 0, intent, a.human_goal)[rows]
-        idle = a.idle_for[rows] = idle_for(active, a.idle_for, period, ARRAYS)[rows]
+        a.human_goal = np.where(run & (intent >= 0), intent, a.human_goal)
+        a.idle_for = np.where(run, idle_for(active, a.idle_for, period, ARRAYS), a.idle_for)
         conflict = conflicting(active, intent, goal)
         held, conflict_for, no_conflict_for = held_for(conflict, a.conflict, a.held, period, ARRAYS)
+        quiet = self._quiet(run, t, conflict, conflict_for, no_conflict_for, stretch, speed_to_goal, on_goal)
+        if quiet is not None:
+            run &= ~quiet
+            a.conflict[quiet], a.held[quiet] = conflict[quiet], held[quiet]
         parts = self._hlc_parts(lanes)
-        if isinstance(rows, slice):
-            running = parts
-        else:
-            running = [parts[row] for row in rows.tolist()]
-            conflict, held, conflict_for, no_conflict_for = (v[rows] for v in (conflict, held, conflict_for,
-                                                                                no_conflict_for))
-        ts = t[rows].tolist()
-        values = zip(running, _none(intent[rows]), active[rows].tolist(), idle.tolist(), conflict.tolist(),
-                     conflict_for.tolist(), no_conflict_for.tolist(), held.tolist(), stretch[rows].tolist(),
-                     speed_to_goal[rows].tolist(), _none(goal[rows]), a.magnitude[rows].tolist(), ts,
-                     _none(on_goal[rows]), _none(human_goal))
         if np.count_nonzero(grasping):
             for row in np.flatnonzero(grasping & started).tolist():
                 loop = parts[row][1]
                 loop.grasp_t = ti = float(t[row])
                 loop.interface.events.append((ti, "grasp detected", "beep 2: the trial starts"))
         a.grasped |= started
-        failed = []
-        for (row, loop, iface, inputs, timer, clock), seen, active_, idle_, conflict_, for_, not_for, held_, stretch_, speed, \
-                aimed, magnitude, ti, on, last in values:  # (RobotInterface.refresh, its values from the arrays)
-            inputs["intent"], inputs["human_active"], inputs["idle_for"] = seen, active_, idle_
-            inputs["conflict"], inputs["conflict_for"], inputs["no_conflict_for"] = conflict_, for_, not_for
-            inputs["stretch"], inputs["speed_to_goal"], inputs["aimed_goal"] = stretch_, speed, aimed
-            inputs["f_ref"], inputs["time_in_trial"] = magnitude, ti
-            iface.on_goal, iface.last_human_goal, timer.held, clock.t = on, last, held_, ti
-            try:
-                machine = loop.machine
-                if machine is None:  # the HLC starts at the grasp
-                    machine = loop.machine = loop.chart.start(iface.bindings())
-                else:
-                    machine.tick()
-            except Exception as exc:  # noqa: BLE001 - this trial fails, the batch goes on
-                self._fail(row, exc)
-                failed.append(row)
-                continue
-            leaf = machine.leaf
-            if leaf is not loop._recorded_leaf:  # whether it is done, and the state's index, change only with the leaf
-                loop._recorded_leaf = leaf
-                if loop.recorder is not None:
-                    loop.state = a.state[row] = loop.recorder.state_id(leaf)
-                a.done[row] = machine.done
-        if failed:  # a failed trial's row keeps its values
-            started[failed] = False
-            running = [p for p in running if not self._failed[p[0]]]
-            rows = np.array([p[0] for p in running], dtype=np.intp)
-        # what the actions changed, into the arrays
-        forces = [p[2].force for p in running]
-        aimed = [f.goal for f in forces]
-        goal[rows] = [-1 if g is None else g for g in aimed]
-        a.magnitude[rows] = [f.magnitude for f in forces]
-        a.conflict[rows] = [p[3]["conflict"] for p in running]
-        a.held[rows] = [p[4].held for p in running]
-        a.aborted[rows] = [p[2].aborted for p in running]
+        if np.count_nonzero(run):
+            self._tick_alone(np.flatnonzero(run), parts, t, conflict, conflict_for, no_conflict_for, held, stretch,
+                             speed_to_goal, on_goal)
         a.aimed_magnitude[:] = np.where(goal >= 0, a.magnitude, 0.0)
         a.aim = _aimed_at(a.goals, goal)
         # the ends (ControlLoop.hlc_tick's)
@@ -636,6 +641,97 @@ class LockStep:
                 if on_goal[row] >= 0:
                     loop.interface.events.append((ti, "goal reached", f"beep 3: g{int(on_goal[row]) + 1}"))
                 ended[row] = True
+
+    def _quiet(self, run, t, conflict, conflict_for, no_conflict_for, stretch, speed_to_goal, on_goal):
+        """Where a started machine of a planned chart fires nothing this tick: its durings run here, as
+        arrays, into the lanes (None: no such machine)."""
+        a = self.lanes
+        candidates = run & (a.leaf >= 0) & (a.plan >= 0)
+        if not self.plans or not np.count_nonzero(candidates):
+            return None
+        inputs = {"intent": a.intent, "human_active": a.human_active, "idle_for": a.idle_for, "conflict": conflict,
+                  "conflict_for": conflict_for, "no_conflict_for": no_conflict_for, "stretch": stretch,
+                  "speed_to_goal": speed_to_goal, "aimed_goal": a.goal, "f_ref": a.magnitude, "time_in_trial": t,
+                  "likely_goal": a.likely_goal, "evidence_time": a.evidence_time}
+        state = Perception(a.magnitude.copy(), a.evidence.copy(), a.evidence_time.copy(), a.likely_goal.copy())
+        alone = ~candidates
+        for p, plan in enumerate(self.plans):
+            here = candidates & (a.plan == p)
+            if not np.count_nonzero(here):
+                continue
+            leaf = np.where(here, a.leaf, 0)
+            values = Values(dict(inputs), functions(on_goal), a.slots, a.bound, t, a.entered)
+            alone |= here & plan.firing(leaf, values, len(here))
+            values.inputs.update(f_ref=state.magnitude, likely_goal=state.likely_goal,
+                                 evidence_time=state.evidence_time)
+            alone |= run_durings(plan, leaf, here & ~alone, values, state, a.intent, a.hlc_period, a.f_min, a.f_max)
+            if values.unsafe is not None:
+                alone |= here & values.unsafe
+        quiet = candidates & ~alone
+        np.copyto(a.magnitude, state.magnitude, where=quiet)
+        np.copyto(a.evidence, state.evidence, where=quiet)
+        np.copyto(a.evidence_time, state.evidence_time, where=quiet)
+        np.copyto(a.likely_goal, state.likely_goal, where=quiet)
+        return quiet
+
+    def _tick_alone(self, rows, parts, t, conflict, conflict_for, no_conflict_for, held, stretch, speed_to_goal,
+                    on_goal) -> None:
+        """The machines of `rows`, each started or ticked in plain Python on its inputs (RobotInterface.refresh,
+        its values from the arrays), what its actions changed read back."""
+        a = self.lanes
+        running = [parts[row] for row in rows.tolist()]
+        values = zip(running, _none(a.intent[rows]), a.human_active[rows].tolist(), a.idle_for[rows].tolist(),
+                     conflict[rows].tolist(), conflict_for[rows].tolist(), no_conflict_for[rows].tolist(),
+                     held[rows].tolist(), stretch[rows].tolist(), speed_to_goal[rows].tolist(), _none(a.goal[rows]),
+                     a.magnitude[rows].tolist(), t[rows].tolist(), _none(on_goal[rows]), _none(a.human_goal[rows]),
+                     _none(a.likely_goal[rows]), a.evidence_time[rows].tolist(), a.evidence[:, rows].T.tolist())
+        failed = []
+        for (row, loop, iface, inputs, timer, clock), seen, active_, idle_, conflict_, for_, not_for, held_, stretch_, \
+                speed, aimed, magnitude, ti, on, last, likely, evidence_time, evidence in values:
+            inputs["intent"], inputs["human_active"], inputs["idle_for"] = seen, active_, idle_
+            inputs["conflict"], inputs["conflict_for"], inputs["no_conflict_for"] = conflict_, for_, not_for
+            inputs["stretch"], inputs["speed_to_goal"], inputs["aimed_goal"] = stretch_, speed, aimed
+            inputs["f_ref"], inputs["time_in_trial"] = magnitude, ti
+            inputs["likely_goal"], inputs["evidence_time"], iface.evidence = likely, evidence_time, evidence
+            iface.on_goal, iface.last_human_goal, timer.held, clock.t = on, last, held_, ti
+            iface.force.magnitude = magnitude
+            try:
+                machine = loop.machine
+                if machine is None:  # the HLC starts at the grasp
+                    machine = loop.machine = loop.chart.start(iface.bindings())
+                    if a.plan[row] >= 0:
+                        plan = self.plans[a.plan[row]]
+                        a.bound[:len(plan.bound), row] = plan.bound_values(machine.params)
+                else:
+                    machine.tick()
+            except Exception as exc:  # noqa: BLE001 - this trial fails, the batch goes on
+                self._fail(row, exc)
+                failed.append(row)
+                continue
+            leaf = machine.leaf
+            if leaf is not loop._recorded_leaf:  # whether it is done, and the state's index, change only with the leaf
+                loop._recorded_leaf = leaf
+                if loop.recorder is not None:
+                    loop.state = a.state[row] = loop.recorder.state_id(leaf)
+                a.done[row] = machine.done
+            if a.plan[row] >= 0:  # where it is, and what its timers and include slots read there
+                plan = self.plans[a.plan[row]]
+                a.leaf[row] = machine.leaf_index
+                a.entered[:len(plan.owners), row] = [machine.entered[i] for i in plan.owners]
+                a.slots[:len(plan.slots), row] = [-1 if v is None else v for v in (machine.slots[i] for i in plan.slots)]
+        if failed:  # a failed trial's row keeps its values
+            running = [p for p in running if not self._failed[p[0]]]
+            rows = np.array([p[0] for p in running], dtype=np.intp)
+        # what the actions changed, into the arrays
+        forces = [p[2].force for p in running]
+        a.goal[rows] = [-1 if f.goal is None else f.goal for f in forces]
+        a.magnitude[rows] = [f.magnitude for f in forces]
+        a.conflict[rows] = [p[3]["conflict"] for p in running]
+        a.held[rows] = [p[4].held for p in running]
+        a.aborted[rows] = [p[2].aborted for p in running]
+        a.evidence[:, rows] = np.array([p[2].evidence for p in running], dtype=float).reshape(len(running), -1).T
+        a.evidence_time[rows] = [p[3]["evidence_time"] for p in running]
+        a.likely_goal[rows] = [-1 if p[3]["likely_goal"] is None else p[3]["likely_goal"] for p in running]
 
     def _hlc_parts(self, lanes: list[int]) -> list[tuple]:
         """(row, loop, interface, its inputs, its conflict timer, its clock) of each running lane, looked up
