@@ -6,9 +6,12 @@ one column per running trial) and runs the same multi-rate loop (see loop.py) ov
 the very laws the scalar parts call -- the filter's `section`, the safety checks, the goal sites,
 the recogniser's `goal_features` and `score`, the action force, the admittance -- on arrays
 (`plant.kernel.ARRAYS`) instead of floats; the trays are one `TrayBatch`. At the HLC rate the
-grasp, the machines' inputs (RobotInterface.refresh's laws) and the ends are arrays too; only each
-trial's machine runs in plain Python, on its inputs copied into its record (`RobotInterface.inputs`),
-which the engine reads back for what the actions changed. A finished trial leaves the arrays; the next trial waiting joins in its place (`width`
+grasp, the machines' inputs (RobotInterface.refresh's laws) and the ends are arrays too, and so is
+a tick that fires nothing: each chart's guards are evaluated for all its machines at once
+(`statecharts.arrays`), and where all are false the state's `during` actions run on the arrays
+(hlc_arrays.py). Only a machine that starts or fires runs in plain Python, on its inputs copied
+into its record (`RobotInterface.inputs`), which the engine reads back for what the actions
+changed. A finished trial leaves the arrays; the next trial waiting joins in its place (`width`
 run at once), its clock, period and random streams its own from 0, so it runs as it runs alone. It
 joins only at a period where every rate's phase is the same for all (a multiple of the
 recogniser's, the HLC's and the recording periods: every 20 ms at the defaults), so one shared
