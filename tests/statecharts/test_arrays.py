@@ -115,12 +115,16 @@ def _same(a: float, b: float) -> bool:
     return (a != a and b != b) or (a == b and math.copysign(1, a) == math.copysign(1, b))
 
 
+def _chart(write, vocab):
+    write("inner", INNER)
+    chart = statecharts.compile(statecharts.load(write("t", CHART)), vocab)
+    return chart, array_plan(chart)
+
+
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(draws=st.lists(MACHINE, min_size=1, max_size=12))
 def test_every_guard_over_arrays_answers_as_each_machines_closure(write, vocab, recorder, draws):
-    write("inner", INNER)
-    chart = statecharts.compile(statecharts.load(write("t", CHART)), vocab)
-    plan = array_plan(chart)
+    chart, plan = _chart(write, vocab)
     assert plan is not None
     machines = _machines(chart, recorder, draws)
     for k, edge in enumerate(chart.edges):
@@ -142,9 +146,7 @@ def test_every_guard_over_arrays_answers_as_each_machines_closure(write, vocab, 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(draws=st.lists(MACHINE, min_size=1, max_size=12))
 def test_every_durings_argument_over_arrays_is_each_machines_bit_for_bit(write, vocab, recorder, draws):
-    write("inner", INNER)
-    chart = statecharts.compile(statecharts.load(write("t", CHART)), vocab)
-    plan = array_plan(chart)
+    chart, plan = _chart(write, vocab)
     machines = _machines(chart, recorder, draws)
     for node, durings in plan.node_durings:
         for j, (name, args) in enumerate(durings):
@@ -160,9 +162,7 @@ def test_every_durings_argument_over_arrays_is_each_machines_bit_for_bit(write, 
 
 
 def test_a_plan_is_made_once_for_a_chart_and_its_bound_copies(write, vocab):
-    write("inner", INNER)
-    chart = statecharts.compile(statecharts.load(write("t", CHART)), vocab)
-    plan = array_plan(chart)
+    chart, plan = _chart(write, vocab)
     assert array_plan(chart.bind({("t", "lim"): 2.0})) is plan
     assert plan.actions == {"push"} and plan.functions == {"near", "gain"} and plan.inputs == {"x", "flag", "seen"}
     assert len(plan.owners) == 3 and len(plan.slots) == 1
