@@ -57,8 +57,7 @@ BUILTINS = {"min": _min, "max": _max, "abs": np.abs, "clip": _clip}
 class ArrayPlan:
     """The guards and durings of one compiled chart (its bound copies share it), per active leaf."""
 
-    guards: list  # per transition: its guard's ir, the timer included (None: always true)
-    leaf_edges: dict  # leaf node index -> the transitions that may fire there, innermost state first
+    guards: list  # per transition: (its source state's node index, its guard's ir with the timer; None: always true)
     node_durings: list  # (node index, ((action name, argument irs), ...)) of each state with durings, outermost first
     bound: list = field(default_factory=list)  # the bound constants' `at` functions, by table row
     slots: list = field(default_factory=list)  # the include slots read, by table row
@@ -67,6 +66,7 @@ class ArrayPlan:
     functions: set = field(default_factory=set)
     actions: set = field(default_factory=set)  # the `during` actions
     _rows: dict = field(default_factory=dict)  # id of an `at` / ("slot", i) / ("owner", i) -> table row
+    _in_node: list = field(default_factory=list)  # per node: a bool per leaf node, whether the node is in its chain
 
     def bound_values(self, params) -> list:
         """One machine's value of each bound constant (its `params`: `Machine.params`)."""
@@ -112,12 +112,12 @@ class ArrayPlan:
         args = [self.evaluate(a, values) for a in ir[2]]
         return BUILTINS[ir[1]](*args) if kind == "builtin" else values.functions[ir[1]](*args)
 
-    def firing(self, leaf: np.ndarray, values: Values, n: int) -> np.ndarray:
-        """Where a machine at `leaf` (its active leaf's index, per machine) has a true guard."""
-        fires = np.zeros(n, dtype=bool)
-        for k, ir in enumerate(self.guards):
-            at = self._at_edge[k]
-            here = at[leaf]
+    def firing(self, leaf: np.ndarray, values: Values) -> np.ndarray:
+        """Where a machine at `leaf` (its active leaf's index, per machine) has a true guard: a
+        transition can fire wherever its source state is active."""
+        fires = np.zeros(len(leaf), dtype=bool)
+        for source, ir in self.guards:
+            here = self.in_state(source, leaf)
             if not np.count_nonzero(here):
                 continue
             truth = True if ir is None else self.evaluate(ir, values)
@@ -129,48 +129,41 @@ class ArrayPlan:
         return self._in_node[node][leaf]
 
 
-def array_plan(chart) -> ArrayPlan | None:
-    """The plan of a compiled chart, made once for it and its bound copies; None when an
-    expression has no data form."""
+def array_plan(chart) -> ArrayPlan:
+    """The plan of a compiled chart, made once for it and its bound copies."""
     if "array_plan" not in chart.shared:
         chart.shared["array_plan"] = _build(chart)
     return chart.shared["array_plan"]
 
 
-def _build(chart) -> ArrayPlan | None:
-    nodes, edges = chart.nodes, chart.edges
+def _build(chart) -> ArrayPlan:
+    nodes = chart.nodes
     guards = []
-    for e in edges:
+    for e in chart.edges:
         if e.when is None:
             when = None
         elif e.when.const:  # its truth is the same in every binding (the compiler decided on it)
             when = ("const", bool(e.when.value))
-        elif e.when.ir is None:
-            return None
         else:
             when = e.when.ir
         if e.after is None:
-            guards.append(when)
+            guards.append((e.source, when))
             continue
         if e.timer is not None:
             at = e.timer.at
             threshold = ("bound", lambda params, at=at: float(at(params)) - TIMER_EPSILON, "number")
         else:
             threshold = ("const", e.after - TIMER_EPSILON)
-        guards.append(("timer", e.source, threshold, when))
-    leaf_edges = {leaf: tuple(k for s in reversed(chain) for k in nodes[s].edges) for leaf, chain in chart.chains.items()}
+        guards.append((e.source, ("timer", e.source, threshold, when)))
     node_durings = []
     for node in sorted(nodes, key=lambda n: n.depth):  # a machine's states in its chain's order
         durings = []
         for call, make in zip(node.state.during, node.during):
-            args = getattr(make, "arguments", None)
-            if args is None or any(a.ir is None for a in args):
-                return None
-            durings.append((call.name, tuple(a.ir for a in args)))
+            durings.append((call.name, tuple(a.ir for a in make.arguments)))
         if durings:
             node_durings.append((node.index, tuple(durings)))
-    plan = ArrayPlan(guards, leaf_edges, node_durings)
-    for ir in guards:
+    plan = ArrayPlan(guards, node_durings)
+    for _, ir in guards:
         if ir is not None:
             _collect(plan, ir)
     for _, durings in node_durings:
@@ -178,12 +171,7 @@ def _build(chart) -> ArrayPlan | None:
             plan.actions.add(name)
             for ir in args:
                 _collect(plan, ir)
-    n = len(nodes)
-    plan._at_edge = [np.zeros(n, dtype=bool) for _ in edges]
-    for leaf, ks in leaf_edges.items():
-        for k in ks:
-            plan._at_edge[k][leaf] = True
-    plan._in_node = [np.zeros(n, dtype=bool) for _ in nodes]
+    plan._in_node = [np.zeros(len(nodes), dtype=bool) for _ in nodes]
     for leaf, chain in chart.chains.items():
         for s in chain:
             plan._in_node[s][leaf] = True

@@ -23,9 +23,10 @@ INPUTS = ("intent", "human_active", "conflict", "conflict_for", "no_conflict_for
           "aimed_goal", "f_ref", "likely_goal", "evidence_time", "idle_for", "time_in_trial")
 
 
-def usable(plan: ArrayPlan | None) -> bool:
-    """Whether the engine can run `plan`'s machines' quiet ticks as arrays."""
-    return (plan is not None and plan.inputs <= set(INPUTS) and plan.functions <= set(FUNCTIONS)
+def usable(plan: ArrayPlan) -> bool:
+    """Whether the engine can run `plan`'s machines' quiet ticks as arrays (it reads only the robot
+    vocabulary's inputs and queries, and runs only the durings here)."""
+    return (plan.inputs <= set(INPUTS) and plan.functions <= set(FUNCTIONS)
             and plan.actions <= set(DURINGS))
 
 

@@ -664,7 +664,7 @@ class LockStep:
                 continue
             leaf = np.where(here, a.leaf, 0)
             values = Values(dict(inputs), functions(on_goal), a.slots, a.bound, t, a.entered)
-            alone |= here & plan.firing(leaf, values, len(here))
+            alone |= here & plan.firing(leaf, values)
             values.inputs.update(f_ref=state.magnitude, likely_goal=state.likely_goal,
                                  evidence_time=state.evidence_time)
             alone |= run_durings(plan, leaf, here & ~alone, values, state, a.intent, a.hlc_period, a.f_min, a.f_max)

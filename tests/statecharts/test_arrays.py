@@ -73,7 +73,7 @@ GOALS = st.sampled_from([None, 0, 1, 2])
 MACHINE = st.fixed_dictionaries({
     "x": NUMBERS, "flag": st.booleans(), "seen": GOALS, "near": GOALS,
     "t": st.floats(0, 5), "entered": st.lists(st.floats(0, 5), min_size=8, max_size=8),
-    "slot": GOALS, "lim": st.floats(0.5, 10), "off": st.floats(-2, 2), "hold": st.floats(0.01, 2),
+    "slot": GOALS, "leaf": st.integers(0, 99), "lim": st.floats(0.5, 10), "off": st.floats(-2, 2), "hold": st.floats(0.01, 2),
 })
 
 
@@ -125,12 +125,13 @@ def _chart(write, vocab):
 @given(draws=st.lists(MACHINE, min_size=1, max_size=12))
 def test_every_guard_over_arrays_answers_as_each_machines_closure(write, vocab, recorder, draws):
     chart, plan = _chart(write, vocab)
-    assert plan is not None
     machines = _machines(chart, recorder, draws)
     for k, edge in enumerate(chart.edges):
         values = _values(plan, machines, draws)
         with np.errstate(all="ignore"):  # as in the engine: NaN and infinities propagate
-            truth = True if plan.guards[k] is None else plan.evaluate(plan.guards[k], values)
+            source, ir = plan.guards[k]
+            assert source == edge.source
+            truth = True if ir is None else plan.evaluate(ir, values)
         truth = np.broadcast_to(truth, len(draws))
         unsafe = np.zeros(len(draws), bool) if values.unsafe is None else values.unsafe
         for i, (machine, _) in enumerate(machines):
@@ -141,6 +142,27 @@ def test_every_guard_over_arrays_answers_as_each_machines_closure(write, vocab, 
                 continue
             if not unsafe[i]:
                 assert bool(truth[i]) == expected, f"guard `{edge.label}`, machine {i}: {draws[i]}"
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(draws=st.lists(MACHINE, min_size=1, max_size=12))
+def test_a_machine_fires_where_a_guard_of_its_active_states_is_true(write, vocab, recorder, draws):
+    chart, plan = _chart(write, vocab)
+    machines = _machines(chart, recorder, draws)
+    leaves = sorted(chart.chains)
+    leaf = np.array([leaves[d["leaf"] % len(leaves)] for d in draws])
+    values = _values(plan, machines, draws)
+    with np.errstate(all="ignore"):
+        fires = plan.firing(leaf, values)
+    unsafe = np.zeros(len(draws), bool) if values.unsafe is None else values.unsafe
+    for i, (machine, _) in enumerate(machines):
+        chain = chart.chains[int(leaf[i])]
+        for node in chart.nodes:
+            assert bool(plan.in_state(node.index, leaf)[i]) == (node.index in chain)
+        if unsafe[i]:
+            continue
+        truths = [bool(edge.make(machine)()) for edge in chart.edges if edge.source in chain]  # (raising: unsafe)
+        assert bool(fires[i]) == any(truths), f"machine {i} at {chart.nodes[int(leaf[i])].path}: {draws[i]}"
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
