@@ -10,11 +10,18 @@ other work, waking a sleeping body, does nothing in a space that never sleeps, a
 The layout is Chipmunk's, not a public API: `body_memory` checks it once per process against the
 getters and setters on a probe body and, if it differs, gives a view that calls them instead
 (slower, the same numbers).
+
+A joint's only state that outlives a step is its accumulated impulse (`jAcc`, the next step's warm
+start); Chipmunk has no setter for it. `clear_impulses` zeroes it in place, so a tray's joints can
+serve another trial as new ones would (plant/trays.py reuses them: fresh joints, allocated as trials
+come and go, end up scattered in memory, and Chipmunk's step slows with it). Its layout is checked
+once per process too; where it differs, `joints_layout_matches()` is False and joints are not reused.
 """
 
 from __future__ import annotations
 
 import functools
+import math
 
 import pymunk
 from pymunk._chipmunk import ffi, lib
@@ -24,6 +31,12 @@ from pymunk._chipmunk import ffi, lib
 MASS, MOMENT = 2, 4
 P_X, P_Y, V_X, V_Y, F_X, F_Y, ANGLE, W, TORQUE = 8, 9, 10, 11, 12, 13, 14, 15, 16
 _SIZE = TORQUE + 1  # doubles viewed
+
+# Indices of the doubles of a `cpConstraint` (after six pointers: class, space, a, b, next_a, next_b)
+# and of the joints that extend it (after the constraint's 13 words), as chipmunk_structs.h lays them out.
+MAX_FORCE, ERROR_BIAS, MAX_BIAS = 6, 7, 8
+PIVOT_ANCHORS, PIVOT_IMPULSE = (13, 14, 15, 16), (25, 26)  # anchorA, anchorB; jAcc
+GEAR_PHASE, GEAR_RATIO, GEAR_RATIO_INV, GEAR_IMPULSE = 13, 14, 15, 18
 
 
 def _in_place(body) -> memoryview:
@@ -51,6 +64,53 @@ def layout_matches() -> bool:
     view[V_X], view[V_Y], view[W], view[F_X], view[F_Y], view[TORQUE] = -1.0, 2.0, -3.0, 4.0, -5.0, 6.0
     v, f = lib.cpBodyGetVelocity(h), lib.cpBodyGetForce(h)
     return (v.x, v.y, lib.cpBodyGetAngularVelocity(h), f.x, f.y, lib.cpBodyGetTorque(h)) == (-1.0, 2.0, -3.0, 4.0, -5.0, 6.0)
+
+
+def _joint_in_place(joint) -> memoryview:
+    """The doubles of a pivot or gear joint's struct, up to its impulse (within the struct of each)."""
+    last = PIVOT_IMPULSE[1] if isinstance(joint, pymunk.PivotJoint) else GEAR_IMPULSE
+    return memoryview(ffi.buffer(ffi.cast("char *", joint._constraint), (last + 1) * 8)).cast("d")
+
+
+@functools.cache
+def joints_layout_matches() -> bool:
+    """Whether this process's Chipmunk lays a pivot and a gear joint out as the indices above say:
+    the settable fields seen where they are set, and after a step that pushes both joints, their
+    impulses (the getters' |jAcc|) where the indices say, and zero once cleared there."""
+    space = pymunk.Space()
+    body, grip = pymunk.Body(2.0, 0.5), pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    body.position, grip.position = (0.25, -0.5), (0.75, -0.5)
+    pivot, gear = pymunk.PivotJoint(grip, body, (0.75, -0.5)), pymunk.GearJoint(grip, body, 0.125, 2.0)
+    for joint, (force, bias, most) in ((pivot, (1e6, 0.25, 3e5)), (gear, (2e6, 0.375, 4e5))):
+        joint.max_force, joint.error_bias, joint.max_bias = force, bias, most
+        view = _joint_in_place(joint)
+        if (view[MAX_FORCE], view[ERROR_BIAS], view[MAX_BIAS]) != (force, bias, most):
+            return False
+    pivot_view, gear_view = _joint_in_place(pivot), _joint_in_place(gear)
+    if tuple(pivot_view[i] for i in PIVOT_ANCHORS) != (*pivot.anchor_a, *pivot.anchor_b):
+        return False
+    if (gear_view[GEAR_PHASE], gear_view[GEAR_RATIO], gear_view[GEAR_RATIO_INV]) != (0.125, 2.0, 1.0 / 2.0):
+        return False
+    space.add(body, grip, pivot, gear)
+    grip.velocity, grip.angular_velocity = (1.5, -0.75), 2.5
+    space.step(0.01)
+    jx, jy = (pivot_view[i] for i in PIVOT_IMPULSE)
+    if not (pivot.impulse > 0 and pivot.impulse == math.sqrt(jx * jx + jy * jy)):
+        return False
+    if not (gear.impulse > 0 and gear.impulse == abs(gear_view[GEAR_IMPULSE])):
+        return False
+    clear_impulses(pivot, gear)
+    ok = pivot.impulse == 0.0 and gear.impulse == 0.0
+    space.remove(pivot, gear, body, grip)
+    return ok
+
+
+def clear_impulses(pivot, gear) -> None:
+    """Zero a pivot and a gear joint's accumulated impulses, as a new joint has them (only where
+    `joints_layout_matches()`)."""
+    pivot_view, gear_view = _joint_in_place(pivot), _joint_in_place(gear)
+    pivot_view[PIVOT_IMPULSE[0]] = pivot_view[PIVOT_IMPULSE[1]] = 0.0
+    gear_view[GEAR_IMPULSE] = 0.0
 
 
 class _ThroughApi:

@@ -24,7 +24,7 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk import lib as _cp  # direct Chipmunk calls: half the cost of pymunk's properties
 
-from .body_memory import ANGLE, F_X, F_Y, P_X, P_Y, TORQUE, V_X, V_Y, W, body_memory
+from .body_memory import ANGLE, F_X, F_Y, P_X, P_Y, TORQUE, V_X, V_Y, W, body_memory, clear_impulses
 from .errors import PlantConfigError
 from .goals import GoalLayout
 from .kernel import driver, law
@@ -101,13 +101,34 @@ def add_tray(space: pymunk.Space, tray: TrayParams, start: Pose):
     body.position = (start.x, start.y)
     body.angle = start.yaw
     grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-    c, s = math.cos(start.yaw), math.sin(start.yaw)
-    grip.position = (start.x + c * tray.grip_offset, start.y + s * tray.grip_offset)
+    grip.position = _grip_at(tray, start)
     grip.angle = start.yaw
     pivot = pymunk.PivotJoint(grip, body, grip.position)
     gear = pymunk.GearJoint(grip, body, 0.0, 1.0)
     space.add(body, grip, pivot, gear)
     return body, grip, (body, grip, pivot, gear)
+
+
+def reuse_tray(parts: tuple, tray: TrayParams, start: Pose) -> None:
+    """Make the parts of a finished tray (as `add_tray` made them, still in their space) the tray
+    `add_tray(space, tray, start)` would add: each field a new body and joint start with, set as
+    they are set there (a body's position is set at angle 0, as a new body's is), the joints' warm
+    start cleared (`clear_impulses`: only where `joints_layout_matches()`)."""
+    body, grip, pivot, gear = parts
+    body.mass = tray.mass
+    body.moment = pymunk.moment_for_box(tray.mass, (tray.length, tray.width))
+    for part, position in ((body, (start.x, start.y)), (grip, _grip_at(tray, start))):
+        part.angle = 0.0
+        part.position = position
+        part.angle = start.yaw
+        part.velocity, part.angular_velocity = (0.0, 0.0), 0.0
+    pivot.anchor_a, pivot.anchor_b = grip.world_to_local(grip.position), body.world_to_local(grip.position)
+    clear_impulses(pivot, gear)
+
+
+def _grip_at(tray: TrayParams, start: Pose) -> tuple[float, float]:
+    c, s = math.cos(start.yaw), math.sin(start.yaw)
+    return start.x + c * tray.grip_offset, start.y + s * tray.grip_offset
 
 
 class TrayWorld:

@@ -11,8 +11,11 @@ Simulated humans (`HumanPartner`) act together, as `plant.humans.batch.HumanBatc
 force and their looks as arrays, a look that decides something as each human's own Python. Other
 partners stay per trial, called through the `Partner` protocol with what TrayWorld passes them.
 Arrays are over the *active* trials, in the order of `lanes` (indices into the worlds given);
-`retire` takes finished trials out of the space and the arrays, `hand_back` gives the last ones
-their own TrayWorlds again.
+`retire` takes finished trials out of the arrays, `hand_back` gives the last ones their own
+TrayWorlds again. A finished trial's bodies and joints stay in the space, parked, and the next trial
+to join takes them over (`reuse_tray`), as new ones: Chipmunk's step walks its bodies and joints in
+the order they were added, and parts allocated as trials come and go end up scattered in memory
+(the step, and the bulk reads and writes, grew about fourfold over a 5,000-trial estimate).
 """
 
 from __future__ import annotations
@@ -26,12 +29,14 @@ from pymunk._chipmunk import lib as _cp
 
 from . import trig
 from .humans.batch import HumanBatch, batchable
+from .body_memory import joints_layout_matches
 from .pool import BlockPool
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
-from .tray import NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle, lever, noise_block
+from .tray import NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle, lever, noise_block, reuse_tray
 
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
+PARKED_MOST = 64  # finished trays kept in the space for the next trials to join; beyond, they leave it (stepped for nothing)
 HUMANS_NARROWEST = 40  # fewer simulated humans than this act one by one: the arrays' fixed cost per period is more than they save
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
@@ -50,6 +55,7 @@ class TrayBatch:
         self.close()
         self.space = pymunk.Space()
         self.worlds, self._parts = [], []
+        self._parked = []  # the parts of finished trials, still in the space, for the next to join (reuse_tray)
         self._body_ids = np.zeros((0, 2), dtype=np.uintp)  # each active trial's tray and grip, as Chipmunk names them
         self.lanes = np.arange(0)
         for name in ("mass", "grip_offset", "neg_handle_offset", "sensor_period", "moment", "force_t", "next_sensor_t",
@@ -75,11 +81,15 @@ class TrayBatch:
         self.worlds.extend(worlds)
         trays = [w.tray for w in worlds]
         bodies = []
-        for i, world in enumerate(worlds, n0):
+        for world in worlds:
             world.close()  # its own space is not used
-            body, grip, parts = add_tray(self.space, world.tray, start)
+            if self._parked:
+                parts = self._parked.pop()
+                reuse_tray(parts, world.tray, start)
+            else:
+                parts = add_tray(self.space, world.tray, start)[2]
             self._parts.append(parts)
-            bodies.append((body, grip))
+            bodies.append(parts[:2])
         if first:
             self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
             self._space = self.space._space
@@ -144,11 +154,13 @@ class TrayBatch:
         self._humans.keep(keep[self._batched])
         self._batched = self._batched[keep]
         for i in self.lanes[~keep].tolist():
-            # Chipmunk removes by moving its last constraint into the hole: taking the gear out
-            # before the pivot keeps every other trial's pivot solved before its gear (the order
-            # its impulses are applied in, and so its bits).
-            self.space.remove(*reversed(self._parts[i]))
-            self._parts[i] = ()
+            parts, self._parts[i] = self._parts[i], ()
+            if not parts:  # handed back to its own world
+                continue
+            if len(self._parked) < PARKED_MOST and joints_layout_matches():
+                self._parked.append(parts)
+            else:
+                self._remove(parts)
         self.lanes = self.lanes[keep]
         self.noise.give(self.noise_slot[~keep])
         for name in ("mass", "grip_offset", "neg_handle_offset", "sensor_period", "moment", "pose", "twist",
@@ -162,6 +174,12 @@ class TrayBatch:
         self._index_partners()
         if len(self.lanes):
             self._order()
+
+    def _remove(self, parts: tuple) -> None:
+        # Chipmunk removes by moving its last constraint into the hole: taking the gear out before
+        # the pivot keeps every other trial's pivot solved before its gear (the order its impulses
+        # are applied in, and so its bits).
+        self.space.remove(*reversed(parts))
 
     def _store_felt(self) -> None:
         for row, felt in zip(self._acting, self._felt):  # back into the per-trial list
@@ -336,7 +354,7 @@ class TrayBatch:
         for lane, t, pose, twist, robot, human, force_t, next_sensor_t, noise_i, slot, felt in rows:
             world = self.worlds[lane]
             parts = self._parts[lane]
-            self.space.remove(*reversed(parts))
+            self._remove(parts)
             self._parts[lane] = ()
             space = pymunk.Space()
             space.step(dt)  # an empty step: the joints' next step scales their cached impulses by dt / dt
@@ -355,8 +373,8 @@ class TrayBatch:
         if humans is not None and len(humans):
             humans.sync()
         if self.space is not None:
-            for parts in self._parts:
+            for parts in (*self._parts, *self._parked):
                 if parts:
                     self.space.remove(*parts)
-            self._parts = []
+            self._parts, self._parked = [], []
             self.space = None
