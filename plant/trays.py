@@ -149,7 +149,8 @@ class TrayBatch:
         self._input.set_float_buf(self._inputs.reshape(-1))
 
     def retire(self, keep: np.ndarray) -> None:
-        """Keep only the active trials where `keep` is True; the others leave the space."""
+        """Keep only the active trials where `keep` is True; the others' parts are parked for the next
+        trials to join (at most PARKED_MOST), or leave the space."""
         self._store_felt()
         self._humans.keep(keep[self._batched])
         self._batched = self._batched[keep]
@@ -161,15 +162,16 @@ class TrayBatch:
                 self._parked.append(parts)
             else:
                 self._remove(parts)
-        self.lanes = self.lanes[keep]
+        kept = np.flatnonzero(keep)
+        self.lanes = self.lanes.take(kept)
         self.noise.give(self.noise_slot[~keep])
         for name in ("mass", "grip_offset", "neg_handle_offset", "sensor_period", "moment", "pose", "twist",
                      "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise_slot", "noise_i", "t"):
-            setattr(self, name, getattr(self, name)[..., keep])
-        self._body_ids = self._body_ids[keep]
+            setattr(self, name, getattr(self, name).take(kept, axis=-1))
+        self._body_ids = self._body_ids.take(kept, axis=0)
         self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
         self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
-        self.cos, self.sin = self.cos[keep], self.sin[keep]
+        self.cos, self.sin = self.cos.take(kept), self.sin.take(kept)
         self._all_noisy = bool(self.noisy.all())
         self._index_partners()
         if len(self.lanes):

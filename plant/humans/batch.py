@@ -153,8 +153,9 @@ class HumanBatch:
         gone = np.flatnonzero(~keep).tolist()
         if gone:
             self._give(gone, noise=True)
+        kept = np.flatnonzero(keep)
         for name in _FIELDS:
-            setattr(self, name, getattr(self, name)[keep])
+            setattr(self, name, getattr(self, name).take(kept, axis=0))
         self.looking.keep(keep)
         kept = keep.tolist()
         self.partners = [h for h, k in zip(self.partners, kept) if k]

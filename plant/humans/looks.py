@@ -152,8 +152,9 @@ class BatchLooks:
     def keep(self, keep: np.ndarray) -> None:
         """Only the partners where `keep` is True stay (call `store` for the others first)."""
         self.pool.give(self.slot[~keep])
+        kept = np.flatnonzero(keep)
         for name in _FIELDS:
-            setattr(self, name, getattr(self, name)[..., keep])
+            setattr(self, name, getattr(self, name).take(kept, axis=-1))
         self.partners = [h for h, k in zip(self.partners, keep.tolist()) if k]
 
     # ---- a look ----
