@@ -28,8 +28,8 @@ import pymunk.batch as bulk
 from pymunk._chipmunk import lib as _cp
 
 from . import trig
-from .humans.batch import HumanBatch, batchable
 from .body_memory import joints_layout_matches
+from .humans.batch import HumanBatch, batchable
 from .pool import BlockPool
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
 from .tray import NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle, lever, noise_block, reuse_tray
