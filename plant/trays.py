@@ -154,11 +154,12 @@ class TrayBatch:
         self._store_felt()
         self._humans.keep(keep[self._batched])
         self._batched = self._batched[keep]
+        reusable = joints_layout_matches()
         for i in self.lanes[~keep].tolist():
             parts, self._parts[i] = self._parts[i], ()
             if not parts:  # handed back to its own world
                 continue
-            if len(self._parked) < PARKED_MOST and joints_layout_matches():
+            if reusable and len(self._parked) < PARKED_MOST:
                 self._parked.append(parts)
             else:
                 self._remove(parts)

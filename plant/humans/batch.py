@@ -157,9 +157,9 @@ class HumanBatch:
         for name in _FIELDS:
             setattr(self, name, getattr(self, name).take(kept, axis=0))
         self.looking.keep(keep)
-        kept = keep.tolist()
-        self.partners = [h for h, k in zip(self.partners, kept) if k]
-        self.paths = [p for p, k in zip(self.paths, kept) if k]
+        rows = kept.tolist()
+        self.partners = [self.partners[i] for i in rows]
+        self.paths = [self.paths[i] for i in rows]
 
     # ---- the 500 Hz step ----
     def act(self, t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error) -> np.ndarray:
