@@ -11,9 +11,11 @@ a tick that fires nothing: each chart's guards are evaluated for all its machine
 (`statecharts.arrays`), and where all are false the state's `during` actions run on the arrays
 (hlc_arrays.py). Only a machine that starts or fires runs in plain Python, on its inputs copied
 into its record (`RobotInterface.inputs`), which the engine reads back for what the actions
-changed. A finished trial leaves the arrays; the next trial waiting joins in its place (`width`
-run at once), its clock, period and random streams its own from 0, so it runs as it runs alone. It
-joins only at a period where every rate's phase is the same for all (a multiple of the
+changed. A finished trial's lane is left to compute for nobody until a few more have finished or
+trials join (its columns out of every array cost the same for one trial as for eight, and trials
+end together, on HLC ticks). The next trials waiting join in the free places (`width` run at
+once), each with its clock, period and random streams its own from 0, so it runs as it runs
+alone. A trial joins only at a period where every rate's phase is the same for all (a multiple of the
 recogniser's, the HLC's and the recording periods: every 20 ms at the defaults), so one shared
 period index gives each trial's phases.
 
@@ -301,6 +303,7 @@ class LockStep:
         a.state[rows] = [loop.state for loop in self.loops[first:last]]
         a.rec_slot[rows] = self._rows.join(n)
         self._failed = np.concatenate([self._failed, np.zeros(n, dtype=bool)])
+        self._gone = np.concatenate([self._gone, np.zeros(n, dtype=bool)])
         self._lanes = a.lane.tolist()
         empty = a.n_steps <= 0
         empty[:len(a.lane) - n] = False
@@ -316,10 +319,11 @@ class LockStep:
     def _admit(self, k: int) -> None:
         """Pending trials join in free lanes, up to `width` running."""
         first = self._next
-        last = min(len(self.loops), first + self.width - len(self._lanes))
+        last = min(len(self.loops), first + self.width - self._running)
         if last <= first:
             return
         self._next = last
+        self._compact()
         self.lanes.join(self._arrays(self.loops[first:last], first))
         self.plant.admit([loop.plant for loop in self.loops[first:last]])
         self._begin(first, last, k)
@@ -342,6 +346,8 @@ class LockStep:
         self.plant.reset()
         self._unread = None  # the last reading's inputs while it is not recognised (_catch_up)
         self._failed = np.zeros(0, dtype=bool)
+        self._gone = np.zeros(0, dtype=bool)  # lanes whose trial has ended, still in the arrays (`_finish`)
+        self._n_gone = 0
         self._lanes = []
         n0 = len(a.lane)
         self._next = n0
@@ -350,19 +356,19 @@ class LockStep:
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop
             while True:
                 if (self._next < len(self.loops) and k % align == 0
-                        and len(self._lanes) <= self.width - min(JOIN, max(1, self.width // 8), len(self.loops) - self._next)):
+                        and self._running <= self.width - min(JOIN, max(1, self.width // 8), len(self.loops) - self._next)):
                     self._admit(k)
-                if not self._lanes:
+                if not self._running:
                     if self._next >= len(self.loops):
                         break
                     k += align - k % align  # nothing running: on to the next period new trials may join at
                     continue
                 local = k - a.k0  # each trial's own period
-                self.lanes_run += len(self._lanes)
+                self.lanes_run += self._running
                 self.periods += 1
                 self._step(k, local, local * dt, dt, intent_every, hlc_every)
                 k += 1
-                if self._next >= len(self.loops) and 0 < len(self._lanes) < TAIL:
+                if self._next >= len(self.loops) and 0 < self._running < TAIL:
                     self._go_alone(k)
                     break
 
@@ -385,7 +391,7 @@ class LockStep:
         old = stale(t, force_t, a.stale_after)
         if ok is not None or np.count_nonzero(old):
             ok = np.ones(n, dtype=bool) if ok is None else ok
-            for row in np.flatnonzero(~ok | old).tolist():
+            for row in np.flatnonzero((~ok | old) & ~self._gone).tolist():
                 safety = loops[lanes[row]].safety
                 tr = float(t[row])
                 if not ok[row]:
@@ -466,11 +472,16 @@ class LockStep:
         if np.count_nonzero(self._failed):
             stop = stop | self._failed
         timeout = a.last_k <= k
+        if self._n_gone:
+            stop &= ~self._gone
+            timeout &= ~self._gone
         every = self._every
         if every is None:  # trials recording at different rates
             record = (a.record_every > 0) & ((local % np.maximum(a.record_every, 1) == 0) | stop)
         else:  # all at one rate (0: none records)
             record = None if not every else stop if k % every else np.ones(n, dtype=bool)
+        if record is not None and self._n_gone:
+            record &= ~self._gone
         if record is not None and np.count_nonzero(record):
             if self._unread is not None and self._rows_intent:  # rows recorded as they stop, their intent unread
                 self._catch_up(np.flatnonzero(record))
@@ -484,6 +495,7 @@ class LockStep:
     def _go_alone(self, k: int) -> None:
         """The running trials leave the batch and each finishes in its own ControlLoop, from the
         state the arrays hold (its parts take theirs, its plant its tray), as it would have here."""
+        self._compact()
         a = self.lanes
         if self._unread is not None:  # each goes on with the last reading's intent, as it would have here
             self._catch_up(np.arange(len(self._lanes)))
@@ -582,7 +594,7 @@ class LockStep:
             check = check + s
         finite = np.isfinite(check)
         if np.count_nonzero(finite) < len(finite):
-            for row in np.arange(len(self._lanes))[rows][~finite].tolist():
+            for row in np.arange(len(self._lanes))[rows][~finite & ~self._gone[rows]].tolist():
                 recognizer = self.loops[self._lanes[row]].recognizer
                 recognizer.safety_flag = True
                 recognizer.nonfinite_samples += 1
@@ -601,8 +613,8 @@ class LockStep:
         a = self.lanes
         grasping = ~a.grasped & (human2 >= a.grasp2)  # (NaN grasps nothing)
         started = a.grasped | grasping
-        if np.count_nonzero(self._failed):
-            started &= ~self._failed
+        if np.count_nonzero(self._failed) or self._n_gone:
+            started &= ~(self._failed | self._gone)
         if not np.count_nonzero(started):
             return
         run = started & ~a.done  # the machines that start or tick
@@ -774,7 +786,9 @@ class LockStep:
             recorder.add_block(rows)
 
     def _finish(self, k, t, dt, done, at_rest, timeout, pose, lanes) -> None:
-        """The trials that ended this period leave the batch, each with its LoopEnd (as ControlLoop.run)."""
+        """The trials that ended this period are done, each with its LoopEnd (as ControlLoop.run). Their
+        lanes stay in the arrays, computing for nobody, until enough have ended (`_compact`): taking
+        the columns out costs the same for one trial as for many."""
         a = self.lanes
         for row in np.flatnonzero(done).tolist():
             lane = lanes[row]
@@ -795,7 +809,21 @@ class LockStep:
                 self.ends[lane] = LoopEnd("timeout" if loop.grasp_t is not None else "no-grasp", steps * dt, steps,
                                           loop.grasp_t, loop.safety.reason, peak)
             self._ended(lane)
-        self._retire(~done)
+        self._failed[done] = False
+        self._gone |= done
+        self._n_gone = int(np.count_nonzero(self._gone))
+        if self._n_gone >= max(JOIN, self._running // 16):  # (else at the next join: free lanes wait for JOIN)
+            self._compact()
+
+    def _compact(self) -> None:
+        """The lanes of ended trials leave the arrays."""
+        if self._n_gone:
+            self._retire(~self._gone)
+
+    @property
+    def _running(self) -> int:
+        """The lanes whose trial runs."""
+        return len(self._lanes) - self._n_gone
 
     def _ended(self, lane: int) -> None:
         if self.on_end is not None:
@@ -804,5 +832,7 @@ class LockStep:
     def _retire(self, keep: np.ndarray) -> None:
         self.lanes.keep(keep)
         self._failed = self._failed[keep]
+        self._gone = self._gone[keep]
+        self._n_gone = int(np.count_nonzero(self._gone))
         self.plant.retire(keep)
         self._lanes = self.lanes.lane.tolist()

@@ -235,3 +235,44 @@ def test_trials_joining_freed_lanes_give_the_same_bits(monkeypatch, humans_narro
     assert sorted(seen) == list(range(len(configs))) and seen != sorted(seen)  # streamed as each ends
     for i, (a, b) in enumerate(zip(alone, together)):
         assert a == _fingerprint(b), f"trial {i} differs when joining freed lanes"
+
+
+def test_an_ended_trials_lane_reaches_nothing_of_its_trial(monkeypatch):
+    """A trial's lane stays in the arrays after the trial ends, until enough have ended to take their
+    columns out at once. Held there to the last (no trial joins, none goes alone, no compaction),
+    with every partner's force NaN from t = 2 s (so the lanes of trials that ended before see a
+    non-finite sample), nothing of an ended trial changes after it is heard to end: its end, its
+    events, its safety, its recogniser's count of non-finite samples, its rows, its machine; no row is written for it; and every trial keeps
+    the bits it has alone."""
+    from proactive_hri.plant.humans.model import HumanPartner
+    from proactive_hri.runtime.control.recorder import Recorder
+
+    real = HumanPartner.act
+
+    def nan_after(self, t, *args):
+        wrench = real(self, t, *args)
+        return type(wrench)(*[math.nan] * len(wrench)) if t >= 2.0 else wrench
+
+    monkeypatch.setattr(HumanPartner, "act", nan_after)
+    configs = [replace(c, duration=(0.3, 1.1, 1.5, 2.5, 4.0)[i % 5]) for i, c in enumerate(_configs()[:20])]
+    alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
+    monkeypatch.setattr(lockstep, "JOIN", 10**9)  # (the compaction waits for JOIN ended trials)
+    monkeypatch.setattr(lockstep, "TAIL", 0)
+    assert alone == [_fingerprint(r) for r in run_trials(configs, batch=len(configs), narrowest=2)]
+
+    loops = [build(c)[-1] for c in configs]
+    for loop in loops:
+        loop.recorder = Recorder()
+
+    def seen(loop, end):
+        machine, safety = loop.machine, loop.safety
+        return (repr(end), len(loop.interface.events), repr((safety.tripped_at, safety.reason)), len(loop.recorder),
+                loop.recognizer.nonfinite_samples, None if machine is None else (machine.leaf, len(machine.trace)))
+
+    heard = {}
+    engine = lockstep.LockStep(loops)
+    ends = engine.run([c.duration for c in configs], on_end=lambda i, end, last: heard.setdefault(i, seen(loops[i], end)))
+    reasons = {e.safety_reason for e in ends}
+    assert "non-finite sensor data" in reasons and None in reasons  # tripped while running, and not
+    assert [seen(loop, end) for loop, end in zip(loops, ends)] == [heard[i] for i in range(len(loops))]
+    assert engine._rows.full == {}
