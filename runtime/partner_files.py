@@ -12,8 +12,11 @@ population it names (`subject_problems`): the properties declaration (property_s
 
 from __future__ import annotations
 
+import errno
+import os
 from functools import lru_cache
 from pathlib import Path
+from stat import S_ISREG
 
 from proactive_hri.plant.humans import HumanConfigError, Population
 from proactive_hri.plant.humans.params import DECLARED, HumanParams
@@ -42,21 +45,29 @@ def _by_path(name: str) -> bool:
     return "/" in name or name.endswith((".yaml", ".yml"))
 
 
-# (resolved path, mtime, size) -> Population, process-wide: each trial of a study (or a worker's share of them) is
-# built from its config alone, so no object outlives the trials that load the same file; a changed file is a new key
+# (device, inode, mtime, size) -> Population, process-wide: each trial of a study (or a worker's share of them) is
+# built from its config alone, so no object outlives the trials that load the same file; a changed file is a new key.
+# (The file's identity from one stat, followed through links, where resolving the path cost a lookup per folder:
+# twice a trial in an estimate, 1.5 % of its CPU.)
 _POPULATIONS: dict = {}
+_MISSING = {errno.ENOENT, errno.ENOTDIR, errno.EBADF, errno.ELOOP}  # what Path.exists calls not there
 
 
 def load_population(name: str, relative_to: Path, where, key: str = "partner.population") -> Population:
     """The checked population; errors name `key`, the config key that gave `name`."""
     path = population_path(name, relative_to)
-    if path.exists() and not path.is_file():
+    try:
+        stat = os.stat(path)
+    except OSError as exc:
+        if exc.errno not in _MISSING:
+            raise
+        stat = None
+    if stat is not None and not S_ISREG(stat.st_mode):
         raise ConfigError(f"{key}: {str(path)!r} is not a regular file; only regular files are read", where, key=key)
-    if not path.is_file():
+    if stat is None:
         known = sorted(p.stem for p in (specs_dir() / "humans").glob("*.yaml"))
         raise ConfigError(f"{key}: no population file {str(path)!r} (shipped: {', '.join(known)})", where, key=key)
-    stat = path.stat()
-    version = (str(path.resolve()), stat.st_mtime_ns, stat.st_size)
+    version = (stat.st_dev, stat.st_ino, stat.st_mtime_ns, stat.st_size)
     if version in _POPULATIONS:  # a study loads the same file for every trial
         return _POPULATIONS[version]
     try:
