@@ -25,9 +25,11 @@ column of an (n, 2) array, and such fixed costs per call are most of this module
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from .. import columns
 from ..kernel import ARRAYS
 from ..protocol import Pose
 from .looks import BatchLooks
@@ -48,19 +50,58 @@ def batchable(partner) -> bool:
         and not partner.restarts  # a restarting hard human acts alone (its pause is no array mode)
 
 
-# Arrays over the partners, filtered together by `keep`.
-_FIELDS = ("L", "stiffness", "damping", "neg_follow_damping", "walking_speed", "gait_amplitude", "gait_omega",
-           "gait_phase", "neg_wrist_stiffness", "wrist_damping", "limit", "limit_max", "grasp_along", "grasp_t",
-           "lead_x", "lead_y", "look_dt", "waiting", "next_look", "n_looks", "has_path", "t0", "T", "x0", "y0",
-           "dx", "dy", "wx", "wy", "end_x", "end_y", "start_vx", "start_vy", "lagging", "saturated", "behind", "aside",
-           "arm_force", "felt_x", "felt_y", "felt_t")
+@dataclass(slots=True, eq=False)
+class HumanArrays:
+    """Each batched partner's numbers, one per partner (1-D: the trial axis is the only one), row i
+    `partners[i]`; joined and kept together (plant/columns.py)."""
+    L: np.ndarray  # the hand's point on the tray, m along it from the handle
+    stiffness: np.ndarray  # the arm's spring about the plan, N/m
+    damping: np.ndarray  # and its damper, N s/m
+    neg_follow_damping: np.ndarray  # minus the follower's drag without a plan, N s/m
+    walking_speed: np.ndarray  # the speed above which the gait's ripple is felt, m/s
+    gait_amplitude: np.ndarray  # the gait's ripple's amplitude along the motion, N
+    gait_omega: np.ndarray  # its angular frequency, rad/s
+    gait_phase: np.ndarray  # its phase, rad
+    neg_wrist_stiffness: np.ndarray  # minus the wrist's stiffness, N m/rad
+    wrist_damping: np.ndarray  # the wrist's damping, N m s/rad
+    limit: np.ndarray  # the spring-damper's comfortable force, N
+    limit_max: np.ndarray  # the whole hand force's ceiling, escalation included, N
+    grasp_along: np.ndarray  # the grasp's internal force along the tray's +x, N
+    grasp_t: np.ndarray  # when the hand grasps, s
+    lead_x: np.ndarray  # the goal it leads to (NaN: none), x
+    lead_y: np.ndarray  # and y
+    look_dt: np.ndarray  # the look period, s
+    waiting: np.ndarray  # not grasped yet
+    next_look: np.ndarray  # when the next look is due, s
+    n_looks: np.ndarray  # the looks so far
+    has_path: np.ndarray  # a plan is held (the next twelve are it)
+    t0: np.ndarray  # the plan's start (MinJerk's t0), s
+    T: np.ndarray  # its duration, s
+    x0: np.ndarray  # its start, x
+    y0: np.ndarray  # and y
+    dx: np.ndarray  # its displacement, x
+    dy: np.ndarray  # and y
+    wx: np.ndarray  # its start velocity times its duration, x
+    wy: np.ndarray  # and y
+    end_x: np.ndarray  # its end, x
+    end_y: np.ndarray  # and y
+    start_vx: np.ndarray  # its start velocity (w / T), x
+    start_vy: np.ndarray  # and y
+    lagging: np.ndarray  # the hand is at its comfortable limit pulling forward, behind its plan
+    saturated: np.ndarray  # the hand is at its comfortable limit, either way
+    behind: np.ndarray  # the tray's lag behind the plan toward its goal, m (< 0: ahead)
+    aside: np.ndarray  # its distance from the plan across the line to the goal, m
+    arm_force: np.ndarray  # |hand force| before the grasp's and the gait's terms, N
+    felt_x: np.ndarray  # the hand's reaction to its last push, F_x
+    felt_y: np.ndarray  # F_y
+    felt_t: np.ndarray  # T_z
 
 
 def _col(values, dtype=float) -> np.ndarray:
     return np.array(list(values), dtype=dtype)
 
 
-class HumanBatch:
+class HumanBatch(HumanArrays):
     """`HumanPartner`s (already `reset`) acting as one; row i is `partners[i]`."""
 
     def __init__(self, partners: list[HumanPartner]):
@@ -138,8 +179,7 @@ class HumanBatch:
 
     def extend(self, other: "HumanBatch") -> None:
         """`other`'s partners join as the last rows."""
-        for name in _FIELDS:
-            setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)]))
+        columns.join(self, other)
         self.looking.extend(other.looking)
         self.partners.extend(other.partners)
         self.paths.extend(other.paths)
@@ -154,8 +194,7 @@ class HumanBatch:
         if gone:
             self._give(gone, noise=True)
         kept = np.flatnonzero(keep)
-        for name in _FIELDS:
-            setattr(self, name, getattr(self, name).take(kept, axis=0))
+        columns.keep(self, kept)
         self.looking.keep(keep)
         rows = kept.tolist()
         self.partners = [self.partners[i] for i in rows]

@@ -20,8 +20,11 @@ and model.py run on one partner's floats, here on arrays over the partners.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
+from .. import columns
 from ..pool import BlockPool
 from ..kernel import ARRAYS
 from .model import leading, resisted_for, retime_due
@@ -30,15 +33,48 @@ from .perception import _COS_READ, _NOISE_BLOCK, felt_partner, first_reached, go
 MODES = ("wait", "hold", "lead", "follow", "help")
 _HOLD, _LEAD, _FOLLOW, _HELP = 1, 2, 3, 4
 
-# Per partner, filtered together by `keep` along the last axis; evidence is (G, n), the goals' x and y (G, n) each.
-_FIELDS = ("mode", "soft", "lead_goal", "adopted", "pending_t", "onset_t", "escalating", "release_rate",
-           "planned_t", "last_conflict", "last_resisted", "push", "resisted_time", "reaction_time",
-           "escalation_rate", "release_time", "limit_max", "patience_time", "patience_force", "initiative_after",
-           "damping", "sigma", "gain", "decisive", "perceive_time", "goal_x", "goal_y", "px", "py", "evidence",
-           "quiet_time", "reading", "slot", "noise_i")
+
+@dataclass(slots=True, eq=False)
+class LookArrays:
+    """Each batched partner's look-state, one column per partner (the last axis), row i `partners[i]`;
+    joined and kept together (plant/columns.py)."""
+    mode: np.ndarray  # its mode, an index into MODES
+    soft: np.ndarray  # its commitment is soft
+    lead_goal: np.ndarray  # the goal it leads to (-1: none)
+    adopted: np.ndarray  # the partner's goal it adopted (-1: none)
+    pending_t: np.ndarray  # when its pending decision acts (inf: none)
+    onset_t: np.ndarray  # when it starts to move, s
+    escalating: np.ndarray  # its push is escalating
+    release_rate: np.ndarray  # letting go of the escalated push, N/s
+    planned_t: np.ndarray  # when the current plan was made, s
+    last_conflict: np.ndarray  # the last reading of the partner heading elsewhere, s
+    last_resisted: np.ndarray  # the last time it was resisted, s
+    push: np.ndarray  # the escalated push toward its goal on top of the spring-damper, N
+    resisted_time: np.ndarray  # how long it has been resisted (soft's patience), s
+    reaction_time: np.ndarray  # a decision to the hand acting on it, s
+    escalation_rate: np.ndarray  # the escalated push's growth while resisted, N/s
+    release_time: np.ndarray  # no longer resisted, the push is let go over this, s
+    limit_max: np.ndarray  # the whole hand force's ceiling, escalation included, N
+    patience_time: np.ndarray  # soft: persistent resistance before giving up, s
+    patience_force: np.ndarray  # soft: its own push that makes it give up at once, N
+    initiative_after: np.ndarray  # a follower left without a lead this long takes initiative, s
+    damping: np.ndarray  # what it believes moving the partner costs, N s/m
+    sigma: np.ndarray  # the std dev of the noise on the perceived partner force, N
+    gain: np.ndarray  # the low-pass's gain per look (Perception.update's `a = dt / tau`, at most 1)
+    decisive: np.ndarray  # the perceived force below which it reads no intent, N
+    perceive_time: np.ndarray  # the consistent evidence it needs to decide the partner's goal, s
+    goal_x: np.ndarray  # (G, n): the goals, x
+    goal_y: np.ndarray  # (G, n): and y
+    px: np.ndarray  # the low-passed perceived partner force, F_x
+    py: np.ndarray  # F_y
+    evidence: np.ndarray  # (G, n): the evidence for each goal, s
+    quiet_time: np.ndarray  # since the last decisive reading, s
+    reading: np.ndarray  # the goal the last look read (-1: none)
+    slot: np.ndarray  # its block of noise in `pool`
+    noise_i: np.ndarray  # the next draw's index in it (_NOISE_BLOCK: used up)
 
 
-class BatchLooks:
+class BatchLooks(LookArrays):
     """The look-state of `partners` (already `reset`), row i `partners[i]`."""
 
     def __init__(self, partners: list):
@@ -51,14 +87,13 @@ class BatchLooks:
         self.soft = np.array([h.commitment == "soft" for h in partners], dtype=bool)
         self.lead_goal = np.array([-1 if h.lead_goal is None else h.lead_goal for h in partners], dtype=np.int64)
         par = [h.params for h in partners]
-        for name, values in (("reaction_time", (p.reaction_time for p in par)),
-                             ("escalation_rate", (p.escalation_rate for p in par)),
-                             ("release_time", (p.release_time for p in par)),
-                             ("limit_max", (h.limit_max for h in partners)),
-                             ("patience_time", (p.patience_time for p in par)),
-                             ("patience_force", (p.patience_force for p in par)),
-                             ("initiative_after", (p.initiative_after for p in par))):
-            setattr(self, name, np.array(list(values), dtype=float))
+        self.reaction_time = np.array([p.reaction_time for p in par], dtype=float)
+        self.escalation_rate = np.array([p.escalation_rate for p in par], dtype=float)
+        self.release_time = np.array([p.release_time for p in par], dtype=float)
+        self.limit_max = np.array([h.limit_max for h in partners], dtype=float)
+        self.patience_time = np.array([p.patience_time for p in par], dtype=float)
+        self.patience_force = np.array([p.patience_force for p in par], dtype=float)
+        self.initiative_after = np.array([p.initiative_after for p in par], dtype=float)
         perceptions = [h.perception for h in partners]
         self.damping = np.array([q.partner_damping for q in perceptions], dtype=float)
         self.sigma = np.array([q.noise_std for q in perceptions], dtype=float)
@@ -69,11 +104,9 @@ class BatchLooks:
         self.perceive_time = np.array([q.perceive_time for q in perceptions], dtype=float)
         goals = np.array([q.goals for q in perceptions], dtype=float).reshape(n, self.G, 2)
         self.goal_x, self.goal_y = goals[:, :, 0].T.copy(), goals[:, :, 1].T.copy()
-        for name in ("adopted", "reading"):
-            setattr(self, name, np.full(n, -1, dtype=np.int64))
-        for name in ("pending_t", "onset_t", "release_rate", "planned_t", "last_conflict", "last_resisted", "push",
-                     "resisted_time", "px", "py", "quiet_time"):
-            setattr(self, name, np.zeros(n))
+        self.adopted, self.reading = np.full(n, -1, dtype=np.int64), np.full(n, -1, dtype=np.int64)
+        (self.pending_t, self.onset_t, self.release_rate, self.planned_t, self.last_conflict, self.last_resisted, self.push,
+         self.resisted_time, self.px, self.py, self.quiet_time) = (np.zeros(n) for _ in range(11))
         self.escalating = np.zeros(n, dtype=bool)
         self.evidence = np.zeros((self.G, n))
         self.pool = BlockPool((_NOISE_BLOCK,))  # each partner's block of noise, by slot
@@ -145,17 +178,15 @@ class BatchLooks:
         slots = self.pool.take(len(other.partners))
         self.pool.blocks[slots] = other.pool.blocks[other.slot]
         other.slot = slots
-        for name in _FIELDS:
-            setattr(self, name, np.concatenate([getattr(self, name), getattr(other, name)], axis=-1))
+        columns.join(self, other)
         self.partners.extend(other.partners)
 
     def keep(self, keep: np.ndarray) -> None:
         """Only the partners where `keep` is True stay (call `store` for the others first)."""
         self.pool.give(self.slot[~keep])
         kept = np.flatnonzero(keep)
-        for name in _FIELDS:
-            setattr(self, name, getattr(self, name).take(kept, axis=-1))
-        self.partners = [h for h, k in zip(self.partners, keep.tolist()) if k]
+        columns.keep(self, kept)
+        self.partners = [self.partners[i] for i in kept.tolist()]
 
     # ---- a look ----
     def look(self, t, rows, cx, cy, vx, vy, felt_x, felt_y, hand) -> np.ndarray:
