@@ -20,6 +20,7 @@ the order they were added, and parts allocated as trials come and go end up scat
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from itertools import chain, repeat
 
 import numpy as np
@@ -27,7 +28,7 @@ import pymunk
 import pymunk.batch as bulk
 from pymunk._chipmunk import lib as _cp
 
-from . import trig
+from . import columns, trig
 from .body_memory import joints_layout_matches
 from .humans.batch import HumanBatch, batchable
 from .pool import BlockPool
@@ -41,7 +42,37 @@ HUMANS_NARROWEST = 40  # fewer simulated humans than this act one by one: the ar
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
 
-class TrayBatch:
+@dataclass(slots=True, eq=False)
+class TrayArrays:
+    """Each active trial's tray, one column per trial (the last axis, `_body_ids` the first), in the
+    order of `lanes`; joined and kept together (plant/columns.py)."""
+    lanes: np.ndarray  # its trial, an index into `worlds`
+    mass: np.ndarray  # the tray's mass, kg
+    moment: np.ndarray  # its body's moment of inertia, kg m^2
+    grip_offset: np.ndarray  # the robot's grip ahead of its centre, m
+    neg_handle_offset: np.ndarray  # minus the human's handle behind it, m (TrayWorld's `-c * h` is c (-h), exactly)
+    sensor_period: np.ndarray  # between force readings, s
+    t: np.ndarray  # the trial's own clock, s
+    pose: np.ndarray  # (3, n): x, y, yaw (one contiguous row per quantity, as the next three)
+    twist: np.ndarray  # (3, n): vx, vy, wz
+    robot_wrench: np.ndarray  # (3, n): F_x, F_y, T_z the robot's sensor last read
+    human_wrench: np.ndarray  # (3, n): and the human's
+    force_t: np.ndarray  # when they were read, s
+    next_sensor_t: np.ndarray  # when the next reading is due, s
+    cos: np.ndarray  # of the yaw
+    sin: np.ndarray  # of the yaw
+    noisy: np.ndarray  # its sensors are noisy
+    noise_slot: np.ndarray  # its block of sensor noise, a slot of `noise`
+    noise_i: np.ndarray  # the next reading's index in it (NOISE_BLOCK: used up)
+    _batched: np.ndarray  # its partner acts in the human batch
+    _body_ids: np.ndarray = columns.first_axis()  # (n, 2): its tray and grip, as Chipmunk names them
+
+
+def _floats(values) -> np.ndarray:
+    return np.array(list(values), dtype=float)
+
+
+class TrayBatch(TrayArrays):
     """The trays of `worlds` (TrayWorlds, as `make_plant` builds them) in one space; `reset` starts
     every trial as `TrayWorld.reset(start)` would, random streams included."""
 
@@ -56,18 +87,8 @@ class TrayBatch:
         self.space = pymunk.Space()
         self.worlds, self._parts = [], []
         self._parked = []  # the parts of finished trials, still in the space, for the next to join (reuse_tray)
-        self._body_ids = np.zeros((0, 2), dtype=np.uintp)  # each active trial's tray and grip, as Chipmunk names them
-        self.lanes = np.arange(0)
-        for name in ("mass", "grip_offset", "neg_handle_offset", "sensor_period", "moment", "force_t", "next_sensor_t",
-                     "t", "noise_i"):
-            setattr(self, name, np.zeros(0, dtype=np.int64 if name == "noise_i" else float))
-        # (3, n): x, y, yaw; vx, vy, wz; F_x, F_y, T_z of each (one contiguous row per quantity)
-        self.pose, self.twist, self.robot_wrench, self.human_wrench = (np.zeros((3, 0)) for _ in range(4))
-        self.noisy, self._batched = np.zeros(0, dtype=bool), np.zeros(0, dtype=bool)
         self.noise = BlockPool((NOISE_BLOCK, 6))  # each trial's block of sensor noise, by slot
-        self.noise_slot = np.zeros(0, dtype=np.int64)
         self.felt, self.partners = [], []
-        self.cos, self.sin = np.zeros(0), np.zeros(0)  # of each yaw
         self._humans = HumanBatch([])
         self._acting, self._felt = [], []
         self._state = bulk.Buffer()  # read into, reused
@@ -93,48 +114,35 @@ class TrayBatch:
         if first:
             self.space.step(1e-9)  # as TrayWorld.reset: pymunk's own first step, then Chipmunk directly
             self._space = self.space._space
-
-        def grow(name, values):  # along the trial axis, the last
-            have = getattr(self, name)
-            setattr(self, name, np.concatenate([have, np.asarray(values, dtype=have.dtype)], axis=-1))
-
-        self._body_ids = np.concatenate([self._body_ids, np.array([(body.id, grip.id) for body, grip in bodies],
-                                                                  dtype=np.uintp).reshape(n, 2)])
-        grow("mass", [t.mass for t in trays])
-        grow("grip_offset", [t.grip_offset for t in trays])
-        grow("neg_handle_offset", [-t.handle_offset for t in trays])  # TrayWorld's `-c * h` is c (-h), exactly
-        periods = [1.0 / t.sensor_rate for t in trays]
-        grow("sensor_period", periods)
-        grow("moment", [body.moment for body, _ in bodies])
-        grow("t", np.zeros(n))  # each trial's own clock
-        start_pose = np.tile(np.array([[start.x], [start.y], [start.yaw]], dtype=float), (1, n))
-        grow("pose", start_pose)
-        grow("twist", np.zeros((3, n)))
-        grow("robot_wrench", np.zeros((3, n)))
-        grow("human_wrench", np.zeros((3, n)))
-        grow("force_t", np.zeros(n))
-        grow("next_sensor_t", periods)
         self._store_felt()
-        self.felt.extend([ZERO_WRENCH] * n)  # each hand's reaction to its last push, per trial
         for world in worlds:
             world.reset_streams()
-        grow("noisy", [w.noise_rng is not None for w in worlds])
-        self._all_noisy = bool(self.noisy.all())
-        self.noise_slot = np.concatenate([self.noise_slot, self.noise.take(n)])
-        grow("noise_i", np.full(n, NOISE_BLOCK))
         partners = [w.partner for w in worlds]
+        joining = [p is not None and batchable(p) for p in partners]
+        periods = [1.0 / t.sensor_rate for t in trays]
+        pose = np.tile(np.array([[start.x], [start.y], [start.yaw]], dtype=float), (1, n))
+        cos, sin = trig.cos_sin(pose[2])
+        arrays = dict(
+            lanes=np.arange(n0, n0 + n), mass=_floats(t.mass for t in trays), moment=_floats(b.moment for b, _ in bodies),
+            grip_offset=_floats(t.grip_offset for t in trays), neg_handle_offset=_floats(-t.handle_offset for t in trays),
+            sensor_period=_floats(periods), t=np.zeros(n), pose=pose, twist=np.zeros((3, n)),
+            robot_wrench=np.zeros((3, n)), human_wrench=np.zeros((3, n)), force_t=np.zeros(n),
+            next_sensor_t=_floats(periods), cos=cos, sin=sin,
+            noisy=np.array([w.noise_rng is not None for w in worlds], dtype=bool), noise_slot=self.noise.take(n),
+            noise_i=np.full(n, NOISE_BLOCK, dtype=np.int64), _batched=np.array(joining, dtype=bool),
+            _body_ids=np.array([(body.id, grip.id) for body, grip in bodies], dtype=np.uintp).reshape(n, 2))
+        if first:  # (each array its own: some are written in place)
+            TrayArrays.__init__(self, **arrays)
+        else:
+            columns.join(self, TrayArrays(**arrays))
+        self.felt.extend([ZERO_WRENCH] * n)  # each hand's reaction to its last push, per trial
         self.partners.extend(partners)
-        self.lanes = np.concatenate([self.lanes, np.arange(n0, n0 + n)])
+        self._all_noisy = bool(self.noisy.all())
         if len(self.lanes):
             self._order()
-        joining = [p is not None and batchable(p) for p in partners]
-        grow("_batched", joining)
         self._humans.extend(HumanBatch([p for p, b in zip(partners, joining) if b]))
         self._acting, self._felt = [], []
         self._index_partners()
-        cos, sin = trig.cos_sin(start_pose[2])
-        grow("cos", cos)
-        grow("sin", sin)
 
     def _order(self) -> None:
         """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
@@ -153,9 +161,9 @@ class TrayBatch:
         trials to join (at most PARKED_MOST), or leave the space."""
         self._store_felt()
         self._humans.keep(keep[self._batched])
-        self._batched = self._batched[keep]
+        kept, gone = np.flatnonzero(keep), np.flatnonzero(~keep)
         reusable = joints_layout_matches()
-        for i in self.lanes[~keep].tolist():
+        for i in self.lanes.take(gone).tolist():
             parts, self._parts[i] = self._parts[i], ()
             if not parts:  # handed back to its own world
                 continue
@@ -163,16 +171,11 @@ class TrayBatch:
                 self._parked.append(parts)
             else:
                 self._remove(parts)
-        kept = np.flatnonzero(keep)
-        self.lanes = self.lanes.take(kept)
-        self.noise.give(self.noise_slot[~keep])
-        for name in ("mass", "grip_offset", "neg_handle_offset", "sensor_period", "moment", "pose", "twist",
-                     "robot_wrench", "human_wrench", "force_t", "next_sensor_t", "noisy", "noise_slot", "noise_i", "t"):
-            setattr(self, name, getattr(self, name).take(kept, axis=-1))
-        self._body_ids = self._body_ids.take(kept, axis=0)
-        self.felt = [f for f, k in zip(self.felt, keep.tolist()) if k]
-        self.partners = [p for p, k in zip(self.partners, keep.tolist()) if k]
-        self.cos, self.sin = self.cos.take(kept), self.sin.take(kept)
+        self.noise.give(self.noise_slot.take(gone))
+        columns.keep(self, kept)
+        rows = kept.tolist()
+        self.felt = [self.felt[i] for i in rows]
+        self.partners = [self.partners[i] for i in rows]
         self._all_noisy = bool(self.noisy.all())
         self._index_partners()
         if len(self.lanes):
