@@ -87,6 +87,7 @@ class TrayBatch(TrayArrays):
         self.space = pymunk.Space()
         self.worlds, self._parts = [], []
         self._parked = []  # the parts of finished trials, still in the space, for the next to join (reuse_tray)
+        self._reordered = True  # bodies came or left since `_order` read their order
         self.noise = BlockPool((NOISE_BLOCK, 6))  # each trial's block of sensor noise, by slot
         self.felt, self.partners = [], []
         self._humans = HumanBatch([])
@@ -109,6 +110,7 @@ class TrayBatch(TrayArrays):
                 reuse_tray(parts, world.tray, start)
             else:
                 parts = add_tray(self.space, world.tray, start)[2]
+                self._reordered = True
             self._parts.append(parts)
             bodies.append(parts[:2])
         if first:
@@ -145,16 +147,20 @@ class TrayBatch(TrayArrays):
         self._index_partners()
 
     def _order(self) -> None:
-        """Where each active trial's tray and grip sit in Chipmunk's body order (removal reorders it)."""
-        self._state.clear()
-        bulk.get_space_bodies(self.space, bulk.BodyFields.BODY_ID, self._state)
-        ids = np.frombuffer(self._state.int_buf(), dtype=np.uintp)
-        by_id = np.argsort(ids)
-        where = by_id[np.searchsorted(ids, self._body_ids, sorter=by_id)]
+        """Where each active trial's tray and grip sit in Chipmunk's body order. The order is read
+        again only when bodies came or left since the last read (`_reordered`: a removal moves the
+        last body into the hole; parking and reusing a tray move none), every body's inputs zeroed."""
+        if self._reordered:
+            self._state.clear()
+            bulk.get_space_bodies(self.space, bulk.BodyFields.BODY_ID, self._state)
+            self._ids = np.frombuffer(self._state.int_buf(), dtype=np.uintp).copy()  # (the buffer is reused)
+            self._by_id = np.argsort(self._ids)
+            self._inputs = np.zeros((len(self._ids), 6))  # per body: vx, vy, w, F_x, F_y, T; written in place every step
+            self._input = bulk.Buffer()
+            self._input.set_float_buf(self._inputs.reshape(-1))
+            self._reordered = False
+        where = self._by_id[np.searchsorted(self._ids, self._body_ids, sorter=self._by_id)]
         self._trays, self._grips = where[:, 0].astype(np.intp), where[:, 1].astype(np.intp)
-        self._inputs = np.zeros((len(ids), 6))  # per body: vx, vy, w, F_x, F_y, T; written in place every step
-        self._input = bulk.Buffer()
-        self._input.set_float_buf(self._inputs.reshape(-1))
 
     def retire(self, keep: np.ndarray) -> None:
         """Keep only the active trials where `keep` is True; the others' parts are parked for the next
@@ -171,6 +177,9 @@ class TrayBatch(TrayArrays):
                 self._parked.append(parts)
             else:
                 self._remove(parts)
+        if not self._reordered:  # the parked trays and grips rest, as a new order's zeroed inputs leave them
+            self._inputs[self._trays.take(gone)] = 0.0
+            self._inputs[self._grips.take(gone)] = 0.0
         self.noise.give(self.noise_slot.take(gone))
         columns.keep(self, kept)
         rows = kept.tolist()
@@ -186,6 +195,7 @@ class TrayBatch(TrayArrays):
         # the pivot keeps every other trial's pivot solved before its gear (the order its impulses
         # are applied in, and so its bits).
         self.space.remove(*reversed(parts))
+        self._reordered = True
 
     def _store_felt(self) -> None:
         for row, felt in zip(self._acting, self._felt):  # back into the per-trial list
