@@ -221,12 +221,14 @@ def test_humans_batched_to_the_last_give_the_same_bits(monkeypatch):
     assert alone == together
 
 
-@pytest.mark.parametrize("humans_narrowest", [None, 1])
-def test_trials_joining_freed_lanes_give_the_same_bits(monkeypatch, humans_narrowest):
+@pytest.mark.parametrize("humans_narrowest, parked_most", [(None, None), (1, None), (None, 1)])
+def test_trials_joining_freed_lanes_give_the_same_bits(monkeypatch, humans_narrowest, parked_most):
     import proactive_hri.plant.trays as trays
 
     if humans_narrowest is not None:
         monkeypatch.setattr(trays, "HUMANS_NARROWEST", humans_narrowest)  # joining humans enter the human batch
+    if parked_most is not None:
+        monkeypatch.setattr(trays, "PARKED_MOST", parked_most)  # finished trays leave the space, reordering its bodies
     configs = [replace(c, duration=(0.0, 0.3, 1.1, 2.5, 30.0, 0.73)[i % 6]) if i % 4 else c
                for i, c in enumerate(_configs()[:40])]
     alone = [_fingerprint(r) for r in run_trials(configs, batch=1)]
