@@ -2,7 +2,8 @@
 
 The lock-step plant keeps each running trial's numbers as one column of arrays over the trials,
 the trial axis last ((n,), (3, n), (G, n)) or, where a field is declared `first_axis()`, first
-((n, 2)). A class declares its arrays as the fields of a dataclass (typed, a comment each);
+((n, 2)). A class declares its arrays as the fields of a dataclass (typed, a comment each; with
+`eq=False, repr=False` where the class has behaviour, so it keeps object's identity and repr);
 `join` appends other trials' columns as trials join, `keep` keeps the staying columns by index as
 trials end (`take`: a third to a fifth of a boolean mask's cost).
 """

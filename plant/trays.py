@@ -42,7 +42,7 @@ HUMANS_NARROWEST = 40  # fewer simulated humans than this act one by one: the ar
 _INPUT = bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY | bulk.BodyFields.FORCE | bulk.BodyFields.TORQUE
 
 
-@dataclass(slots=True, eq=False)
+@dataclass(slots=True, eq=False, repr=False)
 class TrayArrays:
     """Each active trial's tray, one column per trial (the last axis, `_body_ids` the first), in the
     order of `lanes`; joined and kept together (plant/columns.py)."""

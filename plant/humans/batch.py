@@ -50,7 +50,7 @@ def batchable(partner) -> bool:
         and not partner.restarts  # a restarting hard human acts alone (its pause is no array mode)
 
 
-@dataclass(slots=True, eq=False)
+@dataclass(slots=True, eq=False, repr=False)
 class HumanArrays:
     """Each batched partner's numbers, one per partner (1-D: the trial axis is the only one), row i
     `partners[i]`; joined and kept together (plant/columns.py)."""

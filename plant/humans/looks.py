@@ -34,7 +34,7 @@ MODES = ("wait", "hold", "lead", "follow", "help")
 _HOLD, _LEAD, _FOLLOW, _HELP = 1, 2, 3, 4
 
 
-@dataclass(slots=True, eq=False)
+@dataclass(slots=True, eq=False, repr=False)
 class LookArrays:
     """Each batched partner's look-state, one column per partner (the last axis), row i `partners[i]`;
     joined and kept together (plant/columns.py)."""
