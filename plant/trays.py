@@ -163,10 +163,11 @@ class TrayBatch(TrayArrays):
         self._trays, self._grips = where[:, 0].astype(np.intp), where[:, 1].astype(np.intp)
 
     def retire(self, keep: np.ndarray) -> None:
-        """Keep only the active trials where `keep` is True; the others' parts are parked for the next
-        trials to join (at most PARKED_MOST), or leave the space."""
+        """Keep only the trials where `keep` is True; the others have ended, and their parts are parked
+        for the next trials to join (at most PARKED_MOST), or leave the space; their partners take
+        nothing back from the human batch (nothing reads them again)."""
         self._store_felt()
-        self._humans.keep(keep[self._batched])
+        self._humans.keep(keep[self._batched], give=False)
         kept, gone = np.flatnonzero(keep), np.flatnonzero(~keep)
         reusable = joints_layout_matches()
         for i in self.lanes.take(gone).tolist():

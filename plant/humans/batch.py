@@ -188,10 +188,11 @@ class HumanBatch(HumanArrays):
         """Every partner takes its state (done before partners leave the batch)."""
         self._give(list(range(len(self.partners))), noise=True)
 
-    def keep(self, keep: np.ndarray) -> None:
-        """Only the partners where `keep` is True stay; the others take their state and leave."""
+    def keep(self, keep: np.ndarray, give: bool = True) -> None:
+        """Only the partners where `keep` is True stay; the others leave, taking their state if `give`
+        (not for trials that have ended: nothing reads their partner again)."""
         gone = np.flatnonzero(~keep).tolist()
-        if gone:
+        if gone and give:
             self._give(gone, noise=True)
         kept = np.flatnonzero(keep)
         columns.keep(self, kept)

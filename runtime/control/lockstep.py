@@ -44,10 +44,11 @@ Trials in one batch share their rates and their numbers of goals and filter sect
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
+from proactive_hri.plant import columns
 from proactive_hri.plant.goals import direction, on_site
 from proactive_hri.plant.kernel import ARRAYS
 from proactive_hri.plant.trays import TrayBatch
@@ -177,14 +178,11 @@ class Lanes:
 
     def join(self, other: "Lanes") -> None:
         """`other`'s trials join as the last columns."""
-        for f in fields(self):
-            setattr(self, f.name, np.concatenate([getattr(self, f.name), getattr(other, f.name)], axis=-1))
+        columns.join(self, other)
 
     def keep(self, keep: np.ndarray) -> None:
         """Only the columns where `keep` is True stay."""
-        kept = np.flatnonzero(keep)  # (`take` of indices: a third to a fifth of a boolean mask's cost)
-        for f in fields(self):
-            setattr(self, f.name, getattr(self, f.name).take(kept, axis=-1))
+        columns.keep(self, np.flatnonzero(keep))
 
 
 class LockStep:
