@@ -33,3 +33,8 @@ def keep(arrays, kept: np.ndarray) -> None:
     """Only the columns at the indices `kept` stay, in that order."""
     for f in fields(arrays):
         setattr(arrays, f.name, getattr(arrays, f.name).take(kept, axis=f.metadata.get(_AXIS, -1)))
+
+
+def column(values, dtype=float) -> np.ndarray:
+    """One number per trial, as a new array."""
+    return np.array(list(values), dtype=dtype)

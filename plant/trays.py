@@ -29,6 +29,7 @@ import pymunk.batch as bulk
 from pymunk._chipmunk import lib as _cp
 
 from . import columns, trig
+from .columns import column
 from .body_memory import joints_layout_matches
 from .humans.batch import HumanBatch, batchable
 from .pool import BlockPool
@@ -66,10 +67,6 @@ class TrayArrays:
     noise_i: np.ndarray  # the next reading's index in it (NOISE_BLOCK: used up)
     _batched: np.ndarray  # its partner acts in the human batch
     _body_ids: np.ndarray = columns.first_axis()  # (n, 2): its tray and grip, as Chipmunk names them
-
-
-def _floats(values) -> np.ndarray:
-    return np.array(list(values), dtype=float)
 
 
 class TrayBatch(TrayArrays):
@@ -125,11 +122,11 @@ class TrayBatch(TrayArrays):
         pose = np.tile(np.array([[start.x], [start.y], [start.yaw]], dtype=float), (1, n))
         cos, sin = trig.cos_sin(pose[2])
         arrays = dict(
-            lanes=np.arange(n0, n0 + n), mass=_floats(t.mass for t in trays), moment=_floats(b.moment for b, _ in bodies),
-            grip_offset=_floats(t.grip_offset for t in trays), neg_handle_offset=_floats(-t.handle_offset for t in trays),
-            sensor_period=_floats(periods), t=np.zeros(n), pose=pose, twist=np.zeros((3, n)),
+            lanes=np.arange(n0, n0 + n), mass=column(t.mass for t in trays), moment=column(b.moment for b, _ in bodies),
+            grip_offset=column(t.grip_offset for t in trays), neg_handle_offset=column(-t.handle_offset for t in trays),
+            sensor_period=column(periods), t=np.zeros(n), pose=pose, twist=np.zeros((3, n)),
             robot_wrench=np.zeros((3, n)), human_wrench=np.zeros((3, n)), force_t=np.zeros(n),
-            next_sensor_t=_floats(periods), cos=cos, sin=sin,
+            next_sensor_t=column(periods), cos=cos, sin=sin,
             noisy=np.array([w.noise_rng is not None for w in worlds], dtype=bool), noise_slot=self.noise.take(n),
             noise_i=np.full(n, NOISE_BLOCK, dtype=np.int64), _batched=np.array(joining, dtype=bool),
             _body_ids=np.array([(body.id, grip.id) for body, grip in bodies], dtype=np.uintp).reshape(n, 2))

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import columns
+from ..columns import column
 from ..kernel import ARRAYS
 from ..protocol import Pose
 from .looks import BatchLooks
@@ -97,10 +98,6 @@ class HumanArrays:
     felt_t: np.ndarray  # T_z
 
 
-def _col(values, dtype=float) -> np.ndarray:
-    return np.array(list(values), dtype=dtype)
-
-
 class HumanBatch(HumanArrays):
     """`HumanPartner`s (already `reset`) acting as one; row i is `partners[i]`."""
 
@@ -109,37 +106,37 @@ class HumanBatch(HumanArrays):
         ps = self.partners
         par = [h.params for h in ps]
         n = len(ps)
-        self.L = _col(h.handle_offset for h in ps)
-        self.stiffness = _col(p.stiffness for p in par)
-        self.damping = _col(p.damping for p in par)
-        self.neg_follow_damping = _col(-p.follow_damping for p in par)  # act's `-b * v` is (-b) v
-        self.walking_speed = _col(p.walking_speed for p in par)
-        self.gait_amplitude = _col(p.gait_amplitude for p in par)
-        self.gait_omega = _col(_TWO_PI * p.gait_frequency for p in par)  # act's `_TWO_PI * f * t` is (2 pi f) t
-        self.gait_phase = _col(h.gait_phase for h in ps)
-        self.neg_wrist_stiffness = _col(-p.wrist_stiffness for p in par)  # act's `-k * yaw` is (-k) yaw
-        self.wrist_damping = _col(p.wrist_damping for p in par)
-        self.limit = _col(h.limit for h in ps)
-        self.limit_max = _col(h.limit_max for h in ps)
-        self.grasp_along = _col(h.grasp_along for h in ps)
-        self.grasp_t = _col(h.grasp_t for h in ps)
+        self.L = column(h.handle_offset for h in ps)
+        self.stiffness = column(p.stiffness for p in par)
+        self.damping = column(p.damping for p in par)
+        self.neg_follow_damping = column(-p.follow_damping for p in par)  # act's `-b * v` is (-b) v
+        self.walking_speed = column(p.walking_speed for p in par)
+        self.gait_amplitude = column(p.gait_amplitude for p in par)
+        self.gait_omega = column(_TWO_PI * p.gait_frequency for p in par)  # act's `_TWO_PI * f * t` is (2 pi f) t
+        self.gait_phase = column(h.gait_phase for h in ps)
+        self.neg_wrist_stiffness = column(-p.wrist_stiffness for p in par)  # act's `-k * yaw` is (-k) yaw
+        self.wrist_damping = column(p.wrist_damping for p in par)
+        self.limit = column(h.limit for h in ps)
+        self.limit_max = column(h.limit_max for h in ps)
+        self.grasp_along = column(h.grasp_along for h in ps)
+        self.grasp_t = column(h.grasp_t for h in ps)
         lead = [h.goals[h.lead_goal] if h.lead_goal is not None else (math.nan, math.nan) for h in ps]
-        self.lead_x, self.lead_y = _col(g[0] for g in lead), _col(g[1] for g in lead)
-        self.look_dt = _col(h.look_dt for h in ps)
-        self.waiting = _col((h.mode == "wait" for h in ps), bool)
-        self.next_look = _col(h.next_look for h in ps)
-        self.n_looks = _col((h.n_looks for h in ps), np.int64)
+        self.lead_x, self.lead_y = column(g[0] for g in lead), column(g[1] for g in lead)
+        self.look_dt = column(h.look_dt for h in ps)
+        self.waiting = column((h.mode == "wait" for h in ps), bool)
+        self.next_look = column(h.next_look for h in ps)
+        self.n_looks = column((h.n_looks for h in ps), np.int64)
         self.has_path = np.zeros(n, dtype=bool)
         # the plan (MinJerk's fields), its end and its start velocity w / T
         self.t0, self.T = np.zeros(n), np.ones(n)
         self.x0, self.y0, self.dx, self.dy, self.wx, self.wy = (np.zeros(n) for _ in range(6))
         self.end_x, self.end_y, self.start_vx, self.start_vy = (np.zeros(n) for _ in range(4))
         self.paths = [None] * n  # the plan each row's arrays hold
-        self.lagging = _col((h.lagging for h in ps), bool)
-        self.saturated = _col((h.saturated for h in ps), bool)
-        self.behind = _col(h.behind for h in ps)
-        self.aside = _col(h.aside for h in ps)
-        self.arm_force = _col(h.arm_force for h in ps)
+        self.lagging = column((h.lagging for h in ps), bool)
+        self.saturated = column((h.saturated for h in ps), bool)
+        self.behind = column(h.behind for h in ps)
+        self.aside = column(h.aside for h in ps)
+        self.arm_force = column(h.arm_force for h in ps)
         self.felt_x, self.felt_y, self.felt_t = np.zeros(n), np.zeros(n), np.zeros(n)  # each hand's reaction to its last push
         self.looking = BatchLooks(ps)  # perception, decisions and the escalated push
         for row in range(n):
