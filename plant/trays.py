@@ -84,6 +84,7 @@ class TrayBatch(TrayArrays):
         self.space = pymunk.Space()
         self.worlds, self._parts = [], []
         self._parked = []  # the parts of finished trials, still in the space, for the next to join (reuse_tray)
+        self._parking = True  # until no more trials will join (`last_joined`)
         self._reordered = True  # bodies came or left since `_order` read their order
         self.noise = BlockPool((NOISE_BLOCK, 6))  # each trial's block of sensor noise, by slot
         self.felt, self.partners = [], []
@@ -171,7 +172,7 @@ class TrayBatch(TrayArrays):
             parts, self._parts[i] = self._parts[i], ()
             if not parts:  # handed back to its own world
                 continue
-            if reusable and len(self._parked) < PARKED_MOST:
+            if reusable and self._parking and len(self._parked) < PARKED_MOST:
                 self._parked.append(parts)
             else:
                 self._remove(parts)
@@ -352,6 +353,18 @@ class TrayBatch(TrayArrays):
         values = self.noise.blocks[self.noise_slot[rows], i]
         self.noise_i[rows] = i + 1  # (after the read: `i` may be a view of noise_i)
         return values
+
+    def last_joined(self) -> None:
+        """No more trials join: the parked trays leave the space, and so will those of trials that end
+        (Chipmunk steps every body in it: a batch thinning out at its end stepped up to PARKED_MOST
+        trays for nothing)."""
+        self._parking = False
+        if self._parked:
+            for parts in self._parked:
+                self._remove(parts)
+            self._parked = []
+            if len(self.lanes):
+                self._order()
 
     def hand_back(self, dt: float) -> list:
         """Every active trial's tray goes back to its own TrayWorld, which steps on from where the

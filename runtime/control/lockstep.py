@@ -324,6 +324,8 @@ class LockStep:
         self._compact()
         self.lanes.join(self._arrays(self.loops[first:last], first))
         self.plant.admit([loop.plant for loop in self.loops[first:last]])
+        if last == len(self.loops):
+            self.plant.last_joined()
         self._begin(first, last, k)
 
     def _run(self, durations: list[float]) -> None:
@@ -349,6 +351,8 @@ class LockStep:
         self._lanes = []
         n0 = len(a.lane)
         self._next = n0
+        if n0 == len(self.loops):
+            self.plant.last_joined()
         self._begin(0, n0, 0)
         k = 0
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop

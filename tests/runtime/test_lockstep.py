@@ -278,3 +278,25 @@ def test_an_ended_trials_lane_reaches_nothing_of_its_trial(monkeypatch):
     assert "non-finite sensor data" in reasons and None in reasons  # tripped while running, and not
     assert [seen(loop, end) for loop, end in zip(loops, ends)] == [heard[i] for i in range(len(loops))]
     assert engine._rows.full == {}
+
+
+def test_once_the_last_trials_have_joined_no_tray_is_parked(monkeypatch):
+    """Finished trays wait in the space for the next trials to join; once the last have joined,
+    they leave it, and so do those of trials ending later (Chipmunk steps every body in it)."""
+    from proactive_hri.runtime.control.recorder import Recorder
+
+    configs = [replace(c, duration=(0.3, 1.1, 2.5, 0.73)[i % 4]) for i, c in enumerate(_configs()[:30])]
+    loops = [build(c)[-1] for c in configs]
+    for loop in loops:
+        loop.recorder = Recorder()
+    monkeypatch.setattr(lockstep, "TAIL", 0)  # the last trials end in the batch
+    engine = lockstep.LockStep(loops, width=10)
+    seen = []
+
+    def heard(i, end, last):
+        plant = engine.plant
+        seen.append((engine._next == len(loops), len(plant._parked), len(plant.space.bodies), 2 * len(plant.lanes)))
+
+    engine.run([c.duration for c in configs], on_end=heard)
+    after = [(parked, bodies, trays) for last, parked, bodies, trays in seen if last]
+    assert len(after) == 10 and all(parked == 0 and bodies == trays for parked, bodies, trays in after)
