@@ -15,9 +15,9 @@ changed. A finished trial's lane is left to compute for nobody until a few more 
 trials join (its columns out of every array cost the same for one trial as for eight, and trials
 end together, on HLC ticks). The next trials waiting join in the free places (`width` run at
 once), each with its clock, period and random streams its own from 0, so it runs as it runs
-alone. A trial joins only at a period where every rate's phase is the same for all (a multiple of the
-recogniser's, the HLC's and the recording periods: every 20 ms at the defaults), so one shared
-period index gives each trial's phases.
+alone. A trial joins only at a period where every rate's phase is the same for all (a multiple
+of the recogniser's, the HLC's and the recording periods: every 20 ms at the defaults), so one
+shared period index gives each trial's phases.
 
 Every array has the trial axis last, (..., n): a quantity's values over the trials are one
 contiguous row, and a per-trial number multiplies a row without broadcasting a column (either
