@@ -96,8 +96,7 @@ def add_tray(space: pymunk.Space, tray: TrayParams, start: Pose):
     """Add a tray and the robot grip joined rigidly to it; return (tray body, grip body, parts).
 
     The tray has no shape: nothing collides with it, so trays of many trials can share a space."""
-    moment = pymunk.moment_for_box(tray.mass, (tray.length, tray.width))
-    body = pymunk.Body(tray.mass, moment)
+    body = pymunk.Body(tray.mass, _moment(tray))
     body.position = (start.x, start.y)
     body.angle = start.yaw
     grip = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
@@ -116,7 +115,7 @@ def reuse_tray(parts: tuple, tray: TrayParams, start: Pose) -> None:
     start cleared (`clear_impulses`: only where `joints_layout_matches()`)."""
     body, grip, pivot, gear = parts
     body.mass = tray.mass
-    body.moment = pymunk.moment_for_box(tray.mass, (tray.length, tray.width))
+    body.moment = _moment(tray)
     for part, position in ((body, (start.x, start.y)), (grip, _grip_at(tray, start))):
         part.angle = 0.0
         part.position = position
@@ -124,6 +123,10 @@ def reuse_tray(parts: tuple, tray: TrayParams, start: Pose) -> None:
         part.velocity, part.angular_velocity = (0.0, 0.0), 0.0
     pivot.anchor_a, pivot.anchor_b = grip.world_to_local(grip.position), body.world_to_local(grip.position)
     clear_impulses(pivot, gear)
+
+
+def _moment(tray: TrayParams) -> float:
+    return pymunk.moment_for_box(tray.mass, (tray.length, tray.width))
 
 
 def _grip_at(tray: TrayParams, start: Pose) -> tuple[float, float]:

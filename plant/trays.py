@@ -128,7 +128,7 @@ class TrayBatch(TrayArrays):
             sensor_period=column(periods), t=np.zeros(n), pose=pose, twist=np.zeros((3, n)),
             robot_wrench=np.zeros((3, n)), human_wrench=np.zeros((3, n)), force_t=np.zeros(n),
             next_sensor_t=column(periods), cos=cos, sin=sin,
-            noisy=np.array([w.noise_rng is not None for w in worlds], dtype=bool), noise_slot=self.noise.take(n),
+            noisy=column((w.noise_rng is not None for w in worlds), bool), noise_slot=self.noise.take(n),
             noise_i=np.full(n, NOISE_BLOCK, dtype=np.int64), _batched=np.array(joining, dtype=bool),
             _body_ids=np.array([(body.id, grip.id) for body, grip in bodies], dtype=np.uintp).reshape(n, 2))
         if first:  # (each array its own: some are written in place)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import columns
+from ..columns import column
 from ..pool import BlockPool
 from ..kernel import ARRAYS
 from .model import leading, resisted_for, retime_due
@@ -84,24 +85,24 @@ class BatchLooks(LookArrays):
             raise ValueError("a human batch needs partners with the same number of goals")
         self.G = goals.pop() if goals else 0
         self.mode = np.zeros(n, dtype=np.int64)
-        self.soft = np.array([h.commitment == "soft" for h in partners], dtype=bool)
-        self.lead_goal = np.array([-1 if h.lead_goal is None else h.lead_goal for h in partners], dtype=np.int64)
+        self.soft = column((h.commitment == "soft" for h in partners), bool)
+        self.lead_goal = column((-1 if h.lead_goal is None else h.lead_goal for h in partners), np.int64)
         par = [h.params for h in partners]
-        self.reaction_time = np.array([p.reaction_time for p in par], dtype=float)
-        self.escalation_rate = np.array([p.escalation_rate for p in par], dtype=float)
-        self.release_time = np.array([p.release_time for p in par], dtype=float)
-        self.limit_max = np.array([h.limit_max for h in partners], dtype=float)
-        self.patience_time = np.array([p.patience_time for p in par], dtype=float)
-        self.patience_force = np.array([p.patience_force for p in par], dtype=float)
-        self.initiative_after = np.array([p.initiative_after for p in par], dtype=float)
+        self.reaction_time = column(p.reaction_time for p in par)
+        self.escalation_rate = column(p.escalation_rate for p in par)
+        self.release_time = column(p.release_time for p in par)
+        self.limit_max = column(h.limit_max for h in partners)
+        self.patience_time = column(p.patience_time for p in par)
+        self.patience_force = column(p.patience_force for p in par)
+        self.initiative_after = column(p.initiative_after for p in par)
         perceptions = [h.perception for h in partners]
-        self.damping = np.array([q.partner_damping for q in perceptions], dtype=float)
-        self.sigma = np.array([q.noise_std for q in perceptions], dtype=float)
+        self.damping = column(q.partner_damping for q in perceptions)
+        self.sigma = column(q.noise_std for q in perceptions)
         # Perception.update's `a = dt / tau`, at most 1, with dt the look period
-        a = np.array([h.look_dt for h in partners], dtype=float) / np.array([q.tau for q in perceptions], dtype=float)
+        a = column(h.look_dt for h in partners) / column(q.tau for q in perceptions)
         self.gain = np.where(a > 1.0, 1.0, a)
-        self.decisive = np.array([q.decisive_force for q in perceptions], dtype=float)
-        self.perceive_time = np.array([q.perceive_time for q in perceptions], dtype=float)
+        self.decisive = column(q.decisive_force for q in perceptions)
+        self.perceive_time = column(q.perceive_time for q in perceptions)
         goals = np.array([q.goals for q in perceptions], dtype=float).reshape(n, self.G, 2)
         self.goal_x, self.goal_y = goals[:, :, 0].T.copy(), goals[:, :, 1].T.copy()
         self.adopted, self.reading = np.full(n, -1, dtype=np.int64), np.full(n, -1, dtype=np.int64)
