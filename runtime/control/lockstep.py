@@ -290,6 +290,8 @@ class LockStep:
     def _begin(self, first: int, last: int, k: int) -> None:
         """Trials first..last-1 (their arrays and trays in place) start at period `k`; those with
         nothing to run end at once, as ControlLoop.run."""
+        if last == len(self.loops):  # none joins after them
+            self.plant.last_joined()
         a = self.lanes
         n = last - first
         rows = slice(len(a.lane) - n, None)
@@ -324,8 +326,6 @@ class LockStep:
         self._compact()
         self.lanes.join(self._arrays(self.loops[first:last], first))
         self.plant.admit([loop.plant for loop in self.loops[first:last]])
-        if last == len(self.loops):
-            self.plant.last_joined()
         self._begin(first, last, k)
 
     def _run(self, durations: list[float]) -> None:
@@ -351,8 +351,6 @@ class LockStep:
         self._lanes = []
         n0 = len(a.lane)
         self._next = n0
-        if n0 == len(self.loops):
-            self.plant.last_joined()
         self._begin(0, n0, 0)
         k = 0
         with np.errstate(all="ignore"):  # NaN and division by zero propagate as in the scalar loop
