@@ -239,16 +239,24 @@ def test_trials_joining_freed_lanes_give_the_same_bits(monkeypatch, humans_narro
         assert a == _fingerprint(b), f"trial {i} differs when joining freed lanes"
 
 
+def _recorded_loops(configs) -> list:
+    """Each trial's ControlLoop, recording every period, as run_trials builds it for the engine."""
+    from proactive_hri.runtime.control.recorder import Recorder
+
+    loops = [build(c)[-1] for c in configs]
+    for loop in loops:
+        loop.recorder = Recorder()
+    return loops
+
+
 def test_an_ended_trials_lane_reaches_nothing_of_its_trial(monkeypatch):
     """A trial's lane stays in the arrays after the trial ends, until enough have ended to take their
     columns out at once. Held there to the last (no trial joins, none goes alone, no compaction),
     with every partner's force NaN from t = 2 s (so the lanes of trials that ended before see a
     non-finite sample), nothing of an ended trial changes after it is heard to end: its end, its
-    events, its safety, its recogniser's count of non-finite samples, its rows, its machine; no row is written for it; and every trial keeps
-    the bits it has alone."""
+    events, its safety, its recogniser's count of non-finite samples, its rows, its machine; no row
+    is written for it; and every trial keeps the bits it has alone."""
     from proactive_hri.plant.humans.model import HumanPartner
-    from proactive_hri.runtime.control.recorder import Recorder
-
     real = HumanPartner.act
 
     def nan_after(self, t, *args):
@@ -262,9 +270,7 @@ def test_an_ended_trials_lane_reaches_nothing_of_its_trial(monkeypatch):
     monkeypatch.setattr(lockstep, "TAIL", 0)
     assert alone == [_fingerprint(r) for r in run_trials(configs, batch=len(configs), narrowest=2)]
 
-    loops = [build(c)[-1] for c in configs]
-    for loop in loops:
-        loop.recorder = Recorder()
+    loops = _recorded_loops(configs)
 
     def seen(loop, end):
         machine, safety = loop.machine, loop.safety
@@ -283,12 +289,8 @@ def test_an_ended_trials_lane_reaches_nothing_of_its_trial(monkeypatch):
 def test_once_the_last_trials_have_joined_no_tray_is_parked(monkeypatch):
     """Finished trays wait in the space for the next trials to join; once the last have joined,
     they leave it, and so do those of trials ending later (Chipmunk steps every body in it)."""
-    from proactive_hri.runtime.control.recorder import Recorder
-
     configs = [replace(c, duration=(0.3, 1.1, 2.5, 0.73)[i % 4]) for i, c in enumerate(_configs()[:30])]
-    loops = [build(c)[-1] for c in configs]
-    for loop in loops:
-        loop.recorder = Recorder()
+    loops = _recorded_loops(configs)
     monkeypatch.setattr(lockstep, "TAIL", 0)  # the last trials end in the batch
     engine = lockstep.LockStep(loops, width=10)
     seen = []
