@@ -116,40 +116,44 @@ def _layout(config: TrialConfig) -> GoalLayout:
         raise ConfigError(str(exc), config.where("goals", exc.key), key=f"goals.{exc.key}") from None
 
 
+# Compiled charts by what they are compiled from (the content of their files, the overrides but their
+# numbers): a memo by content, never stale, shared by every run in the process (a verify search runs a
+# trial per example; a study's worker a batch per task).
 _COMPILED: dict = {}
-_READ: dict | None = None  # what the files hold, found once while `run_trials` builds its trials (`_once`)
+_BINDS: dict = {}  # and which override keys each compiled shape binds per trial (`_binds`)
 
 
-def _once(key: tuple, find):
-    """`find()`, found once per `run_trials` call for the same `key` (every call outside one)."""
-    if _READ is None:
+def _once(reads: dict | None, key: tuple, find):
+    """`find()`, found once per run of trials for the same `key`: `reads` is the run's (None: no run, found now)."""
+    if reads is None:
         return find()
-    if key not in _READ:
-        _READ[key] = find()
-    return _READ[key]
+    if key not in reads:
+        reads[key] = find()
+    return reads[key]
 
 
-def _yaml_files(folder) -> tuple:
+def _yaml_files(folder, reads: dict | None) -> tuple:
     """(name, content) of every YAML file in `folder`, sorted."""
     def read():
         return tuple(sorted((str(p), p.read_bytes()) for p in Path(folder).glob("*.yaml")
                             if p.is_file()))  # a FIFO beside a chart would block the read forever
 
-    return _once(("yaml", str(folder)), read)
+    return _once(reads, ("yaml", str(folder)), read)
 
 
-def compiled_behaviour(path: Path, overrides, search=()):
+def compiled_behaviour(path: Path, overrides, search=(), reads: dict | None = None):
     """Load and compile a behaviour, once per process for the same files and the same overrides but
     their numbers: a numeric parameter is bound per trial (`Chart.bind`), so trials that draw
     F_abort share one compiled chart. Values the compiled chart cannot take (a broken constraint)
     are compiled for, which reports them as any compile does.
 
     The key holds the content of every YAML file beside the behaviour and along `search` (its
-    `uses` and `include`s live there), so an edited spec is compiled afresh.
+    `uses` and `include`s live there), so an edited spec is compiled afresh. `reads`: what a run of
+    trials has read of those files already (`_once`).
     """
     path = Path(path)
-    files = tuple(_yaml_files(folder) for folder in (path.parent, *search))
-    resolved = _once(("resolved", str(path)), lambda: str(path.resolve()))
+    files = tuple(_yaml_files(folder, reads) for folder in (path.parent, *search))
+    resolved = _once(reads, ("resolved", str(path)), lambda: str(path.resolve()))
     numbers = {k: v for k, v in overrides.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
     rest = {k: v for k, v in overrides.items() if k not in numbers}
     shape = (resolved, hash(files), json.dumps(rest, sort_keys=True, default=repr), tuple(sorted(numbers)))
@@ -175,9 +179,6 @@ def compiled_behaviour(path: Path, overrides, search=()):
     return spec, chart
 
 
-_BINDS: dict = {}
-
-
 def _binds(spec, chart, key: str):
     """The (declaring chart, parameter) an override key sets, if the chart binds it per trial."""
     parts = key.split(".")
@@ -188,8 +189,9 @@ def _binds(spec, chart, key: str):
     return found if found in chart.values else None
 
 
-def trial_behaviour(config: TrialConfig):
-    """(spec, chart, goal layout, robot goal index) of a trial: its chart compiled with the trial's bindings."""
+def trial_behaviour(config: TrialConfig, reads: dict | None = None):
+    """(spec, chart, goal layout, robot goal index) of a trial: its chart compiled with the trial's
+    bindings (`reads`: as `compiled_behaviour`'s)."""
     layout = _layout(config)
     overrides = copy_located(config.overrides)
     robot_goal = None
@@ -199,7 +201,7 @@ def trial_behaviour(config: TrialConfig):
                               config.where("overrides", "robot_goal"), key="overrides.robot_goal")
         robot_goal = layout.index(config.robot_goal)  # checked against the layout by trial_config_from
         overrides["robot_goal"] = robot_goal
-    spec, chart = compiled_behaviour(config.behaviour_path, overrides, config.search)
+    spec, chart = compiled_behaviour(config.behaviour_path, overrides, config.search, reads)
     n_goals = len(layout.positions)
     if chart.max_goal is not None and chart.max_goal >= n_goals:
         where = chart.goal_literals[chart.max_goal]
@@ -237,9 +239,9 @@ def _check_level_odds(spec, levels: ForceLevels) -> None:
                     raise ConfigError(f"parameter {name}: {exc}", where, key=name) from None
 
 
-def build(config: TrialConfig):
-    """Everything a trial needs, checked, before anything moves."""
-    spec, chart, layout, robot_goal = trial_behaviour(config)
+def build(config: TrialConfig, reads: dict | None = None):
+    """Everything a trial needs, checked, before anything moves (`reads`: as `compiled_behaviour`'s)."""
+    spec, chart, layout, robot_goal = trial_behaviour(config, reads)
     p = spec.parameters
 
     def checked(make, *names):
@@ -351,26 +353,22 @@ def _run_trials(configs, record, record_every, batch, narrowest, on_result, obse
         if on_result is not None:
             on_result(i, entry)
 
-    global _READ
     built = {}
     groups: dict = {}
-    _READ = {}  # the behaviours' files are read once for all the trials built here
-    try:
-        for i, config in enumerate(configs):
-            try:
-                if not isinstance(config, TrialConfig):
-                    config = load_trial_config(config)
-                spec, layout, robot_goal, plant, loop = build(config)
-            except Exception as exc:  # noqa: BLE001 - reported per trial
-                known(i, exc)
-                continue
-            loop.recorder = Recorder(record_every) if record else None
-            loop.observer, loop.observe_every = observer, getattr(observer, "every", 1)
-            built[i] = (config, spec, layout, robot_goal, plant, loop)
-            key = batch_key(loop) if isinstance(plant, TrayWorld) and observer is None else ("alone", i)
-            groups.setdefault(key, []).append(i)
-    finally:
-        _READ = None
+    reads: dict = {}  # the behaviours' files, read once for all the trials built here
+    for i, config in enumerate(configs):
+        try:
+            if not isinstance(config, TrialConfig):
+                config = load_trial_config(config)
+            spec, layout, robot_goal, plant, loop = build(config, reads)
+        except Exception as exc:  # noqa: BLE001 - reported per trial
+            known(i, exc)
+            continue
+        loop.recorder = Recorder(record_every) if record else None
+        loop.observer, loop.observe_every = observer, getattr(observer, "every", 1)
+        built[i] = (config, spec, layout, robot_goal, plant, loop)
+        key = batch_key(loop) if isinstance(plant, TrayWorld) and observer is None else ("alone", i)
+        groups.setdefault(key, []).append(i)
     for members in groups.values():
         if min(batch, len(members)) < max(narrowest, 2):  # too narrow for the engine
             for i in members:
