@@ -200,13 +200,11 @@ def _shrink_flags(args) -> None:
 
 def run_shrink(args, chart: Path, props: Path, out: Path) -> int:
     """`--shrink TRIAL`: the trial run again; each property it violates shrunk and written."""
-    from ..verify.properties import load_properties
+    from ..verify.properties import load_fresh
     from ..verify.runner import Report
-    from ..verify.scenario import forget_charts
     from ..verify.shrink import shrink_failure
 
-    forget_charts()
-    pf = load_properties(props, chart)  # every problem of the properties, before the trial's
+    pf = load_fresh(props, chart)  # every problem of the properties, before the trial's
     print(f"shrink {args.shrink} against {props}", file=sys.stderr)
     started = time.perf_counter()
     results = shrink_failure(pf, Path(args.shrink), out, not args.no_plot, Progress(sys.stderr))

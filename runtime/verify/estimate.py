@@ -30,10 +30,10 @@ from proactive_hri.config.wording import counted
 from ..config import trial_config_from
 from ..trial import run_trials
 from .intervals import clopper_pearson
-from .properties import PropertyFile, default_properties, load_properties
+from .properties import PropertyFile, default_properties, load_fresh, loaded
 from .runner import OUT, refused
 from .sampling import Sampler, SamplingError
-from .scenario import chart_path, forget_charts, human_values, trial_text
+from .scenario import chart_path, human_values, trial_text
 from .sequential import FIRST, Sequence, schedule
 from .signals import Trace, columns_read
 from .vectorised import Batch, check
@@ -106,16 +106,6 @@ class EstimateReport:
 
 # ---------------------------------------------------------------- one job, in whichever process runs it
 
-_FILES: dict = {}
-
-
-def _loaded(props: str, chart: str) -> PropertyFile:
-    key = (props, chart)
-    if key not in _FILES:
-        _FILES[key] = load_properties(props, chart)
-    return _FILES[key]
-
-
 def scenario_of(pf: PropertyFile, seed: int, i: int):
     return Sampler(pf.space, pf.path.parent).draw(seed, i)
 
@@ -123,7 +113,7 @@ def scenario_of(pf: PropertyFile, seed: int, i: int):
 def run_chunk(props: str, chart: str, seed: int, start: int, stop: int, out: str) -> Chunk:
     """Trials start .. stop - 1 of `seed`: drawn, run in lock-step, every property checked on their arrays."""
     cpu = time.process_time()
-    pf = _loaded(props, chart)
+    pf = loaded(props, chart)
     sampler = Sampler(pf.space, pf.path.parent)
     at = Path(out).resolve() / "scenario.yaml"
     behaviour = str(pf.chart.resolve())
@@ -211,9 +201,7 @@ def estimate(chart, properties=None, trials: int | None = None, width: float | N
 
     chart_file = chart_path(chart)
     props = Path(properties) if properties is not None else default_properties(chart_file)
-    _FILES.clear(), forget_charts()
-    pf = load_properties(props, chart_file)  # every problem, before any trial
-    _FILES[(str(props), str(chart_file))] = pf  # the jobs' own: a forked worker does not read the file again
+    pf = load_fresh(props, chart_file)  # every problem, before any trial; the jobs' own (`loaded`)
     sampler = Sampler(pf.space, pf.path.parent)
     population = sampler.describe()
     cap = trials if trials is not None else (DEFAULT_CAP if width is not None else DEFAULT_TRIALS)

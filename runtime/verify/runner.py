@@ -37,9 +37,9 @@ from hypothesis.errors import Unsatisfiable
 from proactive_hri.config.errors import ProactiveError
 from proactive_hri.config.source import SourceError
 
-from .properties import PropertyFile, Violation, check_trace, default_properties, load_properties
+from .properties import PropertyFile, Violation, check_trace, default_properties, load_fresh, loaded
 from .sampling import SamplingError
-from .scenario import Scenario, chart_path, forget_charts, human_values, run_text, trial_text
+from .scenario import Scenario, chart_path, human_values, run_text, trial_text
 from .signals import Trace
 
 DATABASE = Path(".proactive") / "hypothesis"
@@ -87,15 +87,7 @@ class Report:
 
 # ---------------------------------------------------------------- one process's trials
 
-_FILES: dict = {}
-_CACHE: dict = {}
-
-
-def _properties(props: str, chart: str) -> PropertyFile:
-    key = (props, chart)
-    if key not in _FILES:
-        _FILES[key] = load_properties(props, chart)
-    return _FILES[key]
+_CACHE: dict = {}  # a scenario's outcomes (`outcomes`), this process's since its command began (`verify`)
 
 
 _QUEUE = None  # in a worker process: where its progress goes (verify's relay thread reads it)
@@ -161,7 +153,7 @@ def check_property(props: str, chart: str, name: str, examples: int, seed: int, 
     far, its `trials` (shrinking included) and whether it is `shrinking` a failure."""
     if progress is None and _QUEUE is not None:
         progress = lambda *item: _QUEUE.put(item)  # noqa: E731 - a worker's progress, to the parent
-    pf = _properties(props, chart)
+    pf = loaded(props, chart)
     prop = pf.property(name)
     out_dir = Path(out).resolve()
     counts = {"examples": 0, "trials": 0}
@@ -256,8 +248,8 @@ def verify(chart: str | Path, properties: str | Path | None = None, examples: in
     as each property ends; with workers, from one thread of this process, in the order reports arrive."""
     chart_file = chart_path(chart)
     props = Path(properties) if properties is not None else default_properties(chart_file)
-    _FILES.clear(), _CACHE.clear(), forget_charts()  # the chart or its properties may have changed
-    pf = load_properties(props, chart_file)  # every problem, before any trial
+    _CACHE.clear()  # the chart or its properties may have changed
+    pf = load_fresh(props, chart_file)  # every problem, before any trial
     n = examples if examples is not None else pf.examples
     db = str(Path(database).resolve()) if database else None
     args = [(str(props), str(chart_file), p.name, n, seed, db, str(out), plot) for p in pf.properties]
