@@ -14,12 +14,10 @@ from __future__ import annotations
 
 import errno
 import os
-from functools import lru_cache
 from pathlib import Path
 from stat import S_ISREG
 
 from proactive_hri.plant.humans import HumanConfigError, Population
-from proactive_hri.plant.humans.params import DECLARED, HumanParams
 from proactive_hri.config import fields, provenance
 from proactive_hri.config.source import LocDict, LocList, SourceError, Where, load_yaml
 
@@ -163,15 +161,5 @@ NEW_SUBJECTS = 2**31  # subject numbers a new subject is drawn under (the file's
 def new_subject(population: str, folder: Path, number: int) -> dict | None:
     """The values of a new subject of a population (by name or path from `folder`), numbered
     `number`, as the population draws its own; None when the human model refuses them."""
-    return _new_subject(str(population_path(population, folder)), population, str(folder), number)
-
-
-@lru_cache(maxsize=4096)
-def _new_subject(path: str, population: str, folder: str, number: int) -> dict | None:
-    pop = load_population(population, Path(folder), Where(path, 1, 1), "given.partner.population")
-    values = {name: pop.draw(name, pop.size + number) for name in DECLARED}
-    try:
-        HumanParams.from_mapping(values, label=f"{pop.label} new subject {number}")
-    except HumanConfigError:
-        return None
-    return values
+    path = str(population_path(population, folder))
+    return load_population(population, folder, Where(path, 1, 1), "given.partner.population").new_subject(number)

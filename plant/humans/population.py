@@ -45,6 +45,9 @@ def _number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
+NEW_KEPT = 4096  # new subjects a population keeps drawn (a few hundred bytes each)
+
+
 class Population:
     """A checked population spec; `subject(i)` and `typical()` give parameter dicts."""
 
@@ -79,6 +82,7 @@ class Population:
         for name, entry in params.items():
             self._check_entry(name, entry)
         self._drawn: dict[int, dict[str, float]] = {}  # subject -> values (the draws are seeded: the same each time)
+        self._new: dict[int, dict[str, float] | None] = {}  # new subject -> values, None: refused (`new_subject`)
         # Every subject must be a valid subject: fail at load, not in trial 173. Where every draw is
         # within its declared range by the distributions' own bounds, no subject needs drawing for it
         # (drawing costs ~0.7 ms a subject: a minute for 100,000).
@@ -202,6 +206,21 @@ class Population:
         if subject not in self._drawn:  # a study asks for the same few subjects in every trial
             self._drawn[subject] = {name: self.draw(name, subject) for name in DECLARED}
         return dict(self._drawn[subject])
+
+    def new_subject(self, number: int) -> dict[str, float] | None:
+        """The values of new subject `number` (>= 0), drawn as this population draws its own (as
+        subject size + number); None when the human model refuses them. The last NEW_KEPT are kept
+        (a search draws a subject again as it replays and shrinks)."""
+        if number not in self._new:
+            values = {name: self.draw(name, self.size + number) for name in DECLARED}
+            try:
+                HumanParams.from_mapping(values, label=f"{self.label} new subject {number}")
+            except HumanConfigError:
+                values = None
+            if len(self._new) >= NEW_KEPT:
+                self._new.pop(next(iter(self._new)))
+            self._new[number] = values
+        return self._new[number]
 
     def params(self, subject) -> HumanParams:
         label = f"{self.label} subject {subject}"
