@@ -1,5 +1,7 @@
-"""Files written beside their place and renamed over it: a write the disk refuses (full, gone)
-leaves the file as it was, or absent, never torn, and no part file behind."""
+"""Files as the runtime writes and knows them. Written beside their place and renamed over it: a
+write the disk refuses (full, gone) leaves the file as it was, or absent, never torn, and no part
+file behind. Known by their version (`version`): what a process keeps of a file it read (a
+population, an intent model, a chart) is kept under it, so an edited file is read again."""
 
 from __future__ import annotations
 
@@ -29,3 +31,20 @@ def replace_file(path: str | Path, write: Callable[[BinaryIO], None]) -> Path:
 def write_atomic(path: str | Path, content: str | bytes) -> Path:
     data = content if isinstance(content, bytes) else content.encode()
     return replace_file(path, lambda out: out.write(data))
+
+
+def version(stat: os.stat_result) -> tuple:
+    """A file's version from one stat, followed through links: (device, inode, mtime, size). Writing
+    the file or renaming another over it changes it."""
+    return stat.st_dev, stat.st_ino, stat.st_mtime_ns, stat.st_size
+
+
+def versions(paths) -> tuple:
+    """The `version` of each file (None: not there, or not readable as a file)."""
+    found = []
+    for path in paths:
+        try:
+            found.append(version(os.stat(path)))
+        except OSError:
+            found.append(None)
+    return tuple(found)

@@ -22,6 +22,7 @@ from proactive_hri.config import fields, provenance
 from proactive_hri.config.source import LocDict, LocList, SourceError, Where, load_yaml
 
 from .config import ConfigError, TrialConfig
+from .files import version
 from .paths import specs_dir
 from .schemas import POPULATION
 
@@ -43,10 +44,9 @@ def _by_path(name: str) -> bool:
     return "/" in name or name.endswith((".yaml", ".yml"))
 
 
-# (device, inode, mtime, size) -> Population, process-wide: each trial of a study (or a worker's share of them) is
-# built from its config alone, so no object outlives the trials that load the same file; a changed file is a new key.
-# (The file's identity from one stat, followed through links, where resolving the path cost a lookup per folder:
-# twice a trial in an estimate, 1.5 % of its CPU.)
+# The file's version (files.version) -> Population, process-wide: each trial of a study (or a worker's share of
+# them) is built from its config alone, so no object outlives the trials that load the same file; a changed file
+# is a new key. (One stat, where resolving the path cost a lookup per folder: twice a trial in an estimate.)
 _POPULATIONS: dict = {}
 _MISSING = {errno.ENOENT, errno.ENOTDIR, errno.EBADF, errno.ELOOP}  # what Path.exists calls not there
 
@@ -65,12 +65,12 @@ def load_population(name: str, relative_to: Path, where, key: str = "partner.pop
     if stat is None:
         known = sorted(p.stem for p in (specs_dir() / "humans").glob("*.yaml"))
         raise ConfigError(f"{key}: no population file {str(path)!r} (shipped: {', '.join(known)})", where, key=key)
-    version = (stat.st_dev, stat.st_ino, stat.st_mtime_ns, stat.st_size)
-    if version in _POPULATIONS:  # a study loads the same file for every trial
-        return _POPULATIONS[version]
+    known = version(stat)
+    if known in _POPULATIONS:  # a study loads the same file for every trial
+        return _POPULATIONS[known]
     try:
         tree = plain_sources(checked_population(path))
-        population = _POPULATIONS[version] = Population(tree, label=f"population {path.stem}")
+        population = _POPULATIONS[known] = Population(tree, label=f"population {path.stem}")
         return population
     except HumanConfigError as exc:
         raise ConfigError(exc.message, exc.where or where, key=key) from None

@@ -13,6 +13,7 @@ import os
 from functools import lru_cache
 from pathlib import Path
 
+from ..files import version
 from .model import IntentModel, load_model
 from .placeholder import ForceDirectionRecognizer
 from .recognizer import LdaRecognizer
@@ -21,7 +22,7 @@ DEFAULT_MODEL = Path(__file__).parent / "models" / "default.json"
 
 
 @lru_cache(maxsize=8)
-def _cached(path: str, mtime_ns: int, size: int) -> IntentModel:
+def _cached(path: str, known: tuple) -> IntentModel:
     return load_model(path)
 
 
@@ -29,10 +30,10 @@ def load_cached(path: str | Path) -> IntentModel:
     """`load_model`, parsed once per file version (a study builds many trials)."""
     path = Path(os.path.abspath(path))  # (not resolve(): a study asks for the same file per trial)
     try:
-        stat = path.stat()
+        known = version(path.stat())
     except OSError:
         return load_model(path)  # raises the clear error
-    return _cached(str(path), stat.st_mtime_ns, stat.st_size)
+    return _cached(str(path), known)
 
 
 def make_recognizer(parameters, layout, model: str | Path | None = None):

@@ -29,7 +29,7 @@ from proactive_hri.statecharts.language import did_you_mean
 from proactive_hri.config.source import LocDict, SourceError, Where, load_yaml
 
 from .. import charts
-from .scenario import ScenarioSpace, chart_spec, forget_charts
+from .scenario import ScenarioSpace, chart_spec
 from ..schemas import PROPERTIES
 from ..partner_files import subject_problems
 from ..property_schema import FORMS, goal_problems
@@ -195,15 +195,14 @@ def _signal_names(expr, symbols: dict) -> list[str]:
 
 
 # The property files this process has loaded, by (file, chart), for the trials that check them: a command
-# loads its file afresh (`load_fresh`: it, its chart or a chart that one uses may have been edited since)
-# and the workers it forks find it here; a worker that was not forked loads it once (`loaded`).
+# loads its file afresh (`load_fresh`: it may have been edited since) and the workers it forks find it
+# here; a worker that was not forked loads it once (`loaded`).
 _LOADED: dict = {}
 
 
 def load_fresh(path: str | Path, chart: str | Path) -> PropertyFile:
-    """`load_properties`, with every property file and chart this process had loaded forgotten first."""
+    """`load_properties`, with every property file this process had loaded forgotten first."""
     _LOADED.clear()
-    forget_charts()
     pf = _LOADED[(str(path), str(chart))] = load_properties(path, chart)
     return pf
 

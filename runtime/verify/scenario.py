@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 from pathlib import Path
 
 import yaml
@@ -25,6 +24,7 @@ from proactive_hri.config.source import LocDict, SourceError, Where, is_number, 
 
 from .. import charts
 from ..config import ConfigError, trial_config_from
+from ..files import versions
 from ..partner_files import NEW_SUBJECTS, load_population, new_subject, population_reference
 from ..property_schema import range_problems
 from ..paths import specs_dir
@@ -97,20 +97,23 @@ def run_text(text: str, path: Path, record: bool = True):
     return run_trial(trial_config_from(raw, path), record=record)
 
 
+_CHARTS: dict = {}  # (path, search path) -> (the versions of the files it came from, the chart), this process's
+CHARTS_KEPT = 16
+
+
 def chart_spec(path: str):
-    """A chart loaded once per search path, its top-level parameters left unbound (the trial binds them);
-    its `uses`/`include` found as every command finds them (`runtime/charts.py`)."""
-    return _chart_spec(str(path), charts.search_path())
-
-
-@lru_cache(maxsize=16)
-def _chart_spec(path: str, search: tuple):
-    return charts.load(path, require_bound=False, search=search)
-
-
-def forget_charts() -> None:
-    """Drop the loaded charts (a chart or one it uses may have been edited since)."""
-    _chart_spec.cache_clear()
+    """A chart loaded once per search path and version of the files it came from (a file it came from
+    edited: loaded again), its top-level parameters left unbound (the trial binds them); its
+    `uses`/`include` found as every command finds them (`runtime/charts.py`)."""
+    key = (str(path), charts.search_path())
+    kept = _CHARTS.get(key)
+    if kept is not None and versions(charts.chart_files(kept[1])) == kept[0]:
+        return kept[1]
+    spec = charts.load(key[0], require_bound=False, search=key[1])
+    if len(_CHARTS) >= CHARTS_KEPT:
+        _CHARTS.pop(next(iter(_CHARTS)))
+    _CHARTS[key] = (versions(charts.chart_files(spec)), spec)
+    return spec
 
 
 def chart_path(chart: str | Path) -> Path:
