@@ -4,8 +4,8 @@
 At an HLC tick the lock-step engine asks each chart's `ArrayPlan` which machines have a true
 guard. Those tick in plain Python, as alone (`Machine.tick`); the others only run their
 states' `during` actions, here, as arrays: `ramp_force`, `accumulate_intent`, `reset_intent` and
-`drop_intent_after_idle` as `RobotInterface` runs them, on the engine's copies of |F_ref| and of
-the perception block's evidence. A drop that would happen (it writes to the trial's log) leaves
+`drop_intent_after_idle` by the laws `RobotInterface` runs them by (interface.py: `ramped`, `tally`,
+`drop_due`), on the engine's copies of |F_ref| and of the perception block's evidence. A drop that would happen (it writes to the trial's log) leaves
 its trial to its own tick, as does a state with any other `during` action.
 """
 
@@ -15,7 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from proactive_hri.plant.kernel import ARRAYS
 from proactive_hri.statecharts.arrays import ArrayPlan, Values
+
+from .interface import drop_due, ramped, tally
 
 DURINGS = ("ramp_force", "accumulate_intent", "reset_intent", "drop_intent_after_idle")
 FUNCTIONS = ("at_goal", "at_other_goal", "at_any_goal")
@@ -60,28 +63,24 @@ def run_durings(plan: ArrayPlan, leaf: np.ndarray, lanes: np.ndarray, values: Va
         if not np.count_nonzero(here):
             continue
         for name, args in durings:
-            if name == "ramp_force":  # RobotInterface.ramp_force: min(max(m, F_min), F_max)
+            if name == "ramp_force":
                 rate = np.asarray(plan.evaluate(args[0], values), dtype=float)
-                m = state.magnitude + rate * period
-                m = np.where(f_min > m, f_min, m)
-                m = np.where(f_max < m, f_max, m)
-                state.magnitude = np.where(here, m, state.magnitude)
+                state.magnitude = np.where(here, ramped(state.magnitude, rate, period, f_min, f_max, ARRAYS),
+                                           state.magnitude)
                 values.inputs["f_ref"] = state.magnitude
             elif name == "accumulate_intent":
                 seen = here & (intent >= 0)
                 if np.count_nonzero(seen):
                     rows = np.flatnonzero(seen)
                     state.evidence[intent[rows], rows] += period[rows]
-                    total = 0.0
-                    for e in state.evidence:  # sum(evidence), left to right
-                        total = total + e
+                    total, likely = tally(state.evidence, ARRAYS)
                     state.evidence_time = np.where(seen, total, state.evidence_time)
-                    state.likely_goal = np.where(seen, np.argmax(state.evidence, axis=0), state.likely_goal)
+                    state.likely_goal = np.where(seen, likely, state.likely_goal)
             elif name == "reset_intent":
                 _reset(state, here)
             else:  # drop_intent_after_idle(gap): once due, the trial's own tick drops and logs it
                 gap = np.asarray(plan.evaluate(args[0], values), dtype=float)
-                alone |= here & (values.inputs["idle_for"] >= gap) & (state.evidence_time > 0.0)
+                alone |= here & drop_due(values.inputs["idle_for"], gap, state.evidence_time)
             values.inputs["evidence_time"], values.inputs["likely_goal"] = state.evidence_time, state.likely_goal
     return alone
 

@@ -49,6 +49,37 @@ def idle_for(active, idle, period, ops):
     return ops.where(active, 0.0, longer)
 
 
+@law
+def ramped(magnitude, rate, period, f_min, f_max, ops):
+    """`ramp_force(rate)`: |F_ref| after a tick of `period` at `rate` N/s, as `min(max(m, F_min), F_max)`
+    (a ramp never releases)."""
+    m = magnitude + rate * period
+    low = ops.larger(m, f_min)
+    return ops.smaller(low, f_max)
+
+
+@law
+def tally(evidence, ops):
+    """The evidence per goal's total (summed left to right, as `sum`) and its likeliest goal (the
+    first of equals, as `max`): over one trial's list, or over the rows of (goals, trials) arrays."""
+    total = 0.0
+    for e in evidence:
+        total = total + e
+    likely, top = 0, evidence[0]
+    for g in range(1, len(evidence)):
+        e = evidence[g]
+        more = e > top
+        likely = ops.where(more, g, likely)
+        top = ops.where(more, e, top)
+    return total, likely
+
+
+@law
+def drop_due(idle, gap, evidence_time):
+    """`drop_intent_after_idle(gap)` drops the evidence: an idle spell of `gap` s at least, and evidence to drop."""
+    return (idle >= gap) & (evidence_time > 0.0)
+
+
 def update_conflict(inputs: dict, goal, timer: ConflictTimer, tick: bool) -> None:
     """Set `conflict` and its timers (the laws above) in `inputs`: a change starts the count at 0; a
     tick (`tick`) without one adds a period."""
@@ -168,10 +199,9 @@ class RobotInterface:
         self.inputs["f_ref"] = self.force.magnitude
 
     def ramp_force(self, rate) -> None:
-        # A ramp never releases: it stays within [F_min, F_max].
-        m = self.force.magnitude + float(rate) * self.hlc_period
-        self.force.magnitude = min(max(m, self.force.F_min), self.force.F_max)
-        self.inputs["f_ref"] = self.force.magnitude
+        force = self.force
+        force.magnitude = ramped.floats(force.magnitude, float(rate), self.hlc_period, force.F_min, force.F_max, FLOATS)
+        self.inputs["f_ref"] = force.magnitude
 
     def aim(self, goal) -> None:
         if goal is not None and not (isinstance(goal, int) and 0 <= goal < self.n_goals):
@@ -198,13 +228,12 @@ class RobotInterface:
         if intent is None:
             return
         self.evidence[intent] += self.hlc_period
-        self.inputs["evidence_time"] = sum(self.evidence)
-        self.inputs["likely_goal"] = self.evidence.index(max(self.evidence))  # the first of equals, as max by key
+        self.inputs["evidence_time"], self.inputs["likely_goal"] = tally.floats(self.evidence, FLOATS)
 
     def drop_intent_after_idle(self, gap) -> None:
         """Readings an idle spell of `gap` s separates from the present belong to an earlier action
         (a holding hand's load before the move): drop them, once the spell is that long."""
-        if self.inputs["idle_for"] >= float(gap) and self.inputs["evidence_time"] > 0.0:
+        if drop_due.floats(self.inputs["idle_for"], float(gap), self.inputs["evidence_time"]):
             self.reset_intent()
             self._log("drop_intent", f"idle {self.inputs['idle_for']:.2f} s")
 

@@ -42,6 +42,15 @@ def _score(b, w0, w1, w2, x0, x1, x2, ops):
     return recognizer.score(b, np.array([w0, w1, w2]), np.array([x0, x1, x2]), ARRAYS)  # (the engine's shapes)
 
 
+def _tally(e0, e1, e2, ops):
+    if ops is FLOATS:
+        return interface.tally.floats([e0, e1, e2], FLOATS)  # one trial's evidence per goal
+    return interface.tally(np.array([e0, e1, e2]), ARRAYS)  # (goals, trials), as the engine holds it
+
+
+TIES = st.sampled_from([0.0, 0.02, 0.04]) | ANY  # equal evidence often: the first of equals is the likeliest
+
+
 # (law, its inputs, whether it takes `ops`)
 LAWS = {
     "admittance.admit": (admittance.admit, (ANY, ANY, POSITIVE, POSITIVE, POSITIVE, POSITIVE, POSITIVE), True),
@@ -83,6 +92,9 @@ LAWS = {
     "interface.conflicting": (interface.conflicting, (FLAG, GOAL, GOAL), False),
     "interface.held_for": (interface.held_for, (FLAG, FLAG, ANY, POSITIVE), True),
     "interface.idle_for": (interface.idle_for, (FLAG, ANY, POSITIVE), True),
+    "interface.ramped": (interface.ramped, (ANY, ANY, POSITIVE, FINITE, FINITE), True),
+    "interface.tally": (_tally, (TIES, TIES, TIES), True),
+    "interface.drop_due": (interface.drop_due, (ANY, ANY, ANY), False),
     "restart.standoff": (restart.standoff, (ANY, FLAG, ANY, ANY), True),
 }
 
