@@ -62,7 +62,7 @@ from .filters import section
 from .hlc_arrays import Perception, functions, run_durings, usable
 from .lane_rows import LaneRows
 from .interface import conflicting, held_for, idle_for
-from .loop import BEHAVIOUR_ABORT, ControlLoop, LoopEnd, Resume, uncollected
+from .loop import BEHAVIOUR_ABORT, ControlLoop, LoopEnd, Resume, active, peak, stretch, uncollected
 from .safety import at_rest, finite_sample, ramp, stale
 
 
@@ -408,20 +408,15 @@ class LockStep:
             self._filter(np.flatnonzero(use), r, h, force_t)
         filtered = a.filtered
         frx, fry, frt, fhx, fhy, fht = filtered
-        c, s = plant.cos, plant.sin
-        swx, swy = filtered[3:5] + filtered[0:2]  # F_H + F_R, x and y
-        str_x, str_y, str_t = c * swx + s * swy, c * swy - s * swx, fht + frt  # (-s) a + c b is c b - s a, exactly
-        stretch2 = str_x * str_x + str_y * str_y
-        higher = (stretch2 > a.peak2) & a.grasped
-        if np.count_nonzero(higher):
-            np.putmask(a.peak2, higher, stretch2)
+        str_x, str_y, str_t, stretch2 = stretch(frx, fry, frt, fhx, fhy, fht, plant.cos, plant.sin)
+        a.peak2 = peak(stretch2, a.peak2, a.grasped, ARRAYS)
         on_goal = at_goal(x, y, a.goals, a.site2)
         lap = self.lap
         if lap:
             lap("laws")
 
         if k % intent_every == 0:
-            a.human_active = fhx * fhx + fhy * fhy >= a.idle2
+            a.human_active = active(fhx, fhy, a.idle2)
             if self._read[k % len(self._read)]:
                 a.intent = self._recognise(slice(None), fhx, fhy, x, y, twist, str_x, str_y, str_t)
                 self._unread = None

@@ -17,6 +17,7 @@ import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 
+from proactive_hri.plant.kernel import FLOATS, driver, law
 from proactive_hri.plant.protocol import Twist, new
 
 from .admittance import Admittance
@@ -96,6 +97,30 @@ class Resume:
     human_active: bool
     peak2: float
     commanded: tuple  # the last twist commanded
+
+
+@law
+def stretch(frx, fry, frt, fhx, fhy, fht, c, s):
+    """The stretch force F_str = F_H - F_R, F_R the robot's wrench on the tray (minus its sensor's
+    reading), in the tray's frame (yaw's cos `c`, sin `s`): x, y, torque, and |F_str|^2 of x and y."""
+    swx = fhx + frx
+    swy = fhy + fry
+    str_x = c * swx + s * swy
+    str_y = c * swy - s * swx
+    return str_x, str_y, fht + frt, str_x * str_x + str_y * str_y
+
+
+@law
+def peak(stretch2, peak2, grasped, ops):
+    """The peak |F_str|^2 of the trial after this period's (counted from the grasp)."""
+    higher = (stretch2 > peak2) & grasped
+    return ops.where(higher, stretch2, peak2)
+
+
+@law
+def active(fx, fy, idle2):
+    """The human acts: |F_H|^2 at least the idle force's square."""
+    return fx * fx + fy * fy >= idle2
 
 
 @contextmanager
@@ -209,6 +234,7 @@ class ControlLoop:
         with uncollected():
             return self._run(duration, resume)
 
+    @driver
     def _run(self, duration: float, resume: Resume | None) -> LoopEnd:
         plant, force, layout = self.plant, self.interface.force, self.interface.layout
         adm, safety, recognizer = self.admittance, self.safety, self.recognizer
@@ -262,16 +288,13 @@ class ControlLoop:
                 fhx, fhy, fht = human_update(force_t, human_wrench)
             x, y, yaw = pose
             c, s = cos(yaw), sin(yaw)
-            # F_str = F_H - F_R with F_R the robot's wrench on the tray (= -sensor reading).
-            swx, swy = fhx + frx, fhy + fry
-            str_x, str_y, str_t = c * swx + s * swy, -s * swx + c * swy, fht + frt
-            stretch2 = str_x * str_x + str_y * str_y
-            if stretch2 > peak2 and grasp_t is not None:
-                peak2 = stretch2
+            str_x, str_y, str_t, stretch2 = stretch.floats(frx, fry, frt, fhx, fhy, fht, c, s)
+            grasped = grasp_t is not None
+            peak2 = peak.floats(stretch2, peak2, grasped, FLOATS)
             on_goal = at_goal(x, y)
 
             if k % intent_every == 0:
-                human_active = fhx * fhx + fhy * fhy >= idle2
+                human_active = active.floats(fhx, fhy, idle2)
                 phase = k % hlc_every  # an HLC tick reads this reading if one falls before the next reading
                 if every_reading or phase == 0 or phase > hlc_every - intent_every:
                     intent = recognizer((fhx, fhy, fht), pose, twist, (str_x, str_y, str_t))

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from proactive_hri.plant import goals, tray
 from proactive_hri.plant.humans import minjerk, model, perception, restart
 from proactive_hri.plant.kernel import ARRAYS, FLOATS
-from proactive_hri.runtime.control import action_force, admittance, filters, interface, safety
+from proactive_hri.runtime.control import action_force, admittance, filters, interface, loop, safety
 from proactive_hri.runtime.intent import recognizer
 from proactive_hri.runtime.intent.features import goal_features
 
@@ -95,6 +95,9 @@ LAWS = {
     "interface.ramped": (interface.ramped, (ANY, ANY, POSITIVE, FINITE, FINITE), True),
     "interface.tally": (_tally, (TIES, TIES, TIES), True),
     "interface.drop_due": (interface.drop_due, (ANY, ANY, ANY), False),
+    "loop.stretch": (loop.stretch, (ANY,) * 8, False),
+    "loop.peak": (loop.peak, (ANY, ANY, FLAG), True),
+    "loop.active": (loop.active, (ANY, ANY, POSITIVE), False),
     "restart.standoff": (restart.standoff, (ANY, FLAG, ANY, ANY), True),
 }
 
