@@ -10,6 +10,7 @@ from __future__ import annotations
 from proactive_hri.plant.kernel import FLOATS, driver, law
 from proactive_hri.statecharts.vocabulary import Bindings
 
+from ..intent.recognizer import likeliest
 from .action_force import ActionForce
 from .force_levels import ForceLevels
 
@@ -65,13 +66,7 @@ def tally(evidence, ops):
     total = 0.0
     for e in evidence:
         total = total + e
-    likely, top = 0, evidence[0]
-    for g in range(1, len(evidence)):
-        e = evidence[g]
-        more = e > top
-        likely = ops.where(more, g, likely)
-        top = ops.where(more, e, top)
-    return total, likely
+    return total, likeliest(evidence, ops)
 
 
 @law

@@ -55,7 +55,7 @@ from proactive_hri.plant.trays import TrayBatch
 from proactive_hri.statecharts.arrays import Values, array_plan
 
 from ..intent.features import goal_features
-from ..intent.recognizer import score
+from ..intent.recognizer import decision, score
 from .action_force import approach
 from .admittance import admit, toward
 from .filters import section
@@ -578,24 +578,18 @@ class LockStep:
 
     def _recognise(self, rows, fx, fy, x, y, twist, str_x, str_y, str_t) -> np.ndarray:
         """LdaRecognizer.__call__ of the lanes `rows` (fx ... str_t theirs): `goal_features` of every
-        goal, `score`, the best goal or idle."""
+        goal, `score`, the `decision`."""
         a = self.lanes
         goals = a.rec_goals[..., rows]  # (2, G, n)
         f, v, p = goal_features(fx, fy, twist[0], twist[1], x, y, goals[0], goals[1], ARRAYS)  # (G, n) each
         x = np.concatenate([f, v, p, np.stack([str_x, str_y, str_t, twist[2]])])[:, None]  # (F, 1, n)
         scores = score(a.rec_b[:, rows], a.rec_W[..., rows], x, ARRAYS)  # (G, n)
-        check = scores[0]
-        for s in scores[1:]:
-            check = check + s
-        finite = np.isfinite(check)
+        finite, intent = decision(scores, fx, fy, a.rec_idle2[rows], ARRAYS)
         if np.count_nonzero(finite) < len(finite):
             for row in np.arange(len(self._lanes))[rows][~finite & ~self._gone[rows]].tolist():
                 recognizer = self.loops[self._lanes[row]].recognizer
                 recognizer.safety_flag = True
                 recognizer.nonfinite_samples += 1
-        idle = fx * fx + fy * fy < a.rec_idle2[rows]
-        intent = np.argmax(scores, axis=0)
-        np.putmask(intent, ~finite | idle, -1)
         return intent
 
     def _hlc(self, k, t, speed_to_goal, human2, stretch, on_goal, lanes, ended) -> None:

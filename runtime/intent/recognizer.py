@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import functools
 import math
-from math import isfinite
 
-from proactive_hri.plant.kernel import FLOATS, written_out
+from proactive_hri.plant.kernel import FLOATS, law, written_out
 
 from .features import features, goal_features
 from .model import IntentModel, IntentModelError
@@ -33,6 +32,34 @@ def score(b, weights, x, ops=FLOATS):
     for term in terms[1:]:
         total = total + term
     return b + total
+
+
+@law
+def likeliest(values, ops):
+    """The index of the largest of `values`, the first of equals (as `max` and `argmax` pick it): of
+    one trial's list, or per trial of (n, trials) arrays."""
+    best, top = 0, values[0]
+    for i in range(1, len(values)):
+        v = values[i]
+        more = v > top
+        best = ops.where(more, i, best)
+        top = ops.where(more, v, top)
+    return best
+
+
+@law
+def decision(scores, fx, fy, idle2, ops):
+    """Whether a sample's scores are finite, and the goal they recognise (-1: none): none where they
+    are not (the safety flag's case) or where the human is idle (|F_H|^2 below `idle2`)."""
+    total = scores[0]
+    for g in range(1, len(scores)):  # their sum, left to right
+        total = total + scores[g]
+    finite = ops.isfinite(total)
+    idle = fx * fx + fy * fy < idle2
+    moving = ops.invert(idle)
+    decided = finite & moving
+    best, nothing = likeliest(scores, ops), -1
+    return finite, ops.where(decided, best, nothing)
 
 
 class LdaRecognizer:
@@ -76,14 +103,11 @@ class LdaRecognizer:
     def __call__(self, human_force, pose, twist, stretch) -> int | None:
         self._last_input = (human_force, pose, twist, stretch)
         self.last_scores = scores = self._scores(human_force, pose, twist, stretch)
-        if not isfinite(sum(scores)):
+        finite, intent = decision.floats(scores, human_force[0], human_force[1], self._idle2, FLOATS)
+        if not finite:
             self.safety_flag = True
             self.nonfinite_samples += 1
-            return None
-        fx, fy = human_force[0], human_force[1]
-        if fx * fx + fy * fy < self._idle2:
-            return None
-        return scores.index(max(scores))
+        return None if intent < 0 else intent
 
     def decide(self, x) -> int:
         """The goal for a feature vector, ignoring the idle gate (for evaluation)."""

@@ -48,7 +48,19 @@ def _tally(e0, e1, e2, ops):
     return interface.tally(np.array([e0, e1, e2]), ARRAYS)  # (goals, trials), as the engine holds it
 
 
-TIES = st.sampled_from([0.0, 0.02, 0.04]) | ANY  # equal evidence often: the first of equals is the likeliest
+TIES = st.sampled_from([0.0, 0.02, 0.04]) | ANY  # equal values often: the first of equals is the likeliest
+
+
+def _likeliest(v0, v1, v2, ops):
+    if ops is FLOATS:
+        return recognizer.likeliest.floats([v0, v1, v2], FLOATS)
+    return recognizer.likeliest(np.array([v0, v1, v2]), ARRAYS)
+
+
+def _decision(s0, s1, s2, fx, fy, idle2, ops):
+    if ops is FLOATS:
+        return recognizer.decision.floats([s0, s1, s2], fx, fy, idle2, FLOATS)
+    return recognizer.decision(np.array([s0, s1, s2]), fx, fy, idle2, ARRAYS)
 
 
 # (law, its inputs, whether it takes `ops`)
@@ -65,6 +77,8 @@ LAWS = {
     "goals.direction": (goals.direction, (FINITE, FINITE, ANY, ANY), True),
     "features.goal_features": (goal_features, (ANY, ANY, ANY, ANY, ANY, ANY, FINITE, FINITE), True),
     "recognizer.score": (_score, (FINITE,) * 4 + (ANY,) * 3, True),
+    "recognizer.likeliest": (_likeliest, (TIES,) * 3, True),
+    "recognizer.decision": (_decision, (TIES,) * 3 + (ANY, ANY, POSITIVE), True),
     "tray.lever": (tray.lever, (ANY, ANY, FINITE), False),
     "tray.handle": (tray.handle, (ANY,) * 7 + (FINITE,), False),
     "tray.hand_torque": (tray.hand_torque, (ANY,) * 5, False),
