@@ -51,6 +51,12 @@ def idle_for(active, idle, period, ops):
 
 
 @law
+def along(vx, vy, ux, uy):
+    """`speed_to_goal`: the tray's velocity along the unit vector (ux, uy) toward the aimed goal."""
+    return vx * ux + vy * uy
+
+
+@law
 def ramped(magnitude, rate, period, f_min, f_max, ops):
     """`ramp_force(rate)`: |F_ref| after a tick of `period` at `rate` N/s, as `min(max(m, F_min), F_max)`
     (a ramp never releases)."""
@@ -142,13 +148,14 @@ class RobotInterface:
         return Bindings(inputs=self.inputs, actions=actions, functions=functions, clock=self.clock)
 
     # ---- inputs ----
+    @driver
     def speed_to_goal(self, x: float, y: float, vx: float, vy: float) -> float:
         """The tray's speed toward the aimed goal, m/s (0 without one)."""
         goal = self.force.goal
         if goal is None:
             return 0.0
         ux, uy = self.layout.direction(goal, x, y)
-        return vx * ux + vy * uy
+        return along(vx, vy, ux, uy)
 
     @driver
     def refresh(self, t: float, speed_to_goal: float, intent, human_active: bool, stretch: float):

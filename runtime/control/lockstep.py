@@ -61,8 +61,9 @@ from .admittance import admit, toward
 from .filters import section
 from .hlc_arrays import Perception, functions, run_durings, usable
 from .lane_rows import LaneRows
-from .interface import conflicting, held_for, idle_for
-from .loop import BEHAVIOUR_ABORT, ControlLoop, LoopEnd, Resume, active, peak, stretch, uncollected
+from .interface import along, conflicting, held_for, idle_for
+from .loop import (BEHAVIOUR_ABORT, ENDED_BY, ControlLoop, LoopEnd, Resume, active, ended_by, peak, stretch,
+                   uncollected)
 from .safety import at_rest, finite_sample, ramp, stale
 
 
@@ -430,7 +431,7 @@ class LockStep:
         if k % hlc_every == 0:
             aimed = a.goal >= 0
             U = self._toward(aimed, pose)  # RobotInterface.speed_to_goal, of the goal aimed before the tick
-            speed_to_goal = twist[0] * U[0] + twist[1] * U[1]
+            speed_to_goal = along(twist[0], twist[1], U[0], U[1])
             np.putmask(speed_to_goal, ~aimed, 0.0)
             self._hlc(local, t, speed_to_goal, fhx * fhx + fhy * fhy, np.sqrt(stretch2), on_goal, lanes, ended)
             if lap:
@@ -635,14 +636,14 @@ class LockStep:
                 safety = parts[row][1].safety
                 safety.trip(float(t[row]), BEHAVIOUR_ABORT)
                 a.tripped_at[row] = safety.tripped_at
-        final = started & a.done & ~a.aborted
-        placed = started & (on_goal >= 0) & ~final & (a.tripped_at != a.tripped_at)  # (NaN: not tripped)
-        if np.count_nonzero(final) or np.count_nonzero(placed):
-            for row in np.flatnonzero(final | placed).tolist():
+        how = ended_by(a.done, a.aborted, on_goal, a.tripped_at == a.tripped_at, ARRAYS)  # (NaN: not tripped)
+        np.putmask(how, ~started, 0)
+        if np.count_nonzero(how):
+            for row in np.flatnonzero(how).tolist():
                 loop = parts[row][1]
                 ti, lane = float(t[row]), lanes[row]
-                self.ends[lane] = LoopEnd("final" if final[row] else "goal site", ti, int(k[row]), loop.grasp_t,
-                                          loop.safety.reason, math.sqrt(float(a.peak2[row])))
+                self.ends[lane] = LoopEnd(ENDED_BY[how[row]], ti, int(k[row]), loop.grasp_t, loop.safety.reason,
+                                          math.sqrt(float(a.peak2[row])))
                 if on_goal[row] >= 0:
                     loop.interface.events.append((ti, "goal reached", f"beep 3: g{int(on_goal[row]) + 1}"))
                 ended[row] = True

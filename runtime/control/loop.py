@@ -123,6 +123,24 @@ def active(fx, fy, idle2):
     return fx * fx + fy * fy >= idle2
 
 
+@law
+def ended_by(done, aborted, on_goal, tripped, ops):
+    """How an HLC tick ends its trial: 1 its machine is final (not by its abort_ramp: the abort ends
+    the trial once the ramp comes to rest); 2 the tray is on a goal site (`on_goal`, -1: none), which
+    ends a trial by the protocol, not the controller, unless the safety has tripped; 0 it goes on."""
+    running = ops.invert(aborted)
+    final = done & running
+    safe = ops.invert(tripped)
+    placed = (on_goal >= 0) & safe
+    site, on = 2, 0
+    placed_end = ops.where(placed, site, on)
+    by_chart = 1
+    return ops.where(final, by_chart, placed_end)
+
+
+ENDED_BY = (None, "final", "goal site")  # `ended_by`'s codes as LoopEnd's reasons
+
+
 @contextmanager
 def uncollected():
     """No garbage collection inside: for code that makes no cyclic garbage and must not pause (the
@@ -216,15 +234,12 @@ class ControlLoop:
                 self.state = self.recorder.state_id(leaf)
         if on_goal is None and not machine.done:  # (most ticks) nothing ends the trial
             return None
-        end = None
-        if machine.done and not iface.aborted:
-            end = LoopEnd("final", t, k, self.grasp_t, safety.reason, math.sqrt(peak2))
-        elif on_goal is not None and not safety.tripped:
-            # The protocol, not the controller, ends a trial on any goal site (third beep).
-            end = LoopEnd("goal site", t, k, self.grasp_t, safety.reason, math.sqrt(peak2))
-        if end is not None and on_goal is not None:
+        how = ended_by.floats(machine.done, iface.aborted, -1 if on_goal is None else on_goal, safety.tripped, FLOATS)
+        if not how:
+            return None
+        if on_goal is not None:
             iface.events.append((t, "goal reached", f"beep 3: g{on_goal + 1}"))
-        return end
+        return LoopEnd(ENDED_BY[how], t, k, self.grasp_t, safety.reason, math.sqrt(peak2))
 
     def run(self, duration: float, resume: Resume | None = None) -> LoopEnd:
         """Run until the machine ends the trial, the abort ramp comes to rest, or `duration`;

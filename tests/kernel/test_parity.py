@@ -112,6 +112,8 @@ LAWS = {
     "loop.stretch": (loop.stretch, (ANY,) * 8, False),
     "loop.peak": (loop.peak, (ANY, ANY, FLAG), True),
     "loop.active": (loop.active, (ANY, ANY, POSITIVE), False),
+    "loop.ended_by": (loop.ended_by, (FLAG, FLAG, GOAL, FLAG), True),
+    "interface.along": (interface.along, (ANY,) * 4, False),
     "restart.standoff": (restart.standoff, (ANY, FLAG, ANY, ANY), True),
 }
 
