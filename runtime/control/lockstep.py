@@ -64,7 +64,7 @@ from .lane_rows import LaneRows
 from .interface import along, conflicting, held_for, idle_for
 from .loop import (BEHAVIOUR_ABORT, ENDED_BY, ControlLoop, LoopEnd, Resume, active, ended_by, peak, stretch,
                    uncollected)
-from .safety import at_rest, finite_sample, ramp, stale
+from .safety import NON_FINITE, at_rest, finite_sample, ramp, stale, stale_reason
 
 
 JOIN = 8  # trials join at least this many at once (an eighth of a narrower batch, or all that are left): each joining costs its concatenations
@@ -395,10 +395,7 @@ class LockStep:
             for row in np.flatnonzero((~ok | old) & ~self._gone).tolist():
                 safety = loops[lanes[row]].safety
                 tr = float(t[row])
-                if not ok[row]:
-                    safety.trip(tr, "non-finite sensor data")
-                else:
-                    safety.trip(tr, f"stale force data ({tr - float(force_t[row]):.3f} s old)")
+                safety.trip(tr, NON_FINITE if not ok[row] else stale_reason(tr, float(force_t[row])))
                 a.tripped_at[row] = safety.tripped_at
             use = ok & new_reading
         else:

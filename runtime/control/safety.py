@@ -40,6 +40,14 @@ def at_rest(t, tripped_at, stop_time):
     return t - tripped_at >= stop_time
 
 
+NON_FINITE = "non-finite sensor data"  # the reason a sample that is not finite trips the supervisor
+
+
+def stale_reason(t: float, force_t: float) -> str:
+    """The reason a force reading too old at `t` trips the supervisor."""
+    return f"stale force data ({t - force_t:.3f} s old)"
+
+
 class SafetySupervisor:
     def __init__(self, stop_time: float, stale_after: float):
         if not stop_time > 0:
@@ -70,11 +78,11 @@ class SafetySupervisor:
         _, pose, twist, r, h, force_t = sample  # unpacked at once: cheaper than by name
         ok = finite_sample.floats(pose, twist, r, h, new_reading, FLOATS)
         if not ok:
-            self.trip(t, "non-finite sensor data")
+            self.trip(t, NON_FINITE)
             return False
         late = stale(t, force_t, self.stale_after)
         if late:
-            self.trip(t, f"stale force data ({t - force_t:.3f} s old)")
+            self.trip(t, stale_reason(t, force_t))
         return True
 
     def scale(self, t: float) -> float:
