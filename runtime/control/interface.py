@@ -249,5 +249,12 @@ class RobotInterface:
         self.aborted = True
         self._log("abort_ramp", "stretch force")
 
+    # ---- the protocol's beeps, in the trial's log ----
+    def log_grasp(self, t: float) -> None:
+        self.events.append((t, "grasp detected", "beep 2: the trial starts"))
+
+    def log_goal_reached(self, t: float, goal: int) -> None:
+        self.events.append((t, "goal reached", f"beep 3: g{goal + 1}"))
+
     def _log(self, name: str, detail: str) -> None:
         self.events.append((self.clock(), name, detail))

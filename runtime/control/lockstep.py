@@ -619,7 +619,7 @@ class LockStep:
             for row in np.flatnonzero(grasping & started).tolist():
                 loop = parts[row][1]
                 loop.grasp_t = ti = float(t[row])
-                loop.interface.events.append((ti, "grasp detected", "beep 2: the trial starts"))
+                loop.interface.log_grasp(ti)
         a.grasped |= started
         if np.count_nonzero(run):
             self._tick_alone(np.flatnonzero(run), parts, t, conflict, conflict_for, no_conflict_for, held, stretch,
@@ -642,7 +642,7 @@ class LockStep:
                 self.ends[lane] = LoopEnd(ENDED_BY[how[row]], ti, int(k[row]), loop.grasp_t, loop.safety.reason,
                                           math.sqrt(float(a.peak2[row])))
                 if on_goal[row] >= 0:
-                    loop.interface.events.append((ti, "goal reached", f"beep 3: g{int(on_goal[row]) + 1}"))
+                    loop.interface.log_goal_reached(ti, int(on_goal[row]))
                 ended[row] = True
 
     def _quiet(self, run, t, conflict, conflict_for, no_conflict_for, stretch, speed_to_goal, on_goal):

@@ -218,7 +218,7 @@ class ControlLoop:
                 if not human2 >= self.grasp_force * self.grasp_force:  # (NaN grasps nothing)
                     return None
                 self.grasp_t = t
-                iface.events.append((t, "grasp detected", "beep 2: the trial starts"))
+                iface.log_grasp(t)
             iface.refresh(t, speed_to_goal, intent, human_active, stretch)
             machine = self.machine = self.chart.start(iface.bindings())  # the HLC starts at the grasp
         elif not machine.done:
@@ -238,7 +238,7 @@ class ControlLoop:
         if not how:
             return None
         if on_goal is not None:
-            iface.events.append((t, "goal reached", f"beep 3: g{on_goal + 1}"))
+            iface.log_goal_reached(t, on_goal)
         return LoopEnd(ENDED_BY[how], t, k, self.grasp_t, safety.reason, math.sqrt(peak2))
 
     def run(self, duration: float, resume: Resume | None = None) -> LoopEnd:
