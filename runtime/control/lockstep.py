@@ -62,8 +62,8 @@ from .filters import section
 from .hlc_arrays import Perception, functions, run_durings, usable
 from .lane_rows import LaneRows
 from .interface import along, conflicting, held_for, idle_for
-from .loop import (BEHAVIOUR_ABORT, ENDED_BY, ControlLoop, LoopEnd, Resume, active, ended_by, peak, stretch,
-                   uncollected)
+from .loop import (BEHAVIOUR_ABORT, ENDED_BY, ControlLoop, LoopEnd, Resume, active, ended_by, grasps, peak,
+                   stretch, uncollected)
 from .safety import NON_FINITE, at_rest, finite_sample, ramp, stale, stale_reason
 
 
@@ -598,7 +598,7 @@ class LockStep:
         after, what the actions changed (the aim, |F_ref|, the evidence, the timer, an abort) taken into
         the arrays; then the ends, as the scalar tick decides them."""
         a = self.lanes
-        grasping = ~a.grasped & (human2 >= a.grasp2)  # (NaN grasps nothing)
+        grasping = ~a.grasped & grasps(human2, a.grasp2)
         started = a.grasped | grasping
         if np.count_nonzero(self._failed) or self._n_gone:
             started &= ~(self._failed | self._gone)

@@ -124,6 +124,12 @@ def active(fx, fy, idle2):
 
 
 @law
+def grasps(human2, grasp2):
+    """The partner has grasped the tray: |F_H|^2 at least the grasp force's square (NaN grasps nothing)."""
+    return human2 >= grasp2
+
+
+@law
 def ended_by(done, aborted, on_goal, tripped, ops):
     """How an HLC tick ends its trial: 1 its machine is final (not by its abort_ramp: the abort ends
     the trial once the ramp comes to rest); 2 the tray is on a goal site (`on_goal`, -1: none), which
@@ -215,7 +221,7 @@ class ControlLoop:
         machine = self.machine
         if machine is None:
             if self.grasp_t is None:
-                if not human2 >= self.grasp_force * self.grasp_force:  # (NaN grasps nothing)
+                if not grasps.floats(human2, self.grasp_force * self.grasp_force):
                     return None
                 self.grasp_t = t
                 iface.log_grasp(t)

@@ -113,6 +113,7 @@ LAWS = {
     "loop.peak": (loop.peak, (ANY, ANY, FLAG), True),
     "loop.active": (loop.active, (ANY, ANY, POSITIVE), False),
     "loop.ended_by": (loop.ended_by, (FLAG, FLAG, GOAL, FLAG), True),
+    "loop.grasps": (loop.grasps, (ANY, POSITIVE), False),
     "interface.along": (interface.along, (ANY,) * 4, False),
     "restart.standoff": (restart.standoff, (ANY, FLAG, ANY, ANY), True),
 }
