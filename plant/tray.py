@@ -75,6 +75,13 @@ def hand_torque(fhx, fhy, thz, rhx, rhy):
 
 
 @law
+def reading_due(t, next_t):
+    """A force reading is due, both sensors latch: the clock `t` has reached the next reading's time
+    (within a picosecond: periods summed from a rate fall that much short of it)."""
+    return t + 1e-12 >= next_t
+
+
+@law
 def grip_wrench(mass, moment, dt, vx, vy, wz, nvx, nvy, nwz, fhx, fhy, thz, rhx, rhy, rgx, rgy):
     """Newton-Euler on the tray over one step from (vx, vy, wz) to (nvx, nvy, nwz) under the hand's
     wrench at the handle: what the grip applied (force at the grip (rgx, rgy), torque about it)."""
@@ -245,7 +252,8 @@ class TrayWorld:
         self._pose = new(Pose, (body[P_X], body[P_Y], body[ANGLE]))
         self._twist = new(Twist, (nvx, nvy, nwz))
 
-        if t + 1e-12 >= self._next_sensor_t:  # a force reading is due (200 Hz): latch both sensors
+        due = reading_due(t, self._next_sensor_t)
+        if due:
             fhx, fhy, thz = human
             rgx, rgy = lever(c, s, self._grip_offset)
             frx, fry, trz = grip_wrench(self._mass, self.moment, dt, vx, vy, wz, nvx, nvy, nwz, fhx, fhy, thz,

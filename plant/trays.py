@@ -34,7 +34,8 @@ from .body_memory import joints_layout_matches
 from .humans.batch import HumanBatch, batchable
 from .pool import BlockPool
 from .protocol import ZERO_WRENCH, Pose, Twist, Wrench, new
-from .tray import NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle, lever, noise_block, reuse_tray
+from .tray import (NOISE_BLOCK, TrayWorld, add_tray, grip_wrench, hand_torque, handle, lever, noise_block, reading_due,
+                   reuse_tray)
 
 _STATE = bulk.BodyFields.ANGLE | bulk.BodyFields.POSITION | bulk.BodyFields.VELOCITY | bulk.BodyFields.ANGULAR_VELOCITY
 _POSE = [1, 2, 0]  # x, y, yaw of a state record
@@ -275,7 +276,7 @@ class TrayBatch(TrayArrays):
         pose = state[_POSE]
         twist = state[3:6]
 
-        due = self.t + 1e-12 >= self.next_sensor_t  # a force reading is due (200 Hz): latch both sensors
+        due = reading_due(self.t, self.next_sensor_t)
         if np.count_nonzero(due):
             rgx, rgy = lever(c, s, self.grip_offset)
             applied = np.array(grip_wrench(self.mass, self.moment, dt, vx, vy, wz, *twist, fhx, fhy, thz, rhx, rhy, rgx, rgy))

@@ -82,6 +82,7 @@ LAWS = {
     "tray.lever": (tray.lever, (ANY, ANY, FINITE), False),
     "tray.handle": (tray.handle, (ANY,) * 7 + (FINITE,), False),
     "tray.hand_torque": (tray.hand_torque, (ANY,) * 5, False),
+    "tray.reading_due": (tray.reading_due, (ANY, ANY), False),
     "tray.grip_wrench": (tray.grip_wrench, (POSITIVE, POSITIVE, POSITIVE) + (ANY,) * 13, False),
     "minjerk.quintic": (minjerk.quintic, (ANY,) * 7 + (POSITIVE,), False),
     "model.hand_point": (model.hand_point, (ANY,) * 8, False),
