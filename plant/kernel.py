@@ -10,6 +10,12 @@ namespaces below, given by its driver as `ops`:
 - `ARRAYS`: numpy, elementwise, with the floats' semantics kept where numpy's differ (NaN in
   `min`/`max`, division by zero, libm's trig bits: plant/trig.py decides when numpy may be used).
 
+A law may branch on a condition per trial: `if ops.any(m):` guards work some trials need, which
+one trial's floats do only if its own `m` holds and arrays do for every trial if any needs it,
+taking the results where needed with `ops.put(a, m, b)` (b where m, else a); `if ops.all(m):`
+guards work every trial needs (on floats, again only `m`). So one source serves both: one trial
+skips what it does not need, and many are computed together.
+
 Callers of the array forms run under `np.errstate(all="ignore")`: NaN and division by zero
 propagate as IEEE says, which the float forms avoid by never dividing by a zero they test for.
 """
@@ -39,6 +45,18 @@ class FLOATS:
     @staticmethod
     def where(condition, a, b):
         return a if condition else b
+
+    @staticmethod
+    def put(a, condition, b):
+        """b where `condition`, else a."""
+        return b if condition else a
+
+    @staticmethod
+    def any(condition):
+        """Whether the work an `if` guards is needed: for one trial, its condition."""
+        return condition
+
+    all = any  # (one trial's condition holds for all of it)
 
     @staticmethod
     def ratios(a, b, d, zero):
@@ -74,9 +92,10 @@ class FLOATS:
         """[a_0 b_0, a_1 b_1, ...]."""
         return [u * v for u, v in zip(a, b)]
 
-    sqrt = staticmethod(math.sqrt)
-    isfinite = staticmethod(math.isfinite)
-    sin = staticmethod(math.sin)
+    # (builtins, not descriptors: `FLOATS.sqrt(x)` is looked up as fast as a global, a staticmethod slower)
+    sqrt = math.sqrt
+    isfinite = math.isfinite
+    sin = math.sin
 
     @staticmethod
     def cos_sin(angle):
@@ -93,6 +112,19 @@ class ARRAYS:
     @staticmethod
     def where(condition, a, b):
         return np.where(condition, a, b)
+
+    @staticmethod
+    def put(a, condition, b):
+        """b where `condition`, else a, written into `a` (np.where without its new array): `a` must be
+        an array the law made itself, never one it was given."""
+        np.putmask(a, condition, b)
+        return a
+
+    any = staticmethod(np.count_nonzero)  # (an `if` guards work some trial needs: all are computed, taken where needed)
+
+    @staticmethod
+    def all(condition):
+        return np.count_nonzero(condition) == condition.size
 
     @staticmethod
     def ratios(a, b, d, zero):
@@ -138,6 +170,9 @@ class ARRAYS:
 _INLINE = {
     "clip": "a2 if a0 > a2 else (a1 if a0 < a1 else a0)",
     "where": "a1 if a0 else a2",
+    "put": "a2 if a1 else a0",
+    "any": "a0",
+    "all": "a0",
     "ratios": "(0.0, 0.0) if a3 else (a0 / a2, a1 / a2)",
     "ratio": "0.0 if a2 else a0 / a1",
     "positive": "a0 if a0 > 0.0 else 0.0",
@@ -171,9 +206,10 @@ class _Inline(ast.NodeTransformer):
 
 def law(fn):
     """Mark `fn(..., ops)` a law of the kernel: it runs on arrays with ops=ARRAYS, and
-    `fn.floats(..., FLOATS)` is its float form (see _INLINE), for the scalar drivers."""
-    tree = _own_tree(fn)
-    tree = ast.fix_missing_locations(_Inline(fn.__qualname__).visit(tree))
+    `fn.floats(..., FLOATS)` is its float form (see _INLINE), for the scalar drivers, with the laws
+    it calls (those defined before it) written in place, as a driver has them."""
+    tree = _WriteInPlace(fn.__globals__).visit(_Inline(fn.__qualname__).visit(_own_tree(fn)))
+    tree = ast.fix_missing_locations(tree)
     namespace: dict = {}
     exec(compile(tree, fn.__code__.co_filename, "exec", _FLAGS, dont_inherit=True), fn.__globals__, namespace)
     floats = namespace[fn.__name__]
@@ -223,17 +259,17 @@ _MISSING = object()
 def _expand(fn, args: dict, suffix: str, reads_global, finish, at=None) -> list | None:
     """Law `fn`'s float form as statements, its parameters given by the expressions `args`, its own
     names ending in `suffix`, and each value it returns handed to `finish` (which gives the
-    statements that take it); None unless it is assignments and returns, an `if` around a return
-    at most. `reads_global(name)` says whether a global it reads is the caller's too. Its
-    statements are placed at node `at` (the call), if given."""
+    statements that take it); None unless it is assignments, `if`s of them and returns, a return
+    in an `if` at most (with no else: the rest is its else). `reads_global(name)` says whether a
+    global it reads is the caller's too. Its statements are placed at node `at` (the call), if given."""
     tree = _copy(fn.floats_tree, at)
     body = tree.body[1:] if isinstance(tree.body[0], ast.Expr) else tree.body
     params = [a.arg for a in tree.args.args]
     stored = {n.id for s in body for n in ast.walk(s) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
     given, bound = {}, []
-    for name in params:  # an expression or a parameter the law assigns: bound to a local first, in order
+    for name in params:  # an expression (but a name's attribute) or a parameter the law assigns: bound to a local first, in order
         arg = args[name]
-        if name in stored or not isinstance(arg, (ast.Name, ast.Constant)):
+        if name in stored or not _read_in_place(arg):
             bound.append(_located(ast.Assign([_located(ast.Name(name + suffix, ast.Store()), arg)], arg), arg))
         else:
             given[name] = arg
@@ -253,16 +289,31 @@ def _expand(fn, args: dict, suffix: str, reads_global, finish, at=None) -> list 
         for i, statement in enumerate(statements):
             if isinstance(statement, ast.Return) and statement.value is not None:
                 return out + finish(statement.value)
+            if _plain([statement]):
+                out.append(statement)
+                continue
             if isinstance(statement, ast.If) and not statement.orelse:  # an early return: the rest is its else
                 then, rest = lower(statement.body), lower(statements[i + 1:])
                 return None if then is None or rest is None else out + [_located(ast.If(statement.test, then, rest), statement)]
-            if not isinstance(statement, (ast.Assign, ast.AugAssign)):
-                return None
-            out.append(statement)
+            return None
         return None  # (no return at the end)
 
     written = lower([Rename().visit(statement) for statement in body])
     return None if written is None else bound + written
+
+
+def _read_in_place(arg) -> bool:
+    """Whether an argument is read where the law reads its parameter, not bound first: a name, a
+    constant, or a name's attribute (`self.limit`: read only where the law's branches need it)."""
+    while isinstance(arg, ast.Attribute):
+        arg = arg.value
+    return isinstance(arg, (ast.Name, ast.Constant))
+
+
+def _plain(statements: list) -> bool:
+    """Assignments, and `if`s of them: statements that return nothing."""
+    return all(isinstance(s, (ast.Assign, ast.AugAssign)) or (isinstance(s, ast.If) and _plain(s.body) and _plain(s.orelse))
+               for s in statements)
 
 
 def written_out(fn, args: dict, suffix: str, results: str) -> list[str]:
@@ -324,22 +375,32 @@ def _located(node, at):
 
 
 def _assigned(targets: list, value) -> list:
-    """`targets = value`; `a, b, c = (x, y, z)` as one assignment per name where no later value reads
-    an earlier name (a tuple of more than three is built and unpacked otherwise)."""
+    """`targets = value`; `a, b, c.d = (x, y, z)` as one assignment per name or attribute where no later
+    value reads an earlier name or the object of an earlier attribute (a tuple of more than three is
+    built and unpacked otherwise)."""
     if len(targets) == 1 and isinstance(targets[0], ast.Tuple) and isinstance(value, ast.Tuple) \
-            and len(targets[0].elts) == len(value.elts) and all(isinstance(t, ast.Name) for t in targets[0].elts):
-        names = [t.id for t in targets[0].elts]
+            and len(targets[0].elts) == len(value.elts) and all(_named(t) for t in targets[0].elts):
+        names = [_named(t) for t in targets[0].elts]
         reads = [{n.id for n in ast.walk(v) if isinstance(n, ast.Name)} for v in value.elts]
         if not any(names[i] in reads[j] for i in range(len(names)) for j in range(i + 1, len(names))):
             return [ast.Assign([t], v) for t, v in zip(targets[0].elts, value.elts)]
     return [ast.Assign(targets, value)]
 
 
+def _named(target) -> str | None:
+    """The name `target` assigns (`a`), or whose attribute it assigns (`a.b`)."""
+    if isinstance(target, ast.Attribute):
+        target = target.value
+    return target.id if isinstance(target, ast.Name) else None
+
+
 class driver:
     """A scalar driver, a method: compiled with every call to a law's float form that stands alone
     (`a, b = law.floats(...)`, `return law(...)`) written in place, so one trial's period pays no
-    call per law (tracebacks name the driver's line of the call). It is compiled when first looked
-    up, so a process that runs no trial does not pay for it."""
+    call per law (tracebacks name the driver's line of the call). An argument that is an attribute
+    (`self.limit`) is read where the law reads it, so a driver passes plain values, never properties
+    or calls that do something. It is compiled when first looked up, so a process that runs no trial
+    does not pay for it."""
 
     def __init__(self, fn):
         if fn.__code__.co_freevars:
