@@ -11,13 +11,13 @@ velocity v0 (zero acceleration) and a rest at p1, over `T`, with `tau = (t - t0)
 From rest (v0 = 0) this is the classic point-to-point profile: zero velocity and acceleration at
 both ends, a bell-shaped speed peaking at 1.875 |D| / T half-way. A plan made while moving
 (re-planning, v0 != 0) starts at the current velocity and still ends at rest on p1, so a hand
-tracking it brakes into the goal. `quintic` is the law inside the move, on one plan's floats and
-on arrays of plans alike (plant/humans/batch.py); `MinJerk.at` clamps tau for one plan.
+tracking it brakes into the goal. `quintic` is the law inside the move and `target` the whole
+plan's, tau clamped, on one plan's floats (`MinJerk.at`) and on arrays of plans alike.
 """
 
 from __future__ import annotations
 
-from ..kernel import driver, law
+from ..kernel import FLOATS, driver, law
 
 
 @law
@@ -31,6 +31,28 @@ def quintic(tau, x0, y0, dx, dy, wx, wy, T):
     r = tau + t3 * (-6.0 + tau * (8.0 - 3.0 * tau))
     dr = 1.0 + t2 * (-18.0 + tau * (32.0 - 15.0 * tau))
     return x0 + dx * s + wx * r, y0 + dy * s + wy * r, (dx * ds + wx * dr) / T, (dy * ds + wy * dr) / T
+
+
+@law
+def target(t, t0, T, x0, y0, dx, dy, wx, wy, ops):
+    """The target (x, y, vx, vy) at `t` of a plan made at `t0` (as `quintic`'s): at its start and start
+    velocity before it, at rest at its end after it."""
+    tau = (t - t0) / T
+    before, after = tau <= 0.0, tau >= 1.0
+    if ops.all(before):
+        return x0, y0, wx / T, wy / T
+    if ops.all(after):
+        return x0 + dx, y0 + dy, 0.0, 0.0
+    x, y, vx, vy = quintic(tau, x0, y0, dx, dy, wx, wy, T)
+    if ops.any(before):  # (many plans, some not started)
+        start_vx, start_vy = wx / T, wy / T
+        x, y = ops.put(x, before, x0), ops.put(y, before, y0)
+        vx, vy = ops.put(vx, before, start_vx), ops.put(vy, before, start_vy)
+    if ops.any(after):  # (many plans, some ended)
+        end_x, end_y = x0 + dx, y0 + dy
+        x, y = ops.put(x, after, end_x), ops.put(y, after, end_y)
+        vx, vy = ops.put(vx, after, 0.0), ops.put(vy, after, 0.0)
+    return x, y, vx, vy
 
 
 class MinJerk:
@@ -52,9 +74,4 @@ class MinJerk:
     @driver
     def at(self, t: float) -> tuple[float, float, float, float]:
         """(x, y, vx, vy) of the target at time t."""
-        tau = (t - self.t0) / self.duration
-        if tau <= 0.0:
-            return self.x0, self.y0, self.wx / self.duration, self.wy / self.duration
-        if tau >= 1.0:
-            return (*self.end, 0.0, 0.0)
-        return quintic(tau, self.x0, self.y0, self.dx, self.dy, self.wx, self.wy, self.duration)
+        return target.floats(t, self.t0, self.duration, self.x0, self.y0, self.dx, self.dy, self.wx, self.wy, FLOATS)

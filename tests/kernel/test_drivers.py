@@ -37,7 +37,7 @@ DRIVERS = {
     "SafetySupervisor.sample_ok": (SafetySupervisor.sample_ok, {"finite_sample", "stale"}),
     "GoalLayout.at_goal": (GoalLayout.at_goal, {"on_site"}),
     "GoalLayout.direction": (GoalLayout.direction, {"direction"}),
-    "MinJerk.at": (MinJerk.at, {"quintic"}),
+    "MinJerk.at": (MinJerk.at, {"target"}),
     "TrayWorld.step": (TrayWorld.step, {"handle", "hand_torque", "lever", "grip_wrench"}),
     "Perception.update": (Perception.update, {"felt_partner"}),
     "Perception.read": (Perception.read, {"goal_cosine"}),
@@ -61,6 +61,8 @@ def test_a_driver_calls_none_of_its_laws(name):
     called = set(fn.__code__.co_names)
     assert not called & laws, f"{name} still calls {sorted(called & laws)}"
     assert laws <= set(fn.__wrapped__.__code__.co_names)  # (the laws it was written with)
+    inner = {n for n in called if getattr(fn.__globals__.get(n), "floats_tree", None) is not None}
+    assert not inner, f"{name} still calls {sorted(inner)}, a law its laws call"
 
 
 def _both(method, obj, *args):
