@@ -1,11 +1,13 @@
 """Many simulated humans acting together: `HumanPartner.act` over the trial axis.
 
 The lock-step plant (`plant.trays.TrayBatch`) calls `HumanBatch.act` once per 500 Hz period for
-every running trial whose partner is a plain `HumanPartner`. What `act` does every step -- the
-hand's point on the tray, the minimum-jerk target (`minjerk.quintic`), the impedance about it or
-the follower's drag, the comfortable limit, the tray's lag behind the plan, the escalated push and
-its ceiling, the grasp's internal force, the gait's ripple, the wrist -- is the laws model.py's
-`act` calls, run on numpy arrays over the trials in `act`'s order. The looks at `perception_rate` (perception and
+every running trial whose partner is a plain `HumanPartner`. What `act` does every step is the
+laws model.py's `act` calls, run on numpy arrays over the trials: the hand's point on the tray,
+`arm` (the minimum-jerk target, the impedance about it or the follower's drag, the comfortable
+limit, the tray's lag behind the plan, the escalated push and its ceiling) and `hand_wrench` (the
+grasp's internal force, the gait's ripple, the wrist). Where one partner's floats take a branch
+(a plan, a saturated hand, a push, a walk), the arrays compute it for every row if any row needs
+it and take it where needed (plant/kernel.py). The looks at `perception_rate` (perception and
 decisions, `HumanPartner._look`) are arrays too (looks.py), but for a look that decides
 something, and the grasp, which stay each partner's own Python: before it the partner gets what
 the last steps computed (`lagging`, `saturated`, `behind`, `aside`, `arm_force`) and its
@@ -34,14 +36,9 @@ from ..columns import column
 from ..kernel import ARRAYS
 from ..protocol import Pose
 from .looks import BatchLooks
-from .minjerk import quintic
-from .model import (_TWO_PI, LOOK_SLACK, HumanPartner, hand_point, impedance, lag, onto, push_used, pushed, ripple,
-                    walking, wrist)
+from .model import LOOK_SLACK, HumanPartner, arm, hand_point, hand_wrench
 
 _ACT = HumanPartner.act  # the scalar act these arrays reproduce
-# `np.where(mask, x, y)` as `_put(y, mask, x)`, in place, where y is a fresh array of the step's own
-# (a third of the cost at a few hundred partners: no new array, no broadcasting)
-_put = np.putmask
 
 
 def batchable(partner) -> bool:
@@ -75,19 +72,15 @@ class HumanArrays:
     waiting: np.ndarray  # not grasped yet
     next_look: np.ndarray  # when the next look is due, s
     n_looks: np.ndarray  # the looks so far
-    has_path: np.ndarray  # a plan is held (the next twelve are it)
-    t0: np.ndarray  # the plan's start (MinJerk's t0), s
-    T: np.ndarray  # its duration, s
+    has_path: np.ndarray  # a plan is held (the next eight are its MinJerk's fields)
+    t0: np.ndarray  # the plan's start, s
+    duration: np.ndarray  # its duration, s
     x0: np.ndarray  # its start, x
     y0: np.ndarray  # and y
     dx: np.ndarray  # its displacement, x
     dy: np.ndarray  # and y
     wx: np.ndarray  # its start velocity times its duration, x
     wy: np.ndarray  # and y
-    end_x: np.ndarray  # its end, x
-    end_y: np.ndarray  # and y
-    start_vx: np.ndarray  # its start velocity (w / T), x
-    start_vy: np.ndarray  # and y
     lagging: np.ndarray  # the hand is at its comfortable limit pulling forward, behind its plan
     saturated: np.ndarray  # the hand is at its comfortable limit, either way
     behind: np.ndarray  # the tray's lag behind the plan toward its goal, m (< 0: ahead)
@@ -112,7 +105,7 @@ class HumanBatch(HumanArrays):
         self.neg_follow_damping = column(-p.follow_damping for p in par)  # act's `-b * v` is (-b) v
         self.walking_speed = column(p.walking_speed for p in par)
         self.gait_amplitude = column(p.gait_amplitude for p in par)
-        self.gait_omega = column(_TWO_PI * p.gait_frequency for p in par)  # act's `_TWO_PI * f * t` is (2 pi f) t
+        self.gait_omega = column(h.gait_omega for h in ps)
         self.gait_phase = column(h.gait_phase for h in ps)
         self.neg_wrist_stiffness = column(-p.wrist_stiffness for p in par)  # act's `-k * yaw` is (-k) yaw
         self.wrist_damping = column(p.wrist_damping for p in par)
@@ -127,10 +120,8 @@ class HumanBatch(HumanArrays):
         self.next_look = column(h.next_look for h in ps)
         self.n_looks = column((h.n_looks for h in ps), np.int64)
         self.has_path = np.zeros(n, dtype=bool)
-        # the plan (MinJerk's fields), its end and its start velocity w / T
-        self.t0, self.T = np.zeros(n), np.ones(n)
+        self.t0, self.duration = np.zeros(n), np.ones(n)  # the plan (MinJerk's fields)
         self.x0, self.y0, self.dx, self.dy, self.wx, self.wy = (np.zeros(n) for _ in range(6))
-        self.end_x, self.end_y, self.start_vx, self.start_vy = (np.zeros(n) for _ in range(4))
         self.paths = [None] * n  # the plan each row's arrays hold
         self.lagging = column((h.lagging for h in ps), bool)
         self.saturated = column((h.saturated for h in ps), bool)
@@ -154,12 +145,9 @@ class HumanBatch(HumanArrays):
             self.has_path[row] = False
             return
         self.has_path[row] = True
-        T = path.duration
-        self.t0[row], self.T[row] = path.t0, T
+        self.t0[row], self.duration[row] = path.t0, path.duration
         self.x0[row], self.y0[row], self.dx[row], self.dy[row] = path.x0, path.y0, path.dx, path.dy
         self.wx[row], self.wy[row] = path.wx, path.wy
-        self.end_x[row], self.end_y[row] = path.end
-        self.start_vx[row], self.start_vy[row] = path.wx / T, path.wy / T  # MinJerk.at before the start
 
     def _give(self, rows, noise: bool = False) -> None:
         """Partners `rows` take what the steps computed (as `act` leaves it on the partner), their
@@ -237,7 +225,6 @@ class HumanBatch(HumanArrays):
                 self._take_plan(row)
 
     def _act(self, t, hx, hy, yaw, c, s, hvx, hvy, wz, on_error) -> np.ndarray:
-        n = len(self.partners)
         failed = []
         active = None  # None: every partner has grasped
         if np.count_nonzero(self.waiting):
@@ -264,90 +251,23 @@ class HumanBatch(HumanArrays):
         if np.count_nonzero(due):
             self._look(t, np.flatnonzero(due), (cx, cy, vx, vy), failed, on_error)
 
-        # The arm: the impedance about the plan (MinJerk.at), or the light drag without one.
-        has = self.has_path
-        planned = np.count_nonzero(has)
-        if planned < n:
-            fx, fy = self.neg_follow_damping * vx, self.neg_follow_damping * vy
-        if planned:
-            T = self.T
-            tau = (t - self.t0) / T
-            tx, ty, tvx, tvy = quintic(tau, self.x0, self.y0, self.dx, self.dy, self.wx, self.wy, T)
-            before, after = tau <= 0.0, tau >= 1.0
-            if np.count_nonzero(before):  # (`putmask` on this step's own arrays: `where` without its copy)
-                _put(tx, before, self.x0), _put(ty, before, self.y0)
-                _put(tvx, before, self.start_vx), _put(tvy, before, self.start_vy)
-            if np.count_nonzero(after):
-                _put(tx, after, self.end_x), _put(ty, after, self.end_y)
-                _put(tvx, after, 0.0), _put(tvy, after, 0.0)
-            spring_x, spring_y = impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, self.stiffness, self.damping)
-            if planned == n:
-                fx, fy = spring_x, spring_y
-            else:
-                _put(fx, has, spring_x), _put(fy, has, spring_y)
-        magnitude = np.sqrt(fx * fx + fy * fy)
-        limit = self.limit
-        saturated = magnitude > limit
-        lagging = np.zeros(n, dtype=bool)
-        if planned:
-            gx, gy = self.end_x - cx, self.end_y - cy  # toward the plan's end
-        if np.count_nonzero(saturated):
-            if planned:
-                lagging = saturated & has & (fx * gx + fy * gy > 0.0)
-            sx, sy = onto(fx, fy, magnitude, limit)
-            _put(fx, saturated, sx), _put(fy, saturated, sy)
-            _put(magnitude, saturated, limit)
-        behind, aside = self.behind, self.aside
-        if planned:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
-            along, across = lag(tx, ty, cx, cy, gx, gy, ARRAYS)
-            update = has if active is None else has & active
-            if np.count_nonzero(update) == n:
-                behind, aside = along, across
-            else:
-                kept = ~update
-                _put(along, kept, behind), _put(across, kept, aside)
-                behind, aside = along, across
-        pushing = (self.looking.push > 0.0) & has
-        if np.count_nonzero(pushing):  # resisted: push harder toward one's goal, never past the ceiling
-            fx, fy, magnitude = self._pushed(pushing, cx, cy, fx, fy, magnitude, behind, aside)
+        # The plans are the batch's own columns (MinJerk's fields); one waiting to grasp has none, so
+        # its lag stays, and its hand's state and push are taken back below.
+        fx, fy, magnitude, saturated, lagging, self.behind, self.aside = arm(
+            t, cx, cy, vx, vy, self, self.has_path, self.behind, self.aside, self.looking.push, self.stiffness,
+            self.damping, self.neg_follow_damping, self.limit, self.limit_max, self.lead_x, self.lead_y, ARRAYS)
         if active is None:
             self.lagging, self.saturated, self.arm_force = lagging, saturated, magnitude
         else:
             self.lagging = np.where(active, lagging, self.lagging)
             self.saturated = np.where(active, saturated, self.saturated)
             self.arm_force = np.where(active, magnitude, self.arm_force)
-        self.behind, self.aside = behind, aside
-
-        # What bodies add: the grasp's internal force along the tray, the gait's ripple along the motion.
-        out = np.empty((3, n))
-        grasp = self.grasp_along
-        np.add(fx, grasp * c, out=out[0])
-        np.add(fy, grasp * s, out=out[1])
-        speed = np.sqrt(vx * vx + vy * vy)
-        walks = walking(speed, self.walking_speed)
-        if np.count_nonzero(walks):  # for every row (cheaper than gathering the walkers), taken where walking
-            r = ripple(self.gait_amplitude, self.gait_omega, self.gait_phase, t, speed, ARRAYS)
-            _put(out[0], walks, out[0] + r * vx), _put(out[1], walks, out[1] + r * vy)
-        out[2] = wrist(yaw, wz, self.neg_wrist_stiffness, self.wrist_damping)
+        out = np.array(hand_wrench(fx, fy, t, vx, vy, c, s, yaw, wz, self.grasp_along, self.walking_speed,
+                                   self.gait_amplitude, self.gait_omega, self.gait_phase, self.neg_wrist_stiffness,
+                                   self.wrist_damping, ARRAYS))
         if active is not None:
             out[:, ~active] = 0.0
         if failed:
             out[:, failed] = 0.0
         self.felt_x, self.felt_y, self.felt_t = -out
         return out
-
-    def _pushed(self, pushing, cx, cy, fx, fy, magnitude, behind, aside):
-        """The escalated push of the partners where `pushing` added (as `act`): toward its own goal,
-        no more than the stiffness asks for the lag behind and off the plan, the whole under
-        `limit_max`. Computed for every row (cheaper than gathering the few), taken where pushing."""
-        push = push_used(self.looking.push, behind, aside, self.stiffness, ARRAYS)
-        on = pushing & (push > 0.0)
-        px, py, mp = pushed(fx, fy, push, cx, cy, self.lead_x, self.lead_y, ARRAYS)
-        ceiling = self.limit_max
-        over = on & (mp > ceiling)
-        if np.count_nonzero(over):
-            sx, sy = onto(px, py, mp, ceiling)
-            _put(px, over, sx), _put(py, over, sy)
-            _put(mp, over, ceiling)
-        _put(fx, on, px), _put(fy, on, py), _put(magnitude, on, mp)  # (the caller's arrays of this step)
-        return fx, fy, magnitude

@@ -36,10 +36,10 @@ location") and indecision (all force limits scaled by `indecision_scale`). All r
 from the Generator given to `reset`, drawn in a fixed order. The grasp squeezes the tray (pushes
 it toward the partner) or, with `stretch_prob`, stretches it (pulls it back).
 
-`act` is called every 500 Hz physics step; its arithmetic is the laws below, which `batch.py`
-runs over many partners' arrays (floats here, with `FLOATS`); perception and decisions run at
-`perception_rate`, at its multiples of the trial's clock (from the first at or after the grasp), so
-every subject of a study looks at the same moments.
+`act` is called every 500 Hz physics step; its arithmetic is two laws, `arm` and `hand_wrench`
+(composed of the laws before them), which `batch.py` runs over many partners' arrays (floats here,
+with `FLOATS`); perception and decisions run at `perception_rate`, at its multiples of the trial's
+clock (from the first at or after the grasp), so every subject of a study looks at the same moments.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ from math import cos, sin, sqrt
 
 from ..kernel import FLOATS, driver, law
 from ..protocol import Pose, Twist, Wrench, ZERO_WRENCH, new
-from .minjerk import MinJerk
+from .minjerk import MinJerk, target
 from .params import HumanParams, check_commitment
 from .perception import Noise, Perception
 from .restart import standoff
@@ -131,6 +131,72 @@ def ripple(amplitude, omega, phase, t, speed, ops):
 def wrist(yaw, wz, neg_stiffness, damping):
     """The wrist's torque, holding the tray level."""
     return neg_stiffness * yaw - damping * wz
+
+
+@law
+def arm(t, cx, cy, vx, vy, plan, planned, behind, aside, push, stiffness, damping, neg_follow_damping, limit,
+        limit_max, lead_x, lead_y, ops):
+    """The arm's force at the hand's point (cx, cy), moving at (vx, vy): (fx, fy), its magnitude (what
+    patience reads), whether it is `saturated` at the comfortable `limit` and `lagging` (pulling
+    forward, behind its plan), and the tray's lag `behind` and `aside` its `plan` (a MinJerk's
+    fields; kept as given where not `planned`). The hand is an impedance about the plan, both ways:
+    carried ahead of it, the hand brakes (people's own and jointly carried point-to-point moves end
+    at rest); without one, following or holding, it is a light drag (a relaxed arm waiting to go lets
+    the partner move the tray). Resisted, it pushes harder toward its lead goal (lead_x, lead_y)
+    with the escalated `push`, as far as the lag asks, the whole never past `limit_max`."""
+    free = ops.invert(planned)
+    if ops.any(planned):
+        tx, ty, tvx, tvy = target(t, plan.t0, plan.duration, plan.x0, plan.y0, plan.dx, plan.dy, plan.wx, plan.wy, ops)
+        fx, fy = impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, stiffness, damping)
+        dx, dy = plan.x0 + plan.dx - cx, plan.y0 + plan.dy - cy  # toward the plan's end
+    if ops.all(free):
+        fx, fy = neg_follow_damping * vx, neg_follow_damping * vy
+    elif ops.any(free):  # (many hands, some without a plan)
+        drag_x, drag_y = neg_follow_damping * vx, neg_follow_damping * vy
+        fx, fy = ops.put(drag_x, planned, fx), ops.put(drag_y, planned, fy)
+    magnitude = ops.sqrt(fx * fx + fy * fy)
+    saturated = magnitude > limit
+    lagging = saturated & planned
+    if ops.any(lagging):  # at its limit pulling forward (behind plan), not braking
+        forward = fx * dx + fy * dy > 0.0
+        lagging = lagging & forward
+    if ops.any(saturated):
+        sx, sy = onto(fx, fy, magnitude, limit)
+        fx, fy = ops.put(fx, saturated, sx), ops.put(fy, saturated, sy)
+        magnitude = ops.put(magnitude, saturated, limit)
+    if ops.any(planned):  # the tray's lag behind the plan toward its end (< 0: ahead of it)
+        along, across = lag(tx, ty, cx, cy, dx, dy, ops)
+        behind, aside = ops.put(along, free, behind), ops.put(across, free, aside)
+    pushing = (push > 0.0) & planned
+    if ops.any(pushing):  # resisted: push harder toward one's goal, never past the ceiling
+        used = push_used(push, behind, aside, stiffness, ops)
+        pushing = pushing & (used > 0.0)
+        if ops.any(pushing):
+            px, py, pm = pushed(fx, fy, used, cx, cy, lead_x, lead_y, ops)
+            over = pushing & (pm > limit_max)
+            if ops.any(over):
+                sx, sy = onto(px, py, pm, limit_max)
+                px, py, pm = ops.put(px, over, sx), ops.put(py, over, sy), ops.put(pm, over, limit_max)
+            fx, fy = ops.put(fx, pushing, px), ops.put(fy, pushing, py)
+            magnitude = ops.put(magnitude, pushing, pm)
+    return fx, fy, magnitude, saturated, lagging, behind, aside
+
+
+@law
+def hand_wrench(arm_x, arm_y, t, vx, vy, c, s, yaw, wz, grasp_along, walking_speed, gait_amplitude, gait_omega,
+                gait_phase, neg_wrist_stiffness, wrist_damping, ops):
+    """The hand's wrench (fx, fy, torque): the arm's force (arm_x, arm_y) and what bodies add, the
+    grasp's internal force along the tray (its yaw's cos and sin c, s) and the gait's ripple along
+    the motion (vx, vy); and the wrist's torque."""
+    fx, fy = arm_x + grasp_along * c, arm_y + grasp_along * s
+    speed = ops.sqrt(vx * vx + vy * vy)
+    moving = walking(speed, walking_speed)
+    if ops.any(moving):
+        r = ripple(gait_amplitude, gait_omega, gait_phase, t, speed, ops)
+        rx, ry = fx + r * vx, fy + r * vy
+        fx, fy = ops.put(fx, moving, rx), ops.put(fy, moving, ry)
+    torque = wrist(yaw, wz, neg_wrist_stiffness, wrist_damping)
+    return fx, fy, torque
 
 
 @law
@@ -220,9 +286,11 @@ class HumanPartner:
         self.limit = p.force_limit * scale  # the spring-damper's comfortable force
         self.limit_max = p.force_limit_max * scale  # the whole hand force, escalation included
         self.gait_phase = _TWO_PI * phase_draw
+        self.gait_omega = _TWO_PI * p.gait_frequency
         squeeze = -p.grasp_force if stretch_draw < p.stretch_prob else p.grasp_force  # N toward the partner
         self.grasp_along = self.side * squeeze  # N along the tray's +x
         self.lead_goal = self._mirrored(self.goal, swap_pick) if self.swapped else self.goal
+        self.lead_x = self.lead_y = math.nan  # where it leads to, from its first lead
         self.perception = Perception(
             self.goals, p.partner_damping, p.perception_noise, p.perception_tau,
             p.decisive_force, p.perceive_time, self.noise,
@@ -273,51 +341,13 @@ class HumanPartner:
             self.next_look = self.n_looks * self.look_dt - LOOK_SLACK
             self._look(t, cx, cy, vx, vy, felt[0], felt[1])
 
-        # The arm: spring-damper toward the virtual target, or a light drag when following or
-        # holding (a relaxed arm waiting to go lets the partner move the tray).
         path = self.path
-        if path is None:
-            fx = -p.follow_damping * vx
-            fy = -p.follow_damping * vy
-        else:
-            tx, ty, tvx, tvy = path.at(t)
-            # An impedance about the planned path, both ways: carried ahead of plan, the hand
-            # brakes (people's own and jointly carried point-to-point moves end at rest).
-            fx, fy = impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, p.stiffness, p.damping)
-            ex, ey = path.end
-            dx, dy = ex - cx, ey - cy  # toward the plan's end
-        magnitude = sqrt(fx * fx + fy * fy)
-        limit = self.limit
-        lagging = False
-        saturated = self.saturated = magnitude > limit
-        if saturated:
-            if path is not None:  # at its limit pulling forward (behind plan), not braking
-                lagging = fx * dx + fy * dy > 0.0
-            fx, fy = onto(fx, fy, magnitude, limit)
-            magnitude = limit
-        self.lagging = lagging
-        if path is not None:  # the tray's lag behind the plan toward the goal, m (< 0: ahead of it)
-            self.behind, self.aside = lag.floats(tx, ty, cx, cy, dx, dy, FLOATS)
-        if self.push > 0.0 and path is not None:  # resisted: push harder toward one's goal, never past the ceiling
-            push = push_used.floats(self.push, self.behind, self.aside, p.stiffness, FLOATS)
-            if push > 0.0:
-                gx, gy = self.goals[self.lead_goal]
-                fx, fy, magnitude = pushed(fx, fy, push, cx, cy, gx, gy, FLOATS)
-                if magnitude > self.limit_max:
-                    fx, fy = onto(fx, fy, magnitude, self.limit_max)
-                    magnitude = self.limit_max
-        self.arm_force = magnitude
-
-        # What bodies add: the grasp's internal force along the tray, the gait's ripple along the motion.
-        fx += self.grasp_along * c
-        fy += self.grasp_along * s
-        speed = sqrt(vx * vx + vy * vy)
-        moving = walking(speed, p.walking_speed)
-        if moving:
-            r = ripple(p.gait_amplitude, _TWO_PI * p.gait_frequency, self.gait_phase, t, speed, FLOATS)
-            fx += r * vx
-            fy += r * vy
-        torque = wrist(yaw, wz, -p.wrist_stiffness, p.wrist_damping)
+        fx, fy, self.arm_force, self.saturated, self.lagging, self.behind, self.aside = arm.floats(
+            t, cx, cy, vx, vy, path, path is not None, self.behind, self.aside, self.push, p.stiffness, p.damping,
+            -p.follow_damping, self.limit, self.limit_max, self.lead_x, self.lead_y, FLOATS)
+        fx, fy, torque = hand_wrench.floats(
+            fx, fy, t, vx, vy, c, s, yaw, wz, self.grasp_along, p.walking_speed, p.gait_amplitude, self.gait_omega,
+            self.gait_phase, -p.wrist_stiffness, p.wrist_damping, FLOATS)
         return new(Wrench, (fx, fy, torque))
 
     # ---- decisions, at perception_rate ----
@@ -456,6 +486,7 @@ class HumanPartner:
     def _start_lead(self, t: float, cx: float, cy: float, vx: float, vy: float) -> None:
         if self.swapped and not any(name == "goal_swap" for _, name, _ in self.events):
             self._log(t, "goal_swap", f"heads to g{self.lead_goal + 1} instead of g{self.goal + 1}")
+        self.lead_x, self.lead_y = self.goals[self.lead_goal]
         self.path = self._path_to(t, cx, cy, vx, vy, self.lead_goal)
         self.planned_t = t
         self.mode = "lead"

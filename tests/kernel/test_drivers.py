@@ -41,8 +41,7 @@ DRIVERS = {
     "TrayWorld.step": (TrayWorld.step, {"handle", "hand_torque", "lever", "grip_wrench"}),
     "Perception.update": (Perception.update, {"felt_partner"}),
     "Perception.read": (Perception.read, {"goal_cosine"}),
-    "HumanPartner.act": (HumanPartner.act, {"hand_point", "impedance", "onto", "lag", "push_used", "pushed",
-                                            "walking", "ripple", "wrist"}),
+    "HumanPartner.act": (HumanPartner.act, {"hand_point", "arm", "hand_wrench"}),
 }
 
 

@@ -9,6 +9,7 @@ of every output must be the same float, bit for bit (NaN matches NaN). A failure
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -42,6 +43,16 @@ def _score(b, w0, w1, w2, x0, x1, x2, ops):
     return recognizer.score(b, np.array([w0, w1, w2]), np.array([x0, x1, x2]), ARRAYS)  # (the engine's shapes)
 
 
+def _arm(t, cx, cy, vx, vy, t0, duration, x0, y0, dx, dy, wx, wy, planned, *others):
+    """`model.arm` with its plan's fields drawn as numbers: one MinJerk's on floats (no plan at all
+    where not `planned`, as HumanPartner.act has it), the batch's columns of them on arrays;
+    `others`: its arguments after `planned`, `ops` last."""
+    plan = SimpleNamespace(t0=t0, duration=duration, x0=x0, y0=y0, dx=dx, dy=dy, wx=wx, wy=wy)
+    if others[-1] is FLOATS:
+        return model.arm.floats(t, cx, cy, vx, vy, plan if planned else None, planned, *others)
+    return model.arm(t, cx, cy, vx, vy, plan, planned, *others)
+
+
 # (law, its inputs, whether it takes `ops`)
 LAWS = {
     "admittance.admit": (admittance.admit, (ANY, ANY, POSITIVE, POSITIVE, POSITIVE, POSITIVE, POSITIVE), True),
@@ -61,6 +72,7 @@ LAWS = {
     "tray.hand_torque": (tray.hand_torque, (ANY,) * 5, False),
     "tray.grip_wrench": (tray.grip_wrench, (POSITIVE, POSITIVE, POSITIVE) + (ANY,) * 13, False),
     "minjerk.quintic": (minjerk.quintic, (ANY,) * 7 + (POSITIVE,), False),
+    "minjerk.target": (minjerk.target, (ANY, ANY, POSITIVE) + (ANY,) * 6, True),
     "model.hand_point": (model.hand_point, (ANY,) * 8, False),
     "model.impedance": (model.impedance, (ANY,) * 8 + (POSITIVE, POSITIVE), False),
     "model.onto": (model.onto, (ANY, ANY, POSITIVE, POSITIVE), False),
@@ -70,6 +82,12 @@ LAWS = {
     "model.walking": (model.walking, (ANY, POSITIVE), False),
     "model.ripple": (model.ripple, (FINITE,) * 4 + (POSITIVE,), True),
     "model.wrist": (model.wrist, (ANY,) * 4, False),
+    # t, the hand (cx, cy, vx, vy), the plan (t0, duration, x0, y0, dx, dy, wx, wy), planned, behind, aside, push,
+    # stiffness, damping, the drag, limit, limit_max, the lead goal
+    "model.arm": (_arm, (SMALL | ANY,) + (ANY,) * 4 + (SMALL | ANY, POSITIVE) + (ANY,) * 6 + (FLAG,) + (ANY,) * 3
+                  + (POSITIVE, POSITIVE, ANY, POSITIVE, POSITIVE, FINITE, FINITE), True),
+    "model.hand_wrench": (model.hand_wrench, (ANY,) * 2 + (FINITE,) + (ANY,) * 7 + (POSITIVE,) + (FINITE,) * 3
+                          + (ANY,) * 2, True),
     "model.leading": (model.leading, (ANY, POSITIVE, GOAL, GOAL, ANY, ANY, FLAG, FLAG, ANY, ANY, POSITIVE, ANY,
                                       POSITIVE, ANY), True),
     "model.resisted_for": (model.resisted_for, (ANY, FLAG, POSITIVE), True),
