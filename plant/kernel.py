@@ -400,7 +400,7 @@ class driver:
     call per law (tracebacks name the driver's line of the call). An argument that is an attribute
     (`self.limit`) is read where the law reads it, so a driver passes plain values, never properties
     or calls that do something. It is compiled when first looked up, so a process that runs no trial
-    does not pay for it."""
+    does not pay for it (a real-time loop compiles them first: `compile_drivers`)."""
 
     def __init__(self, fn):
         if fn.__code__.co_freevars:
@@ -409,11 +409,22 @@ class driver:
 
     def __set_name__(self, owner, name):
         self.owner, self.name = owner, name
+        _DRIVERS.append(self)
 
     def __get__(self, obj, owner=None):
         compiled = _written_in_place(self.fn)
         setattr(self.owner, self.name, compiled)  # (looked up from now on as any method)
         return compiled if obj is None else compiled.__get__(obj, owner)
+
+
+_DRIVERS: list[driver] = []  # every driver of the modules imported
+
+
+def compile_drivers() -> None:
+    """Every driver of the modules imported, compiled now (a few ms each): for a loop in real time,
+    whose period cannot wait for one compiled at its first use."""
+    for d in _DRIVERS:
+        getattr(d.owner, d.name)  # (a compiled one is a plain function by now)
 
 
 def _written_in_place(fn):

@@ -32,6 +32,7 @@ import numpy as np
 
 from ..goals import GoalLayout
 from ..humans import Population, make_human
+from ..kernel import compile_drivers
 from ..partners import make_partner
 from ..protocol import Pose, Twist
 from ..tray import TrayParams, TrayWorld
@@ -84,6 +85,7 @@ class Twin:
         if kind == "scripted":
             assignment["profile"] = profile
         self._next = self._make_world(assignment)  # checks it; built now, not inside a controller period
+        compile_drivers()  # (and so are the laws' drivers, which would compile at their first use)
         self.assignment = assignment
         if self.world is not None:  # a participant holding the tray lets go
             self._let_go()

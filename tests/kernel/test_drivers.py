@@ -207,3 +207,10 @@ def test_the_perception_written_in_place(values, dt, force):
     (a, sa), (b, sb) = _both(Perception.update, seen, dt, *values)
     assert _same(a, b) and _same([sa["px"], sa["py"], sa["quiet_time"]], [sb["px"], sb["py"], sb["quiet_time"]])
     assert _same(sa["evidence"], sb["evidence"])
+
+
+def test_compile_drivers_leaves_none_to_compile_at_first_use():
+    """A real-time loop (the UR twin's) compiles every driver before its first period."""
+    kernel.compile_drivers()
+    waiting = [f"{d.owner.__qualname__}.{d.name}" for d in kernel._DRIVERS if isinstance(vars(d.owner)[d.name], driver)]
+    assert not waiting, f"still to compile at their first use: {waiting}"
