@@ -37,12 +37,11 @@ DRIVERS = {
     "SafetySupervisor.sample_ok": (SafetySupervisor.sample_ok, {"finite_sample", "stale"}),
     "GoalLayout.at_goal": (GoalLayout.at_goal, {"on_site"}),
     "GoalLayout.direction": (GoalLayout.direction, {"direction"}),
-    "MinJerk.at": (MinJerk.at, {"quintic"}),
+    "MinJerk.at": (MinJerk.at, {"target"}),
     "TrayWorld.step": (TrayWorld.step, {"handle", "hand_torque", "lever", "grip_wrench"}),
     "Perception.update": (Perception.update, {"felt_partner"}),
     "Perception.read": (Perception.read, {"goal_cosine"}),
-    "HumanPartner.act": (HumanPartner.act, {"hand_point", "impedance", "onto", "lag", "push_used", "pushed",
-                                            "walking", "ripple", "wrist"}),
+    "HumanPartner.act": (HumanPartner.act, {"hand_point", "arm", "hand_wrench"}),
 }
 
 
@@ -61,6 +60,8 @@ def test_a_driver_calls_none_of_its_laws(name):
     called = set(fn.__code__.co_names)
     assert not called & laws, f"{name} still calls {sorted(called & laws)}"
     assert laws <= set(fn.__wrapped__.__code__.co_names)  # (the laws it was written with)
+    inner = {n for n in called if getattr(fn.__globals__.get(n), "floats_tree", None) is not None}
+    assert not inner, f"{name} still calls {sorted(inner)}, a law its laws call"
 
 
 def _both(method, obj, *args):
@@ -206,3 +207,10 @@ def test_the_perception_written_in_place(values, dt, force):
     (a, sa), (b, sb) = _both(Perception.update, seen, dt, *values)
     assert _same(a, b) and _same([sa["px"], sa["py"], sa["quiet_time"]], [sb["px"], sb["py"], sb["quiet_time"]])
     assert _same(sa["evidence"], sb["evidence"])
+
+
+def test_compile_drivers_leaves_none_to_compile_at_first_use():
+    """A real-time loop (the UR twin's) compiles every driver before its first period."""
+    kernel.compile_drivers()
+    waiting = [f"{d.owner.__qualname__}.{d.name}" for d in kernel._DRIVERS if isinstance(vars(d.owner)[d.name], driver)]
+    assert not waiting, f"still to compile at their first use: {waiting}"
