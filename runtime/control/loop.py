@@ -17,7 +17,7 @@ import math
 from contextlib import contextmanager
 from dataclasses import dataclass
 
-from proactive_hri.plant.kernel import FLOATS, driver, law
+from proactive_hri.plant.kernel import FLOATS, compile_drivers, driver, law
 from proactive_hri.plant.protocol import Twist, new
 
 from .admittance import Admittance
@@ -252,6 +252,8 @@ class ControlLoop:
         from the start, or from where `resume` says a run stands."""
         # No garbage collection inside the loop: a collection of a large heap pauses for tens of
         # ms, longer than a 500 Hz period and than the UR watchdog's 20 ms. The loop makes no cycles.
+        # Nor a driver compiled at its first use (a few ms each): all are compiled before the first period.
+        compile_drivers()
         with uncollected():
             return self._run(duration, resume)
 
