@@ -145,11 +145,11 @@ def arm(t, cx, cy, vx, vy, plan, planned, behind, aside, push, stiffness, dampin
     the partner move the tray). Resisted, it pushes harder toward its lead goal (lead_x, lead_y)
     with the escalated `push`, as far as the lag asks, the whole never past `limit_max`."""
     free = ops.invert(planned)
-    if ops.any(planned):
+    if ops.any(planned):  # the impedance about the plan's target
         tx, ty, tvx, tvy = target(t, plan.t0, plan.duration, plan.x0, plan.y0, plan.dx, plan.dy, plan.wx, plan.wy, ops)
         fx, fy = impedance(tx, ty, tvx, tvy, cx, cy, vx, vy, stiffness, damping)
         dx, dy = plan.x0 + plan.dx - cx, plan.y0 + plan.dy - cy  # toward the plan's end
-    if ops.all(free):
+    if ops.all(free):  # the light drag
         fx, fy = neg_follow_damping * vx, neg_follow_damping * vy
     elif ops.any(free):  # (many hands, some without a plan)
         drag_x, drag_y = neg_follow_damping * vx, neg_follow_damping * vy
