@@ -1,20 +1,20 @@
 """The few operations whose float and array forms differ: every law takes them from here.
 
-Each law of the loop, the tray and the simulated human is one function over plain numbers. It
-runs on one trial's floats (the scalar loop, the UR's real-time path, `verify`) and on arrays over
-the trial axis (the lock-step engine), with the same bits per element, because + - * / and sqrt
-are exactly rounded either way and everything else a law needs comes from one of the two
-namespaces below, given by its driver as `ops`:
+Each law of the loop, the tray and the simulated human is one function over plain numbers (or an
+object's, as a plan's fields). It runs on one trial's floats (the scalar loop, the UR's real-time
+path, `verify`) and on arrays over the trial axis (the lock-step engine), with the same bits per
+element, because + - * / and sqrt are exactly rounded either way and everything else a law needs
+comes from one of the two namespaces below, given by its driver as `ops`:
 
 - `FLOATS`: Python's own conditional expressions, `math.sqrt`, libm's cos and sin;
 - `ARRAYS`: numpy, elementwise, with the floats' semantics kept where numpy's differ (NaN in
   `min`/`max`, division by zero, libm's trig bits: plant/trig.py decides when numpy may be used).
 
-A law may branch on a condition per trial: `if ops.any(m):` guards work some trials need, which
-one trial's floats do only if its own `m` holds and arrays do for every trial if any needs it,
-taking the results where needed with `ops.put(a, m, b)` (b where m, else a); `if ops.all(m):`
-guards work every trial needs (on floats, again only `m`). So one source serves both: one trial
-skips what it does not need, and many are computed together.
+A law may branch per trial: `if ops.any(m):` guards work some trials need, `if ops.all(m):` work
+they all need. One trial's floats take the branch where its own `m` holds; arrays take it, for
+every trial, where any (all) of them need it, and `ops.put(a, m, b)` (b where m, else a) keeps
+each result only where it belongs. So one trial skips what it does not need, and many are
+computed together.
 
 Callers of the array forms run under `np.errstate(all="ignore")`: NaN and division by zero
 propagate as IEEE says, which the float forms avoid by never dividing by a zero they test for.
